@@ -1,0 +1,354 @@
+"""Run configuration: frozen dataclasses in SI units, loaded from YAML and validated.
+
+Every field carries its unit, a one-line description, the YAML key it is read from (which may
+name a non-SI unit, e.g. ``diameter_um``, converted once here) and its allowed range. Unknown
+keys, wrong types and out-of-range values raise :class:`ConfigError` with a message naming the
+key, the value and what is allowed; a typo never falls back to a default.
+
+>>> cfg = load_config({"grains": {"diameter_um": 80}})
+>>> cfg.grains.diameter
+8e-05
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import json
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+__all__ = [
+    "ConfigError",
+    "Grains",
+    "Fluid",
+    "Domain",
+    "Contact",
+    "Numerics",
+    "Packing",
+    "Run",
+    "Config",
+    "load_config",
+    "config_to_dict",
+    "describe_config",
+]
+
+
+class ConfigError(ValueError):
+    """A configuration key has a bad name, type or value; the message says which and why."""
+
+
+def param(default, unit: str, doc: str, *, key: str | None = None, scale: float = 1.0,
+          gt=None, ge=None, lt=None, le=None, choices=None, optional: bool = False):
+    """A dataclass field with its unit, doc, YAML key, SI scale factor and allowed range.
+
+    The default and the bounds are given in the units of the YAML key (e.g. um for
+    ``diameter_um``); the field holds the SI value.
+    """
+    meta = dict(unit=unit, doc=doc, key=key, scale=scale, gt=gt, ge=ge, lt=lt, le=le,
+                choices=choices, optional=optional)
+    if isinstance(default, float):
+        default = default * scale
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class Grains:
+    """The grains: 2D disks carrying the mass and volume of spheres."""
+
+    diameter: float = param(140.0, "um", "mean grain diameter d", key="diameter_um",
+                            scale=1e-6, gt=0.0, le=1e5)
+    density: float = param(1050.0, "kg/m3", "grain material density rho_g", gt=0.0, le=3e4)
+    polydispersity: float = param(0.1, "1", "half-width p of the uniform diameter "
+                                  "distribution [d(1-p), d(1+p)]", ge=0.0, lt=0.5)
+
+
+@dataclass(frozen=True)
+class Fluid:
+    """The interstitial fluid (its flow is solved by granular_rt.fluid)."""
+
+    name: str = param("air", "-", "label written into output files")
+    density: float = param(1.2, "kg/m3", "fluid density rho_f (buoyancy)", gt=0.0, le=3e4)
+    viscosity: float = param(0.018, "mPa s", "dynamic viscosity mu", key="viscosity_mPa_s",
+                             scale=1e-3, gt=0.0, le=1e6)
+    compressible: bool = param(True, "-", "ideal gas (true) or incompressible liquid (false)")
+
+
+@dataclass(frozen=True)
+class Domain:
+    """The closed cell, lengths in mean grain diameters."""
+
+    width_d: float = param(400.0, "d", "cell width W", ge=4.0, le=1e5)
+    height_d: float = param(490.0, "d", "cell height H", ge=4.0, le=1e5)
+    pack_height_d: float = param(250.0, "d", "height of the settled pack h_p", gt=0.0, le=1e5)
+    periodic_x: bool = param(False, "-", "periodic boundaries in x instead of side walls")
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Linear spring-dashpot contacts with a Cundall-Strack tangential spring."""
+
+    restitution: float = param(0.5, "1", "normal restitution coefficient e (grain-grain)",
+                               gt=0.0, le=1.0)
+    friction: float = param(0.5, "1", "Coulomb friction coefficient mu_c (grain-grain)",
+                            ge=0.0, le=10.0)
+    wall_restitution: float | None = param(None, "1", "grain-wall restitution "
+                                           "(null: same as grain-grain)", gt=0.0, le=1.0,
+                                           optional=True)
+    wall_friction: float | None = param(None, "1", "grain-wall friction (null: same as "
+                                        "grain-grain)", ge=0.0, le=10.0, optional=True)
+    normal_stiffness: float | None = param(None, "N/m", "normal stiffness k_n (null: derived "
+                                           "from overlap_target)", gt=0.0, le=1e12,
+                                           optional=True)
+    overlap_target: float = param(0.005, "d", "target maximal overlap under the pack's "
+                                  "weight, used to derive k_n", gt=0.0, le=0.05)
+    tangential_stiffness_ratio: float = param(2.0 / 7.0, "1", "k_t / k_n (2/7 matches the "
+                                              "normal and tangential periods)", gt=0.0, le=1.0)
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Time stepping, neighbour search and the run's guards."""
+
+    dt: float | None = param(None, "s", "DEM time step (null: t_c / steps_per_contact)",
+                             gt=0.0, le=1.0, optional=True)
+    steps_per_contact: int = param(20, "1", "time steps per contact duration t_c when dt is "
+                                   "derived", ge=20, le=10000)
+    skin: float = param(0.3, "d", "Verlet-list skin", gt=0.0, le=2.0)
+    max_overlap: float = param(0.05, "d", "guard: stop if any overlap exceeds this", gt=0.0,
+                               le=0.5)
+    threads: int | None = param(None, "1", "numba threads (null: all cores); results are "
+                                "reproducible for a fixed thread count", ge=1, le=1024,
+                                optional=True)
+
+
+@dataclass(frozen=True)
+class Packing:
+    """Preparation of the initial pack (DESIGN section 4)."""
+
+    settle_tolerance: float = param(1e-6, "1", "settling ends when the kinetic energy per "
+                                    "grain falls below this times m g d", gt=0.0, le=1.0)
+    settle_max_time: float = param(0.2, "s", "settling gives up (with an error) after this "
+                                   "simulated time", gt=0.0, le=100.0)
+    settle_damping: float = param(1.0, "1", "background damping during settling, as a "
+                                  "fraction of the critical damping of the pack's slowest "
+                                  "compression mode", ge=0.0, le=5.0)
+
+
+@dataclass(frozen=True)
+class Run:
+    """What to run and for how long."""
+
+    seed: int = param(0, "1", "random seed: fixes the pack, seeds are replicates", ge=0,
+                      le=2**63 - 1)
+    t_end: float = param(0.25, "s", "simulated time after release", gt=0.0, le=1e4)
+    gravity: float = param(9.81, "m/s2", "gravitational acceleration g", gt=0.0, le=1e4)
+
+
+@dataclass(frozen=True)
+class Config:
+    """The full run configuration (SI units inside)."""
+
+    grains: Grains = field(default_factory=Grains)
+    fluid: Fluid = field(default_factory=Fluid)
+    domain: Domain = field(default_factory=Domain)
+    contact: Contact = field(default_factory=Contact)
+    numerics: Numerics = field(default_factory=Numerics)
+    packing: Packing = field(default_factory=Packing)
+    run: Run = field(default_factory=Run)
+
+
+# ---------------------------------------------------------------------------------------------
+# loading and validation
+
+
+def _yaml_key(f: dataclasses.Field) -> str:
+    return f.metadata.get("key") or f.name
+
+
+def _type_name(f: dataclasses.Field) -> str:
+    base = {float: "a number", int: "an integer", bool: "true or false", str: "a string"}
+    t = f.type if isinstance(f.type, type) else eval(f.type)  # noqa: S307 (own annotations)
+    if hasattr(t, "__args__"):
+        t = next(a for a in t.__args__ if a is not type(None))
+    return base[t], t
+
+
+def _range_text(m: Mapping) -> str:
+    parts = []
+    if m["gt"] is not None:
+        parts.append(f"> {m['gt']:g}")
+    if m["ge"] is not None:
+        parts.append(f">= {m['ge']:g}")
+    if m["lt"] is not None:
+        parts.append(f"< {m['lt']:g}")
+    if m["le"] is not None:
+        parts.append(f"<= {m['le']:g}")
+    return " and ".join(parts)
+
+
+def _check_value(where: str, f: dataclasses.Field, value: Any):
+    """Validate one YAML value for field ``f`` and return it converted to SI."""
+    m = f.metadata
+    unit = "" if m["unit"] in ("-", "1") else f" [{m['unit']}]"
+    if value is None:
+        if m["optional"]:
+            return None
+        raise ConfigError(f"{where} = null: a value is required{unit}")
+    tname, t = _type_name(f)
+    ok = (t is bool and isinstance(value, bool)) or (
+        t is int and isinstance(value, int) and not isinstance(value, bool)) or (
+        t is float and isinstance(value, (int, float)) and not isinstance(value, bool)) or (
+        t is str and isinstance(value, str))
+    if not ok:
+        raise ConfigError(f"{where} = {value!r}: must be {tname}{unit}")
+    if t is float and not math.isfinite(value):
+        raise ConfigError(f"{where} = {value!r}: must be a finite number{unit}")
+    if m["choices"] is not None and value not in m["choices"]:
+        raise ConfigError(f"{where} = {value!r}: must be one of {list(m['choices'])}")
+    if t in (int, float):
+        bad = ((m["gt"] is not None and not value > m["gt"])
+               or (m["ge"] is not None and not value >= m["ge"])
+               or (m["lt"] is not None and not value < m["lt"])
+               or (m["le"] is not None and not value <= m["le"]))
+        if bad:
+            raise ConfigError(f"{where} = {value!r}: must be {_range_text(m)}{unit}")
+    if t is float:
+        return float(value) * m["scale"]
+    return value
+
+
+def _build_section(cls, name: str, data: Any):
+    if data is None:
+        data = {}
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{name}: must be a mapping of keys to values, got {data!r}")
+    by_key = {_yaml_key(f): f for f in dataclasses.fields(cls)}
+    kwargs = {}
+    for key, value in data.items():
+        if key not in by_key:
+            hint = difflib.get_close_matches(str(key), by_key, n=1)
+            hint_text = f" (did you mean '{hint[0]}'?)" if hint else ""
+            raise ConfigError(f"{name}.{key}: unknown key{hint_text}; allowed keys: "
+                              f"{', '.join(sorted(by_key))}")
+        f = by_key[key]
+        kwargs[f.name] = _check_value(f"{name}.{key}", f, value)
+    return cls(**kwargs)
+
+
+def _check_consistency(cfg: Config) -> None:
+    """Checks that involve several keys."""
+    if cfg.domain.pack_height_d >= cfg.domain.height_d:
+        raise ConfigError(f"domain.pack_height_d = {cfg.domain.pack_height_d:g}: must be < "
+                          f"domain.height_d = {cfg.domain.height_d:g} (the pack must leave "
+                          "clear fluid below it)")
+    if cfg.fluid.density >= cfg.grains.density:
+        raise ConfigError(f"fluid.density = {cfg.fluid.density:g}: must be < grains.density = "
+                          f"{cfg.grains.density:g} kg/m3 (grains must sink)")
+    d_max = 1.0 + cfg.grains.polydispersity
+    if cfg.domain.width_d < 2 * d_max:
+        raise ConfigError(f"domain.width_d = {cfg.domain.width_d:g}: must hold at least two of "
+                          f"the largest grains (>= {2 * d_max:g} d)")
+
+
+def _apply_overrides(data: dict, overrides: Iterable[str]) -> dict:
+    """Apply ``section.key=value`` strings (values parsed as YAML) to a nested dict."""
+    data = {k: dict(v) if isinstance(v, Mapping) else v for k, v in data.items()}
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: must look like section.key=value")
+        path, text = item.split("=", 1)
+        parts = path.strip().split(".")
+        if len(parts) != 2 or not all(parts):
+            raise ConfigError(f"--set {item!r}: the key must be section.key, e.g. "
+                              "grains.diameter_um=80")
+        section, key = parts
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"--set {item!r}: value is not valid YAML ({exc})") from None
+        sec = data.setdefault(section, {})
+        if not isinstance(sec, dict):
+            raise ConfigError(f"{section}: must be a mapping, cannot set {key}")
+        sec[key] = value
+    return data
+
+
+def load_config(source: str | Path | Mapping | None = None,
+                overrides: Iterable[str] = ()) -> Config:
+    """Load and validate a configuration.
+
+    Parameters
+    ----------
+    source : path to a YAML file, a mapping with the same structure, or None (all defaults).
+    overrides : ``section.key=value`` strings applied on top (values parsed as YAML).
+    """
+    if source is None:
+        data: Any = {}
+    elif isinstance(source, Mapping):
+        data = dict(source)
+    else:
+        path = Path(source)
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise ConfigError(f"{path}: cannot read config file ({exc.strerror})") from None
+        try:
+            data = yaml.safe_load(text) or {}
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{path}: not valid YAML ({exc})") from None
+        if not isinstance(data, Mapping):
+            raise ConfigError(f"{path}: the top level must be a mapping of sections")
+    data = _apply_overrides(dict(data), overrides)
+    sections = {f.name: f.default_factory for f in dataclasses.fields(Config)}
+    for name in data:
+        if name not in sections:
+            hint = difflib.get_close_matches(str(name), sections, n=1)
+            hint_text = f" (did you mean '{hint[0]}'?)" if hint else ""
+            raise ConfigError(f"{name}: unknown section{hint_text}; allowed sections: "
+                              f"{', '.join(sections)}")
+    cfg = Config(**{name: _build_section(cls, name, data.get(name))
+                    for name, cls in sections.items()})
+    _check_consistency(cfg)
+    return cfg
+
+
+def config_to_dict(cfg: Config) -> dict:
+    """The configuration as YAML-style keys and units (the inverse of :func:`load_config`)."""
+    out = {}
+    for sec in dataclasses.fields(cfg):
+        obj = getattr(cfg, sec.name)
+        d = {}
+        for f in dataclasses.fields(obj):
+            v = getattr(obj, f.name)
+            if isinstance(v, float):
+                v = v / f.metadata["scale"]
+                v = float(f"{v:.12g}")
+            d[_yaml_key(f)] = v
+        out[sec.name] = d
+    return out
+
+
+def config_json(cfg: Config) -> str:
+    """The effective configuration as a JSON string (written into output files)."""
+    return json.dumps(config_to_dict(cfg), sort_keys=True)
+
+
+def describe_config(cfg: Config) -> str:
+    """A table of every key: value, unit and doc."""
+    lines = []
+    for sec in dataclasses.fields(cfg):
+        obj = getattr(cfg, sec.name)
+        lines.append(f"{sec.name}:")
+        for f in dataclasses.fields(obj):
+            v = getattr(obj, f.name)
+            if isinstance(v, float):
+                v = f"{v / f.metadata['scale']:.6g}"
+            unit = f.metadata["unit"]
+            lines.append(f"  {_yaml_key(f):28s} {v!s:>12s}  [{unit}]  {f.metadata['doc']}")
+    return "\n".join(lines)

@@ -1,0 +1,298 @@
+"""The DEM model: grain state, neighbour list and the step loop with its guards.
+
+``DEM.step(n)`` advances n velocity-Verlet steps. Everything heavy happens in the numba
+kernels of :mod:`forces`, :mod:`neighbors` and :mod:`integrate`; this class owns the arrays,
+decides when to rebuild the Verlet list and turns kernel flags into :class:`DEMError`.
+
+Grains are split into ``n_chunks`` contiguous chunks (one per thread). For a fixed chunk
+count the arithmetic is identical whatever the scheduling, so runs are bit-reproducible;
+a different thread count changes the summation order of a few forces (last-bit
+differences that chaotic granular dynamics amplify).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .forces import compute_forces, elastic_energy
+from .integrate import BAD_NONFINITE, BAD_OUTSIDE, kick, kick_drift
+from .neighbors import (
+    CellGrid,
+    add_spills,
+    balanced_chunks,
+    bin_grains,
+    count_neighbours,
+    crossing_entries,
+    fill_neighbours,
+    transfer_history,
+)
+from .parameters import ContactLaw
+
+__all__ = ["Box", "DEM", "DEMError", "sphere_mass", "sphere_inertia"]
+
+
+class DEMError(RuntimeError):
+    """A guard stopped the run; the message names the step, the grain and the value."""
+
+
+@dataclass(frozen=True)
+class Box:
+    """The closed cell [0, width] x [0, height] [m]; side walls absent if periodic in x."""
+
+    width: float
+    height: float
+    periodic_x: bool = False
+
+
+def sphere_mass(diameter: np.ndarray, density: float) -> np.ndarray:
+    """Mass [kg] of spheres of the given diameters [m]."""
+    return density * np.pi * diameter**3 / 6.0
+
+
+def sphere_inertia(mass: np.ndarray, diameter: np.ndarray) -> np.ndarray:
+    """Moment of inertia [kg m^2] of solid spheres, I = m d^2 / 10."""
+    return mass * diameter**2 / 10.0
+
+
+class DEM:
+    """2D disks with the mass and inertia of spheres in a box, velocity-Verlet stepping.
+
+    Parameters
+    ----------
+    pos, vel : (N, 2) positions [m] and velocities [m/s]; omega : (N,) spins [rad/s].
+    diameter : (N,) grain diameters [m]; grain_density, fluid_density [kg/m3].
+    box : the cell; law : contact parameters; dt : time step [s].
+    gravity : (gx, gy) [m/s2]; skin : Verlet skin [m]; max_overlap : guard [m].
+    threads : numba threads and chunk count (None: numba's default).
+    drag_rate : background damping rate [1/s] (preparation only; 0 for physics).
+    """
+
+    def __init__(self, pos, vel, omega, diameter, *, grain_density, fluid_density, box: Box,
+                 law: ContactLaw, dt: float, gravity=(0.0, -9.81), skin: float,
+                 max_overlap: float, threads: int | None = None, drag_rate: float = 0.0):
+        self.pos = np.ascontiguousarray(pos, dtype=np.float64).copy()
+        n = self.pos.shape[0]
+        self.vel = np.ascontiguousarray(vel, dtype=np.float64).reshape(n, 2).copy()
+        self.omega = np.ascontiguousarray(omega, dtype=np.float64).reshape(n).copy()
+        self.diameter = np.ascontiguousarray(diameter, dtype=np.float64).reshape(n).copy()
+        self.radius = 0.5 * self.diameter
+        self.mass = sphere_mass(self.diameter, grain_density)
+        self.inertia = sphere_inertia(self.mass, self.diameter)
+        self.inv_mass = 1.0 / self.mass
+        self.inv_inertia = 1.0 / self.inertia
+        self.buoyant_mass = self.mass * (1.0 - fluid_density / grain_density)
+        self.external_force = np.zeros((n, 2))
+        # set True once external_force is filled (e.g. by the fluid coupling)
+        self.has_external_force = False
+        self.vel_pred = self.vel.copy()
+        self.omega_pred = self.omega.copy()
+        self.force = np.zeros((n, 2))
+        self.torque = np.zeros(n)
+        self.wall_hist = np.zeros((n, 4, 2))
+        self.box = box
+        self.law = law
+        self.dt = float(dt)
+        self.gravity = np.asarray(gravity, dtype=np.float64).copy()
+        self.skin = float(skin)
+        self.max_overlap_allowed = float(max_overlap)
+        self.drag_rate = float(drag_rate)
+        self.threads = int(threads) if threads else numba.get_num_threads()
+        self.n_chunks = self.threads
+        self.time = 0.0
+        self.step_count = 0
+        self.n_rebuilds = 0
+        self.d_ref = float(np.mean(self.diameter)) if n else 1.0
+        self._chunk_rebuild = np.zeros(self.n_chunks, dtype=np.int64)
+        self._chunk_bad_grain = np.zeros(self.n_chunks, dtype=np.int64)
+        self._chunk_bad_kind = np.zeros(self.n_chunks, dtype=np.int64)
+        self._chunk_speed2 = np.zeros(self.n_chunks)
+        self._chunk_overlap = np.zeros(self.n_chunks)
+        self._chunk_overlap_grain = np.zeros(self.n_chunks, dtype=np.int64)
+        self._chunk_wall_force = np.zeros((self.n_chunks, 4, 2))
+        cutoff = 2.0 * float(self.radius.max(initial=0.0)) + self.skin
+        self.grid = CellGrid(box.width, box.height, cutoff, box.periodic_x)
+        self._cell_start = np.zeros(self.grid.ncx * self.grid.ncy + 1, dtype=np.int64)
+        self._cell_grains = np.zeros(n, dtype=np.int64)
+        self.nbr_start = np.zeros(n + 1, dtype=np.int64)
+        self.nbr_j = np.zeros(0, dtype=np.int32)
+        self.hist = np.zeros((0, 2))
+        self._check_state(self.pos, "initial state")
+        self.rebuild()
+        self._evaluate_forces()
+
+    # -- neighbour list ------------------------------------------------------------------
+    def rebuild(self) -> None:
+        """Rebuild the Verlet list, carrying each pair's tangential spring over."""
+        g = self.grid
+        n = self.n_grains
+        bin_grains(self.pos, g.ncx, g.ncy, g.cw, g.ch, self._cell_start, self._cell_grains)
+        counts = np.zeros(n, dtype=np.int64)
+        args = (self.pos, self.radius, self.skin, self.box.width, self.box.periodic_x,
+                g.ncx, g.ncy, g.cw, g.ch, self._cell_start, self._cell_grains)
+        count_neighbours(*args, counts)
+        nbr_start = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(counts, out=nbr_start[1:])
+        nbr_j = np.empty(nbr_start[-1], dtype=np.int32)
+        fill_neighbours(*args, nbr_start, nbr_j)
+        hist = np.empty((nbr_j.size, 2))
+        transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist)
+        self.nbr_start, self.nbr_j, self.hist = nbr_start, nbr_j, hist
+        self._flag_near_wall()
+        self.chunk_lo = balanced_chunks(nbr_start, self.n_chunks)
+        self._cross_k = crossing_entries(nbr_start, nbr_j, self.chunk_lo)
+        self._spill = np.zeros((nbr_j.size if self.n_chunks > 1 else 0, 3))
+        self.pos_build = self.pos.copy()
+        self.n_rebuilds += 1
+
+    def _flag_near_wall(self) -> None:
+        """Flag grains within a skin of a wall (only they can touch one before the next
+        rebuild, since no grain moves more than skin / 2 in between) and clear the wall
+        history of the others."""
+        x, y, r, s = self.pos[:, 0], self.pos[:, 1], self.radius, self.skin
+        near = (y - r < s) | (y + r > self.box.height - s)
+        if not self.box.periodic_x:
+            near |= (x - r < s) | (x + r > self.box.width - s)
+        self.near_wall = near.astype(np.uint8)
+        self.wall_hist[~near] = 0.0
+
+    # -- stepping ------------------------------------------------------------------------
+    def _kick_drift(self, dt: float, kick_factor: float) -> None:
+        kick_drift(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred, self.force, self.torque, self.inv_mass,
+                   self.inv_inertia, self.mass, self.inertia, self.buoyant_mass,
+                   self.external_force, self.has_external_force, self.gravity[0],
+                   self.gravity[1], self.drag_rate,
+                   dt, kick_factor, self.chunk_lo, self.pos_build, 0.5 * self.skin,
+                   self.box.width, self.box.height, self.box.periodic_x,
+                   self._chunk_rebuild, self._chunk_bad_grain, self._chunk_bad_kind,
+                   self._chunk_speed2)
+
+    def _contact_forces(self, spring_dt: float) -> None:
+        """Contact and wall forces; tangential springs advance by v_t * spring_dt."""
+        law = self.law
+        # |v_n| dt / 2 <= (|v_i| + |v_j|) dt / 2 <= max |v| dt: pairs this close may feel
+        # the impulse-weighted dashpot
+        reach = math.sqrt(self._chunk_speed2.max()) * self.dt
+        compute_forces(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred,
+                       self.radius, self.inv_mass, self.force, self.torque, self.nbr_start,
+                       self.nbr_j, self.hist, self.wall_hist, self.near_wall, self.chunk_lo,
+                       self._spill, self.box.width, self.box.height, self.box.periodic_x,
+                       reach, law.k_n, law.k_t, law.damp, law.tangential_damping_ratio,
+                       law.friction, law.k_n_wall, law.k_t_wall, law.damp_wall,
+                       law.friction_wall, self.dt, spring_dt,
+                       self._chunk_overlap, self._chunk_overlap_grain, self._chunk_wall_force)
+        if self._cross_k.size:
+            add_spills(self._cross_k, self.nbr_j, self._spill, self.force, self.torque)
+
+    def _evaluate_forces(self) -> None:
+        """Forces and torques at the current state, without advancing time or springs
+        (after a change of gravity, external force or state from outside)."""
+        self._kick_drift(0.0, 0.0)
+        self._contact_forces(0.0)
+
+    def set_gravity(self, gravity) -> None:
+        """Change gravity (e.g. turn the cell over) and re-evaluate the forces."""
+        self.gravity[:] = gravity
+        self._evaluate_forces()
+
+    def step(self, n_steps: int = 1) -> None:
+        """Advance ``n_steps`` velocity-Verlet steps; raises DEMError if a guard trips."""
+        if n_steps <= 0:
+            return
+        numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
+        for s in range(n_steps):
+            self._kick_drift(self.dt, 0.5 if s == 0 else 1.0)
+            self.step_count += 1
+            self.time += self.dt
+            if self._chunk_bad_grain.max() >= 0:
+                self._raise_bad_state()
+            if self._chunk_rebuild.any():
+                self.rebuild()
+            self._contact_forces(self.dt)
+            if self._chunk_overlap.max() > self.max_overlap_allowed:
+                self._raise_overlap()
+        kick(self.vel, self.omega, self.force, self.torque, self.inv_mass, self.inv_inertia,
+             0.5 * self.dt, self.chunk_lo)
+
+    # -- guards --------------------------------------------------------------------------
+    def _where(self) -> str:
+        return f"step {self.step_count} (t = {self.time:.6g} s)"
+
+    def _raise_bad_state(self) -> None:
+        c = int(np.argmax(self._chunk_bad_grain >= 0))
+        i = int(self._chunk_bad_grain[c])
+        x, y = self.pos[i]
+        if self._chunk_bad_kind[c] == BAD_NONFINITE:
+            raise DEMError(f"{self._where()}: grain {i} has a non-finite state: position "
+                           f"({x:.6g}, {y:.6g}) m, velocity ({self.vel[i, 0]:.6g}, "
+                           f"{self.vel[i, 1]:.6g}) m/s, spin {self.omega[i]:.6g} rad/s")
+        assert self._chunk_bad_kind[c] == BAD_OUTSIDE
+        raise DEMError(f"{self._where()}: grain {i} left the box: position ({x:.6g}, "
+                       f"{y:.6g}) m, box [0, {self.box.width:.6g}] x [0, "
+                       f"{self.box.height:.6g}] m")
+
+    def _raise_overlap(self) -> None:
+        c = int(np.argmax(self._chunk_overlap))
+        i = int(self._chunk_overlap_grain[c])
+        raise DEMError(f"{self._where()}: grain {i} has an overlap of "
+                       f"{self._chunk_overlap[c] / self.d_ref:.4g} d, above the allowed "
+                       f"{self.max_overlap_allowed / self.d_ref:.4g} d "
+                       "(numerics.max_overlap): the time step is too large or the contacts "
+                       "too soft for these impact speeds")
+
+    @staticmethod
+    def _check_state(pos: np.ndarray, what: str) -> None:
+        if not np.all(np.isfinite(pos)):
+            i = int(np.argmax(~np.all(np.isfinite(pos), axis=1)))
+            raise DEMError(f"{what}: grain {i} has a non-finite position {pos[i]}")
+
+    # -- diagnostics ---------------------------------------------------------------------
+    @property
+    def n_grains(self) -> int:
+        return self.pos.shape[0]
+
+    def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy [J]."""
+        return float(0.5 * np.sum(self.mass * np.sum(self.vel**2, axis=1))
+                     + 0.5 * np.sum(self.inertia * self.omega**2))
+
+    def elastic_energy(self) -> float:
+        """Energy stored in the contact springs [J]."""
+        law = self.law
+        return float(elastic_energy(self.pos, self.radius, self.nbr_start, self.nbr_j,
+                                    self.hist, self.wall_hist, self.box.width,
+                                    self.box.height, self.box.periodic_x, law.k_n, law.k_t,
+                                    law.k_n_wall, law.k_t_wall))
+
+    def potential_energy(self) -> float:
+        """Energy of the buoyant weight in the gravity field [J] (zero at the origin)."""
+        return float(-np.sum(self.buoyant_mass * (self.pos @ self.gravity)))
+
+    def wall_forces(self) -> np.ndarray:
+        """Force the grains exert on each wall (bottom, top, left, right), (4, 2) [N]."""
+        return self._chunk_wall_force.sum(axis=0)
+
+    def max_overlap(self) -> float:
+        """Largest overlap [m] at the last force evaluation."""
+        return float(self._chunk_overlap.max())
+
+    def contact_count(self) -> int:
+        """Number of grain-grain pairs in contact."""
+        i = np.repeat(np.arange(self.n_grains), np.diff(self.nbr_start))
+        d = self.pos[self.nbr_j] - self.pos[i]
+        if self.box.periodic_x:
+            d[:, 0] -= self.box.width * np.rint(d[:, 0] / self.box.width)
+        gap = np.hypot(d[:, 0], d[:, 1]) - self.radius[i] - self.radius[self.nbr_j]
+        return int(np.count_nonzero(gap < 0.0))
+
+    def memory_bytes(self) -> int:
+        """Bytes held by the model's arrays."""
+        return int(sum(a.nbytes for a in vars(self).values() if isinstance(a, np.ndarray)))
+
+    def stable_dt_estimate(self) -> float:
+        """Undamped Verlet stability limit 2 / omega_max for the stiffest, lightest pair."""
+        m_eff = 0.5 * float(self.mass.min())
+        return 2.0 / math.sqrt(self.law.k_n / m_eff)

@@ -1,0 +1,306 @@
+"""Contact forces: linear spring-dashpot normal law, Cundall-Strack tangential spring.
+
+Conventions (2D, x horizontal, y up). For a pair (i, j) the unit normal n points from i to
+j, the tangent is t = (-n_y, n_x). The overlap is delta = r_i + r_j - |x_j - x_i| > 0 in
+contact. The velocity of i's contact point relative to j's is
+
+    v_rel = v_i - v_j + (omega_i r_i + omega_j r_j) t,   v_n = v_rel . n (> 0 approaching),
+                                                          v_t = v_rel . t.
+
+The force on i is  F_i = -f_n n + f_t t  and F_j = -F_i; the torques are r_i f_t on i and
+r_j f_t on j (lever arm the radius, not the radius less half the overlap). Walls are
+the same law with a partner of infinite mass at rest. The tangential spring xi [m] is a
+scalar along t: in 2D that is the Cundall-Strack spring rotated rigidly with the contact.
+
+Time discretisation of the dashpot (see docs/dem.md). A force sampled once per step is
+applied over the whole step, so the jump of the dashpot force when a contact opens or
+closes costs a first-order, phase-dependent error (11 % on e = 0.3 at 20 steps per contact).
+Two measures make it second order (0.4 % at e = 0.3, 20 steps per contact):
+1. impulse weighting: the dashpot acts with the weight w = clamp(delta / (|v_n| dt) + 1/2,
+   0, 1), the fraction of the step the surfaces overlap when they cross at speed v_n;
+2. pair-implicit velocity: the normal dashpot uses the pair's end-of-step approach speed
+   v*, obtained from the predicted speed with this pair's own force change solved
+   implicitly: v* = (p_n - dt/(2 m_eff) (k_n delta - f_old)) / (1 + dt gamma_n w / (2 m_eff)).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = ["contact_law", "compute_forces", "elastic_energy", "WALL_NORMALS"]
+
+# Wall order and their outward normals (from the grain towards the wall).
+# 0: bottom (y = 0), 1: top (y = H), 2: left (x = 0), 3: right (x = W).
+WALL_NORMALS = np.array([[0.0, -1.0], [0.0, 1.0], [-1.0, 0.0], [1.0, 0.0]])
+
+
+@njit(inline="always", cache=True, error_model="numpy")
+def contact_law(delta, p_n, p_t, v_t, xi, f_old, inv_m_eff, gamma_n, inv_den, k_n, k_t,
+                gt_ratio, mu, dt, spring_dt):
+    """One contact's forces over one step.
+
+    Parameters
+    ----------
+    delta : overlap [m] (may be slightly negative: the dashpot's impulse weighting)
+    p_n, p_t : predicted end-of-step normal approach speed and slip speed [m/s]
+    v_t : half-step slip speed [m/s]; advances the tangential spring xi [m] by
+        v_t spring_dt (spring_dt = dt when stepping, 0 when re-evaluating a state)
+    f_old : the pair's normal force at the previous step [N]
+    inv_m_eff : 1 / effective mass [1/kg]; gamma_n : normal damping coefficient [kg/s]
+    inv_den : 1 / (1 + dt gamma_n inv_m_eff / 2), precomputed per pair [1]
+    k_n, k_t : stiffnesses [N/m]; gt_ratio : gamma_t / gamma_n; mu : friction
+    dt : time step [s] (sets the dashpot's impulse weighting); spring_dt [s]
+
+    Returns ``(f_n, f_t, xi_new)``: normal force [N] (repulsive > 0; the dashpot makes it
+    slightly negative as surfaces part), tangential force on i along t [N], updated spring.
+    The tangential force is capped at mu max(f_n, 0) (Coulomb); while sliding the spring
+    holds the force it carries, xi = -f_t / k_t. Without overlap f_t = xi = 0.
+    """
+    half_travel = 0.5 * abs(p_n) * dt
+    spring = k_n * max(delta, 0.0)
+    h = 0.5 * dt * inv_m_eff
+    num = p_n - h * (spring - f_old)
+    if delta >= half_travel:  # overlapping for the whole step (the common case)
+        f_n = spring + gamma_n * num * inv_den
+    elif delta <= -half_travel:
+        f_n = 0.0
+    else:  # surfaces cross during this step: w = fraction of the step in overlap
+        w = 0.5 + 0.5 * delta / half_travel
+        f_n = spring + gamma_n * w * num / (1.0 + h * gamma_n * w)
+    if delta <= 0.0:
+        return f_n, 0.0, 0.0
+    xi = xi + v_t * spring_dt
+    f_t = -(k_t * xi + gt_ratio * gamma_n * p_t)
+    limit = mu * max(f_n, 0.0)
+    if abs(f_t) > limit:
+        f_t = math.copysign(limit, f_t)
+        xi = -f_t / k_t
+    return f_n, f_t, xi
+
+
+@njit(parallel=True, cache=True)
+def compute_forces(pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, force, torque,
+                   nbr_start, nbr_j, hist, wall_hist, near_wall, chunk_lo, spill,
+                   box_w, box_h, periodic, reach,
+                   k_n, k_t, damp, gt_ratio, mu,
+                   k_n_w, k_t_w, damp_w, mu_w, dt, spring_dt,
+                   chunk_overlap, chunk_overlap_grain, chunk_wall_force):
+    """Add contact and wall forces and torques to ``force`` and ``torque``.
+
+    ``hist[k] = (xi, f_n)`` holds each listed pair's tangential spring [m] and last normal
+    force [N]; ``wall_hist[i, wall]`` the same for walls, which are looked at only for the
+    grains flagged in ``near_wall`` (within a skin of a wall when the list was built).
+    ``damp`` = 2 zeta sqrt(k_n): a pair's damping coefficient is damp sqrt(m_eff). ``reach`` [m] bounds |v_n| dt / 2
+    over all pairs (pairs closer than that may feel the impulse-weighted dashpot).
+
+    Grains are processed in the contiguous chunks [chunk_lo[t], chunk_lo[t+1]), one per
+    thread. A chunk writes forces only on its own grains; a pair whose partner j lies in a
+    later chunk stores its reaction in ``spill[k]`` (added afterwards in a fixed order by
+    :func:`granular_rt.dem.neighbors.add_spills`), so results do not depend on scheduling.
+
+    Springs advance with the half-step velocities ``vel``, ``omega``; dashpots use the
+    predicted full-step velocities ``vel_pred``, ``omega_pred``. Per chunk it records the
+    largest overlap [m] and its grain, and the force the grains exert on each wall,
+    ``chunk_wall_force[t, wall, xy]`` [N].
+    """
+    n_chunks = chunk_lo.size - 1
+    # flat views: the kernel indexes 1D arrays with unsigned indices (no wrap-around code)
+    x = pos.reshape(pos.size)
+    v = vel.reshape(vel.size)
+    vp = vel_pred.reshape(vel_pred.size)
+    f = force.reshape(force.size)
+    h = hist.reshape(hist.size)
+    wh = wall_hist.reshape(wall_hist.size)
+    sp = spill.reshape(spill.size)
+    for c in prange(n_chunks):
+        _forces_chunk(c, np.uint64(chunk_lo[c]), np.uint64(chunk_lo[c + 1]), x, v, omega,
+                      vp, omega_pred, radius, inv_mass, f, torque, nbr_start, nbr_j, h, wh,
+                      near_wall, sp, box_w, box_h, periodic, reach, k_n, k_t, damp,
+                      gt_ratio, mu, k_n_w, k_t_w, damp_w, mu_w, dt, spring_dt,
+                      chunk_overlap, chunk_overlap_grain, chunk_wall_force)
+
+
+_1 = np.uint64(1)
+_2 = np.uint64(2)
+_3 = np.uint64(3)
+_8 = np.uint64(8)
+
+
+@njit(cache=True, error_model="numpy")
+def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, torque,
+                  nbr_start, nbr_j, h, wh, near_wall, sp, box_w, box_h, periodic, reach,
+                  k_n, k_t, damp, gt_ratio, mu, k_n_w, k_t_w, damp_w, mu_w, dt, spring_dt,
+                  chunk_overlap, chunk_overlap_grain, chunk_wall_force):
+    """Forces of the grains lo..hi-1 (chunk c) on flat arrays; see :func:`compute_forces`."""
+    max_ov = 0.0
+    max_ov_i = -1
+    quarter_dt2 = 0.25 * dt * dt
+    half_dt = 0.5 * dt
+    for w in range(4):
+        chunk_wall_force[c, w, 0] = 0.0
+        chunk_wall_force[c, w, 1] = 0.0
+    for i in range(lo, hi):
+        ix = _2 * i
+        iy = ix + _1
+        xi_ = x[ix]
+        yi = x[iy]
+        vxi = v[ix]
+        vyi = v[iy]
+        pxi = vp[ix]
+        pyi = vp[iy]
+        ri = radius[i]
+        im_i = inv_mass[i]
+        wri = omega[i] * ri
+        pwri = omega_pred[i] * ri
+        fxi = 0.0
+        fyi = 0.0
+        ti = 0.0
+        for k in range(np.uint64(nbr_start[i]), np.uint64(nbr_start[i + _1])):
+            j = np.uint64(nbr_j[k])
+            jx = _2 * j
+            jy = jx + _1
+            dx = x[jx] - xi_
+            if periodic:
+                dx -= box_w * np.rint(dx / box_w)
+            dy = x[jy] - yi
+            rj = radius[j]
+            rs = ri + rj
+            r2 = dx * dx + dy * dy
+            rr = rs + reach
+            k0 = _2 * k
+            k1 = k0 + _1
+            if r2 >= rr * rr:
+                h[k0] = 0.0
+                h[k1] = 0.0
+                continue
+            dist = math.sqrt(r2)
+            delta = rs - dist
+            dpx = pxi - vp[jx]
+            dpy = pyi - vp[jy]
+            if delta <= 0.0 and (dpx * dpx + dpy * dpy) * quarter_dt2 <= delta * delta:
+                # apart by more than |v_n| dt / 2 (<= |dp| dt / 2): no force this step
+                h[k0] = 0.0
+                h[k1] = 0.0
+                continue
+            inv_dist = 1.0 / dist
+            nx = dx * inv_dist
+            ny = dy * inv_dist
+            dvx = vxi - v[jx]
+            dvy = vyi - v[jy]
+            v_t = -dvx * ny + dvy * nx + wri + omega[j] * rj
+            p_n = dpx * nx + dpy * ny
+            p_t = -dpx * ny + dpy * nx + pwri + omega_pred[j] * rj
+            inv_m_eff = im_i + inv_mass[j]
+            gamma_n = damp / math.sqrt(inv_m_eff)
+            inv_den = 1.0 / (1.0 + half_dt * gamma_n * inv_m_eff)
+            f_n, f_t, xi = contact_law(delta, p_n, p_t, v_t, h[k0], h[k1], inv_m_eff,
+                                       gamma_n, inv_den, k_n, k_t, gt_ratio, mu, dt,
+                                       spring_dt)
+            h[k0] = xi
+            h[k1] = f_n
+            fx = -f_n * nx - f_t * ny
+            fy = -f_n * ny + f_t * nx
+            fxi += fx
+            fyi += fy
+            ti += ri * f_t
+            if j < hi:
+                f[jx] -= fx
+                f[jy] -= fy
+                torque[j] += rj * f_t
+            else:
+                c0 = _3 * k
+                sp[c0] = -fx
+                sp[c0 + _1] = -fy
+                sp[c0 + _2] = rj * f_t
+            if delta > max_ov:
+                max_ov = delta
+                max_ov_i = np.int64(i)
+        # walls: partner at rest with infinite mass; normal n from grain to wall. Only
+        # grains flagged at the last list build (within a skin of a wall) can reach one.
+        if not near_wall[i]:
+            f[ix] += fxi
+            f[iy] += fyi
+            torque[i] += ti
+            continue
+        w0 = _8 * i
+        inv_mi = inv_mass[i]
+        gamma_w = damp_w / math.sqrt(inv_mi)
+        inv_den_w = 1.0 / (1.0 + 0.5 * dt * gamma_w * inv_mi)
+        for w in range(4):
+            if w == 0:
+                delta = ri - yi
+                nx = 0.0
+                ny = -1.0
+            elif w == 1:
+                delta = yi + ri - box_h
+                nx = 0.0
+                ny = 1.0
+            elif w == 2:
+                if periodic:
+                    continue
+                delta = ri - xi_
+                nx = -1.0
+                ny = 0.0
+            else:
+                if periodic:
+                    continue
+                delta = xi_ + ri - box_w
+                nx = 1.0
+                ny = 0.0
+            q0 = w0 + _2 * np.uint64(w)
+            if delta <= -reach:
+                wh[q0] = 0.0
+                wh[q0 + _1] = 0.0
+                continue
+            v_t = -vxi * ny + vyi * nx + wri
+            p_n = pxi * nx + pyi * ny
+            p_t = -pxi * ny + pyi * nx + pwri
+            f_n, f_t, xi = contact_law(delta, p_n, p_t, v_t, wh[q0], wh[q0 + _1], inv_mi,
+                                       gamma_w, inv_den_w, k_n_w, k_t_w, gt_ratio, mu_w, dt,
+                                       spring_dt)
+            wh[q0] = xi
+            wh[q0 + _1] = f_n
+            fx = -f_n * nx - f_t * ny
+            fy = -f_n * ny + f_t * nx
+            fxi += fx
+            fyi += fy
+            ti += ri * f_t
+            chunk_wall_force[c, w, 0] -= fx
+            chunk_wall_force[c, w, 1] -= fy
+            if delta > max_ov:
+                max_ov = delta
+                max_ov_i = np.int64(i)
+        f[ix] += fxi
+        f[iy] += fyi
+        torque[i] += ti
+    chunk_overlap[c] = max_ov
+    chunk_overlap_grain[c] = max_ov_i
+
+
+@njit(cache=True)
+def elastic_energy(pos, radius, nbr_start, nbr_j, hist, wall_hist, box_w, box_h, periodic,
+                   k_n, k_t, k_n_w, k_t_w):
+    """Energy [J] stored in the normal and tangential springs of all contacts and walls."""
+    n = radius.size
+    e = 0.0
+    for i in range(n):
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_j[k]
+            dx = pos[j, 0] - pos[i, 0]
+            if periodic:
+                dx -= box_w * np.rint(dx / box_w)
+            dy = pos[j, 1] - pos[i, 1]
+            delta = radius[i] + radius[j] - math.sqrt(dx * dx + dy * dy)
+            if delta > 0.0:
+                e += 0.5 * k_n * delta * delta + 0.5 * k_t * hist[k, 0] ** 2
+        deltas = (radius[i] - pos[i, 1], pos[i, 1] + radius[i] - box_h,
+                  radius[i] - pos[i, 0], pos[i, 0] + radius[i] - box_w)
+        for w in range(4):
+            if periodic and w >= 2:
+                continue
+            if deltas[w] > 0.0:
+                e += 0.5 * k_n_w * deltas[w] ** 2 + 0.5 * k_t_w * wall_hist[i, w, 0] ** 2
+    return e

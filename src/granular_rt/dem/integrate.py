@@ -1,0 +1,146 @@
+"""Velocity-Verlet integration of translation and rotation.
+
+One step of size dt:  v += dt/2 F/m;  x += dt v;  F = F(x, v);  v += dt/2 F/m  (and the same
+for omega with the torque and I). Velocity-dependent forces (dashpots, drag) are evaluated
+with the predicted full-step velocity v* = v_{n+1/2} + dt/2 F_n/m; with the half-step
+velocity (LAMMPS's choice) the restitution of a contact resolved by 20 steps is off by 11 %
+at e = 0.3, with the prediction by < 1 %. Tangential springs advance with the half-step
+velocity, which is the exact change of the contact point's position over the step. Consecutive steps fuse the closing half kick of
+one step with the opening half kick of the next into a full kick (``kick = 1``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = ["kick_drift", "kick", "BAD_NONE", "BAD_NONFINITE", "BAD_OUTSIDE"]
+
+BAD_NONE = 0
+BAD_NONFINITE = 1
+BAD_OUTSIDE = 2
+
+
+@njit(parallel=True, cache=True)
+def kick_drift(pos, vel, omega, vel_pred, omega_pred, force, torque, inv_mass, inv_inertia,
+               mass, inertia, buoyant_mass, ext_force, has_external, gx, gy, drag_rate, dt,
+               kick_factor,
+               chunk_lo, pos_build, half_skin, box_w, box_h, periodic,
+               chunk_rebuild, chunk_bad_grain, chunk_bad_kind, chunk_speed2):
+    """Kick by ``kick_factor * dt`` with the current forces, drift by dt, predict the
+    full-step velocity v* = v_{n+1/2} + dt/2 F_n/m (used by the dashpots, which makes the
+    damping second-order accurate), then reset the forces to the body forces:
+
+        F_i = (rho_g - rho_f) V_i g + F_ext,i - drag_rate m_i v*_i,   tau_i = -drag_rate I_i w*_i
+
+    (``has_external`` False skips reading the external force array).
+
+    Also records, per chunk, whether a grain moved more than half the skin since the list
+    was built, the first grain with a non-finite state or outside the box, and the largest
+    squared predicted speed [m2/s2].
+    """
+    n_chunks = chunk_lo.size - 1
+    x = pos.reshape(pos.size)
+    v = vel.reshape(vel.size)
+    vp = vel_pred.reshape(vel_pred.size)
+    f = force.reshape(force.size)
+    fe = ext_force.reshape(ext_force.size)
+    xb = pos_build.reshape(pos_build.size)
+    for c in prange(n_chunks):
+        _kick_drift_chunk(c, np.uint64(chunk_lo[c]), np.uint64(chunk_lo[c + 1]), x, v, omega,
+                          vp, omega_pred, f, torque, inv_mass, inv_inertia, mass, inertia,
+                          buoyant_mass, fe, has_external, gx, gy, drag_rate, dt,
+                          kick_factor, xb,
+                          half_skin, box_w, box_h, periodic, chunk_rebuild, chunk_bad_grain,
+                          chunk_bad_kind, chunk_speed2)
+
+
+_1 = np.uint64(1)
+_2 = np.uint64(2)
+
+
+@njit(cache=True, error_model="numpy")
+def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mass,
+                      inv_inertia, mass, inertia, buoyant_mass, fe, has_external, gx, gy,
+                      drag_rate, dt,
+                      kick_factor, xb, half_skin, box_w, box_h, periodic, chunk_rebuild,
+                      chunk_bad_grain, chunk_bad_kind, chunk_speed2):
+    """:func:`kick_drift` for the grains lo..hi-1 on flat arrays."""
+    lim2 = half_skin * half_skin
+    rebuild = 0
+    bad_i = -1
+    bad_kind = BAD_NONE
+    speed2 = 0.0
+    a = kick_factor * dt
+    hdt = 0.5 * dt
+    for i in range(lo, hi):
+        ix = _2 * i
+        iy = ix + _1
+        im = inv_mass[i]
+        ax = f[ix] * im
+        ay = f[iy] * im
+        alpha = torque[i] * inv_inertia[i]
+        vx = v[ix] + a * ax
+        vy = v[iy] + a * ay
+        w = omega[i] + a * alpha
+        px = x[ix] + dt * vx
+        py = x[iy] + dt * vy
+        if periodic:
+            px -= box_w * math.floor(px / box_w)
+        x[ix] = px
+        x[iy] = py
+        v[ix] = vx
+        v[iy] = vy
+        omega[i] = w
+        vpx = vx + hdt * ax
+        vpy = vy + hdt * ay
+        wp = w + hdt * alpha
+        vp[ix] = vpx
+        vp[iy] = vpy
+        omega_pred[i] = wp
+        speed2 = max(speed2, vpx * vpx + vpy * vpy)
+        mb = buoyant_mass[i]
+        fx = mb * gx
+        fy = mb * gy
+        tq = 0.0
+        if has_external:
+            fx += fe[ix]
+            fy += fe[iy]
+        if drag_rate != 0.0:
+            fx -= drag_rate * mass[i] * vpx
+            fy -= drag_rate * mass[i] * vpy
+            tq = -drag_rate * inertia[i] * wp
+        f[ix] = fx
+        f[iy] = fy
+        torque[i] = tq
+        dx = px - xb[ix]
+        if periodic:
+            dx -= box_w * math.floor(dx / box_w + 0.5)
+        dy = py - xb[iy]
+        if dx * dx + dy * dy > lim2:
+            rebuild = 1
+        if bad_i < 0:
+            if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(vx)
+                    and math.isfinite(vy) and math.isfinite(w)):
+                bad_i = np.int64(i)
+                bad_kind = BAD_NONFINITE
+            elif py < 0.0 or py > box_h or (not periodic and (px < 0.0 or px > box_w)):
+                bad_i = np.int64(i)
+                bad_kind = BAD_OUTSIDE
+    chunk_rebuild[c] = rebuild
+    chunk_bad_grain[c] = bad_i
+    chunk_bad_kind[c] = bad_kind
+    chunk_speed2[c] = speed2
+
+
+@njit(parallel=True, cache=True)
+def kick(vel, omega, force, torque, inv_mass, inv_inertia, a, chunk_lo):
+    """v += a F/m, omega += a tau/I  (a [s] is dt/2 for the closing half kick)."""
+    n_chunks = chunk_lo.size - 1
+    for c in prange(n_chunks):
+        for i in range(chunk_lo[c], chunk_lo[c + 1]):
+            vel[i, 0] += a * force[i, 0] * inv_mass[i]
+            vel[i, 1] += a * force[i, 1] * inv_mass[i]
+            omega[i] += a * torque[i] * inv_inertia[i]
