@@ -318,6 +318,16 @@ def load_config(source: str | Path | Mapping | None = None,
     return cfg
 
 
+def _to_yaml_units(value: float, scale: float) -> float:
+    """SI value in the key's units, as short as it can be while loading back exactly."""
+    raw = value / scale
+    for digits in (12, 15, 17):
+        short = float(f"{raw:.{digits}g}")
+        if short * scale == value:
+            return short
+    return raw
+
+
 def config_to_dict(cfg: Config) -> dict:
     """The configuration as YAML-style keys and units (the inverse of :func:`load_config`)."""
     out = {}
@@ -327,8 +337,7 @@ def config_to_dict(cfg: Config) -> dict:
         for f in dataclasses.fields(obj):
             v = getattr(obj, f.name)
             if isinstance(v, float):
-                v = v / f.metadata["scale"]
-                v = float(f"{v:.12g}")
+                v = _to_yaml_units(v, f.metadata["scale"])
             d[_yaml_key(f)] = v
         out[sec.name] = d
     return out
@@ -348,7 +357,7 @@ def describe_config(cfg: Config) -> str:
         for f in dataclasses.fields(obj):
             v = getattr(obj, f.name)
             if isinstance(v, float):
-                v = f"{v / f.metadata['scale']:.6g}"
+                v = f"{_to_yaml_units(v, f.metadata['scale']):.6g}"
             unit = f.metadata["unit"]
             lines.append(f"  {_yaml_key(f):28s} {v!s:>12s}  [{unit}]  {f.metadata['doc']}")
     return "\n".join(lines)

@@ -278,10 +278,10 @@ def settle(dem: DEM, *, gravity: float, tolerance: float, max_time: float,
         if dem.kinetic_energy() < threshold:
             return steps
         if steps * dem.dt > max_time:
+            ke = dem.kinetic_energy() / (dem.n_grains * m_ref * gravity * dem.d_ref)
             raise DEMError(f"settling did not converge: after {steps * dem.dt:.3g} s "
                            f"(packing.settle_max_time) the kinetic energy per grain is "
-                           f"{dem.kinetic_energy() / (dem.n_grains * m_ref * gravity * dem.d_ref):.3g}"
-                           f" m g d, above packing.settle_tolerance = {tolerance:g}")
+                           f"{ke:.3g} m g d, above packing.settle_tolerance = {tolerance:g}")
 
 
 @dataclass(frozen=True)

@@ -161,7 +161,8 @@ class DEM:
 
     # -- stepping ------------------------------------------------------------------------
     def _kick_drift(self, dt: float, kick_factor: float) -> None:
-        kick_drift(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred, self.force, self.torque, self.inv_mass,
+        kick_drift(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred, self.force,
+                   self.torque, self.inv_mass,
                    self.inv_inertia, self.mass, self.inertia, self.buoyant_mass,
                    self.external_force, self.has_external_force, self.gravity[0],
                    self.gravity[1], self.drag_rate,

@@ -12,15 +12,18 @@ r_j f_t on j (lever arm the radius, not the radius less half the overlap). Walls
 the same law with a partner of infinite mass at rest. The tangential spring xi [m] is a
 scalar along t: in 2D that is the Cundall-Strack spring rotated rigidly with the contact.
 
-Time discretisation of the dashpot (see docs/dem.md). A force sampled once per step is
-applied over the whole step, so the jump of the dashpot force when a contact opens or
-closes costs a first-order, phase-dependent error (11 % on e = 0.3 at 20 steps per contact).
-Two measures make it second order (0.4 % at e = 0.3, 20 steps per contact):
-1. impulse weighting: the dashpot acts with the weight w = clamp(delta / (|v_n| dt) + 1/2,
-   0, 1), the fraction of the step the surfaces overlap when they cross at speed v_n;
-2. pair-implicit velocity: the normal dashpot uses the pair's end-of-step approach speed
-   v*, obtained from the predicted speed with this pair's own force change solved
-   implicitly: v* = (p_n - dt/(2 m_eff) (k_n delta - f_old)) / (1 + dt gamma_n w / (2 m_eff)).
+Time discretisation (see docs/dem.md). A force sampled once per step acts over the whole
+step, so the kink of the spring force and the jump of the dashpot force when a contact opens
+or closes cost phase-dependent errors: with plain sampling, restitution at e = 0.3 and 20
+steps per contact is off by up to 11 %, and an elastic gas drifts by 1e-4 of its energy in
+10,000 steps. Two measures make both second order:
+1. in the step where the surfaces cross (|delta| < |v_n| dt / 2) the spring force is its
+   average over the step, k_n (delta + |v_n| dt/2)^2 / (2 |v_n| dt), and the dashpot acts
+   with the weight w = clamp(delta / (|v_n| dt) + 1/2, 0, 1), the fraction of the step in
+   overlap;
+2. the normal dashpot uses the pair's end-of-step approach speed v*, the predicted speed
+   with this pair's own force change solved implicitly:
+   v* = (p_n - dt/(2 m_eff) (f_spring - f_old)) / (1 + dt gamma_n w / (2 m_eff)).
 """
 
 from __future__ import annotations
@@ -60,16 +63,16 @@ def contact_law(delta, p_n, p_t, v_t, xi, f_old, inv_m_eff, gamma_n, inv_den, k_
     holds the force it carries, xi = -f_t / k_t. Without overlap f_t = xi = 0.
     """
     half_travel = 0.5 * abs(p_n) * dt
-    spring = k_n * max(delta, 0.0)
     h = 0.5 * dt * inv_m_eff
-    num = p_n - h * (spring - f_old)
     if delta >= half_travel:  # overlapping for the whole step (the common case)
-        f_n = spring + gamma_n * num * inv_den
+        spring = k_n * delta
+        f_n = spring + gamma_n * (p_n - h * (spring - f_old)) * inv_den
     elif delta <= -half_travel:
         f_n = 0.0
-    else:  # surfaces cross during this step: w = fraction of the step in overlap
+    else:  # surfaces cross during this step: step-averaged spring and dashpot weight
         w = 0.5 + 0.5 * delta / half_travel
-        f_n = spring + gamma_n * w * num / (1.0 + h * gamma_n * w)
+        spring = k_n * (delta + half_travel) ** 2 / (4.0 * half_travel)
+        f_n = spring + gamma_n * w * (p_n - h * (spring - f_old)) / (1.0 + h * gamma_n * w)
     if delta <= 0.0:
         return f_n, 0.0, 0.0
     xi = xi + v_t * spring_dt
@@ -93,7 +96,8 @@ def compute_forces(pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, forc
     ``hist[k] = (xi, f_n)`` holds each listed pair's tangential spring [m] and last normal
     force [N]; ``wall_hist[i, wall]`` the same for walls, which are looked at only for the
     grains flagged in ``near_wall`` (within a skin of a wall when the list was built).
-    ``damp`` = 2 zeta sqrt(k_n): a pair's damping coefficient is damp sqrt(m_eff). ``reach`` [m] bounds |v_n| dt / 2
+    ``damp`` = 2 zeta sqrt(k_n): a pair's damping coefficient is damp sqrt(m_eff).
+    ``reach`` [m] bounds |v_n| dt / 2
     over all pairs (pairs closer than that may feel the impulse-weighted dashpot).
 
     Grains are processed in the contiguous chunks [chunk_lo[t], chunk_lo[t+1]), one per

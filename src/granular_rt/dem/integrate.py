@@ -1,12 +1,12 @@
 """Velocity-Verlet integration of translation and rotation.
 
 One step of size dt:  v += dt/2 F/m;  x += dt v;  F = F(x, v);  v += dt/2 F/m  (and the same
-for omega with the torque and I). Velocity-dependent forces (dashpots, drag) are evaluated
-with the predicted full-step velocity v* = v_{n+1/2} + dt/2 F_n/m; with the half-step
-velocity (LAMMPS's choice) the restitution of a contact resolved by 20 steps is off by 11 %
-at e = 0.3, with the prediction by < 1 %. Tangential springs advance with the half-step
-velocity, which is the exact change of the contact point's position over the step. Consecutive steps fuse the closing half kick of
-one step with the opening half kick of the next into a full kick (``kick = 1``).
+for omega with the torque and I). Consecutive steps fuse the closing half kick of one step
+with the opening half kick of the next into a full kick (``kick_factor = 1``).
+Velocity-dependent forces (dashpots, drag) use the predicted full-step velocity
+v* = v_{n+1/2} + dt/2 F_n/m rather than the half-step velocity (LAMMPS's choice, which
+makes the damping first order); tangential springs advance with the half-step velocity,
+the exact change of the contact point's position. See :mod:`granular_rt.dem.forces`.
 """
 
 from __future__ import annotations

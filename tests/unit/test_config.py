@@ -1,0 +1,102 @@
+"""Config loading: units, defaults, overrides and the error messages for bad input."""
+
+import pytest
+
+from granular_rt.config import (
+    ConfigError,
+    config_to_dict,
+    describe_config,
+    load_config,
+)
+
+
+def test_defaults_are_si_and_round_trip():
+    cfg = load_config()
+    assert cfg.grains.diameter == pytest.approx(140e-6)
+    assert cfg.fluid.viscosity == pytest.approx(1.8e-5)
+    as_yaml = config_to_dict(cfg)
+    assert as_yaml["grains"]["diameter_um"] == 140.0
+    assert load_config(as_yaml) == cfg
+
+
+def test_yaml_file_and_overrides(tmp_path):
+    path = tmp_path / "run.yaml"
+    path.write_text("grains:\n  diameter_um: 80\nfluid:\n  viscosity_mPa_s: 0.9\n")
+    cfg = load_config(path, overrides=["grains.diameter_um=210", "run.seed=3"])
+    assert cfg.grains.diameter == pytest.approx(210e-6)
+    assert cfg.fluid.viscosity == pytest.approx(0.9e-3)
+    assert cfg.run.seed == 3
+
+
+def test_describe_lists_every_key_with_unit():
+    text = describe_config(load_config())
+    assert "diameter_um" in text and "[um]" in text and "viscosity_mPa_s" in text
+
+
+BAD = [
+    ({"grains": {"diamter_um": 80}},
+     "grains.diamter_um: unknown key (did you mean 'diameter_um'?)"),
+    ({"grain": {}}, "grain: unknown section (did you mean 'grains'?)"),
+    ({"grains": {"diameter_um": -5}}, "grains.diameter_um = -5: must be > 0"),
+    ({"grains": {"diameter_um": 0}}, "grains.diameter_um = 0: must be > 0"),
+    ({"grains": {"diameter_um": "big"}}, "grains.diameter_um = 'big': must be a number"),
+    ({"grains": {"density": 0}}, "grains.density = 0: must be > 0"),
+    ({"grains": {"polydispersity": 0.7}}, "grains.polydispersity = 0.7: must be >= 0 and < 0.5"),
+    ({"fluid": {"viscosity_mPa_s": -1}}, "fluid.viscosity_mPa_s = -1: must be > 0"),
+    ({"fluid": {"density": 0}}, "fluid.density = 0: must be > 0"),
+    ({"fluid": {"density": 2000}}, "fluid.density = 2000: must be < grains.density"),
+    ({"fluid": {"compressible": "yes"}}, "fluid.compressible = 'yes': must be true or false"),
+    ({"domain": {"pack_height_d": 500}}, "domain.pack_height_d = 500: must be < domain.height_d"),
+    ({"domain": {"width_d": 1}}, "domain.width_d = 1: must be >= 4"),
+    ({"domain": {"height_d": float("nan")}}, "domain.height_d = nan: must be a finite number"),
+    ({"contact": {"restitution": 1.5}}, "contact.restitution = 1.5: must be > 0 and <= 1"),
+    ({"contact": {"restitution": 0}}, "contact.restitution = 0: must be > 0 and <= 1"),
+    ({"contact": {"friction": -0.1}}, "contact.friction = -0.1: must be >= 0"),
+    ({"contact": {"overlap_target": 0.2}}, "contact.overlap_target = 0.2: must be > 0 and <= 0.05"),
+    ({"contact": {"normal_stiffness": -3}}, "contact.normal_stiffness = -3: must be > 0"),
+    ({"numerics": {"steps_per_contact": 5}}, "numerics.steps_per_contact = 5: must be >= 20"),
+    ({"numerics": {"steps_per_contact": 20.5}},
+     "numerics.steps_per_contact = 20.5: must be an integer"),
+    ({"numerics": {"threads": 0}}, "numerics.threads = 0: must be >= 1"),
+    ({"numerics": {"dt": 0}}, "numerics.dt = 0: must be > 0"),
+    ({"run": {"t_end": 0}}, "run.t_end = 0: must be > 0"),
+    ({"run": {"t_end": -1}}, "run.t_end = -1: must be > 0"),
+    ({"run": {"seed": -1}}, "run.seed = -1: must be >= 0"),
+    ({"run": {"seed": True}}, "run.seed = True: must be an integer"),
+    ({"run": {"t_end": None}}, "run.t_end = null: a value is required"),
+    ({"run": 3}, "run: must be a mapping"),
+]
+
+
+@pytest.mark.parametrize("data, message", BAD, ids=[m.split(":")[0] for _, m in BAD])
+def test_bad_config_names_key_value_and_range(data, message):
+    with pytest.raises(ConfigError) as err:
+        load_config(data)
+    assert message in str(err.value)
+
+
+def test_bad_override_syntax():
+    with pytest.raises(ConfigError, match="must look like section.key=value"):
+        load_config(overrides=["grains.diameter_um"])
+    with pytest.raises(ConfigError, match="the key must be section.key"):
+        load_config(overrides=["diameter_um=3"])
+
+
+def test_bad_files(tmp_path):
+    with pytest.raises(ConfigError, match="cannot read config file"):
+        load_config(tmp_path / "missing.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("grains: [1, 2\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_config(bad)
+    top = tmp_path / "list.yaml"
+    top.write_text("- 1\n- 2\n")
+    with pytest.raises(ConfigError, match="top level must be a mapping"):
+        load_config(top)
+
+
+def test_explicit_dt_above_accuracy_limit_rejected():
+    from granular_rt.packing import contact_law_from_config
+
+    with pytest.raises(ConfigError, match=r"numerics.dt = 0.001: must be <= t_c / steps_per"):
+        contact_law_from_config(load_config({"numerics": {"dt": 1e-3}}))

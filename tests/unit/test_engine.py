@@ -1,0 +1,115 @@
+"""DEM engine mechanics: neighbour list, contact history, periodicity, determinism, guards."""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from granular_rt.dem import Box, DEMError, contact_time
+
+from ..conftest import D, grain_mass, make_dem, make_law
+
+
+def _random_gas(n=400, seed=0, width=40 * D, speed=0.05):
+    rng = np.random.default_rng(seed)
+    side = int(np.ceil(np.sqrt(n)))
+    xs, ys = np.meshgrid(np.arange(side), np.arange(side))
+    pos = (np.c_[xs.ravel(), ys.ravel()][:n] + 0.5) * (width / side)
+    vel = rng.normal(0, speed, (n, 2))
+    diam = D * (1 + 0.1 * (2 * rng.random(n) - 1))
+    return pos, vel, diam, Box(width, width)
+
+
+def _dt():
+    return contact_time(1e3, 0.5 * grain_mass(0.9 * D), 0.5) / 20
+
+
+def test_verlet_list_matches_brute_force():
+    pos, vel, diam, box = _random_gas(speed=0.5)
+    dem = make_dem(pos, vel, law=make_law(k_n=1e3), dt=_dt(), box=box, diameter=diam)
+    dem.step(600)
+    i = np.repeat(np.arange(dem.n_grains), np.diff(dem.nbr_start))
+    listed = set(zip(i.tolist(), dem.nbr_j.tolist(), strict=True))
+    pairs = cKDTree(dem.pos_build).query_pairs(2.2 * D, output_type="ndarray")
+    d = np.hypot(*(dem.pos_build[pairs[:, 1]] - dem.pos_build[pairs[:, 0]]).T)
+    within = d < 0.5 * (diam[pairs[:, 0]] + diam[pairs[:, 1]]) + dem.skin
+    expected = {(int(a), int(b)) for a, b in pairs[within]}
+    assert listed == expected
+    assert dem.n_rebuilds > 1
+
+
+def test_contact_history_survives_rebuild():
+    """A sticking contact keeps its tangential spring when the list is rebuilt."""
+    law = make_law(e=0.5, mu=1.0, k_n=1e3)
+    pos = [[4e-3, 5e-3], [5e-3 - 1e-6, 5e-3]]
+    dem = make_dem(pos, [[0.0, 0.01], [0.0, -0.01]], law=law, dt=_dt())
+    dem.step(3)
+    before = dem.hist.copy()
+    dem.rebuild()
+    assert np.array_equal(dem.hist, before) and before[0, 0] != 0.0
+
+
+def test_periodic_x_wraps_and_interacts_across_the_seam():
+    law = make_law(e=0.9, mu=0.0, k_n=1e3)
+    box = Box(10 * D, 10 * D, periodic_x=True)
+    gap = 0.05 * D
+    pos = [[0.5 * D, 5 * D], [10 * D - 0.5 * D - gap, 5 * D]]
+    dem = make_dem(pos, [[-0.05, 0.0], [0.05, 0.0]], law=law, dt=_dt(), box=box)
+    dem.step(400)
+    # they met across x = 0 and bounced back: grain 0 now moves towards +x
+    assert dem.vel[0, 0] > 0.04 and dem.vel[1, 0] < -0.04
+    assert np.all((dem.pos[:, 0] >= 0) & (dem.pos[:, 0] < box.width))
+
+
+def test_same_chunk_count_is_bit_reproducible():
+    pos, vel, diam, box = _random_gas(seed=4)
+    law = make_law(e=0.5, mu=0.5, k_n=1e3)
+    runs = []
+    for _ in range(2):
+        dem = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam, threads=2)
+        dem.step(500)
+        runs.append(dem.pos.copy())
+    assert np.array_equal(runs[0], runs[1])
+
+
+def test_threads_agree_to_rounding():
+    """Different chunk counts change only the order of a few force sums."""
+    pos, vel, diam, box = _random_gas(seed=5)
+    law = make_law(e=0.5, mu=0.5, k_n=1e3)
+    out = []
+    for threads in (1, 2):
+        dem = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam, threads=threads)
+        dem.step(50)
+        out.append(dem.pos.copy())
+    assert np.allclose(out[0], out[1], rtol=0, atol=1e-12 * D)
+
+
+def test_guard_non_finite():
+    dem = make_dem([[5e-3, 5e-3]], law=make_law(), dt=1e-6)
+    dem.vel[0, 0] = np.nan
+    with pytest.raises(DEMError, match=r"step 1 \(t = 1e-06 s\): grain 0 has a non-finite"):
+        dem.step(5)
+
+
+def test_guard_grain_outside_box():
+    dem = make_dem([[5e-3, 5e-3]], [[0.0, -2e3]], law=make_law(), dt=1e-6)
+    with pytest.raises(DEMError, match=r"grain 0 left the box: position"):
+        dem.step(10)
+
+
+def test_guard_overlap_names_grain_and_value():
+    law = make_law(e=0.5, mu=0.5, k_n=1e3)
+    pos = [[4.5e-3, 5e-3], [5.5e-3 + 1e-6, 5e-3]]
+    dem = make_dem(pos, [[5.0, 0.0], [-5.0, 0.0]], law=law, dt=_dt(), max_overlap=0.05 * D)
+    with pytest.raises(DEMError, match=r"grain \d has an overlap of 0\.\d+ d, above the "
+                                       r"allowed 0\.05 d \(numerics\.max_overlap\)"):
+        dem.step(200)
+
+
+def test_wall_forces_balance_a_resting_grain():
+    k_n = 1e3
+    m = grain_mass()
+    law = make_law(e=0.5, k_n=k_n)
+    dem = make_dem([[5e-3, 0.5 * D - m * 9.81 / k_n]], law=law, dt=_dt(), gravity=(0, -9.81))
+    dem.step(200)
+    assert dem.wall_forces()[0, 1] == pytest.approx(-m * 9.81, rel=1e-4)
+    assert dem.memory_bytes() > 0
