@@ -113,3 +113,29 @@ def test_wall_forces_balance_a_resting_grain():
     dem.step(200)
     assert dem.wall_forces()[0, 1] == pytest.approx(-m * 9.81, rel=1e-4)
     assert dem.memory_bytes() > 0
+
+
+def test_resorting_keeps_the_physics_and_the_history():
+    """Grains renumbered for locality carry their state and contact history with them."""
+    pos, vel, diam, box = _random_gas(seed=6, speed=0.3)
+    law = make_law(e=0.5, mu=0.5, k_n=1e3)
+    plain = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam)
+    mixed = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam)
+    plain.step(200)
+    mixed.step(200)
+    mixed._lag_sorted = -64  # force a re-sort at the next rebuild
+    mixed.rebuild()
+    assert mixed.n_sorts == 1 and not np.array_equal(mixed.grain_id, np.arange(400))
+    # same pairs and the same springs, under the new numbering
+    plain.rebuild()
+    def pairs(dem):
+        own = np.repeat(np.arange(dem.n_grains), np.diff(dem.nbr_start))
+        a, b = dem.grain_id[own], dem.grain_id[dem.nbr_j]
+        return {(min(p, q), max(p, q)): tuple(h) for p, q, h in zip(a, b, dem.hist,
+                                                                    strict=True)}
+    assert pairs(plain) == pairs(mixed)
+    plain.step(100)
+    mixed.step(100)
+    back = np.empty_like(mixed.pos)
+    back[mixed.grain_id] = mixed.pos
+    assert np.allclose(back, plain.pos, rtol=0, atol=1e-9 * D)

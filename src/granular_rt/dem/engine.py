@@ -28,6 +28,7 @@ from .neighbors import (
     count_neighbours,
     crossing_entries,
     fill_neighbours,
+    locality_order,
     transfer_history,
 )
 from .parameters import ContactLaw
@@ -105,6 +106,10 @@ class DEM:
         self.time = 0.0
         self.step_count = 0
         self.n_rebuilds = 0
+        self.n_sorts = 0
+        self.grain_id = np.arange(n, dtype=np.int64)
+        self.lag = 0
+        self._lag_sorted = None
         self.d_ref = float(np.mean(self.diameter)) if n else 1.0
         self._chunk_rebuild = np.zeros(self.n_chunks, dtype=np.int64)
         self._chunk_bad_grain = np.zeros(self.n_chunks, dtype=np.int64)
@@ -125,10 +130,29 @@ class DEM:
         self._evaluate_forces()
 
     # -- neighbour list ------------------------------------------------------------------
+    # per-grain arrays, renumbered together when grains are re-sorted for locality
+    _PER_GRAIN = ("pos", "vel", "omega", "vel_pred", "omega_pred", "diameter", "radius",
+                  "mass", "inertia", "inv_mass", "inv_inertia", "buoyant_mass",
+                  "external_force", "force", "torque", "wall_hist", "grain_id")
+
     def rebuild(self) -> None:
-        """Rebuild the Verlet list, carrying each pair's tangential spring over."""
+        """Rebuild the Verlet list, carrying each pair's tangential spring over.
+
+        Grains are renumbered row by row when the list shows that neighbours have drifted
+        apart in memory (the largest index gap between partners more than doubled since the
+        first build or the last sort): flowing grains would otherwise scatter the force
+        loop's memory accesses. ``grain_id`` keeps each grain's original number; arrays
+        indexed by grain (``external_force`` included) are renumbered with the grains.
+        """
         g = self.grid
         n = self.n_grains
+        old_index = np.arange(n, dtype=np.int64)
+        resort = self._lag_sorted is not None and self.lag > 2 * self._lag_sorted + 64
+        if resort:
+            old_index = locality_order(self.pos, g.ncx, g.ncy, g.cw, g.ch)
+            for name in self._PER_GRAIN:
+                setattr(self, name, np.ascontiguousarray(getattr(self, name)[old_index]))
+            self.n_sorts += 1
         bin_grains(self.pos, g.ncx, g.ncy, g.cw, g.ch, self._cell_start, self._cell_grains)
         counts = np.zeros(n, dtype=np.int64)
         args = (self.pos, self.radius, self.skin, self.box.width, self.box.periodic_x,
@@ -139,8 +163,13 @@ class DEM:
         nbr_j = np.empty(nbr_start[-1], dtype=np.int32)
         fill_neighbours(*args, nbr_start, nbr_j)
         hist = np.empty((nbr_j.size, 2))
-        transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist)
+        transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist,
+                         old_index)
         self.nbr_start, self.nbr_j, self.hist = nbr_start, nbr_j, hist
+        owner = np.repeat(np.arange(n, dtype=np.int64), counts)
+        self.lag = int(np.max(nbr_j - owner)) if nbr_j.size else 0
+        if self._lag_sorted is None or resort:
+            self._lag_sorted = self.lag  # the reference: right after the first build or sort
         self._flag_near_wall()
         self.chunk_lo = balanced_chunks(nbr_start, self.n_chunks)
         self._cross_k = crossing_entries(nbr_start, nbr_j, self.chunk_lo)

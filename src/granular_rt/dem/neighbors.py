@@ -17,6 +17,7 @@ __all__ = [
     "count_neighbours",
     "fill_neighbours",
     "transfer_history",
+    "locality_order",
     "balanced_chunks",
     "crossing_entries",
     "add_spills",
@@ -137,21 +138,36 @@ def fill_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch,
 
 
 @njit(parallel=True, cache=True)
-def transfer_history(old_start, old_j, old_hist, nbr_start, nbr_j, hist):
+def transfer_history(old_start, old_j, old_hist, nbr_start, nbr_j, hist, old_index):
     """Copy each pair's contact history (rows of ``hist``) from the old list to the new one
-    (zeros for pairs that are new to the list)."""
+    (zeros for pairs that are new to the list). ``old_index[i]`` is the old number of the
+    grain now numbered i (grains are renumbered when re-sorted for locality)."""
     n = nbr_start.size - 1
     n_col = hist.shape[1]
     for i in prange(n):
+        oi = old_index[i]
         for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr_j[k]
+            oj = old_index[nbr_j[k]]
+            owner = min(oi, oj)
+            partner = max(oi, oj)
             for col in range(n_col):
                 hist[k, col] = 0.0
-            for q in range(old_start[i], old_start[i + 1]):
-                if old_j[q] == j:
+            for q in range(old_start[owner], old_start[owner + 1]):
+                if old_j[q] == partner:
                     for col in range(n_col):
                         hist[k, col] = old_hist[q, col]
                     break
+
+
+@njit(cache=True)
+def locality_order(pos, ncx, ncy, cw, ch):
+    """Grain order row by row of neighbour cells, by x inside a row (stable)."""
+    n = pos.shape[0]
+    key = np.empty(n)
+    for i in range(n):
+        cy = min(max(int(pos[i, 1] / ch), 0), ncy - 1)
+        key[i] = cy * (ncx * cw) + min(max(pos[i, 0], 0.0), ncx * cw)
+    return np.argsort(key, kind="mergesort")
 
 
 def balanced_chunks(nbr_start: np.ndarray, n_chunks: int) -> np.ndarray:
