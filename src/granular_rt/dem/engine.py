@@ -25,9 +25,8 @@ from .neighbors import (
     add_spills,
     balanced_chunks,
     bin_grains,
-    count_neighbours,
+    build_neighbour_list,
     crossing_entries,
-    fill_neighbours,
     locality_order,
     transfer_history,
 )
@@ -154,14 +153,9 @@ class DEM:
                 setattr(self, name, np.ascontiguousarray(getattr(self, name)[old_index]))
             self.n_sorts += 1
         bin_grains(self.pos, g.ncx, g.ncy, g.cw, g.ch, self._cell_start, self._cell_grains)
-        counts = np.zeros(n, dtype=np.int64)
-        args = (self.pos, self.radius, self.skin, self.box.width, self.box.periodic_x,
-                g.ncx, g.ncy, g.cw, g.ch, self._cell_start, self._cell_grains)
-        count_neighbours(*args, counts)
-        nbr_start = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(counts, out=nbr_start[1:])
-        nbr_j = np.empty(nbr_start[-1], dtype=np.int32)
-        fill_neighbours(*args, nbr_start, nbr_j)
+        nbr_start, nbr_j, counts = build_neighbour_list(
+            self.pos, self.radius, self.skin, self.box.width, self.box.periodic_x, g,
+            self._cell_start, self._cell_grains)
         hist = np.empty((nbr_j.size, 2))
         transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist,
                          old_index)

@@ -14,8 +14,7 @@ from numba import njit, prange
 __all__ = [
     "CellGrid",
     "bin_grains",
-    "count_neighbours",
-    "fill_neighbours",
+    "build_neighbour_list",
     "transfer_history",
     "locality_order",
     "balanced_chunks",
@@ -68,15 +67,17 @@ def _cell_of(x, y, ncx, ncy, cw, ch):
 
 
 @njit(parallel=True, cache=True)
-def count_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch,
-                     cell_start, cell_grains, counts):
-    """counts[i] = number of j > i within r_i + r_j + skin."""
+def _scan_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch, cell_start,
+                     cell_grains, fill, counts, nbr_start, nbr_j):
+    """Visit, for every grain i, the grains j > i within r_i + r_j + skin in the 3 x 3
+    cells around it: count them into ``counts[i]`` or, with ``fill``, store them in
+    ``nbr_j[nbr_start[i]:]`` (both passes visit in the same order)."""
     n = pos.shape[0]
     for i in prange(n):
         xi = pos[i, 0]
         yi = pos[i, 1]
         cx, cy = _cell_of(xi, yi, ncx, ncy, cw, ch)
-        cnt = 0
+        k = nbr_start[i] if fill else 0
         for oy in range(-1, 2):
             ky = cy + oy
             if ky < 0 or ky >= ncy:
@@ -98,43 +99,25 @@ def count_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch,
                     dy = pos[j, 1] - yi
                     rc = radius[i] + radius[j] + skin
                     if dx * dx + dy * dy < rc * rc:
-                        cnt += 1
-        counts[i] = cnt
-
-
-@njit(parallel=True, cache=True)
-def fill_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch,
-                    cell_start, cell_grains, nbr_start, nbr_j):
-    """Fill the CSR list (same traversal order as :func:`count_neighbours`)."""
-    n = pos.shape[0]
-    for i in prange(n):
-        xi = pos[i, 0]
-        yi = pos[i, 1]
-        cx, cy = _cell_of(xi, yi, ncx, ncy, cw, ch)
-        k = nbr_start[i]
-        for oy in range(-1, 2):
-            ky = cy + oy
-            if ky < 0 or ky >= ncy:
-                continue
-            for ox in range(-1, 2):
-                kx = cx + ox
-                if periodic:
-                    kx = kx % ncx
-                elif kx < 0 or kx >= ncx:
-                    continue
-                c = ky * ncx + kx
-                for s in range(cell_start[c], cell_start[c + 1]):
-                    j = cell_grains[s]
-                    if j <= i:
-                        continue
-                    dx = pos[j, 0] - xi
-                    if periodic:
-                        dx -= box_w * np.rint(dx / box_w)
-                    dy = pos[j, 1] - yi
-                    rc = radius[i] + radius[j] + skin
-                    if dx * dx + dy * dy < rc * rc:
-                        nbr_j[k] = j
+                        if fill:
+                            nbr_j[k] = j
                         k += 1
+        if not fill:
+            counts[i] = k
+
+
+def build_neighbour_list(pos, radius, skin, box_w, periodic, grid, cell_start, cell_grains):
+    """The half Verlet list in CSR form: (nbr_start (N+1,), nbr_j (M,) int32, counts)."""
+    n = pos.shape[0]
+    args = (pos, radius, skin, box_w, periodic, grid.ncx, grid.ncy, grid.cw, grid.ch,
+            cell_start, cell_grains)
+    counts = np.zeros(n, dtype=np.int64)
+    nbr_start = np.zeros(n + 1, dtype=np.int64)
+    _scan_neighbours(*args, False, counts, nbr_start, np.zeros(0, dtype=np.int32))
+    np.cumsum(counts, out=nbr_start[1:])
+    nbr_j = np.empty(nbr_start[-1], dtype=np.int32)
+    _scan_neighbours(*args, True, counts, nbr_start, nbr_j)
+    return nbr_start, nbr_j, counts
 
 
 @njit(parallel=True, cache=True)
