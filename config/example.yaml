@@ -23,4 +23,4 @@ numerics:
   skin: 0.3               # Verlet skin [d]
 run:
   seed: 0
-  t_end: 0.01             # [s] after release
+  t_end: 0.03             # [s] after release (the pack falls ~30 d of its 50 d gap)
