@@ -57,7 +57,8 @@ def test_tangential_force_within_coulomb_limit(delta, p_n, p_t, v_t, xi, f_old, 
     dt = contact_time(k_n, m_eff, e) / 20
     inv_den = 1.0 / (1.0 + 0.5 * dt * gamma_n / m_eff)
     f_n, f_t, xi_new = contact_law(delta, p_n, p_t, v_t, xi, f_old, 1.0 / m_eff, gamma_n,
-                                   inv_den, law.k_n, law.k_t, law.tangential_damping_ratio,
+                                   inv_den, law.k_n, law.k_t, 1.0 / law.k_t,
+                                   law.tangential_damping_ratio,
                                    mu, dt, dt)
     assert abs(f_t) <= mu * max(f_n, 0.0) * (1 + 1e-12) + 1e-300
     if delta <= 0.0:

@@ -42,7 +42,7 @@ WALL_NORMALS = np.array([[0.0, -1.0], [0.0, 1.0], [-1.0, 0.0], [1.0, 0.0]])
 
 @njit(inline="always", cache=True, error_model="numpy")
 def contact_law(delta, p_n, p_t, v_t, xi, f_old, inv_m_eff, gamma_n, inv_den, k_n, k_t,
-                gt_ratio, mu, dt, spring_dt):
+                inv_k_t, gt_ratio, mu, dt, spring_dt):
     """One contact's forces over one step.
 
     Parameters
@@ -54,7 +54,8 @@ def contact_law(delta, p_n, p_t, v_t, xi, f_old, inv_m_eff, gamma_n, inv_den, k_
     f_old : the pair's normal force at the previous step [N]
     inv_m_eff : 1 / effective mass [1/kg]; gamma_n : normal damping coefficient [kg/s]
     inv_den : 1 / (1 + dt gamma_n inv_m_eff / 2), precomputed per pair [1]
-    k_n, k_t : stiffnesses [N/m]; gt_ratio : gamma_t / gamma_n; mu : friction
+    k_n, k_t : stiffnesses [N/m]; inv_k_t = 1 / k_t [m/N]
+    gt_ratio : gamma_t / gamma_n; mu : friction
     dt : time step [s] (sets the dashpot's impulse weighting); spring_dt [s]
 
     Returns ``(f_n, f_t, xi_new)``: normal force [N] (repulsive > 0; the dashpot makes it
@@ -80,7 +81,7 @@ def contact_law(delta, p_n, p_t, v_t, xi, f_old, inv_m_eff, gamma_n, inv_den, k_
     limit = mu * max(f_n, 0.0)
     if abs(f_t) > limit:
         f_t = math.copysign(limit, f_t)
-        xi = -f_t / k_t
+        xi = -f_t * inv_k_t  # a product: LLVM computes this branch unconditionally
     return f_n, f_t, xi
 
 
@@ -143,6 +144,8 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
     max_ov_i = -1
     quarter_dt2 = 0.25 * dt * dt
     half_dt = 0.5 * dt
+    half_w = 0.5 * box_w if periodic else np.inf
+    inv_k_t = 1.0 / k_t
     for w in range(4):
         chunk_wall_force[c, w, 0] = 0.0
         chunk_wall_force[c, w, 1] = 0.0
@@ -167,8 +170,13 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
             jx = _2 * j
             jy = jx + _1
             dx = x[jx] - xi_
-            if periodic:
-                dx -= box_w * np.rint(dx / box_w)
+            # minimum image (positions are wrapped into [0, W)); half_w = inf if not
+            # periodic. Compares, not rint(dx / W): LLVM if-converts this branch, and a
+            # division per pair in the non-periodic case cost ~40 % of the loop.
+            if dx > half_w:
+                dx -= box_w
+            elif dx < -half_w:
+                dx += box_w
             dy = x[jy] - yi
             rj = radius[j]
             rs = ri + rj
@@ -201,7 +209,7 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
             gamma_n = damp / math.sqrt(inv_m_eff)
             inv_den = 1.0 / (1.0 + half_dt * gamma_n * inv_m_eff)
             f_n, f_t, xi = contact_law(delta, p_n, p_t, v_t, h[k0], h[k1], inv_m_eff,
-                                       gamma_n, inv_den, k_n, k_t, gt_ratio, mu, dt,
+                                       gamma_n, inv_den, k_n, k_t, inv_k_t, gt_ratio, mu, dt,
                                        spring_dt)
             h[k0] = xi
             h[k1] = f_n
@@ -263,7 +271,8 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
             p_n = pxi * nx + pyi * ny
             p_t = -pxi * ny + pyi * nx + pwri
             f_n, f_t, xi = contact_law(delta, p_n, p_t, v_t, wh[q0], wh[q0 + _1], inv_mi,
-                                       gamma_w, inv_den_w, k_n_w, k_t_w, gt_ratio, mu_w, dt,
+                                       gamma_w, inv_den_w, k_n_w, k_t_w, 1.0 / k_t_w, gt_ratio,
+                                       mu_w, dt,
                                        spring_dt)
             wh[q0] = xi
             wh[q0 + _1] = f_n

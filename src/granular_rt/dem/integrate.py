@@ -75,6 +75,9 @@ def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mas
     speed2 = 0.0
     a = kick_factor * dt
     hdt = 0.5 * dt
+    wrap_hi = box_w if periodic else np.inf
+    wrap_lo = 0.0 if periodic else -np.inf
+    half_w = 0.5 * box_w if periodic else np.inf
     for i in range(lo, hi):
         ix = _2 * i
         iy = ix + _1
@@ -87,8 +90,12 @@ def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mas
         w = omega[i] + a * alpha
         px = x[ix] + dt * vx
         py = x[iy] + dt * vy
-        if periodic:
-            px -= box_w * math.floor(px / box_w)
+        # wrap into [0, W) (a grain moves far less than W per step); compares rather
+        # than floor(px / W), which LLVM would compute for every grain (see forces.py)
+        if px >= wrap_hi:
+            px -= box_w
+        elif px < wrap_lo:
+            px += box_w
         x[ix] = px
         x[iy] = py
         v[ix] = vx
@@ -116,8 +123,10 @@ def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mas
         f[iy] = fy
         torque[i] = tq
         dx = px - xb[ix]
-        if periodic:
-            dx -= box_w * math.floor(dx / box_w + 0.5)
+        if dx > half_w:
+            dx -= box_w
+        elif dx < -half_w:
+            dx += box_w
         dy = py - xb[iy]
         if dx * dx + dy * dy > lim2:
             rebuild = 1
