@@ -33,6 +33,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .geometry import min_image
+
 __all__ = ["contact_law", "compute_forces", "elastic_energy", "WALL_NORMALS"]
 
 # Wall order and their outward normals (from the grain towards the wall).
@@ -169,14 +171,7 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
             j = np.uint64(nbr_j[k])
             jx = _2 * j
             jy = jx + _1
-            dx = x[jx] - xi_
-            # minimum image (positions are wrapped into [0, W)); half_w = inf if not
-            # periodic. Compares, not rint(dx / W): LLVM if-converts this branch, and a
-            # division per pair in the non-periodic case cost ~40 % of the loop.
-            if dx > half_w:
-                dx -= box_w
-            elif dx < -half_w:
-                dx += box_w
+            dx = min_image(x[jx] - xi_, box_w, half_w)
             dy = x[jy] - yi
             rj = radius[j]
             rs = ri + rj
@@ -299,12 +294,11 @@ def elastic_energy(pos, radius, nbr_start, nbr_j, hist, wall_hist, box_w, box_h,
     """Energy [J] stored in the normal and tangential springs of all contacts and walls."""
     n = radius.size
     e = 0.0
+    half_w = 0.5 * box_w if periodic else np.inf
     for i in range(n):
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_j[k]
-            dx = pos[j, 0] - pos[i, 0]
-            if periodic:
-                dx -= box_w * np.rint(dx / box_w)
+            dx = min_image(pos[j, 0] - pos[i, 0], box_w, half_w)
             dy = pos[j, 1] - pos[i, 1]
             delta = radius[i] + radius[j] - math.sqrt(dx * dx + dy * dy)
             if delta > 0.0:

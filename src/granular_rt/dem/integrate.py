@@ -16,6 +16,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .geometry import min_image, wrap
+
 __all__ = ["kick_drift", "kick", "BAD_NONE", "BAD_NONFINITE", "BAD_OUTSIDE"]
 
 BAD_NONE = 0
@@ -90,12 +92,7 @@ def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mas
         w = omega[i] + a * alpha
         px = x[ix] + dt * vx
         py = x[iy] + dt * vy
-        # wrap into [0, W) (a grain moves far less than W per step); compares rather
-        # than floor(px / W), which LLVM would compute for every grain (see forces.py)
-        if px >= wrap_hi:
-            px -= box_w
-        elif px < wrap_lo:
-            px += box_w
+        px = wrap(px, box_w, wrap_lo, wrap_hi)
         x[ix] = px
         x[iy] = py
         v[ix] = vx
@@ -122,11 +119,7 @@ def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mas
         f[ix] = fx
         f[iy] = fy
         torque[i] = tq
-        dx = px - xb[ix]
-        if dx > half_w:
-            dx -= box_w
-        elif dx < -half_w:
-            dx += box_w
+        dx = min_image(px - xb[ix], box_w, half_w)
         dy = py - xb[iy]
         if dx * dx + dy * dy > lim2:
             rebuild = 1

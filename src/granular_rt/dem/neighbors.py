@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .geometry import min_image
+
 __all__ = [
     "CellGrid",
     "bin_grains",
@@ -73,6 +75,7 @@ def _scan_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch, cell_
     cells around it: count them into ``counts[i]`` or, with ``fill``, store them in
     ``nbr_j[nbr_start[i]:]`` (both passes visit in the same order)."""
     n = pos.shape[0]
+    half_w = 0.5 * box_w if periodic else np.inf
     for i in prange(n):
         xi = pos[i, 0]
         yi = pos[i, 1]
@@ -93,9 +96,7 @@ def _scan_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch, cell_
                     j = cell_grains[s]
                     if j <= i:
                         continue
-                    dx = pos[j, 0] - xi
-                    if periodic:
-                        dx -= box_w * np.rint(dx / box_w)
+                    dx = min_image(pos[j, 0] - xi, box_w, half_w)
                     dy = pos[j, 1] - yi
                     rc = radius[i] + radius[j] + skin
                     if dx * dx + dy * dy < rc * rc:
