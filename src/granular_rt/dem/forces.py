@@ -183,15 +183,21 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
                 h[k0] = 0.0
                 h[k1] = 0.0
                 continue
-            dist = math.sqrt(r2)
-            delta = rs - dist
             dpx = pxi - vp[jx]
             dpy = pyi - vp[jy]
-            if delta <= 0.0 and (dpx * dpx + dpy * dpy) * quarter_dt2 <= delta * delta:
-                # apart by more than |v_n| dt / 2 (<= |dp| dt / 2): no force this step
-                h[k0] = 0.0
-                h[k1] = 0.0
-                continue
+            rs2 = rs * rs
+            if r2 > rs2:
+                # apart by gap = dist - rs: the dashpot's weighting needs gap < |v_n| dt/2
+                # <= |dp| dt/2. Tested without a square root, as gap (dist + rs) = r2 - rs^2
+                # and dist + rs < 2 rs + reach: most near pairs leave here.
+                g2 = r2 - rs2
+                e = 2.0 * rs + reach
+                if g2 * g2 >= (dpx * dpx + dpy * dpy) * quarter_dt2 * e * e:
+                    h[k0] = 0.0
+                    h[k1] = 0.0
+                    continue
+            dist = math.sqrt(r2)
+            delta = rs - dist
             inv_dist = 1.0 / dist
             nx = dx * inv_dist
             ny = dy * inv_dist
