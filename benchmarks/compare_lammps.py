@@ -47,7 +47,8 @@ def write_lammps_data(path: Path, pos, diam, density, width, height):
     path.write_text("\n".join(lines) + "\n")
 
 
-def run_lammps(n_grains: int, steps: int, threads: int, cache: Path) -> dict:
+def run_lammps(n_grains: int, steps: int, threads: int, cache: Path,
+               skin: float | None = None) -> dict:
     """Run the LAMMPS twin; returns its throughput and total mass."""
     from granular_rt.dem import sphere_mass
     from granular_rt.packing import contact_law_from_config
@@ -56,7 +57,7 @@ def run_lammps(n_grains: int, steps: int, threads: int, cache: Path) -> dict:
     if lmp is None:
         raise SystemExit("LAMMPS not found: apt-get install lammps")
     pos, diam, _ = ours.build_pack(n_grains, cache)
-    cfg = ours.standard_config(n_grains, threads)
+    cfg = ours.standard_config(n_grains, threads, skin)
     law, dt, _ = contact_law_from_config(cfg)
     d = cfg.grains.diameter
     m = float(sphere_mass(np.array(d), cfg.grains.density))
@@ -99,10 +100,12 @@ def main(argv=None) -> dict:
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--cache", type=Path, default=HERE / "out")
+    ap.add_argument("--skin", type=float, default=None, help="Verlet skin [d], both codes")
     args = ap.parse_args(argv)
+    skin = ["--skin", str(args.skin)] if args.skin else []
     mine = ours.main(["--grains", str(args.grains), "--steps", str(args.steps), "--threads",
-                      str(args.threads), "--cache", str(args.cache)])
-    theirs = run_lammps(args.grains, args.steps, args.threads, args.cache)
+                      str(args.threads), "--cache", str(args.cache), *skin])
+    theirs = run_lammps(args.grains, args.steps, args.threads, args.cache, args.skin)
     result = {
         "grains": mine["grains"], "steps": args.steps, "threads": args.threads,
         "granular_rt_particle_steps_per_second": mine["particle_steps_per_second"],
@@ -111,6 +114,7 @@ def main(argv=None) -> dict:
                          / theirs["particle_steps_per_second"], 2),
         "granular_rt_seconds": mine["seconds"], "lammps_seconds": theirs["seconds"],
         "mass_check": round(theirs["total_mass"] / theirs["our_total_mass"], 6),
+        "skin_d": mine["skin_d"],
     }
     print(json.dumps(result))
     return result

@@ -26,7 +26,7 @@ import numpy as np
 WIDTH_D = 400.0
 
 
-def standard_config(n_grains: int, threads: int):
+def standard_config(n_grains: int, threads: int, skin: float | None = None):
     """The benchmark's configuration: pack height from N at the pack's density."""
     from granular_rt.config import load_config
 
@@ -35,7 +35,7 @@ def standard_config(n_grains: int, threads: int):
         "domain": {"width_d": WIDTH_D, "height_d": 2.5 * pack_height_d + 10,
                    "pack_height_d": pack_height_d},
         "contact": {"restitution": 0.5, "friction": 0.5},
-        "numerics": {"threads": threads},
+        "numerics": {"threads": threads, **({"skin": skin} if skin else {})},
         "packing": {"settle_tolerance": 1e-6},
         "run": {"seed": 1},
     })
@@ -66,6 +66,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--cache", type=Path, default=None, help="folder to keep built packs in")
+    ap.add_argument("--skin", type=float, default=None, help="Verlet skin [d] (default: config)")
     args = ap.parse_args(argv)
 
     import numba
@@ -74,7 +75,7 @@ def main(argv=None) -> dict:
     from granular_rt.packing import dem_from_config
 
     pos, diam, build_s = build_pack(args.grains, args.cache)
-    cfg = standard_config(args.grains, args.threads)
+    cfg = standard_config(args.grains, args.threads, args.skin)
     t0 = time.perf_counter()
     dem = dem_from_config(cfg, pos, diam)
     dem.step(5)  # JIT compilation (cached on disk after the first run) and first list build
@@ -97,6 +98,7 @@ def main(argv=None) -> dict:
         "model_bytes_per_grain": round(dem.memory_bytes() / dem.n_grains, 1),
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
         "dt": dem.dt,
+        "skin_d": cfg.numerics.skin,
         "machine": f"{platform.processor() or platform.machine()}, {platform.python_version()}",
     }
     print(json.dumps(result))
