@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
-from granular_rt.dem import DEM, Box, ContactLaw, contact_time, sphere_mass
+from granular_rt.dem import DEM, Box, ContactLaw, sphere_mass
 
 D = 1e-3  # grain diameter used by the small analytic tests [m]
 RHO = 1000.0  # grain density [kg/m3]
@@ -45,8 +44,3 @@ def contact_interval(t, gap):
     t_in = t[k_in] + (t[k_in + 1] - t[k_in]) * gap[k_in] / (gap[k_in] - gap[k_in + 1])
     t_out = t[k_out] + (t[k_out + 1] - t[k_out]) * -gap[k_out] / (gap[k_out + 1] - gap[k_out])
     return float(t_in), float(t_out)
-
-
-@pytest.fixture
-def contact_time_of():
-    return contact_time

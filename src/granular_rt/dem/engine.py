@@ -291,10 +291,6 @@ class DEM:
                                     self.box.height, self.box.periodic_x, law.k_n, law.k_t,
                                     law.k_n_wall, law.k_t_wall))
 
-    def potential_energy(self) -> float:
-        """Energy of the buoyant weight in the gravity field [J] (zero at the origin)."""
-        return float(-np.sum(self.buoyant_mass * (self.pos @ self.gravity)))
-
     def wall_forces(self) -> np.ndarray:
         """Force the grains exert on each wall (bottom, top, left, right), (4, 2) [N]."""
         return self._chunk_wall_force.sum(axis=0)
@@ -315,8 +311,3 @@ class DEM:
     def memory_bytes(self) -> int:
         """Bytes held by the model's arrays."""
         return int(sum(a.nbytes for a in vars(self).values() if isinstance(a, np.ndarray)))
-
-    def stable_dt_estimate(self) -> float:
-        """Undamped Verlet stability limit 2 / omega_max for the stiffest, lightest pair."""
-        m_eff = 0.5 * float(self.mass.min())
-        return 2.0 / math.sqrt(self.law.k_n / m_eff)

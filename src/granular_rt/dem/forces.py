@@ -35,11 +35,10 @@ from numba import njit, prange
 
 from .geometry import min_image
 
-__all__ = ["contact_law", "compute_forces", "elastic_energy", "WALL_NORMALS"]
+__all__ = ["contact_law", "compute_forces", "elastic_energy"]
 
-# Wall order and their outward normals (from the grain towards the wall).
+# Walls, in the order of ``wall_hist`` and ``chunk_wall_force``:
 # 0: bottom (y = 0), 1: top (y = H), 2: left (x = 0), 3: right (x = W).
-WALL_NORMALS = np.array([[0.0, -1.0], [0.0, 1.0], [-1.0, 0.0], [1.0, 0.0]])
 
 
 @njit(inline="always", cache=True, error_model="numpy")
