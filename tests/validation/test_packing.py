@@ -73,11 +73,12 @@ def test_settled_pack_bottom_wall_carries_buoyant_weight(side):
                           drag_rate=settle_drag_rate(cfg, law))
     settle(dem, gravity=G, tolerance=1e-6, max_time=0.2)
     # the settling drag would carry part of the weight of a creeping pack: switch it off
-    # and average the wall force over 20 contact times (momentum balance: the average
-    # equals the weight up to the change of momentum over the window)
+    # and average the wall force over ~100 contact times, several periods of the pack's
+    # slowest mode (momentum balance: the average equals the weight up to the change of
+    # momentum over the window; measured 3e-4 and 6e-4 of the weight)
     dem.drag_rate = 0.0
     samples = []
-    for _ in range(40):
+    for _ in range(200):
         dem.step(10)
         samples.append(-dem.wall_forces()[0, 1])
     weight = np.sum(dem.buoyant_mass) * G
