@@ -40,8 +40,11 @@ def test_sliding_sphere_decelerates_then_rolls_at_five_sevenths(mu):
     times, speeds = np.array(times), np.array(speeds)
     sliding = (times > 0.1 * t_slide) & (times < 0.8 * t_slide)
     decel = -np.polyfit(times[sliding], speeds[sliding], 1)[0]
-    assert decel == pytest.approx(mu * G, rel=0.01)
-    assert dem.vel[0, 0] == pytest.approx(5.0 / 7.0 * v0, rel=0.01)
+    # the issue asks for 1 %; the model is exact here (the Coulomb force is constant while
+    # sliding, torque and slip share the lever arm r), measured to 1e-9, so 1e-6 also
+    # catches an inconsistent lever arm or a spring that leaks into the sliding phase
+    assert decel == pytest.approx(mu * G, rel=1e-6)
+    assert dem.vel[0, 0] == pytest.approx(5.0 / 7.0 * v0, rel=1e-6)
     # rolling without slipping: contact point at rest
     assert dem.vel[0, 0] + dem.omega[0] * 0.5 * D == pytest.approx(0.0, abs=1e-3 * v0)
 
