@@ -166,7 +166,7 @@ class DEM:
             self._lag_sorted = self.lag  # the reference: right after the first build or sort
         self._flag_near_wall()
         self.chunk_lo = balanced_chunks(nbr_start, self.n_chunks)
-        self._cross_k = crossing_entries(nbr_start, nbr_j, self.chunk_lo)
+        self._cross_k = crossing_entries(owner, nbr_j, self.chunk_lo)
         self._spill = np.zeros((nbr_j.size if self.n_chunks > 1 else 0, 3))
         self.pos_build = self.pos.copy()
         self.n_rebuilds += 1

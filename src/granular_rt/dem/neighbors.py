@@ -164,27 +164,11 @@ def balanced_chunks(nbr_start: np.ndarray, n_chunks: int) -> np.ndarray:
     return np.maximum.accumulate(lo)
 
 
-@njit(cache=True)
-def crossing_entries(nbr_start, nbr_j, chunk_lo):
-    """List entries k whose partner j lies beyond the chunk of their owner i."""
-    n_chunks = chunk_lo.size - 1
-    count = 0
-    for c in range(n_chunks):
-        hi = chunk_lo[c + 1]
-        for i in range(chunk_lo[c], hi):
-            for k in range(nbr_start[i], nbr_start[i + 1]):
-                if nbr_j[k] >= hi:
-                    count += 1
-    out = np.empty(count, dtype=np.int64)
-    count = 0
-    for c in range(n_chunks):
-        hi = chunk_lo[c + 1]
-        for i in range(chunk_lo[c], hi):
-            for k in range(nbr_start[i], nbr_start[i + 1]):
-                if nbr_j[k] >= hi:
-                    out[count] = k
-                    count += 1
-    return out
+def crossing_entries(owner: np.ndarray, nbr_j: np.ndarray, chunk_lo: np.ndarray) -> np.ndarray:
+    """List entries k (in list order) whose partner j lies beyond the chunk of their owner
+    ``owner[k]``."""
+    chunk_hi = chunk_lo[np.searchsorted(chunk_lo, owner, side="right")]
+    return np.nonzero(nbr_j >= chunk_hi)[0]
 
 
 @njit(cache=True)
