@@ -77,6 +77,17 @@ class Fluid:
     viscosity: float = param(0.018, "mPa s", "dynamic viscosity mu", key="viscosity_mPa_s",
                              scale=1e-3, gt=0.0, le=1e6)
     compressible: bool = param(True, "-", "ideal gas (true) or incompressible liquid (false)")
+    porosity_mapping: str = param("equivalent_3d", "-", "2D -> 3D solid fraction rule: "
+                                  "equivalent_3d (s3 = 0.8574 s2^1.5) or hele_shaw "
+                                  "(s3 = 2 s2 / 3)", choices=("equivalent_3d", "hele_shaw"))
+    permeability_closure: str = param("carman_kozeny_stokes", "-", "permeability: "
+                                      "carman_kozeny_stokes (Carman-Kozeny, Stokes drag when "
+                                      "dilute) or carman_kozeny",
+                                      choices=("carman_kozeny_stokes", "carman_kozeny"))
+    porosity_max: float = param(0.99, "1", "porosity cap Phi_max of the pressure equation",
+                                gt=0.5, lt=1.0)
+    pressure_initial: float = param(101325.0, "Pa", "initial absolute gas pressure P0 "
+                                    "(compressible only)", gt=0.0, le=1e9)
 
 
 @dataclass(frozen=True)
@@ -122,6 +133,14 @@ class Numerics:
     skin: float = param(0.3, "d", "Verlet-list skin", gt=0.0, le=2.0)
     max_overlap: float = param(0.05, "d", "guard: stop if any overlap exceeds this", gt=0.0,
                                le=0.5)
+    pressure_cell: float = param(2.0, "d", "pressure-grid cell size Delta", ge=1.0, le=100.0)
+    coupling_interval: int | None = param(None, "1", "DEM steps per fluid solve (null: "
+                                          "chosen from the grains' speed and drag time)",
+                                          ge=1, le=100000, optional=True)
+    coupling_max_travel: float = param(0.02, "d", "automatic coupling interval: largest "
+                                       "grain travel between fluid solves", gt=0.0, le=0.5)
+    pressure_tolerance: float = param(1e-8, "1", "relative residual of each pressure solve",
+                                      gt=0.0, le=1e-3)
     threads: int | None = param(None, "1", "numba threads (null: all cores); results are "
                                 "reproducible for a fixed thread count", ge=1, le=1024,
                                 optional=True)
@@ -250,6 +269,15 @@ def _check_consistency(cfg: Config) -> None:
     if cfg.fluid.density >= cfg.grains.density:
         raise ConfigError(f"fluid.density = {cfg.fluid.density:g}: must be < grains.density = "
                           f"{cfg.grains.density:g} kg/m3 (grains must sink)")
+    n_x = cfg.domain.width_d / cfg.numerics.pressure_cell
+    if cfg.domain.periodic_x and round(n_x) < 3:
+        raise ConfigError(f"numerics.pressure_cell = {cfg.numerics.pressure_cell:g}: a periodic "
+                          f"cell {cfg.domain.width_d:g} d wide needs at least 3 pressure cells "
+                          f"across (pressure_cell <= {cfg.domain.width_d / 2.5:g} d)")
+    if cfg.numerics.pressure_cell > min(cfg.domain.width_d, cfg.domain.height_d):
+        raise ConfigError(f"numerics.pressure_cell = {cfg.numerics.pressure_cell:g}: must not "
+                          f"exceed the cell's width and height ("
+                          f"{min(cfg.domain.width_d, cfg.domain.height_d):g} d)")
     d_max = 1.0 + cfg.grains.polydispersity
     if cfg.domain.width_d < 2 * d_max:
         raise ConfigError(f"domain.width_d = {cfg.domain.width_d:g}: must hold at least two of "

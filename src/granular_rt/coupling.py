@@ -1,0 +1,252 @@
+"""Two-way coupling of the DEM grains and the Darcy-scale pore fluid (DESIGN section 3).
+
+Every n_f DEM steps the grains are deposited on the pressure grid (:mod:`granular_rt.fluid.
+deposition`), the pressure is advanced (compressible gas) or solved (incompressible liquid),
+and each grain receives the seepage force
+
+    F_i = -V_i sum_c w_ic grad(P)_c / (1 - Phi_c)        [N]
+
+with the bilinear weights w_ic it was deposited with, so the force the grains of a cell
+receive is exactly -(their volume / (1 - Phi_c)) grad(P)_c. The force is held over the next
+n_f steps. The default n_f keeps the fastest grain's travel between solves below
+``max_travel`` d and the interval below a quarter of the shortest drag relaxation time
+rho_g kappa (1 - Phi) / (mu Phi) of any occupied cell (the lagged drag is explicit).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .config import Config
+from .dem import DEM
+from .fluid import (
+    CompressibleSolver,
+    FluidError,
+    IncompressibleSolver,
+    PressureGrid,
+    permeability,
+    porosity_from_area_fraction,
+)
+from .fluid.deposition import GrainDeposit, cic_stencil
+from .fluid.linear import SolveFailed
+from .fluid.operators import cell_gradient
+
+__all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
+
+
+@njit(cache=True)
+def seepage_force(pos, diameter, nx, ny, dx, dy, periodic_x, force_per_volume, out):
+    """out_i = -V_i sum_c w_ic g_c with g_c = grad(P)_c / (1 - Phi_c) [Pa/m] ((n_cells, 2))."""
+    for i in range(pos.shape[0]):
+        d = diameter[i]
+        v = math.pi * d * d * d / 6.0
+        c00, c10, c01, c11, w00, w10, w01, w11 = cic_stencil(
+            pos[i, 0], pos[i, 1], nx, ny, dx, dy, periodic_x)
+        gx = (w00 * force_per_volume[c00, 0] + w10 * force_per_volume[c10, 0]
+              + w01 * force_per_volume[c01, 0] + w11 * force_per_volume[c11, 0])
+        gy = (w00 * force_per_volume[c00, 1] + w10 * force_per_volume[c10, 1]
+              + w01 * force_per_volume[c01, 1] + w11 * force_per_volume[c11, 1])
+        out[i, 0] = -v * gx
+        out[i, 1] = -v * gy
+
+
+@dataclass(frozen=True)
+class FluidModel:
+    """The fluid and its Darcy-scale closures.
+
+    viscosity [Pa s]; compressible: ideal gas (absolute pressure) or incompressible liquid;
+    grain_diameter: the d in the permeability [m]; mapping / closure: names from
+    :data:`granular_rt.fluid.MAPPINGS` / :data:`~granular_rt.fluid.CLOSURES`; phi_max: porosity
+    cap [1]; p_initial: initial absolute pressure of a gas [Pa]; density: rho_f [kg/m3] (the
+    gas mass diagnostic).
+    """
+
+    viscosity: float
+    compressible: bool
+    grain_diameter: float
+    mapping: str = "equivalent_3d"
+    closure: str = "carman_kozeny_stokes"
+    phi_max: float = 0.99
+    p_initial: float = 101325.0
+    density: float = 1.2
+
+    @classmethod
+    def from_config(cls, cfg: Config) -> FluidModel:
+        f = cfg.fluid
+        return cls(viscosity=f.viscosity, compressible=f.compressible,
+                   grain_diameter=cfg.grains.diameter, mapping=f.porosity_mapping,
+                   closure=f.permeability_closure, phi_max=f.porosity_max,
+                   p_initial=f.pressure_initial, density=f.density)
+
+    def porosity(self, area_fraction):
+        return porosity_from_area_fraction(area_fraction, self.mapping, self.phi_max)
+
+    def permeability(self, porosity):
+        return permeability(porosity, self.grain_diameter, self.closure)
+
+
+class FluidCoupling:
+    """A DEM coupled to a pore fluid on a pressure grid.
+
+    Parameters
+    ----------
+    dem : the grains. model : :class:`FluidModel`. grid : the pressure grid (its box must be
+    the DEM's). interval : DEM steps per fluid solve (None: automatic, see the module doc).
+    max_travel : automatic interval: largest grain travel between solves [d].
+    max_interval : automatic interval: upper bound [steps]. rtol : linear-solver tolerance.
+    """
+
+    def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
+                 interval: int | None = None, max_travel: float = 0.02,
+                 max_interval: int = 200, rtol: float = 1e-8):
+        box = dem.box
+        if not (math.isclose(grid.width, box.width, rel_tol=1e-12)
+                and math.isclose(grid.height, box.height, rel_tol=1e-12)
+                and grid.periodic_x == box.periodic_x):
+            raise ValueError(f"pressure grid {grid.width} x {grid.height} m (periodic "
+                             f"{grid.periodic_x}) does not cover the DEM box {box.width} x "
+                             f"{box.height} m (periodic {box.periodic_x})")
+        if interval is not None and interval < 1:
+            raise ValueError(f"coupling interval {interval}: must be >= 1 DEM step")
+        self.dem = dem
+        self.model = model
+        self.grid = grid
+        self.fixed_interval = interval
+        self.max_travel = float(max_travel)
+        self.max_interval = int(max_interval)
+        self.deposit = GrainDeposit(grid)
+        self._update_deposit()
+        self.porosity = model.porosity(self.deposit.area_fraction)
+        self.velocity = self.deposit.velocity.copy()
+        if model.compressible:
+            self.solver = CompressibleSolver(grid, self.porosity, model.p_initial, rtol=rtol)
+        else:
+            self.solver = IncompressibleSolver(grid, rtol=rtol)
+            self.solver.solve(self._conductivity(self.porosity), self.velocity)
+        self._gradient = np.zeros((grid.n_cells, 2))
+        self._force_per_volume = np.zeros((grid.n_cells, 2))
+        self.n_solves = 0
+        self.interval = interval if interval is not None else 1
+        self.interval_reason = "fixed" if interval is not None else "start"
+        self.solver_time = 0.0
+        self._apply_seepage_force()
+        self._choose_interval()
+
+    @classmethod
+    def from_config(cls, cfg: Config, dem: DEM) -> FluidCoupling:
+        """The coupling a config asks for, on the DEM's box."""
+        n = cfg.numerics
+        grid = PressureGrid.for_box(dem.box.width, dem.box.height,
+                                    n.pressure_cell * cfg.grains.diameter, dem.box.periodic_x)
+        return cls(dem, FluidModel.from_config(cfg), grid, interval=n.coupling_interval,
+                   max_travel=n.coupling_max_travel, rtol=n.pressure_tolerance)
+
+    # -- grid <-> grains ---------------------------------------------------------------
+    def _update_deposit(self) -> None:
+        d = self.dem
+        self.deposit.update(d.pos, d.vel, d.diameter)
+
+    def _conductivity(self, porosity):
+        return self.model.permeability(porosity) / self.model.viscosity
+
+    @property
+    def pressure(self) -> np.ndarray:
+        """Pressure per cell, shaped (ny, nx) [Pa] (absolute for a gas, minus hydrostatic
+        for a liquid)."""
+        return self.solver.pressure.reshape(self.grid.ny, self.grid.nx)
+
+    def pressure_gradient(self) -> np.ndarray:
+        """Cell-centred pressure gradient (n_cells, 2) [Pa/m]."""
+        g = self.grid
+        cell_gradient(self.solver.pressure, g.face_lo, g.face_hi, g.face_axis, g.face_h,
+                      self._gradient)
+        return self._gradient
+
+    def _apply_seepage_force(self) -> None:
+        g = self.grid
+        grad = self.pressure_gradient()
+        np.divide(grad, (1.0 - self.porosity)[:, None], out=self._force_per_volume)
+        d = self.dem
+        seepage_force(d.pos, d.diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
+                      self._force_per_volume, d.external_force)
+        d.has_external_force = True
+
+    def fluid_velocity(self) -> np.ndarray:
+        """Interstitial fluid velocity per cell from Darcy, v = u - kappa grad P / (mu Phi)
+        (n_cells, 2) [m/s]."""
+        k = self._conductivity(self.porosity)
+        return self.velocity - (k / self.porosity)[:, None] * self.pressure_gradient()
+
+    def fluid_mass(self) -> float:
+        """Gas mass per unit depth rho_0 sum(Phi P A) / P_0 [kg/m] (compressible only)."""
+        if not self.model.compressible:
+            return math.nan
+        return self.model.density * self.solver.mass() / self.model.p_initial
+
+    # -- time stepping ---------------------------------------------------------------------
+    def _choose_interval(self) -> None:
+        if self.fixed_interval is not None:
+            self.interval = self.fixed_interval
+            return
+        d = self.dem
+        dt = d.dt
+        speed = math.sqrt(float(np.max(np.einsum("ij,ij->i", d.vel, d.vel), initial=0.0)))
+        by_travel = (self.max_travel * d.d_ref / (speed * dt)) if speed > 0 else math.inf
+        occupied = self.deposit.grain_volume > 0
+        if occupied.any():
+            phi = self.porosity[occupied]
+            kappa = self.model.permeability(phi)
+            rho_g = float(np.max(d.mass / (math.pi * d.diameter**3 / 6.0)))
+            tau = float(np.min(rho_g * kappa * (1.0 - phi) / (self.model.viscosity * phi)))
+            by_drag = 0.25 * tau / dt
+        else:
+            by_drag = math.inf
+        n = min(by_travel, by_drag, float(self.max_interval))
+        self.interval = max(1, int(n))
+        self.interval_reason = ("grain travel" if n == by_travel else
+                                "drag relaxation" if n == by_drag else "maximum")
+
+    def solve(self, dt_fluid: float) -> None:
+        """Deposit the grains and bring the pressure to the DEM's time (dt_fluid [s] since
+        the last solve), then update the seepage forces."""
+        import time
+
+        t0 = time.perf_counter()
+        self._update_deposit()
+        phi_new = self.model.porosity(self.deposit.area_fraction)
+        vel_new = self.deposit.velocity
+        try:
+            if self.model.compressible:
+                phi_half = 0.5 * (self.porosity + phi_new)
+                self.solver.step(dt_fluid, phi_new, self._conductivity(phi_half),
+                                 0.5 * (self.velocity + vel_new))
+            else:
+                self.solver.solve(self._conductivity(phi_new), vel_new)
+        except (SolveFailed, FluidError) as exc:
+            raise FluidError(f"fluid solve at DEM step {self.dem.step_count} (t = "
+                             f"{self.dem.time:.6g} s): {exc}") from None
+        self.porosity = phi_new
+        self.velocity[:] = vel_new
+        self.n_solves += 1
+        self._apply_seepage_force()
+        self._choose_interval()
+        self.solver_time += time.perf_counter() - t0
+
+    def advance(self, n_steps: int) -> None:
+        """Advance the coupled system by n_steps DEM steps (solves every ``interval``)."""
+        left = int(n_steps)
+        while left > 0:
+            n = min(self.interval, left)
+            self.dem.step(n)
+            self.solve(n * self.dem.dt)
+            left -= n
+
+    def advance_to(self, t: float) -> None:
+        """Advance until the DEM time reaches t [s] (to within one DEM step)."""
+        n = int(round((t - self.dem.time) / self.dem.dt))
+        if n > 0:
+            self.advance(n)

@@ -1,0 +1,138 @@
+"""Cloud-in-cell deposition of grains on the pressure grid (numba kernels).
+
+Each grain spreads onto the four cell centres around it with bilinear weights (they sum to
+one). Next to a wall the weight of the missing cell beyond it goes to the wall cell (the
+mirror image of that cell is the wall cell itself), so nothing is lost; with periodic x the
+stencil wraps. The seepage force is interpolated back with the very same weights
+(:mod:`granular_rt.coupling`), which makes the momentum exchange between grid and grains
+exact cell by cell.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .grid import PressureGrid
+
+__all__ = ["cic_stencil", "deposit_grains", "GrainDeposit", "deposit", "interpolate"]
+
+
+@njit(inline="always", cache=True)
+def _axis_stencil(x, h, n, periodic):
+    """Lower and upper cell index along one axis and the weight of the upper one."""
+    f = x / h - 0.5
+    i0 = int(math.floor(f))
+    t = f - i0
+    if periodic:
+        i0 = i0 % n
+        i1 = i0 + 1
+        if i1 == n:
+            i1 = 0
+        return i0, i1, t
+    if i0 < 0:
+        return 0, 0, 0.0
+    if i0 >= n - 1:
+        return n - 1, n - 1, 0.0
+    return i0, i0 + 1, t
+
+
+@njit(inline="always", cache=True)
+def cic_stencil(x, y, nx, ny, dx, dy, periodic_x):
+    """The four (cell, weight) pairs of a point: cells c00, c10, c01, c11 and weights."""
+    i0, i1, tx = _axis_stencil(x, dx, nx, periodic_x)
+    j0, j1, ty = _axis_stencil(y, dy, ny, False)
+    return (j0 * nx + i0, j0 * nx + i1, j1 * nx + i0, j1 * nx + i1,
+            (1.0 - tx) * (1.0 - ty), tx * (1.0 - ty), (1.0 - tx) * ty, tx * ty)
+
+
+@njit(cache=True)
+def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, area, volume, momentum):
+    """Accumulate per cell the disk area [m2], the sphere volume [m3] and the volume-weighted
+    velocity sum_i w V_i v_i [m4/s] (arrays of n_cells and (n_cells, 2), zeroed here)."""
+    area[:] = 0.0
+    volume[:] = 0.0
+    momentum[:] = 0.0
+    for g in range(pos.shape[0]):
+        d = diameter[g]
+        a = 0.25 * math.pi * d * d
+        v = a * d * (2.0 / 3.0)  # pi d^3 / 6
+        c00, c10, c01, c11, w00, w10, w01, w11 = cic_stencil(
+            pos[g, 0], pos[g, 1], nx, ny, dx, dy, periodic_x)
+        vx = v * vel[g, 0]
+        vy = v * vel[g, 1]
+        area[c00] += w00 * a
+        area[c10] += w10 * a
+        area[c01] += w01 * a
+        area[c11] += w11 * a
+        volume[c00] += w00 * v
+        volume[c10] += w10 * v
+        volume[c01] += w01 * v
+        volume[c11] += w11 * v
+        momentum[c00, 0] += w00 * vx
+        momentum[c10, 0] += w10 * vx
+        momentum[c01, 0] += w01 * vx
+        momentum[c11, 0] += w11 * vx
+        momentum[c00, 1] += w00 * vy
+        momentum[c10, 1] += w10 * vy
+        momentum[c01, 1] += w01 * vy
+        momentum[c11, 1] += w11 * vy
+
+
+class GrainDeposit:
+    """The grains as seen by the grid: 2D solid fraction, grain volume per cell and the
+    volume-weighted grain velocity field (zero in cells without grains).
+
+    Attributes (flat arrays over cells): ``area_fraction`` s2 [1], ``grain_volume`` [m3],
+    ``velocity`` (n_cells, 2) [m/s].
+    """
+
+    def __init__(self, grid: PressureGrid):
+        self.grid = grid
+        n = grid.n_cells
+        self.grain_area = np.zeros(n)
+        self.grain_volume = np.zeros(n)
+        self._momentum = np.zeros((n, 2))
+        self.area_fraction = np.zeros(n)
+        self.velocity = np.zeros((n, 2))
+
+    def update(self, pos, vel, diameter) -> GrainDeposit:
+        g = self.grid
+        deposit_grains(pos, vel, diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
+                       self.grain_area, self.grain_volume, self._momentum)
+        np.divide(self.grain_area, g.cell_area, out=self.area_fraction)
+        filled = self.grain_volume > 0.0
+        self.velocity[:] = 0.0
+        self.velocity[filled] = self._momentum[filled] / self.grain_volume[filled, None]
+        return self
+
+
+def deposit(grid: PressureGrid, pos, vel, diameter) -> GrainDeposit:
+    """Deposit grains (positions [m], velocities [m/s], diameters [m]) on ``grid``."""
+    return GrainDeposit(grid).update(np.ascontiguousarray(pos, dtype=np.float64),
+                                     np.ascontiguousarray(vel, dtype=np.float64),
+                                     np.ascontiguousarray(diameter, dtype=np.float64))
+
+
+@njit(cache=True)
+def _interpolate(pos, nx, ny, dx, dy, periodic_x, field, out):
+    for i in range(pos.shape[0]):
+        c00, c10, c01, c11, w00, w10, w01, w11 = cic_stencil(
+            pos[i, 0], pos[i, 1], nx, ny, dx, dy, periodic_x)
+        for k in range(field.shape[1]):
+            out[i, k] = (w00 * field[c00, k] + w10 * field[c10, k] + w01 * field[c01, k]
+                         + w11 * field[c11, k])
+
+
+def interpolate(grid: PressureGrid, field, pos) -> np.ndarray:
+    """A cell field (n_cells,) or (n_cells, k) at points ``pos`` [m] with the deposition's
+    bilinear weights."""
+    f = np.asarray(field, dtype=np.float64)
+    flat = f.reshape(grid.n_cells, -1)
+    pos = np.ascontiguousarray(pos, dtype=np.float64).reshape(-1, 2)
+    out = np.empty((pos.shape[0], flat.shape[1]))
+    _interpolate(pos, grid.nx, grid.ny, grid.dx, grid.dy, grid.periodic_x,
+                 np.ascontiguousarray(flat), out)
+    return out.reshape((pos.shape[0],) + f.shape[1:])

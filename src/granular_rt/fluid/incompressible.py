@@ -1,0 +1,115 @@
+"""Incompressible pore fluid: div(kappa/mu grad P) = div u (DESIGN section 3).
+
+P is the pressure minus hydrostatic [Pa]. Finite volumes on the cell-centred grid: the total
+volume flux (1 - Phi) u + Phi v = u - (kappa/mu) grad P through a face is
+
+    Q_f = (U_f - K_f (P_hi - P_lo) / h) L_f        (lo -> hi, per unit depth [m2/s])
+
+with U_f the mean normal grain velocity of the two cells and K_f the harmonic mean of
+kappa/mu. Every cell's net outflow is zero. Closed walls carry no flux (pure Neumann: the
+right-hand side sums to zero by construction and the mean of P is fixed at zero); test-only
+Dirichlet faces impose a pressure on a wall instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import FluidError
+from .grid import PressureGrid
+from .linear import AMGCG
+from .operators import (
+    DirichletFaces,
+    FaceMatrix,
+    divergence,
+    face_normal_velocity,
+    face_transmissibility,
+)
+
+__all__ = ["IncompressibleSolver"]
+
+
+class IncompressibleSolver:
+    """Pressure from the grains' velocity field, warm-started from the previous solution.
+
+    Parameters
+    ----------
+    grid : the pressure grid. rtol : relative residual of the linear solve.
+    dirichlet : optional :class:`DirichletFaces` (tests: imposed pressures on walls).
+    """
+
+    compressible = False
+
+    def __init__(self, grid: PressureGrid, rtol: float = 1e-8,
+                 dirichlet: DirichletFaces | None = None):
+        self.grid = grid
+        self.dirichlet = dirichlet
+        self.matrix = FaceMatrix(grid)
+        self.linear = AMGCG(rtol=rtol, singular=dirichlet is None)
+        self.pressure = np.zeros(grid.n_cells)
+        self._t = np.zeros(grid.face_lo.size)
+        self._u_face = np.zeros(grid.face_lo.size)
+        self._div = np.zeros(grid.n_cells)
+        self._source = np.zeros(grid.n_cells)
+
+    def solve(self, conductivity: np.ndarray, velocity: np.ndarray,
+              source: np.ndarray | None = None) -> np.ndarray:
+        """Solve for P [Pa] given kappa/mu per cell [m2/(Pa s)] and the grain velocity field
+        (n_cells, 2) [m/s]; returns (and keeps) the pressure per cell.
+
+        ``source`` (tests): a volume source per cell [1/s], div(total flux) = source, i.e.
+        div(kappa/mu grad P) = div u - source.
+        """
+        g = self.grid
+        face_transmissibility(conductivity, g.face_lo, g.face_hi, g.face_h, g.face_len,
+                              self._t)
+        face_normal_velocity(velocity, g.face_lo, g.face_hi, g.face_axis, self._u_face)
+        divergence(self._u_face * g.face_len, g.face_lo, g.face_hi, self._div)
+        b = -self._div
+        if source is not None:
+            b = b + np.asarray(source, dtype=np.float64) * g.cell_area
+        self._source = b + self._div
+        diag = np.zeros(g.n_cells)
+        if self.dirichlet is not None:
+            tb = conductivity[self.dirichlet.cells] * self.dirichlet.factor
+            np.add.at(diag, self.dirichlet.cells, tb)
+            np.add.at(b, self.dirichlet.cells, tb * self.dirichlet.pressure)
+        A = self.matrix.assemble(diag, self._t)
+        p = self.linear.solve(A, b, x0=self.pressure)
+        if not np.all(np.isfinite(p)):
+            c = int(np.flatnonzero(~np.isfinite(p))[0])
+            raise FluidError(f"non-finite pressure in cell {c} (i={c % g.nx}, j={c // g.nx})")
+        self.pressure = p
+        self._conductivity = conductivity
+        return self.pressure
+
+    def face_flux(self) -> np.ndarray:
+        """Total volume flux Q_f through every face of the last solve [m2/s per unit depth]."""
+        g = self.grid
+        p = self.pressure
+        return (self._u_face * g.face_len
+                - self._t * (p[g.face_hi] - p[g.face_lo]))
+
+    def boundary_outflow(self) -> np.ndarray:
+        """Outflow through each Dirichlet face of the last solve [m2/s per unit depth]."""
+        d = self.dirichlet
+        if d is None:
+            return np.zeros(0)
+        tb = self._conductivity[d.cells] * d.factor
+        return tb * (self.pressure[d.cells] - d.pressure)
+
+    def flux_divergence(self) -> np.ndarray:
+        """Net outflow of every cell minus its source [m2/s per unit depth]: zero to the
+        solver tolerance."""
+        g = self.grid
+        out = np.zeros(g.n_cells)
+        divergence(self.face_flux(), g.face_lo, g.face_hi, out)
+        if self.dirichlet is not None:
+            np.add.at(out, self.dirichlet.cells, self.boundary_outflow())
+        return out - self._source
+
+    def residual_scale(self) -> float:
+        """The norm the relative residual refers to (of the right-hand side)."""
+        return float(np.linalg.norm(self._div))
+
+

@@ -1,0 +1,153 @@
+"""Finite-volume operators on the pressure grid: face coefficients, the weighted Laplacian,
+divergence and gradients (numba kernels), and a fixed-pattern sparse matrix.
+
+With a face coefficient t_f [m2/(Pa s) or m2/s] between cells lo and hi, the flux from lo to
+hi is ``t_f (P_lo - P_hi)`` per unit depth and the operator ``(L P)_c = sum_f t_f (P_c - P_nb)``
+is the net outflow of cell c. L is symmetric positive semidefinite and its columns sum to zero,
+so every scheme built on it conserves the total exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+
+from .grid import PressureGrid
+
+__all__ = ["DirichletFaces", "FaceMatrix", "face_transmissibility", "apply_laplacian",
+           "face_normal_velocity", "divergence", "cell_gradient", "face_flux"]
+
+
+@dataclass(frozen=True)
+class DirichletFaces:
+    """Test-only boundary faces held at a fixed pressure (the cell's outer face on a wall).
+
+    cells : cell index per face; pressure : imposed value [Pa]; factor : face length over the
+    centre-to-face distance (dimensionless, 2 L / h).
+    """
+
+    cells: np.ndarray
+    pressure: np.ndarray
+    factor: np.ndarray
+
+    @classmethod
+    def on_walls(cls, grid: PressureGrid, **walls: float) -> DirichletFaces:
+        """Faces along whole walls: ``bottom=P1, top=P2, left=..., right=...`` [Pa]."""
+        idx = np.arange(grid.n_cells).reshape(grid.ny, grid.nx)
+        sides = {"bottom": (idx[0, :], grid.dx / grid.dy), "top": (idx[-1, :], grid.dx / grid.dy),
+                 "left": (idx[:, 0], grid.dy / grid.dx), "right": (idx[:, -1], grid.dy / grid.dx)}
+        cells, pressure, factor = [], [], []
+        for name, value in walls.items():
+            if name not in sides:
+                raise ValueError(f"Dirichlet wall {name!r}: must be one of {list(sides)}")
+            if grid.periodic_x and name in ("left", "right"):
+                raise ValueError("a periodic grid has no left/right walls")
+            c, ratio = sides[name]
+            cells.append(c)
+            pressure.append(np.full(c.size, float(value)))
+            factor.append(np.full(c.size, 2.0 * ratio))
+        return cls(np.concatenate(cells).astype(np.int64), np.concatenate(pressure),
+                   np.concatenate(factor))
+
+
+@njit(cache=True)
+def face_transmissibility(coef, face_lo, face_hi, face_h, face_len, out):
+    """t_f = harmonic mean of the cell coefficients times face length / distance."""
+    for f in range(face_lo.size):
+        a = coef[face_lo[f]]
+        b = coef[face_hi[f]]
+        s = a + b
+        out[f] = (2.0 * a * b / s if s > 0.0 else 0.0) * face_len[f] / face_h[f]
+
+
+@njit(cache=True)
+def apply_laplacian(t, face_lo, face_hi, p, out):
+    """out_c = sum_f t_f (p_c - p_nb): net outflow of each cell."""
+    out[:] = 0.0
+    for f in range(face_lo.size):
+        lo = face_lo[f]
+        hi = face_hi[f]
+        q = t[f] * (p[lo] - p[hi])
+        out[lo] += q
+        out[hi] -= q
+
+
+@njit(cache=True)
+def face_normal_velocity(vel, face_lo, face_hi, face_axis, out):
+    """Normal component of a cell velocity field on faces: the mean of the two cells."""
+    for f in range(face_lo.size):
+        a = face_axis[f]
+        out[f] = 0.5 * (vel[face_lo[f], a] + vel[face_hi[f], a])
+
+
+@njit(cache=True)
+def divergence(face_flux_values, face_lo, face_hi, out):
+    """out_c = sum of the outward face fluxes of cell c (flux > 0 from lo to hi)."""
+    out[:] = 0.0
+    for f in range(face_lo.size):
+        q = face_flux_values[f]
+        out[face_lo[f]] += q
+        out[face_hi[f]] -= q
+
+
+@njit(cache=True)
+def face_flux(values, face_len, out):
+    for f in range(values.size):
+        out[f] = values[f] * face_len[f]
+
+
+@njit(cache=True)
+def cell_gradient(p, face_lo, face_hi, face_axis, face_h, out):
+    """Cell-centred gradient [Pa/m]: the mean of the face gradients on either side of a cell
+    along each axis; a wall face (no face) counts as zero gradient (zero normal flux)."""
+    out[:] = 0.0
+    for f in range(face_lo.size):
+        lo = face_lo[f]
+        hi = face_hi[f]
+        g = 0.5 * (p[hi] - p[lo]) / face_h[f]
+        a = face_axis[f]
+        out[lo, a] += g
+        out[hi, a] += g
+
+
+@njit(cache=True)
+def _fill(data, pos_diag, pos_lohi, pos_hilo, diag, t, face_lo, face_hi):
+    for c in range(diag.size):
+        data[pos_diag[c]] = diag[c]
+    for f in range(t.size):
+        data[pos_diag[face_lo[f]]] += t[f]
+        data[pos_diag[face_hi[f]]] += t[f]
+        data[pos_lohi[f]] = -t[f]
+        data[pos_hilo[f]] = -t[f]
+
+
+class FaceMatrix:
+    """The sparse matrix ``diag(extra) + L_t`` on a fixed 5-point pattern (CSR, sorted)."""
+
+    def __init__(self, grid: PressureGrid):
+        n = grid.n_cells
+        lo, hi = grid.face_lo, grid.face_hi
+        rows = np.concatenate([np.arange(n), lo, hi])
+        cols = np.concatenate([np.arange(n), hi, lo])
+        pattern = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
+        pattern.sum_duplicates()
+        pattern.sort_indices()
+        self.indptr = pattern.indptr.astype(np.int32)
+        self.indices = pattern.indices.astype(np.int32)
+        keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(pattern.indptr)) * n \
+            + self.indices
+        self.pos_diag = np.searchsorted(keys, np.arange(n, dtype=np.int64) * (n + 1))
+        self.pos_lohi = np.searchsorted(keys, lo * n + hi)
+        self.pos_hilo = np.searchsorted(keys, hi * n + lo)
+        self.grid = grid
+        self.shape = (n, n)
+
+    def assemble(self, diag: np.ndarray, t: np.ndarray) -> sp.csr_matrix:
+        g = self.grid
+        data = np.empty(self.indices.size)
+        _fill(data, self.pos_diag, self.pos_lohi, self.pos_hilo, diag, t, g.face_lo,
+              g.face_hi)
+        return sp.csr_matrix((data, self.indices, self.indptr), shape=self.shape)
