@@ -26,10 +26,9 @@ import numpy as np
 
 from .errors import FluidError
 from .grid import PressureGrid
-from .linear import AMGCG
+from .linear import make_linear_solver
 from .operators import (
     DirichletFaces,
-    FaceMatrix,
     apply_laplacian,
     divergence,
     face_normal_velocity,
@@ -55,11 +54,11 @@ class CompressibleSolver:
     compressible = True
 
     def __init__(self, grid: PressureGrid, porosity: np.ndarray, p_initial: float = ATMOSPHERE,
-                 rtol: float = 1e-8, dirichlet: DirichletFaces | None = None):
+                 rtol: float = 1e-8, dirichlet: DirichletFaces | None = None,
+                 method: str = "multigrid"):
         self.grid = grid
         self.dirichlet = dirichlet
-        self.matrix = FaceMatrix(grid)
-        self.linear = AMGCG(rtol=rtol)
+        self.linear = make_linear_solver(grid, method, rtol)
         self.pressure = np.full(grid.n_cells, float(p_initial))
         self._previous: np.ndarray | None = None
         self.porosity = np.array(porosity, dtype=np.float64)
@@ -70,8 +69,7 @@ class CompressibleSolver:
         self._tmp = np.zeros(grid.n_cells)
         # unit-coefficient Laplacian for the solid-flux correction (fixed matrix)
         self._unit_t = grid.face_len / grid.face_h
-        self._unit_matrix = FaceMatrix(grid).assemble(np.zeros(grid.n_cells), self._unit_t)
-        self._unit_solver = AMGCG(rtol=rtol, singular=True)
+        self._unit_solver = make_linear_solver(grid, method, rtol)
         self._psi = np.zeros(grid.n_cells)
 
     def mass(self, porosity: np.ndarray | None = None) -> float:
@@ -92,7 +90,8 @@ class CompressibleSolver:
             * self._u_face * g.face_len
         divergence(solid, g.face_lo, g.face_hi, self._tmp)
         defect = (phi1 - phi0) * (g.cell_area / dt) - self._tmp
-        psi = self._unit_solver.solve(self._unit_matrix, defect, x0=self._psi)
+        psi, _, _ = self._unit_solver.solve(np.zeros(g.n_cells), self._unit_t, defect,
+                                            x0=self._psi, pin=True)
         self._psi = psi
         return solid + self._unit_t * (psi[g.face_lo] - psi[g.face_hi])
 
@@ -128,12 +127,13 @@ class CompressibleSolver:
             tb = conductivity_half[d.cells] * d.factor * 0.5 * (p_star[d.cells] + d.pressure)
             np.add.at(diag, d.cells, 0.5 * tb)
             np.add.at(rhs, d.cells, -tb * (p0[d.cells] - d.pressure))
-        A = self.matrix.assemble(diag, 0.5 * t)
-        delta = self.linear.solve(A, rhs, x0=None if self._previous is None
-                                  else p0 - self._previous)
+        half_t = 0.5 * t
+        delta, _, _ = self.linear.solve(diag, half_t, rhs, x0=None if self._previous is None
+                                        else p0 - self._previous)
         if self.dirichlet is None:
             # put the solver's residual total back: sum(A delta) = sum(storage * delta)
-            delta += (rhs.sum() - (A @ delta).sum()) / storage.sum()
+            # because the Laplacian's columns sum to zero
+            delta += (rhs.sum() - (storage * delta).sum()) / storage.sum()
         p1 = p0 + delta
         bad = ~(p1 > 0.0)  # also catches NaN
         if bad.any():

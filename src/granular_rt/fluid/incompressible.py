@@ -17,10 +17,9 @@ import numpy as np
 
 from .errors import FluidError
 from .grid import PressureGrid
-from .linear import AMGCG
+from .linear import make_linear_solver
 from .operators import (
     DirichletFaces,
-    FaceMatrix,
     divergence,
     face_normal_velocity,
     face_transmissibility,
@@ -41,11 +40,10 @@ class IncompressibleSolver:
     compressible = False
 
     def __init__(self, grid: PressureGrid, rtol: float = 1e-8,
-                 dirichlet: DirichletFaces | None = None):
+                 dirichlet: DirichletFaces | None = None, method: str = "multigrid"):
         self.grid = grid
         self.dirichlet = dirichlet
-        self.matrix = FaceMatrix(grid)
-        self.linear = AMGCG(rtol=rtol, singular=dirichlet is None)
+        self.linear = make_linear_solver(grid, method, rtol)
         self.pressure = np.zeros(grid.n_cells)
         self._t = np.zeros(grid.face_lo.size)
         self._u_face = np.zeros(grid.face_lo.size)
@@ -74,8 +72,8 @@ class IncompressibleSolver:
             tb = conductivity[self.dirichlet.cells] * self.dirichlet.factor
             np.add.at(diag, self.dirichlet.cells, tb)
             np.add.at(b, self.dirichlet.cells, tb * self.dirichlet.pressure)
-        A = self.matrix.assemble(diag, self._t)
-        p = self.linear.solve(A, b, x0=self.pressure)
+        p, _, _ = self.linear.solve(diag, self._t, b, x0=self.pressure,
+                                    pin=self.dirichlet is None)
         if not np.all(np.isfinite(p)):
             c = int(np.flatnonzero(~np.isfinite(p))[0])
             raise FluidError(f"non-finite pressure in cell {c} (i={c % g.nx}, j={c // g.nx})")

@@ -14,7 +14,7 @@ import pyamg
 import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator
 
-__all__ = ["AMGCG", "SolveFailed"]
+__all__ = ["AMGCG", "PyAMGSolver", "SolveFailed", "make_linear_solver", "METHODS"]
 
 
 class SolveFailed(RuntimeError):
@@ -98,3 +98,40 @@ class AMGCG:
         if self.singular:
             x = x - x.mean()
         return x
+
+
+class PyAMGSolver:
+    """The grid-operator interface of :class:`~granular_rt.fluid.multigrid.GeometricMultigrid`
+    on top of :class:`AMGCG` (assembles the sparse matrix each solve)."""
+
+    def __init__(self, grid, rtol: float = 1e-8):
+        from .operators import FaceMatrix
+
+        self.grid = grid
+        self.rtol = float(rtol)
+        self._matrix = FaceMatrix(grid)
+        self._amg = {False: AMGCG(rtol=rtol), True: AMGCG(rtol=rtol, singular=True)}
+        self.iterations = 0
+        self.residual = 0.0
+
+    def solve(self, d, t, b, x0=None, pin: bool = False):
+        A = self._matrix.assemble(np.asarray(d, dtype=np.float64), t)
+        amg = self._amg[pin]
+        x = amg.solve(A, b, x0)
+        self.iterations, self.residual = amg.iterations, amg.residual
+        return x, amg.iterations, amg.residual
+
+
+METHODS = ("multigrid", "pyamg")
+
+
+def make_linear_solver(grid, method: str = "multigrid", rtol: float = 1e-8):
+    """A solver of ``(diag(d) + L_t) x = b`` on ``grid``: ``multigrid`` (geometric, numba;
+    the default, measured faster) or ``pyamg`` (smoothed aggregation)."""
+    if method == "multigrid":
+        from .multigrid import GeometricMultigrid
+
+        return GeometricMultigrid(grid, rtol=rtol)
+    if method == "pyamg":
+        return PyAMGSolver(grid, rtol=rtol)
+    raise ValueError(f"linear solver {method!r}: must be one of {list(METHODS)}")

@@ -1,0 +1,175 @@
+"""Unit tests of the fluid pieces: grid, deposition, closures, linear solvers, errors."""
+
+import numpy as np
+import pytest
+import scipy.sparse.linalg as spla
+
+from granular_rt.config import ConfigError, load_config
+from granular_rt.coupling import FluidCoupling, FluidModel
+from granular_rt.dem import DEM, Box, ContactLaw
+from granular_rt.fluid import (
+    CompressibleSolver,
+    FluidError,
+    PressureGrid,
+    deposit,
+    permeability,
+    porosity_from_area_fraction,
+)
+from granular_rt.fluid.closures import carman_kozeny, stokes_permeability
+from granular_rt.fluid.deposition import interpolate
+from granular_rt.fluid.linear import SolveFailed
+from granular_rt.fluid.multigrid import GeometricMultigrid
+from granular_rt.fluid.operators import FaceMatrix
+
+D = 140e-6
+
+
+def test_grid_tiles_the_box_and_counts_faces():
+    g = PressureGrid.for_box(0.01, 0.006, 2.1e-3)
+    assert g.nx * g.dx == pytest.approx(0.01) and g.ny * g.dy == pytest.approx(0.006)
+    assert g.face_lo.size == g.ny * (g.nx - 1) + (g.ny - 1) * g.nx
+    gp = PressureGrid.for_box(0.01, 0.006, 2.1e-3, periodic_x=True)
+    assert gp.face_lo.size == gp.ny * gp.nx + (gp.ny - 1) * gp.nx
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_deposition_conserves_area_volume_and_momentum(periodic):
+    rng = np.random.default_rng(0)
+    g = PressureGrid(13, 9, 2 * D, 2 * D, periodic_x=periodic)
+    n = 500
+    pos = np.c_[rng.uniform(0, g.width, n), rng.uniform(0, g.height, n)]
+    vel = rng.normal(size=(n, 2))
+    diam = D * rng.uniform(0.9, 1.1, n)
+    dep = deposit(g, pos, vel, diam)
+    vol = np.pi * diam**3 / 6
+    assert dep.grain_area.sum() == pytest.approx(np.sum(np.pi * diam**2 / 4), rel=1e-12)
+    assert dep.grain_volume.sum() == pytest.approx(vol.sum(), rel=1e-12)
+    momentum = (dep.velocity * dep.grain_volume[:, None]).sum(axis=0)
+    np.testing.assert_allclose(momentum, (vol[:, None] * vel).sum(axis=0), rtol=1e-10)
+    # interpolation of a linear field is exact away from walls (bilinear weights)
+    inner = (pos[:, 0] > g.dx) & (pos[:, 0] < g.width - g.dx) & (pos[:, 1] > g.dy) \
+        & (pos[:, 1] < g.height - g.dy)
+    x, y = np.meshgrid(g.x, g.y)
+    field = (3.0 * x + 2.0 * y).ravel()
+    got = interpolate(g, field, pos[inner])
+    np.testing.assert_allclose(got, 3.0 * pos[inner, 0] + 2.0 * pos[inner, 1], rtol=1e-12)
+
+
+def test_mappings_and_closures_values():
+    # the mapping sends 2D hexagonal packing onto fcc
+    assert 1 - porosity_from_area_fraction(np.pi / (2 * np.sqrt(3))) == pytest.approx(0.7405,
+                                                                                    abs=2e-4)
+    assert porosity_from_area_fraction(0.6, "hele_shaw") == pytest.approx(0.6)
+    assert porosity_from_area_fraction(0.0) == pytest.approx(0.99)  # the cap
+    phi = 0.36
+    assert carman_kozeny(phi, 140e-6) == pytest.approx(1.2e-11, rel=0.05)  # PHYSICS_NOTES
+    # CK drag per grain falls below Stokes drag above Phi ~ 0.92 (PHYSICS_NOTES)
+    grid_phi = np.linspace(0.5, 0.98, 4801)
+    cross = grid_phi[np.argmax(carman_kozeny(grid_phi, 1.0) > stokes_permeability(grid_phi, 1.0))]
+    assert cross == pytest.approx(0.92, abs=0.01)
+    both = permeability(grid_phi, 1.0)
+    assert np.all(both <= carman_kozeny(grid_phi, 1.0) + 1e-15)
+    with pytest.raises(ValueError, match="must be one of"):
+        permeability(0.5, 1.0, "ergun")
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+@pytest.mark.parametrize("shape", [(17, 11), (64, 48), (5, 3)])
+def test_multigrid_matches_a_direct_solve(periodic, shape):
+    nx, ny = shape
+    if periodic and nx < 3:
+        pytest.skip("periodic grids need nx >= 3")
+    rng = np.random.default_rng(nx * ny)
+    g = PressureGrid(nx, ny, 1.0, 1.0, periodic_x=periodic)
+    t = 10.0 ** rng.uniform(-4, 0, g.face_lo.size)  # contrast 1e4
+    d = rng.uniform(0.0, 0.01, g.n_cells)
+    b = rng.normal(size=g.n_cells)
+    A = FaceMatrix(g).assemble(d, t)
+    x, it, rel = GeometricMultigrid(g, rtol=1e-10).solve(d, t, b)
+    np.testing.assert_allclose(x, spla.spsolve(A.tocsc(), b), rtol=1e-6, atol=1e-8)
+    assert rel <= 1e-10
+    # pure Neumann (singular): the zero-mean solution
+    b0 = b - b.mean()
+    x0, _, _ = GeometricMultigrid(g, rtol=1e-10).solve(np.zeros(g.n_cells), t, b0, pin=True)
+    assert abs(x0.mean()) < 1e-12 * np.abs(x0).max()
+    assert np.linalg.norm(FaceMatrix(g).assemble(np.zeros(g.n_cells), t) @ x0 - b0) \
+        < 1e-8 * np.linalg.norm(b0)
+
+
+def test_multigrid_reports_non_convergence():
+    g = PressureGrid(32, 32, 1.0, 1.0)
+    rng = np.random.default_rng(1)
+    t = 10.0 ** rng.uniform(-4, 0, g.face_lo.size)
+    solver = GeometricMultigrid(g, rtol=1e-14, maxiter=2)
+    with pytest.raises(SolveFailed, match="no convergence after 2 iterations"):
+        solver.solve(np.zeros(g.n_cells), t, rng.normal(size=g.n_cells), pin=True)
+
+
+def test_negative_pressure_is_an_error_naming_the_cell():
+    g = PressureGrid(8, 8, D, D)
+    phi = np.full(g.n_cells, 0.4)
+    solver = CompressibleSolver(g, phi, 1e3)
+    vel = np.zeros((g.n_cells, 2))
+    vel[27:29, 1] = -1e6  # an absurd compression in a few cells
+    with pytest.raises(FluidError, match=r"absolute pressure .* in cell \d+ \(i=\d+, j=\d+\)"):
+        solver.step(1e-3, phi, np.full(g.n_cells, 1e-12 / 1.8e-5), vel)
+
+
+def _dem(n=20, box=Box(0.01, 0.01)):
+    rng = np.random.default_rng(2)
+    pos = np.c_[rng.uniform(0.1, 0.9, n) * box.width, rng.uniform(0.1, 0.9, n) * box.height]
+    law = ContactLaw.from_targets(k_n=10.0, restitution=0.5, friction=0.5, wall_restitution=0.5,
+                                  wall_friction=0.5, tangential_stiffness_ratio=2 / 7)
+    return DEM(pos, np.zeros((n, 2)), np.zeros(n), np.full(n, 1e-4), grain_density=2500,
+               fluid_density=1000, box=box, law=law, dt=1e-6, gravity=(0, -9.81),
+               skin=3e-5, max_overlap=5e-6, threads=1)
+
+
+def test_coupling_rejects_a_grid_that_is_not_the_box():
+    dem = _dem()
+    model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
+    with pytest.raises(ValueError, match="does not cover the DEM box"):
+        FluidCoupling(dem, model, PressureGrid(10, 10, 2e-4, 2e-4))
+    with pytest.raises(ValueError, match="coupling interval 0"):
+        FluidCoupling(dem, model, PressureGrid(50, 50, 2e-4, 2e-4), interval=0)
+
+
+def test_seepage_force_balances_the_grid_force_cell_by_cell():
+    """Total seepage force on the grains = -sum_c V_c grad P_c / (1 - Phi_c) (momentum)."""
+    dem = _dem(200)
+    model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
+    grid = PressureGrid(25, 25, 4e-4, 4e-4)
+    dem.vel[:] = np.random.default_rng(5).normal(0, 0.01, dem.vel.shape)
+    coupling = FluidCoupling(dem, model, grid, interval=1)
+    coupling.solve(dem.dt)
+    grad = coupling.pressure_gradient()
+    on_grid = -(coupling.deposit.grain_volume / (1 - coupling.porosity))[:, None] * grad
+    np.testing.assert_allclose(dem.external_force.sum(axis=0), on_grid.sum(axis=0), rtol=1e-10)
+    assert np.abs(dem.external_force).max() > 0
+
+
+def test_automatic_interval_is_reported_and_bounded():
+    dem = _dem(200)
+    model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
+    coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), max_interval=50)
+    assert coupling.interval_reason in ("drag relaxation", "maximum")
+    dem.vel[:, 1] = -0.5  # fast grains: the travel bound takes over
+    coupling.solve(dem.dt)
+    assert coupling.interval_reason == "grain travel"
+    assert coupling.interval * dem.dt * 0.5 <= 0.02 * 1e-4 * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"numerics": {"pressure_cell": 0.5}}, r"numerics.pressure_cell = 0.5: must be >= 1"),
+    ({"fluid": {"porosity_mapping": "cubic"}}, r"fluid.porosity_mapping = 'cubic': must be one"),
+    ({"fluid": {"permeability_closure": "ergun"}}, "fluid.permeability_closure"),
+    ({"fluid": {"porosity_max": 1.0}}, r"fluid.porosity_max = 1.0: must be > 0.5 and < 1"),
+    ({"fluid": {"pressure_initial": -1.0}}, "fluid.pressure_initial = -1.0: must be > 0"),
+    ({"numerics": {"coupling_interval": 0}}, "numerics.coupling_interval = 0: must be >= 1"),
+    ({"numerics": {"pressure_tolerance": 0.1}}, "numerics.pressure_tolerance"),
+    ({"domain": {"width_d": 5, "periodic_x": True}, "numerics": {"pressure_cell": 2.5}},
+     "needs at least 3 pressure cells"),
+])
+def test_bad_fluid_config_is_refused(bad, match):
+    with pytest.raises(ConfigError, match=match):
+        load_config(bad)
