@@ -57,7 +57,7 @@ def time_solver(kind, n, n_solves, rng, method="multigrid"):
     else:
         solver = IncompressibleSolver(grid, method=method)
     times, iterations = [], []
-    for s in range(n_solves + 1):
+    for _ in range(n_solves + 1):
         # a little motion between solves: porosity and velocities drift by ~1 %
         phi_new = np.clip(phi * (1 + 0.002 * rng.standard_normal(phi.size)), 0.05, 0.99)
         vel_new = vel * (1 + 0.01 * rng.standard_normal(vel.shape))

@@ -115,7 +115,8 @@ def test_negative_pressure_is_an_error_naming_the_cell():
         solver.step(1e-3, phi, np.full(g.n_cells, 1e-12 / 1.8e-5), vel)
 
 
-def _dem(n=20, box=Box(0.01, 0.01)):
+def _dem(n=20):
+    box = Box(0.01, 0.01)
     rng = np.random.default_rng(2)
     pos = np.c_[rng.uniform(0.1, 0.9, n) * box.width, rng.uniform(0.1, 0.9, n) * box.height]
     law = ContactLaw.from_targets(k_n=10.0, restitution=0.5, friction=0.5, wall_restitution=0.5,
