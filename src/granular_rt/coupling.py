@@ -7,10 +7,13 @@ and each grain receives the seepage force
     F_i = -V_i sum_c w_ic grad(P)_c / (1 - Phi_c)        [N]
 
 with the bilinear weights w_ic it was deposited with, so the force the grains of a cell
-receive is exactly -(their volume / (1 - Phi_c)) grad(P)_c. The force is held over the next
-n_f steps. The default n_f keeps the fastest grain's travel between solves below
-``max_travel`` d and the interval below a quarter of the shortest drag relaxation time
-rho_g kappa (1 - Phi) / (mu Phi) of any occupied cell (the lagged drag is explicit).
+receive is exactly -(their volume / (1 - Phi_c)) grad(P)_c. Between solves the force follows
+the grain's own velocity through its linearised drag, F_i(t) = F_i - beta_i (v_i(t) - v_i)
+with beta_i = V_i sum_c w_ic mu Phi_c / (kappa_c (1 - Phi_c)) (the fluid velocity held at
+the solve's): the drag is then integrated by the DEM step like a dashpot, and the interval is
+not bound by the drag relaxation time rho_g kappa (1 - Phi) / (mu Phi) (~25 us for glass in
+a 0.9 mPa s liquid, against DEM steps of ~1 us) as a force held constant would be.
+The default n_f keeps the fastest grain's travel between solves below ``max_travel`` d.
 """
 
 from __future__ import annotations
@@ -39,8 +42,14 @@ __all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
 
 
 @njit(cache=True)
-def seepage_force(pos, diameter, nx, ny, dx, dy, periodic_x, force_per_volume, out):
-    """out_i = -V_i sum_c w_ic g_c with g_c = grad(P)_c / (1 - Phi_c) [Pa/m] ((n_cells, 2))."""
+def seepage_force(pos, vel, diameter, nx, ny, dx, dy, periodic_x, force_per_volume,
+                  drag_per_volume, out, out_drag):
+    """Seepage force and its linearised self-drag per grain.
+
+    out_i = -V_i sum_c w_ic g_c + beta_i v_i and out_drag_i = beta_i = V_i sum_c w_ic b_c,
+    with g_c = grad(P)_c / (1 - Phi_c) [Pa/m] ((n_cells, 2)) and b_c = mu Phi_c / (kappa_c
+    (1 - Phi_c)) [Pa s/m2]: the DEM then applies out_i - beta_i v_i, which equals the seepage
+    force at the solve and follows the grain's own velocity changes until the next one."""
     for i in range(pos.shape[0]):
         d = diameter[i]
         v = math.pi * d * d * d / 6.0
@@ -50,8 +59,11 @@ def seepage_force(pos, diameter, nx, ny, dx, dy, periodic_x, force_per_volume, o
               + w01 * force_per_volume[c01, 0] + w11 * force_per_volume[c11, 0])
         gy = (w00 * force_per_volume[c00, 1] + w10 * force_per_volume[c10, 1]
               + w01 * force_per_volume[c01, 1] + w11 * force_per_volume[c11, 1])
-        out[i, 0] = -v * gx
-        out[i, 1] = -v * gy
+        beta = v * (w00 * drag_per_volume[c00] + w10 * drag_per_volume[c10]
+                    + w01 * drag_per_volume[c01] + w11 * drag_per_volume[c11])
+        out[i, 0] = -v * gx + beta * vel[i, 0]
+        out[i, 1] = -v * gy + beta * vel[i, 1]
+        out_drag[i] = beta
 
 
 @dataclass(frozen=True)
@@ -129,6 +141,7 @@ class FluidCoupling:
             self.solver.solve(self._conductivity(self.porosity), self.velocity)
         self._gradient = np.zeros((grid.n_cells, 2))
         self._force_per_volume = np.zeros((grid.n_cells, 2))
+        self._drag_per_volume = np.zeros(grid.n_cells)
         self.n_solves = 0
         self.interval = interval if interval is not None else 1
         self.interval_reason = "fixed" if interval is not None else "start"
@@ -169,11 +182,20 @@ class FluidCoupling:
     def _apply_seepage_force(self) -> None:
         g = self.grid
         grad = self.pressure_gradient()
-        np.divide(grad, (1.0 - self.porosity)[:, None], out=self._force_per_volume)
+        solid = 1.0 - self.porosity
+        np.divide(grad, solid[:, None], out=self._force_per_volume)
+        np.divide(self.porosity / self._conductivity(self.porosity), solid,
+                  out=self._drag_per_volume)
         d = self.dem
-        seepage_force(d.pos, d.diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
-                      self._force_per_volume, d.external_force)
+        seepage_force(d.pos, d.vel, d.diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
+                      self._force_per_volume, self._drag_per_volume, d.external_force,
+                      d.external_drag)
         d.has_external_force = True
+        rate = float(np.max(d.external_drag * d.inv_mass, initial=0.0))
+        if rate * d.dt > 0.5:
+            raise FluidError(f"fluid drag at DEM step {d.step_count} (t = {d.time:.6g} s): "
+                             f"relaxation time {1 / rate:.3g} s is shorter than 2 DEM steps "
+                             f"(dt = {d.dt:.3g} s); lower numerics.dt")
 
     def fluid_velocity(self) -> np.ndarray:
         """Interstitial fluid velocity per cell from Darcy, v = u - kappa grad P / (mu Phi)
@@ -196,19 +218,9 @@ class FluidCoupling:
         dt = d.dt
         speed = math.sqrt(float(np.max(np.einsum("ij,ij->i", d.vel, d.vel), initial=0.0)))
         by_travel = (self.max_travel * d.d_ref / (speed * dt)) if speed > 0 else math.inf
-        occupied = self.deposit.grain_volume > 0
-        if occupied.any():
-            phi = self.porosity[occupied]
-            kappa = self.model.permeability(phi)
-            rho_g = float(np.max(d.mass / (math.pi * d.diameter**3 / 6.0)))
-            tau = float(np.min(rho_g * kappa * (1.0 - phi) / (self.model.viscosity * phi)))
-            by_drag = 0.25 * tau / dt
-        else:
-            by_drag = math.inf
-        n = min(by_travel, by_drag, float(self.max_interval))
+        n = min(by_travel, float(self.max_interval))
         self.interval = max(1, int(n))
-        self.interval_reason = ("grain travel" if n == by_travel else
-                                "drag relaxation" if n == by_drag else "maximum")
+        self.interval_reason = "grain travel" if n == by_travel else "maximum"
 
     def solve(self, dt_fluid: float) -> None:
         """Deposit the grains and bring the pressure to the DEM's time (dt_fluid [s] since

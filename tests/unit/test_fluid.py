@@ -145,15 +145,21 @@ def test_seepage_force_balances_the_grid_force_cell_by_cell():
     coupling.solve(dem.dt)
     grad = coupling.pressure_gradient()
     on_grid = -(coupling.deposit.grain_volume / (1 - coupling.porosity))[:, None] * grad
-    np.testing.assert_allclose(dem.external_force.sum(axis=0), on_grid.sum(axis=0), rtol=1e-10)
-    assert np.abs(dem.external_force).max() > 0
+    at_solve = dem.external_force - dem.external_drag[:, None] * dem.vel
+    np.testing.assert_allclose(at_solve.sum(axis=0), on_grid.sum(axis=0), rtol=1e-10)
+    assert np.abs(at_solve).max() > 0
+    # the linearised drag coefficient of a dilute grain is the Stokes drag 3 pi mu d
+    dilute = coupling.porosity[coupling.deposit.grain_volume > 0].min() > 0.93
+    assert dilute
+    np.testing.assert_allclose(dem.external_drag, 3 * np.pi * 1e-3 * 1e-4, rtol=1e-12)
 
 
 def test_automatic_interval_is_reported_and_bounded():
     dem = _dem(200)
     model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
     coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), max_interval=50)
-    assert coupling.interval_reason in ("drag relaxation", "maximum")
+    assert coupling.interval_reason == "maximum"  # grains at rest
+    assert coupling.interval == 50
     dem.vel[:, 1] = -0.5  # fast grains: the travel bound takes over
     coupling.solve(dem.dt)
     assert coupling.interval_reason == "grain travel"

@@ -86,6 +86,8 @@ class DEM:
         self.inv_inertia = 1.0 / self.inertia
         self.buoyant_mass = self.mass * (1.0 - fluid_density / grain_density)
         self.external_force = np.zeros((n, 2))
+        # velocity coefficient of the external force [kg/s]: F_ext - external_drag * v
+        self.external_drag = np.zeros(n)
         # set True once external_force is filled (e.g. by the fluid coupling)
         self.has_external_force = False
         self.vel_pred = self.vel.copy()
@@ -132,7 +134,8 @@ class DEM:
     # per-grain arrays, renumbered together when grains are re-sorted for locality
     _PER_GRAIN = ("pos", "vel", "omega", "vel_pred", "omega_pred", "diameter", "radius",
                   "mass", "inertia", "inv_mass", "inv_inertia", "buoyant_mass",
-                  "external_force", "force", "torque", "wall_hist", "grain_id")
+                  "external_force", "external_drag", "force", "torque", "wall_hist",
+                  "grain_id")
 
     def rebuild(self) -> None:
         """Rebuild the Verlet list, carrying each pair's tangential spring over.
@@ -187,7 +190,8 @@ class DEM:
         kick_drift(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred, self.force,
                    self.torque, self.inv_mass,
                    self.inv_inertia, self.mass, self.inertia, self.buoyant_mass,
-                   self.external_force, self.has_external_force, self.gravity[0],
+                   self.external_force, self.external_drag, self.has_external_force,
+                   self.gravity[0],
                    self.gravity[1], self.drag_rate,
                    dt, kick_factor, self.chunk_lo, self.pos_build, 0.5 * self.skin,
                    self.box.width, self.box.height, self.box.periodic_x,

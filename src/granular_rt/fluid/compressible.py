@@ -69,7 +69,8 @@ class CompressibleSolver:
         self._tmp = np.zeros(grid.n_cells)
         # unit-coefficient Laplacian for the solid-flux correction (fixed matrix)
         self._unit_t = grid.face_len / grid.face_h
-        self._unit_solver = make_linear_solver(grid, method, rtol)
+        # a looser tolerance suffices: what is left of the mismatch is 1e-6 of it
+        self._unit_solver = make_linear_solver(grid, method, max(rtol, 1e-6))
         self._psi = np.zeros(grid.n_cells)
 
     def mass(self, porosity: np.ndarray | None = None) -> float:

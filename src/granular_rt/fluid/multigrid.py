@@ -31,6 +31,10 @@ from .linear import SolveFailed
 __all__ = ["GeometricMultigrid"]
 
 COARSEST = 64
+# coarse face coefficient = COARSE_FACE_SCALE x the sum of the fine faces it covers
+# (measured on the benchmark matrix, 256^2: 0.4 -> 20 CG iterations, 0.5 -> 12, 0.6 -> 18,
+# 1.0, the plain Galerkin sum -> 55)
+COARSE_FACE_SCALE = 0.5
 
 
 @njit(cache=True)
@@ -142,11 +146,11 @@ def _coarsen(nx, ny, per, o, d, te, tn, ncx, ncy, oc):
             # east face of fine cell c: a coarse face if it leaves the aggregate
             if i + 1 < nx:
                 if (i + 1) // 2 != I:
-                    te[C] += 0.5 * te[c]
+                    te[C] += COARSE_FACE_SCALE * te[c]
             elif per:
-                te[C] += 0.5 * te[c]
+                te[C] += COARSE_FACE_SCALE * te[c]
             if j + 1 < ny and (j + 1) // 2 != J:
-                tn[C] += 0.5 * tn[c]
+                tn[C] += COARSE_FACE_SCALE * tn[c]
 
 
 @njit(cache=True)
@@ -348,7 +352,11 @@ class GeometricMultigrid:
         # dense inverse on the coarsest level
         lc = self.lnx.size - 1
         cx, cy, o = int(self.lnx[lc]), int(self.lny[lc]), int(self.loff[lc])
-        self._coarse_inv = np.linalg.pinv(_dense(cx, cy, per, o, self._d, self._te, self._tn))
+        dense = _dense(cx, cy, per, o, self._d, self._te, self._tn)
+        try:
+            self._coarse_inv = np.linalg.inv(dense)
+        except np.linalg.LinAlgError:  # singular without a pin: the pseudo-inverse
+            self._coarse_inv = np.linalg.pinv(dense)
 
     def solve(self, d, t, b, x0=None, pin: bool = False):
         """Return (x, iterations, relative residual)."""
