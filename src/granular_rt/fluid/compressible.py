@@ -23,19 +23,62 @@ uniform correction of the increment (so mass is conserved to rounding, not to th
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .errors import FluidError
 from .grid import PressureGrid
 from .linear import make_linear_solver
 from .operators import (
     DirichletFaces,
-    apply_laplacian,
-    divergence,
     face_normal_velocity,
     face_transmissibility,
 )
 
 __all__ = ["CompressibleSolver", "ATMOSPHERE"]
+
+
+@njit(cache=True)
+def _solid_defect(phi0, phi1, u_face, face_lo, face_hi, face_len, area_dt, phi_half):
+    """Deposited porosity change minus the divergence of (1 - Phi) U [m2/s per unit depth]
+    (also fills phi_half)."""
+    n = phi0.size
+    out = np.empty(n)
+    for c in range(n):
+        phi_half[c] = 0.5 * (phi0[c] + phi1[c])
+        out[c] = (phi1[c] - phi0[c]) * area_dt
+    for f in range(face_lo.size):
+        lo = face_lo[f]
+        hi = face_hi[f]
+        q = (1.0 - 0.5 * (phi_half[lo] + phi_half[hi])) * u_face[f] * face_len[f]
+        out[lo] -= q
+        out[hi] += q
+    return out
+
+
+@njit(cache=True)
+def _crank_nicolson_system(p0, prev, phi0, phi1, phi_half, k_face, u_face, psi, unit_t,
+                           face_lo, face_hi, face_len, area_dt, half_t, rhs, diag):
+    """Face coefficients (halved, for the implicit side), right-hand side and diagonal of
+    the system for the increment P1 - P0; returns the extrapolated P*."""
+    n = p0.size
+    p_star = np.empty(n)
+    for c in range(n):
+        p_star[c] = 1.5 * p0[c] - 0.5 * prev[c]
+        rhs[c] = (phi0[c] - phi1[c]) * p0[c] * area_dt
+        diag[c] = phi1[c] * area_dt
+    for f in range(face_lo.size):
+        lo = face_lo[f]
+        hi = face_hi[f]
+        pbar = 0.5 * (p_star[lo] + p_star[hi])
+        t = k_face[f] * pbar
+        half_t[f] = 0.5 * t
+        solid = ((1.0 - 0.5 * (phi_half[lo] + phi_half[hi])) * u_face[f] * face_len[f]
+                 + unit_t[f] * (psi[lo] - psi[hi]))
+        gas = u_face[f] * face_len[f] - solid  # Phi U in the continuum
+        q = gas * pbar + t * (p0[lo] - p0[hi])  # grain-carried plus explicit diffusive
+        rhs[lo] -= q
+        rhs[hi] += q
+    return p_star
 
 #: default initial absolute pressure [Pa]
 ATMOSPHERE = 101325.0
@@ -69,32 +112,17 @@ class CompressibleSolver:
         self._tmp = np.zeros(grid.n_cells)
         # unit-coefficient Laplacian for the solid-flux correction (fixed matrix)
         self._unit_t = grid.face_len / grid.face_h
-        # a looser tolerance suffices: what is left of the mismatch is 1e-6 of it
-        self._unit_solver = make_linear_solver(grid, method, max(rtol, 1e-6))
+        # a loose tolerance suffices: what it leaves of the volume mismatch (1 %) is a gas
+        # source ~3e-3 of the grains' flux (the hindered-settling speed in air is the same
+        # to 1e-3 at 1e-2 and 1e-6); mass conservation does not depend on it at all
+        self._unit_solver = make_linear_solver(grid, method, max(rtol, 1e-2))
         self._psi = np.zeros(grid.n_cells)
+        self._zeros = np.zeros(grid.n_cells)
 
     def mass(self, porosity: np.ndarray | None = None) -> float:
         """sum(Phi P A) [Pa m2 per unit depth]; times rho_0 / P_0 it is the gas mass [kg/m]."""
         phi = self.porosity if porosity is None else porosity
         return float(np.dot(phi, self.pressure) * self.grid.cell_area)
-
-    def _solid_flux(self, dt, phi0, phi1):
-        """Solid volume flux through faces [m2/s per unit depth] whose discrete divergence is
-        exactly the deposited porosity change (up to its cell mean, which the nonlinear
-        2D -> 3D mapping does not conserve): (1 - Phi) U at the half step plus the smallest
-        correction -grad(psi) that closes the books. Without it the scheme would not reduce
-        to the incompressible one when the gas barely compresses (dP/P0 ~ 1e-4 in the
-        runs): a mismatch between the grains' deposited and advected volume, multiplied by
-        P0, is a spurious gas source of the order of the grains' own flux."""
-        g = self.grid
-        solid = (1.0 - 0.5 * (self._phi_half[g.face_lo] + self._phi_half[g.face_hi])) \
-            * self._u_face * g.face_len
-        divergence(solid, g.face_lo, g.face_hi, self._tmp)
-        defect = (phi1 - phi0) * (g.cell_area / dt) - self._tmp
-        psi, _, _ = self._unit_solver.solve(np.zeros(g.n_cells), self._unit_t, defect,
-                                            x0=self._psi, pin=True)
-        self._psi = psi
-        return solid + self._unit_t * (psi[g.face_lo] - psi[g.face_hi])
 
     def step(self, dt: float, porosity_new: np.ndarray, conductivity_half: np.ndarray,
              velocity_half: np.ndarray) -> np.ndarray:
@@ -102,33 +130,37 @@ class CompressibleSolver:
         half step [m2/(Pa s)] and the grain velocity field at the half step (n_cells, 2)
         [m/s]. Returns (and keeps) the new absolute pressure per cell [Pa]."""
         g = self.grid
-        area = g.cell_area
+        area_dt = g.cell_area / dt
         p0 = self.pressure
-        p_star = p0 if self._previous is None else 1.5 * p0 - 0.5 * self._previous
+        prev = p0 if self._previous is None else self._previous
         phi0 = self.porosity
-        phi1 = np.asarray(porosity_new, dtype=np.float64)
-        np.multiply(0.5, phi0 + phi1, out=self._phi_half)
-        # T_f = K_f Pbar_f L_f / h
+        phi1 = np.ascontiguousarray(porosity_new, dtype=np.float64)
         face_transmissibility(conductivity_half, g.face_lo, g.face_hi, g.face_h, g.face_len,
                               self._k_face)
-        t = self._k_face * (0.5 * (p_star[g.face_lo] + p_star[g.face_hi]))
-        # gas volume carried with the grains, G = U - S through faces (lo -> hi, Phi u in the
-        # continuum), with the solid flux S made consistent with the deposited porosity change
         face_normal_velocity(velocity_half, g.face_lo, g.face_hi, g.face_axis, self._u_face)
-        gas_face = self._u_face * g.face_len - self._solid_flux(dt, phi0, phi1)
-        adv_face = gas_face * (0.5 * (p_star[g.face_lo] + p_star[g.face_hi]))
-        adv = np.zeros(g.n_cells)
-        divergence(adv_face, g.face_lo, g.face_hi, adv)
-        apply_laplacian(t, g.face_lo, g.face_hi, p0, self._tmp)
-        storage = phi1 * (area / dt)
-        rhs = (phi0 - phi1) * p0 * (area / dt) - adv - self._tmp
-        diag = storage.copy()
+        # The solid volume flux (1 - Phi) U at the half step, corrected by -grad(psi) so that
+        # its discrete divergence is exactly the deposited porosity change (up to the cell
+        # mean, which the nonlinear 2D -> 3D mapping does not conserve). Without it the
+        # scheme would not reduce to the incompressible one when the gas barely compresses
+        # (dP/P0 ~ 1e-4 in the runs): a mismatch between the grains' deposited and advected
+        # volume, times P0, is a spurious gas source of the order of the grains' own flux
+        # (-11 % on the hindered-settling speed in air, measured).
+        defect = _solid_defect(phi0, phi1, self._u_face, g.face_lo, g.face_hi, g.face_len,
+                               area_dt, self._phi_half)
+        self._psi, _, _ = self._unit_solver.solve(self._zeros, self._unit_t, defect,
+                                                  pin=True, same_matrix=True)
+        half_t = np.empty_like(self._k_face)
+        rhs = np.empty(g.n_cells)
+        diag = np.empty(g.n_cells)
+        p_star = _crank_nicolson_system(p0, prev, phi0, phi1, self._phi_half, self._k_face,
+                                        self._u_face, self._psi, self._unit_t, g.face_lo,
+                                        g.face_hi, g.face_len, area_dt, half_t, rhs, diag)
+        storage = diag.copy()
         if self.dirichlet is not None:
             d = self.dirichlet
             tb = conductivity_half[d.cells] * d.factor * 0.5 * (p_star[d.cells] + d.pressure)
             np.add.at(diag, d.cells, 0.5 * tb)
             np.add.at(rhs, d.cells, -tb * (p0[d.cells] - d.pressure))
-        half_t = 0.5 * t
         delta, _, _ = self.linear.solve(diag, half_t, rhs, x0=None if self._previous is None
                                         else p0 - self._previous)
         if self.dirichlet is None:

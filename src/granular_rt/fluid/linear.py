@@ -114,7 +114,7 @@ class PyAMGSolver:
         self.iterations = 0
         self.residual = 0.0
 
-    def solve(self, d, t, b, x0=None, pin: bool = False):
+    def solve(self, d, t, b, x0=None, pin: bool = False, same_matrix: bool = False):
         A = self._matrix.assemble(np.asarray(d, dtype=np.float64), t)
         amg = self._amg[pin]
         x = amg.solve(A, b, x0)

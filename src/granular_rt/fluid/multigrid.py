@@ -4,7 +4,7 @@ The matrices of both solvers have the form ``A p = diag(d) p + L_t p`` on the ce
 grid: a non-negative diagonal term d (storage, imposed faces, or a pin) plus the weighted
 Laplacian of face coefficients t. The preconditioner is one symmetric V-cycle:
 
-- levels by 2 x 2 aggregation of cells (an odd row or column stays alone), down to <= 64
+- levels by 2 x 2 aggregation of cells (an odd row or column stays alone), down to <= 16
   cells, where the system is solved exactly (dense inverse);
 - coarse face coefficients = half the sum of the fine faces they cover (the Galerkin sum
   halved: with piecewise-constant transfer the Galerkin coarse Laplacian is twice too
@@ -13,7 +13,10 @@ Laplacian of face coefficients t. The preconditioner is one symmetric V-cycle:
 - red-black Gauss-Seidel: red then black before the coarse correction, black then red after,
   so that the V-cycle is symmetric and CG may use it.
 
-Everything runs in numba (one compiled call per solve, no Python per iteration). For
+Everything runs in numba (one compiled call per solve, no Python per iteration). All levels
+live in flat arrays with zero-coefficient padding on either end, so that the interior of
+every row is a branch-free loop the compiler vectorises; only the first and last cell of a
+row (the periodic wrap) take the general path. For
 pure-Neumann problems (closed incompressible cells) one cell is pinned, which fixes the free
 constant without changing the solution's gradient; the caller removes the mean.
 """
@@ -30,108 +33,157 @@ from .linear import SolveFailed
 
 __all__ = ["GeometricMultigrid"]
 
-COARSEST = 64
+COARSEST = 16
+_U1 = np.uint64(1)
+_U2 = np.uint64(2)
 # coarse face coefficient = COARSE_FACE_SCALE x the sum of the fine faces it covers
 # (measured on the benchmark matrix, 256^2: 0.4 -> 20 CG iterations, 0.5 -> 12, 0.6 -> 18,
 # 1.0, the plain Galerkin sum -> 55)
 COARSE_FACE_SCALE = 0.5
 
 
-@njit(cache=True)
-def _residual(nx, ny, per, o, d, te, tn, x, b, r):
-    for j in range(ny):
-        for i in range(nx):
-            c = o + j * nx + i
-            s = b[c] - d[c] * x[c]
-            if i + 1 < nx:
-                t = te[c]
-                s -= t * (x[c] - x[c + 1])
-            elif per:
-                t = te[c]
-                s -= t * (x[c] - x[c + 1 - nx])
-            if i > 0:
-                t = te[c - 1]
-                s -= t * (x[c] - x[c - 1])
-            elif per:
-                t = te[c + nx - 1]
-                s -= t * (x[c] - x[c + nx - 1])
-            if j + 1 < ny:
-                s -= tn[c] * (x[c] - x[c + nx])
-            if j > 0:
-                s -= tn[c - nx] * (x[c] - x[c - nx])
-            r[c] = s
+@njit(inline="always", cache=True)
+def _edge_sum(nx, per, c, i, te, tn, x):
+    """sum over the neighbours nb of t_f x_nb for a first or last cell of a row (the rows
+    above and below are reached through zero coefficients outside the level)."""
+    s = tn[c] * x[c + nx] + tn[c - nx] * x[c - nx]
+    if i + 1 < nx:
+        s += te[c] * x[c + 1]
+    elif per:
+        s += te[c] * x[c + 1 - nx]
+    if i > 0:
+        s += te[c - 1] * x[c - 1]
+    elif per:
+        s += te[c + nx - 1] * x[c + nx - 1]
+    return s
+
+
+@njit(inline="always", cache=True)
+def _residual_run(lo, hi, unx, dfull, te, tn, x, b, r):
+    """The branch-free interior of a row; unsigned indices (no negative-index wraparound
+    test, which would keep the loop from vectorising)."""
+    for c in range(lo, hi):
+        r[c] = (b[c] - dfull[c] * x[c] + te[c] * x[c + _U1] + te[c - _U1] * x[c - _U1]
+                + tn[c] * x[c + unx] + tn[c - unx] * x[c - unx])
+
+
+@njit(inline="always", cache=True)
+def _apply_run(lo, hi, unx, dfull, te, tn, x, out):
+    for c in range(lo, hi):
+        out[c] = (dfull[c] * x[c] - te[c] * x[c + _U1] - te[c - _U1] * x[c - _U1]
+                  - tn[c] * x[c + unx] - tn[c - unx] * x[c - unx])
 
 
 @njit(cache=True)
-def _apply(nx, ny, per, d, te, tn, x, out):
-    """out = A x on level 0."""
+def _residual(nx, ny, per, o, dfull, te, tn, x, b, r):
+    """r = b - A x on one level (``dfull``: the full diagonal)."""
     for j in range(ny):
-        for i in range(nx):
-            c = j * nx + i
-            s = d[c] * x[c]
-            if i + 1 < nx:
-                s += te[c] * (x[c] - x[c + 1])
-            elif per:
-                s += te[c] * (x[c] - x[c + 1 - nx])
-            if i > 0:
-                s += te[c - 1] * (x[c] - x[c - 1])
-            elif per:
-                s += te[c + nx - 1] * (x[c] - x[c + nx - 1])
-            if j + 1 < ny:
-                s += tn[c] * (x[c] - x[c + nx])
-            if j > 0:
-                s += tn[c - nx] * (x[c] - x[c - nx])
-            out[c] = s
-
-
-@njit(cache=True)
-def _gs_colour(nx, ny, per, o, dinv, te, tn, x, b, colour):
-    """One Gauss-Seidel pass over the cells with (i + j) % 2 == colour (``dinv``: the
-    inverse of the full diagonal)."""
-    for j in range(ny):
-        i0 = (colour + j) % 2
         row = o + j * nx
-        for i in range(i0, nx, 2):
+        for i in (0, nx - 1):
             c = row + i
-            s = b[c]
-            if i + 1 < nx:
-                s += te[c] * x[c + 1]
-            elif per:
-                s += te[c] * x[c + 1 - nx]
-            if i > 0:
-                s += te[c - 1] * x[c - 1]
-            elif per:
-                s += te[c + nx - 1] * x[c + nx - 1]
-            if j + 1 < ny:
-                s += tn[c] * x[c + nx]
-            if j > 0:
-                s += tn[c - nx] * x[c - nx]
-            x[c] = s * dinv[c]
+            r[c] = b[c] - dfull[c] * x[c] + _edge_sum(nx, per, c, i, te, tn, x)
+            if nx == 1:
+                break
+        _residual_run(np.uint64(row + 1), np.uint64(row + nx - 1), np.uint64(nx), dfull, te,
+                      tn, x, b, r)
 
 
 @njit(cache=True)
-def _inverse_diagonal(nx, ny, per, o, d, te, tn, dinv):
-    wrap = per and nx > 1
+def _apply(nx, ny, per, o, dfull, te, tn, x, out):
+    """out = A x on one level."""
+    for j in range(ny):
+        row = o + j * nx
+        for i in (0, nx - 1):
+            c = row + i
+            out[c] = dfull[c] * x[c] - _edge_sum(nx, per, c, i, te, tn, x)
+            if nx == 1:
+                break
+        _apply_run(np.uint64(row + 1), np.uint64(row + nx - 1), np.uint64(nx), dfull, te, tn,
+                   x, out)
+
+
+@njit(inline="always", cache=True)
+def _gs_run(first, count, down, unx, dinv, te, tn, x, b):
+    """Gauss-Seidel updates of ``count`` interior cells first, first +- 2, ... (unsigned
+    indices: no negative-index test in the loop)."""
+    for k in range(np.uint64(count)):
+        c = first - _U2 * k if down else first + _U2 * k
+        x[c] = (b[c] + te[c] * x[c + _U1] + te[c - _U1] * x[c - _U1] + tn[c] * x[c + unx]
+                + tn[c - unx] * x[c - unx]) * dinv[c]
+
+
+@njit(inline="always", cache=True)
+def _gs_row(nx, per, row, dinv, te, tn, x, b, first, reverse):
+    """Gauss-Seidel updates of every other cell of a row, from column ``first``."""
+    last = nx - 1
+    if reverse:
+        start = first + 2 * ((last - first) // 2)
+        if start == last and last > 0:
+            c = row + last
+            x[c] = (b[c] + _edge_sum(nx, per, c, last, te, tn, x)) * dinv[c]
+            start -= 2
+        stop = 0 if first == 0 else -1
+        count = (start - stop + 1) // 2 if start > stop else 0
+        if count > 0:
+            _gs_run(np.uint64(row + start), count, True, np.uint64(nx), dinv, te, tn,
+                    x, b)
+        if first == 0:
+            c = row
+            x[c] = (b[c] + _edge_sum(nx, per, c, 0, te, tn, x)) * dinv[c]
+    else:
+        i = first
+        if first == 0:
+            c = row
+            x[c] = (b[c] + _edge_sum(nx, per, c, 0, te, tn, x)) * dinv[c]
+            i = 2
+        count = (last - i + 1) // 2 if i < last else 0
+        if count > 0:
+            _gs_run(np.uint64(row + i), count, False, np.uint64(nx), dinv, te, tn, x, b)
+        i += 2 * count
+        if i == last and last > 0:
+            c = row + last
+            x[c] = (b[c] + _edge_sum(nx, per, c, last, te, tn, x)) * dinv[c]
+
+
+@njit(cache=True)
+def _gs_sweep(nx, ny, per, o, dinv, te, tn, x, b, reverse):
+    """A red-black Gauss-Seidel sweep in one pass over memory: red of row j, then black of
+    row j - 1 (whose neighbours are all updated by then); the same result as all red then all
+    black. ``reverse`` runs the exact reverse order, so that a forward pre-sweep and a
+    reverse post-sweep make a symmetric V-cycle."""
+    if not reverse:
+        for j in range(ny + 1):
+            if j < ny:
+                _gs_row(nx, per, o + j * nx, dinv, te, tn, x, b, j % 2, False)
+            if j > 0:
+                _gs_row(nx, per, o + (j - 1) * nx, dinv, te, tn, x, b, j % 2, False)
+    else:
+        for j in range(ny, -1, -1):
+            if j > 0:
+                _gs_row(nx, per, o + (j - 1) * nx, dinv, te, tn, x, b, j % 2, True)
+            if j < ny:
+                _gs_row(nx, per, o + j * nx, dinv, te, tn, x, b, j % 2, True)
+
+
+@njit(cache=True)
+def _full_diagonal(nx, ny, per, o, d, te, tn, dfull, dinv):
     for j in range(ny):
         for i in range(nx):
             c = o + j * nx + i
-            diag = d[c]
-            if i + 1 < nx or wrap:
+            diag = d[c] + tn[c] + tn[c - nx]
+            if i + 1 < nx or per:
                 diag += te[c]
             if i > 0:
                 diag += te[c - 1]
-            elif wrap:
+            elif per:
                 diag += te[c + nx - 1]
-            if j + 1 < ny:
-                diag += tn[c]
-            if j > 0:
-                diag += tn[c - nx]
+            dfull[c] = diag
             dinv[c] = 1.0 / diag if diag > 0.0 else 0.0
 
 
 @njit(cache=True)
 def _coarsen(nx, ny, per, o, d, te, tn, ncx, ncy, oc):
-    """Coarse diagonal terms (sums) and faces (half the sum of the covered fine faces)."""
+    """Coarse diagonal terms (sums) and faces (COARSE_FACE_SCALE x the covered fine faces)."""
     for c in range(oc, oc + ncx * ncy):
         d[c] = 0.0
         te[c] = 0.0
@@ -143,7 +195,7 @@ def _coarsen(nx, ny, per, o, d, te, tn, ncx, ncy, oc):
             c = o + j * nx + i
             C = oc + J * ncx + I
             d[C] += d[c]
-            # east face of fine cell c: a coarse face if it leaves the aggregate
+            # the east face of fine cell c is a coarse face if it leaves the aggregate
             if i + 1 < nx:
                 if (i + 1) // 2 != I:
                     te[C] += COARSE_FACE_SCALE * te[c]
@@ -168,34 +220,27 @@ def _prolong_add(nx, ny, o, x, ncx, oc):
 
 
 @njit(cache=True)
-def _dense(nx, ny, per, o, d, te, tn):
+def _dense(nx, ny, per, o, dfull, te, tn):
     """The level's matrix as a dense array (the coarsest level only)."""
     m = nx * ny
     A = np.zeros((m, m))
     for j in range(ny):
         for i in range(nx):
             a = j * nx + i
-            A[a, a] += d[o + a]
+            A[a, a] = dfull[o + a]
             if i + 1 < nx or (per and nx > 1):
                 e = j * nx + (i + 1) % nx
-                t = te[o + a]
-                A[a, a] += t
-                A[e, e] += t
-                A[a, e] -= t
-                A[e, a] -= t
+                A[a, e] -= te[o + a]
+                A[e, a] -= te[o + a]
             if j + 1 < ny:
-                nb = a + nx
-                t = tn[o + a]
-                A[a, a] += t
-                A[nb, nb] += t
-                A[a, nb] -= t
-                A[nb, a] -= t
+                A[a, a + nx] -= tn[o + a]
+                A[a + nx, a] -= tn[o + a]
     return A
 
 
 @njit(cache=True)
-def _v_cycle(lnx, lny, loff, per, d, dinv, te, tn, x, b, r, coarse_inv, sweeps):
-    """x = M^-1 b on level 0 (x is overwritten; b, r are workspaces of all levels)."""
+def _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, x, b, r, coarse_inv, sweeps):
+    """x = M^-1 b on level 0 (x, and b, r below level 0, are overwritten)."""
     nl = lnx.size
     for l in range(nl):
         o = loff[l]
@@ -207,11 +252,9 @@ def _v_cycle(lnx, lny, loff, per, d, dinv, te, tn, x, b, r, coarse_inv, sweeps):
         nx, ny, o = lnx[l], lny[l], loff[l]
         wrap = per and nx > 1  # a single periodic column only faces itself
         for _ in range(sweeps):
-            _gs_colour(nx, ny, wrap, o, dinv, te, tn, x, b, 0)
-            _gs_colour(nx, ny, wrap, o, dinv, te, tn, x, b, 1)
-        _residual(nx, ny, wrap, o, d, te, tn, x, b, r)
+            _gs_sweep(nx, ny, wrap, o, dinv, te, tn, x, b, False)
+        _residual(nx, ny, wrap, o, dfull, te, tn, x, b, r)
         _restrict(nx, ny, o, r, lnx[l + 1], loff[l + 1], b)
-    # exact solve on the coarsest level
     o = loff[nl - 1]
     n = lnx[nl - 1] * lny[nl - 1]
     for a in range(n):
@@ -224,71 +267,72 @@ def _v_cycle(lnx, lny, loff, per, d, dinv, te, tn, x, b, r, coarse_inv, sweeps):
         wrap = per and nx > 1
         _prolong_add(nx, ny, o, x, lnx[l + 1], loff[l + 1])
         for _ in range(sweeps):
-            _gs_colour(nx, ny, wrap, o, dinv, te, tn, x, b, 1)
-            _gs_colour(nx, ny, wrap, o, dinv, te, tn, x, b, 0)
+            _gs_sweep(nx, ny, wrap, o, dinv, te, tn, x, b, True)
 
 
 @njit(cache=True)
-def _pcg(lnx, lny, loff, per, d, dinv, te, tn, rhs, x, rtol, maxiter, coarse_inv, sweeps,
-         mx, mb, mr, r, z, p, q):
-    """Preconditioned CG on level 0; returns (iterations, relative residual)."""
-    nx, ny = lnx[0], lny[0]
-    n = nx * ny
-    _residual(nx, ny, per, 0, d, te, tn, x, rhs, r)
+def _pcg(lnx, lny, loff, per, dfull, dinv, te, tn, rhs, x, rtol, maxiter, coarse_inv,
+         sweeps, mx, mb, mr, r, p, q):
+    """Preconditioned CG on level 0 (all vectors padded like the levels); returns
+    (iterations, relative residual of the true residual b - A x). When the recurrence's
+    residual has converged but the true one has not (rounding, near the precision limit),
+    CG restarts from the current x, at most three times."""
+    nx, ny, o = lnx[0], lny[0], loff[0]
+    lo = np.uint64(o)
+    hi = np.uint64(o + nx * ny)
     norm_b = 0.0
-    for c in range(n):
+    for c in range(lo, hi):
         norm_b += rhs[c] * rhs[c]
     norm_b = math.sqrt(norm_b)
     if norm_b == 0.0:
-        for c in range(n):
+        for c in range(lo, hi):
             x[c] = 0.0
         return 0, 0.0
-    rr = 0.0
-    for c in range(n):
-        rr += r[c] * r[c]
-    if math.sqrt(rr) <= rtol * norm_b:
-        return 0, math.sqrt(rr) / norm_b
-    for c in range(n):
-        mb[c] = r[c]
-    _v_cycle(lnx, lny, loff, per, d, dinv, te, tn, mx, mb, mr, coarse_inv, sweeps)
-    rz = 0.0
-    for c in range(n):
-        z[c] = mx[c]
-        p[c] = z[c]
-        rz += r[c] * z[c]
     it = 0
-    while it < maxiter:
-        it += 1
-        _apply(nx, ny, per, d, te, tn, p, q)
-        pq = 0.0
-        for c in range(n):
-            pq += p[c] * q[c]
-        if pq <= 0.0:
-            break
-        alpha = rz / pq
+    rel = 0.0
+    for restart in range(4):
+        _residual(nx, ny, per, o, dfull, te, tn, x, rhs, r)
         rr = 0.0
-        for c in range(n):
-            x[c] += alpha * p[c]
-            r[c] -= alpha * q[c]
+        for c in range(lo, hi):
             rr += r[c] * r[c]
-        if math.sqrt(rr) <= rtol * norm_b:
+        rel = math.sqrt(rr) / norm_b
+        if rel <= rtol or it >= maxiter or restart == 3:
             break
-        for c in range(n):
+        for c in range(lo, hi):
             mb[c] = r[c]
-        _v_cycle(lnx, lny, loff, per, d, dinv, te, tn, mx, mb, mr, coarse_inv, sweeps)
-        rz_new = 0.0
-        for c in range(n):
-            rz_new += r[c] * mx[c]
-        beta = rz_new / rz
-        rz = rz_new
-        for c in range(n):
-            p[c] = mx[c] + beta * p[c]
-    # the true residual (not the recurrence's)
-    _residual(nx, ny, per, 0, d, te, tn, x, rhs, r)
-    rr = 0.0
-    for c in range(n):
-        rr += r[c] * r[c]
-    return it, math.sqrt(rr) / norm_b
+        _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, mx, mb, mr, coarse_inv, sweeps)
+        rz = 0.0
+        for c in range(lo, hi):
+            p[c] = mx[c]
+            rz += r[c] * mx[c]
+        while it < maxiter:
+            it += 1
+            _apply(nx, ny, per, o, dfull, te, tn, p, q)
+            pq = 0.0
+            for c in range(lo, hi):
+                pq += p[c] * q[c]
+            if pq <= 0.0:
+                break
+            alpha = rz / pq
+            rr = 0.0
+            for c in range(lo, hi):
+                x[c] += alpha * p[c]
+                r[c] -= alpha * q[c]
+                rr += r[c] * r[c]
+            if math.sqrt(rr) <= rtol * norm_b:
+                break
+            for c in range(lo, hi):
+                mb[c] = r[c]
+            _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, mx, mb, mr, coarse_inv,
+                     sweeps)
+            rz_new = 0.0
+            for c in range(lo, hi):
+                rz_new += r[c] * mx[c]
+            beta = rz_new / rz
+            rz = rz_new
+            for c in range(lo, hi):
+                p[c] = mx[c] + beta * p[c]
+    return it, rel
 
 
 class GeometricMultigrid:
@@ -313,27 +357,25 @@ class GeometricMultigrid:
         self.lnx = np.array([a for a, _ in dims], dtype=np.int64)
         self.lny = np.array([b for _, b in dims], dtype=np.int64)
         sizes = self.lnx * self.lny
-        self.loff = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        total = int(sizes.sum())
-        self._d = np.zeros(total)
-        self._dinv = np.zeros(total)
-        self._te = np.zeros(total)
-        self._tn = np.zeros(total)
-        self._work = [np.zeros(total) for _ in range(3)]
-        n = grid.n_cells
-        self._vec = [np.zeros(n) for _ in range(3)]
-        nfx = ny * nx if grid.periodic_x else ny * (nx - 1)
-        self._nfx = nfx
+        pad = nx + 2  # zero coefficients beyond either end of the levels
+        self.loff = (pad + np.concatenate([[0], np.cumsum(sizes)[:-1]])).astype(np.int64)
+        total = int(sizes.sum()) + 2 * pad
+        self._lo, self._hi = pad, pad + grid.n_cells
+        self._d, self._dfull, self._dinv, self._te, self._tn = (np.zeros(total)
+                                                                for _ in range(5))
+        self._work = [np.zeros(total) for _ in range(8)]
+        self._nfx = ny * nx if grid.periodic_x else ny * (nx - 1)
         self.iterations = 0
         self.residual = 0.0
+        self._loaded = False
 
     def _load(self, d, t):
         g = self.grid
         nx, ny = g.nx, g.ny
-        n = g.n_cells
-        self._d[:n] = d
-        te = self._te[:n].reshape(ny, nx)
-        tn = self._tn[:n].reshape(ny, nx)
+        lo, hi = self._lo, self._hi
+        self._d[lo:hi] = d
+        te = self._te[lo:hi].reshape(ny, nx)
+        tn = self._tn[lo:hi].reshape(ny, nx)
         te[:] = 0.0
         tn[:] = 0.0
         tx = t[: self._nfx]
@@ -347,38 +389,43 @@ class GeometricMultigrid:
             _coarsen(self.lnx[lv], self.lny[lv], per, self.loff[lv], self._d, self._te,
                      self._tn, self.lnx[lv + 1], self.lny[lv + 1], self.loff[lv + 1])
         for lv in range(self.lnx.size):
-            _inverse_diagonal(self.lnx[lv], self.lny[lv], per,
-                              self.loff[lv], self._d, self._te, self._tn, self._dinv)
-        # dense inverse on the coarsest level
+            _full_diagonal(self.lnx[lv], self.lny[lv], per and self.lnx[lv] > 1,
+                           self.loff[lv], self._d, self._te, self._tn, self._dfull,
+                           self._dinv)
         lc = self.lnx.size - 1
         cx, cy, o = int(self.lnx[lc]), int(self.lny[lc]), int(self.loff[lc])
-        dense = _dense(cx, cy, per, o, self._d, self._te, self._tn)
+        dense = _dense(cx, cy, per, o, self._dfull, self._te, self._tn)
         try:
             self._coarse_inv = np.linalg.inv(dense)
         except np.linalg.LinAlgError:  # singular without a pin: the pseudo-inverse
             self._coarse_inv = np.linalg.pinv(dense)
 
-    def solve(self, d, t, b, x0=None, pin: bool = False):
-        """Return (x, iterations, relative residual)."""
-        d = np.array(d, dtype=np.float64)
+    def solve(self, d, t, b, x0=None, pin: bool = False, same_matrix: bool = False):
+        """Return (x, iterations, relative residual). ``same_matrix``: d and t are those of
+        the previous call (the levels are not rebuilt)."""
+        b = np.asarray(b, dtype=np.float64)
         if pin:
-            d[0] += float(t.mean()) if t.size else 1.0
             b = b - b.mean()
-        self._load(d, t)
-        x = np.zeros(self.grid.n_cells) if x0 is None else np.array(x0, dtype=np.float64)
-        r, z, p = self._vec
-        q = np.zeros(self.grid.n_cells)
-        mx, mb, mr = self._work
-        it, rel = _pcg(self.lnx, self.lny, self.loff, self.grid.periodic_x, self._d, self._dinv,
-                       self._te,
-                       self._tn, np.ascontiguousarray(b, dtype=np.float64), x, self.rtol,
-                       self.maxiter, self._coarse_inv, self.sweeps, mx, mb, mr, r, z, p, q)
+        if not (same_matrix and self._loaded):
+            d = np.array(d, dtype=np.float64)
+            if pin:
+                d[0] += float(t.mean()) if t.size else 1.0
+            self._load(d, t)
+            self._loaded = True
+        lo, hi = self._lo, self._hi
+        rhs, x, mx, mb, mr, r, p, q = self._work
+        rhs[lo:hi] = b
+        x[lo:hi] = 0.0 if x0 is None else x0
+        it, rel = _pcg(self.lnx, self.lny, self.loff, self.grid.periodic_x, self._dfull,
+                       self._dinv, self._te, self._tn, rhs, x, self.rtol, self.maxiter,
+                       self._coarse_inv, self.sweeps, mx, mb, mr, r, p, q)
         self.iterations, self.residual = it, rel
         if not rel <= self.rtol * 1.0001:
-            res = np.abs(r)
+            res = np.abs(r[lo:hi])
             cell = int(np.argmax(res)) if np.all(np.isfinite(res)) else -1
             raise SolveFailed(f"no convergence after {it} iterations: relative residual "
                               f"{rel:.3g} > {self.rtol:.3g} (largest in cell {cell})", rel, cell)
+        out = x[lo:hi].copy()
         if pin:
-            x -= x.mean()
-        return x, it, rel
+            out -= out.mean()
+        return out, it, rel
