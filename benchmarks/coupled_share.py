@@ -7,7 +7,8 @@ fluid at the default coupling interval: air (compressible) and a liquid of 0.9 m
 liquid runs). The pack falls for S DEM steps after the release; the fluid's share is the
 wall time spent depositing, solving and interpolating over the total.
 
-    python benchmarks/coupled_share.py --grains 40000 --steps 2000 [--cache benchmarks/out]
+    python benchmarks/coupled_share.py --grains 40000 --steps 2000 [--start-time 0.02]
+        [--cache benchmarks/out]
 
 Cost: a few minutes (building a 40,000-grain pack, cached with --cache). Prints a JSON line
 last.
@@ -22,12 +23,15 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from dem_throughput import WIDTH_D, build_pack, standard_config  # noqa: E402
 
 
-def run_case(fluid: str, n_grains: int, steps: int, threads: int, cache, warmup: int):
+def run_case(fluid: str, n_grains: int, steps: int, threads: int, cache, warmup: int,
+             start_time: float = 0.0):
     from granular_rt.config import load_config
     from granular_rt.coupling import FluidCoupling
     from granular_rt.packing import dem_from_config
@@ -48,6 +52,7 @@ def run_case(fluid: str, n_grains: int, steps: int, threads: int, cache, warmup:
     dem = dem_from_config(cfg, pos, diam)
     coupling = FluidCoupling.from_config(cfg, dem)
     coupling.advance(warmup)  # JIT compilation and the first solves
+    coupling.advance_to(start_time)  # later in the fall the grains are faster
     t_fluid0, solves0 = coupling.solver_time, coupling.n_solves
     t0 = time.perf_counter()
     coupling.advance(steps)
@@ -56,6 +61,8 @@ def run_case(fluid: str, n_grains: int, steps: int, threads: int, cache, warmup:
     solves = coupling.n_solves - solves0
     g = coupling.grid
     return {"fluid": fluid, "grains": dem.n_grains, "steps": steps,
+            "start_time": round(dem.time - steps * dem.dt, 6), "dt": dem.dt,
+            "max_speed": round(float(np.abs(dem.vel).max()), 4),
             "pressure_cells": g.n_cells, "grid": f"{g.nx}x{g.ny}",
             "solves": solves, "mean_interval": round(steps / max(solves, 1), 1),
             "interval_reason": coupling.interval_reason,
@@ -72,14 +79,17 @@ def main(argv=None) -> dict:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--warmup", type=int, default=200)
     ap.add_argument("--cache", type=Path, default=None, help="folder to keep built packs in")
+    ap.add_argument("--start-time", type=float, default=0.0,
+                    help="simulated time [s] after the release at which timing starts")
     args = ap.parse_args(argv)
     import numba
 
     numba.set_num_threads(args.threads)
-    rows = [run_case(f, args.grains, args.steps, args.threads, args.cache, args.warmup)
-            for f in ("air", "liquid")]
+    rows = [run_case(f, args.grains, args.steps, args.threads, args.cache, args.warmup,
+                     args.start_time) for f in ("air", "liquid")]
     for r in rows:
-        print(f"{r['fluid']:7s} {r['grains']} grains, grid {r['grid']}: fluid share "
+        print(f"{r['fluid']:7s} {r['grains']} grains, grid {r['grid']}, from t = "
+              f"{r['start_time']:.4f} s (max speed {r['max_speed']} m/s): fluid share "
               f"{100 * r['fluid_share']:.1f} % ({r['solves']} solves, mean interval "
               f"{r['mean_interval']}, {r['ms_per_solve']} ms each)", file=sys.stderr)
     result = {"width_d": WIDTH_D, "threads": args.threads, "cases": rows,

@@ -114,7 +114,8 @@ class FluidCoupling:
 
     def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
                  interval: int | None = None, max_travel: float = 0.02,
-                 max_interval: int = 200, rtol: float = 1e-8):
+                 max_force_change: float = 0.003, max_interval: int = 200,
+                 rtol: float = 1e-8):
         box = dem.box
         if not (math.isclose(grid.width, box.width, rel_tol=1e-12)
                 and math.isclose(grid.height, box.height, rel_tol=1e-12)
@@ -129,6 +130,13 @@ class FluidCoupling:
         self.grid = grid
         self.fixed_interval = interval
         self.max_travel = float(max_travel)
+        self.max_force_change = float(max_force_change)
+        volume = math.pi * dem.diameter**3 / 6.0
+        # buoyant weight per grain volume [N/m3]: the scale of the seepage force per volume
+        self._weight_density = (float(np.sum(dem.buoyant_mass)) / float(np.sum(volume))
+                                * float(np.hypot(*dem.gravity))) if dem.n_grains else 1.0
+        self._previous_force_density = None
+        self.force_change = 0.0
         self.max_interval = int(max_interval)
         self.deposit = GrainDeposit(grid)
         self._update_deposit()
@@ -144,6 +152,7 @@ class FluidCoupling:
         self._drag_per_volume = np.zeros(grid.n_cells)
         self.n_solves = 0
         self.interval = interval if interval is not None else 1
+        self._last_interval = 1
         self.interval_reason = "fixed" if interval is not None else "start"
         self.solver_time = 0.0
         self._apply_seepage_force()
@@ -156,7 +165,8 @@ class FluidCoupling:
         grid = PressureGrid.for_box(dem.box.width, dem.box.height,
                                     n.pressure_cell * cfg.grains.diameter, dem.box.periodic_x)
         return cls(dem, FluidModel.from_config(cfg), grid, interval=n.coupling_interval,
-                   max_travel=n.coupling_max_travel, rtol=n.pressure_tolerance)
+                   max_travel=n.coupling_max_travel,
+                   max_force_change=n.coupling_max_force_change, rtol=n.pressure_tolerance)
 
     # -- grid <-> grains ---------------------------------------------------------------
     def _update_deposit(self) -> None:
@@ -184,8 +194,7 @@ class FluidCoupling:
         grad = self.pressure_gradient()
         solid = 1.0 - self.porosity
         np.divide(grad, solid[:, None], out=self._force_per_volume)
-        np.divide(self.porosity / self._conductivity(self.porosity), solid,
-                  out=self._drag_per_volume)
+        np.divide(1.0 / self._conductivity(self.porosity), solid, out=self._drag_per_volume)
         d = self.dem
         seepage_force(d.pos, d.vel, d.diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
                       self._force_per_volume, self._drag_per_volume, d.external_force,
@@ -211,6 +220,10 @@ class FluidCoupling:
 
     # -- time stepping ---------------------------------------------------------------------
     def _choose_interval(self) -> None:
+        """The next interval: the largest that keeps (a) the fastest grain's travel below
+        max_travel d and (b) the change of the seepage force density between solves below
+        max_force_change of the grains' buoyant weight density, adapting the last interval
+        by the last change (at most doubling it); bounded by max_interval."""
         if self.fixed_interval is not None:
             self.interval = self.fixed_interval
             return
@@ -218,9 +231,23 @@ class FluidCoupling:
         dt = d.dt
         speed = math.sqrt(float(np.max(np.einsum("ij,ij->i", d.vel, d.vel), initial=0.0)))
         by_travel = (self.max_travel * d.d_ref / (speed * dt)) if speed > 0 else math.inf
-        n = min(by_travel, float(self.max_interval))
+        g = self._force_per_volume
+        if self._previous_force_density is None:
+            by_force = math.inf
+            self._previous_force_density = g.copy()
+        else:
+            occupied = self.deposit.grain_volume > 0
+            diff = (g - self._previous_force_density)[occupied]
+            change = float(np.sqrt(np.mean(diff * diff))) if diff.size else 0.0
+            self.force_change = change / self._weight_density
+            self._previous_force_density[:] = g
+            ratio = self.max_force_change / self.force_change if self.force_change > 0 \
+                else 2.0
+            by_force = self._last_interval * min(2.0, ratio)
+        n = min(by_travel, by_force, float(self.max_interval))
         self.interval = max(1, int(n))
-        self.interval_reason = "grain travel" if n == by_travel else "maximum"
+        self.interval_reason = ("grain travel" if n == by_travel else
+                                "force change" if n == by_force else "maximum")
 
     def solve(self, dt_fluid: float) -> None:
         """Deposit the grains and bring the pressure to the DEM's time (dt_fluid [s] since
@@ -253,6 +280,7 @@ class FluidCoupling:
         left = int(n_steps)
         while left > 0:
             n = min(self.interval, left)
+            self._last_interval = n
             self.dem.step(n)
             self.solve(n * self.dem.dt)
             left -= n

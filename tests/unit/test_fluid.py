@@ -148,22 +148,37 @@ def test_seepage_force_balances_the_grid_force_cell_by_cell():
     at_solve = dem.external_force - dem.external_drag[:, None] * dem.vel
     np.testing.assert_allclose(at_solve.sum(axis=0), on_grid.sum(axis=0), rtol=1e-10)
     assert np.abs(at_solve).max() > 0
-    # the linearised drag coefficient of a dilute grain is the Stokes drag 3 pi mu d
+    # the linearised drag of a dilute grain (Stokes closure) is 3 pi mu d / Phi: the Stokes
+    # drag on the slip, with the cell's total volume flux held (slip = (u - q) / Phi)
     dilute = coupling.porosity[coupling.deposit.grain_volume > 0].min() > 0.93
     assert dilute
-    np.testing.assert_allclose(dem.external_drag, 3 * np.pi * 1e-3 * 1e-4, rtol=1e-12)
+    inv_phi = interpolate(grid, 1.0 / coupling.porosity, dem.pos)
+    np.testing.assert_allclose(dem.external_drag, 3 * np.pi * 1e-3 * 1e-4 * inv_phi,
+                               rtol=1e-12)
 
 
 def test_automatic_interval_is_reported_and_bounded():
     dem = _dem(200)
     model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
     coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), max_interval=50)
-    assert coupling.interval_reason == "maximum"  # grains at rest
+    assert coupling.interval_reason == "maximum"  # grains at rest, no history yet
     assert coupling.interval == 50
-    dem.vel[:, 1] = -0.5  # fast grains: the travel bound takes over
+    dem.vel[:, 1] = -0.5  # fast grains: the travel bound holds
+    coupling._last_interval = 10**6
+    coupling.max_force_change = 1e9  # (not the force change)
     coupling.solve(dem.dt)
     assert coupling.interval_reason == "grain travel"
     assert coupling.interval * dem.dt * 0.5 <= 0.02 * 1e-4 * (1 + 1e-12)
+    coupling.max_force_change = 0.003
+    # a steady force field lets the interval double, a changing one shrinks it
+    dem.vel[:] = 0.0
+    coupling._last_interval = 10
+    coupling.solve(dem.dt)
+    coupling._last_interval = 10
+    coupling.solve(dem.dt)
+    assert coupling.interval_reason == "force change"
+    assert coupling.force_change < coupling.max_force_change
+    assert coupling.interval == 20
 
 
 @pytest.mark.parametrize("bad, match", [
