@@ -139,7 +139,7 @@ class Numerics:
                                           ge=1, le=100000, optional=True)
     coupling_max_travel: float = param(0.02, "d", "automatic coupling interval: largest "
                                        "grain travel between fluid solves", gt=0.0, le=0.5)
-    coupling_max_force_change: float = param(0.003, "1", "automatic coupling interval: "
+    coupling_max_force_change: float = param(0.01, "1", "automatic coupling interval: "
                                              "largest change of the seepage force between "
                                              "fluid solves, in units of the grains' buoyant "
                                              "weight", gt=0.0, le=1.0)

@@ -66,6 +66,28 @@ def seepage_force(pos, vel, diameter, nx, ny, dx, dy, periodic_x, force_per_volu
         out_drag[i] = beta
 
 
+@njit(cache=True)
+def _max_speed2(vel):
+    m = 0.0
+    for i in range(vel.shape[0]):
+        m = max(m, vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
+    return m
+
+
+@njit(cache=True)
+def _rms_change(new, old, grain_volume):
+    """RMS over occupied cells of |new - old| ((n_cells, 2) fields)."""
+    s = 0.0
+    n = 0
+    for c in range(grain_volume.size):
+        if grain_volume[c] > 0.0:
+            a = new[c, 0] - old[c, 0]
+            b = new[c, 1] - old[c, 1]
+            s += a * a + b * b
+            n += 1
+    return math.sqrt(s / n) if n else 0.0
+
+
 @dataclass(frozen=True)
 class FluidModel:
     """The fluid and its Darcy-scale closures.
@@ -114,7 +136,7 @@ class FluidCoupling:
 
     def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
                  interval: int | None = None, max_travel: float = 0.02,
-                 max_force_change: float = 0.003, max_interval: int = 200,
+                 max_force_change: float = 0.01, max_interval: int = 200,
                  rtol: float = 1e-8):
         box = dem.box
         if not (math.isclose(grid.width, box.width, rel_tol=1e-12)
@@ -141,12 +163,13 @@ class FluidCoupling:
         self.deposit = GrainDeposit(grid)
         self._update_deposit()
         self.porosity = model.porosity(self.deposit.area_fraction)
+        self._conductivity_now = self._conductivity(self.porosity)
         self.velocity = self.deposit.velocity.copy()
         if model.compressible:
             self.solver = CompressibleSolver(grid, self.porosity, model.p_initial, rtol=rtol)
         else:
             self.solver = IncompressibleSolver(grid, rtol=rtol)
-            self.solver.solve(self._conductivity(self.porosity), self.velocity)
+            self.solver.solve(self._conductivity_now, self.velocity)
         self._gradient = np.zeros((grid.n_cells, 2))
         self._force_per_volume = np.zeros((grid.n_cells, 2))
         self._drag_per_volume = np.zeros(grid.n_cells)
@@ -194,7 +217,11 @@ class FluidCoupling:
         grad = self.pressure_gradient()
         solid = 1.0 - self.porosity
         np.divide(grad, solid[:, None], out=self._force_per_volume)
-        np.divide(1.0 / self._conductivity(self.porosity), solid, out=self._drag_per_volume)
+        # held between solves: the gas velocity (a gas's pressure answers a change of the
+        # grains' motion by diffusion, slower than a step beyond the cell scale) or the
+        # liquid's total volume flux (incompressible: the constraint answers at once)
+        held = self.porosity if self.model.compressible else 1.0
+        np.divide(held / self._conductivity_now, solid, out=self._drag_per_volume)
         d = self.dem
         seepage_force(d.pos, d.vel, d.diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
                       self._force_per_volume, self._drag_per_volume, d.external_force,
@@ -209,7 +236,7 @@ class FluidCoupling:
     def fluid_velocity(self) -> np.ndarray:
         """Interstitial fluid velocity per cell from Darcy, v = u - kappa grad P / (mu Phi)
         (n_cells, 2) [m/s]."""
-        k = self._conductivity(self.porosity)
+        k = self._conductivity_now
         return self.velocity - (k / self.porosity)[:, None] * self.pressure_gradient()
 
     def fluid_mass(self) -> float:
@@ -229,16 +256,14 @@ class FluidCoupling:
             return
         d = self.dem
         dt = d.dt
-        speed = math.sqrt(float(np.max(np.einsum("ij,ij->i", d.vel, d.vel), initial=0.0)))
+        speed = math.sqrt(float(_max_speed2(d.vel)))
         by_travel = (self.max_travel * d.d_ref / (speed * dt)) if speed > 0 else math.inf
         g = self._force_per_volume
         if self._previous_force_density is None:
             by_force = math.inf
             self._previous_force_density = g.copy()
         else:
-            occupied = self.deposit.grain_volume > 0
-            diff = (g - self._previous_force_density)[occupied]
-            change = float(np.sqrt(np.mean(diff * diff))) if diff.size else 0.0
+            change = _rms_change(g, self._previous_force_density, self.deposit.grain_volume)
             self.force_change = change / self._weight_density
             self._previous_force_density[:] = g
             ratio = self.max_force_change / self.force_change if self.force_change > 0 \
@@ -258,17 +283,19 @@ class FluidCoupling:
         self._update_deposit()
         phi_new = self.model.porosity(self.deposit.area_fraction)
         vel_new = self.deposit.velocity
+        conductivity_new = self._conductivity(phi_new)
         try:
             if self.model.compressible:
                 phi_half = 0.5 * (self.porosity + phi_new)
                 self.solver.step(dt_fluid, phi_new, self._conductivity(phi_half),
                                  0.5 * (self.velocity + vel_new))
             else:
-                self.solver.solve(self._conductivity(phi_new), vel_new)
+                self.solver.solve(conductivity_new, vel_new)
         except (SolveFailed, FluidError) as exc:
             raise FluidError(f"fluid solve at DEM step {self.dem.step_count} (t = "
                              f"{self.dem.time:.6g} s): {exc}") from None
         self.porosity = phi_new
+        self._conductivity_now = conductivity_new
         self.velocity[:] = vel_new
         self.n_solves += 1
         self._apply_seepage_force()

@@ -169,7 +169,7 @@ def test_automatic_interval_is_reported_and_bounded():
     coupling.solve(dem.dt)
     assert coupling.interval_reason == "grain travel"
     assert coupling.interval * dem.dt * 0.5 <= 0.02 * 1e-4 * (1 + 1e-12)
-    coupling.max_force_change = 0.003
+    coupling.max_force_change = 0.01
     # a steady force field lets the interval double, a changing one shrinks it
     dem.vel[:] = 0.0
     coupling._last_interval = 10

@@ -19,7 +19,8 @@ PHI_MIN = 0.05
 
 def _equivalent_3d(s2):
     """s3 = 0.8574 s2^1.5: maps the 2D hexagonal packing (0.9069) onto 3D fcc (0.7405)."""
-    return 0.8574 * np.power(np.maximum(s2, 0.0), 1.5)
+    s2 = np.maximum(s2, 0.0)
+    return 0.8574 * s2 * np.sqrt(s2)
 
 
 def _hele_shaw(s2):
@@ -43,7 +44,8 @@ def porosity_from_area_fraction(s2, mapping: str = "equivalent_3d", phi_max: flo
 def carman_kozeny(phi, d):
     """Carman-Kozeny permeability d^2 Phi^3 / (180 (1 - Phi)^2) [m2]."""
     phi = np.asarray(phi, dtype=np.float64)
-    return d * d * phi**3 / (180.0 * (1.0 - phi) ** 2)
+    solid = 1.0 - phi
+    return (d * d / 180.0) * (phi * phi * phi) / (solid * solid)
 
 
 def stokes_permeability(phi, d):

@@ -49,6 +49,19 @@ def cic_stencil(x, y, nx, ny, dx, dy, periodic_x):
 
 
 @njit(cache=True)
+def _finish(area, volume, momentum, cell_area, area_fraction, velocity):
+    for c in range(area.size):
+        area_fraction[c] = area[c] / cell_area
+        v = volume[c]
+        if v > 0.0:
+            velocity[c, 0] = momentum[c, 0] / v
+            velocity[c, 1] = momentum[c, 1] / v
+        else:
+            velocity[c, 0] = 0.0
+            velocity[c, 1] = 0.0
+
+
+@njit(cache=True)
 def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, area, volume, momentum):
     """Accumulate per cell the disk area [m2], the sphere volume [m3] and the volume-weighted
     velocity sum_i w V_i v_i [m4/s] (arrays of n_cells and (n_cells, 2), zeroed here)."""
@@ -102,10 +115,8 @@ class GrainDeposit:
         g = self.grid
         deposit_grains(pos, vel, diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
                        self.grain_area, self.grain_volume, self._momentum)
-        np.divide(self.grain_area, g.cell_area, out=self.area_fraction)
-        filled = self.grain_volume > 0.0
-        self.velocity[:] = 0.0
-        self.velocity[filled] = self._momentum[filled] / self.grain_volume[filled, None]
+        _finish(self.grain_area, self.grain_volume, self._momentum, g.cell_area,
+                self.area_fraction, self.velocity)
         return self
 
 
