@@ -7,8 +7,11 @@ grains:
 fluid:
   name: air
   density: 1.2            # [kg/m3] (buoyancy)
-  viscosity_mPa_s: 0.018  # [mPa s] (used by the fluid coupling)
-  compressible: true
+  viscosity_mPa_s: 0.018  # [mPa s]
+  compressible: true      # ideal gas, absolute pressure from pressure_initial
+  porosity_mapping: equivalent_3d          # 2D -> 3D: s3 = 0.8574 s2^1.5 (or hele_shaw)
+  permeability_closure: carman_kozeny_stokes
+  pressure_initial: 101325                 # [Pa]
 domain:
   width_d: 100            # cell width [d]
   height_d: 80            # cell height [d]
@@ -21,6 +24,8 @@ contact:
 numerics:
   steps_per_contact: 20   # dt = t_c / 20 of the lightest pair
   skin: 0.3               # Verlet skin [d]
+  pressure_cell: 2        # pressure-grid cell [d]
+  coupling_interval: null # DEM steps per fluid solve (null: adaptive, see docs/fluid.md)
 run:
   seed: 0
-  t_end: 0.03             # [s] after release (the pack falls ~30 d of its 50 d gap)
+  t_end: 0.03             # [s] after release: grains detach, the first fingers form

@@ -1,11 +1,12 @@
-"""The granular engine alone: build the experiment's pack and release it.
+"""A pack released over clear fluid: the grains and the pore fluid coupled (Python API).
 
 What: grains are sedimented, the cell is turned over and the pack settled against the top
-wall (DESIGN section 4); at t = 0 gravity points down and the pack is let go. Without the
-fluid coupling (issue 3) nothing holds it up, so it falls as a block and hits the floor:
-this shows the DEM and the protocol, not yet the instability.
+wall (DESIGN section 4); at t = 0 gravity points down and the pack is let go. The pore fluid
+(air in config/example.yaml) must flow up through the pack for it to fall, so the pack hangs
+from the top wall and grains detach from its lower boundary. ``--dry`` runs the DEM alone:
+nothing holds the pack up and it falls as a block.
 
-How: python examples/falling_pack.py [CONFIG.yaml] [-o results/example]
+How: python examples/falling_pack.py [CONFIG.yaml] [-o results/example] [--dry]
 Cost: about 1 minute on one core for config/example.yaml (~3,000 grains, ~1e4 steps).
 Writes results/example/falling_pack.png (grains at four times) and prints timings.
 """
@@ -24,6 +25,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 
 from granular_rt.config import load_config  # noqa: E402
+from granular_rt.coupling import FluidCoupling  # noqa: E402
 from granular_rt.packing import prepare_pack  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -34,6 +36,7 @@ def main(argv=None):
     ap.add_argument("config", nargs="?", default=HERE.parent / "config" / "example.yaml")
     ap.add_argument("-o", "--output", type=Path, default=Path("results/example"))
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    ap.add_argument("--dry", action="store_true", help="no pore fluid (the DEM alone)")
     args = ap.parse_args(argv)
     cfg = load_config(args.config, overrides=args.set)
     d = cfg.grains.diameter
@@ -44,17 +47,28 @@ def main(argv=None):
           f"k_n = {info.k_n:.3g} N/m, dt = {info.dt:.3g} s, settled in {info.settle_steps} "
           f"steps ({time.perf_counter() - t0:.1f} s)")
 
+    coupling = None if args.dry else FluidCoupling.from_config(cfg, dem)
     n_frames = 4
     frames = [(0.0, dem.pos.copy())]
     steps_total = int(round(cfg.run.t_end / dem.dt))
     t0 = time.perf_counter()
     for k in range(1, n_frames):
-        dem.step(steps_total * k // (n_frames - 1) - dem.step_count)
+        n = steps_total * k // (n_frames - 1) - dem.step_count
+        if coupling is None:
+            dem.step(n)
+        else:
+            coupling.advance(n)
         frames.append((dem.time, dem.pos.copy()))
     wall = time.perf_counter() - t0
     print(f"run: {dem.step_count} steps to t = {dem.time * 1e3:.2f} ms in {wall:.1f} s "
           f"({dem.n_grains * dem.step_count / wall / 1e6:.1f} million particle-steps/s), "
           f"max overlap {dem.max_overlap() / d:.4f} d")
+    if coupling is not None:
+        p = coupling.pressure
+        print(f"fluid ({cfg.fluid.name}): grid {coupling.grid.nx} x {coupling.grid.ny}, "
+              f"{coupling.n_solves} solves (last interval {coupling.interval} steps: "
+              f"{coupling.interval_reason}), {100 * coupling.solver_time / wall:.0f} % of "
+              f"the wall time; pressure range {p.max() - p.min():.3g} Pa")
 
     args.output.mkdir(parents=True, exist_ok=True)
     w, h = cfg.domain.width_d, cfg.domain.height_d

@@ -118,7 +118,10 @@ def test_negative_pressure_is_an_error_naming_the_cell():
 def _dem(n=20):
     box = Box(0.01, 0.01)
     rng = np.random.default_rng(2)
-    pos = np.c_[rng.uniform(0.1, 0.9, n) * box.width, rng.uniform(0.1, 0.9, n) * box.height]
+    k = int(np.ceil(np.sqrt(n)))  # a jittered lattice 4-5 d apart: no contacts
+    i, j = np.divmod(np.arange(n), k)
+    pos = np.c_[(0.1 + 0.8 * (i + 0.5 + 0.1 * rng.uniform(-1, 1, n)) / k) * box.width,
+                (0.1 + 0.8 * (j + 0.5 + 0.1 * rng.uniform(-1, 1, n)) / k) * box.height]
     law = ContactLaw.from_targets(k_n=10.0, restitution=0.5, friction=0.5, wall_restitution=0.5,
                                   wall_friction=0.5, tangential_stiffness_ratio=2 / 7)
     return DEM(pos, np.zeros((n, 2)), np.zeros(n), np.full(n, 1e-4), grain_density=2500,
@@ -195,3 +198,15 @@ def test_automatic_interval_is_reported_and_bounded():
 def test_bad_fluid_config_is_refused(bad, match):
     with pytest.raises(ConfigError, match=match):
         load_config(bad)
+
+
+def test_a_failed_solve_in_a_coupled_run_names_step_residual_and_cell():
+    dem = _dem(200)
+    dem.vel[:] = np.random.default_rng(4).normal(0, 0.01, dem.vel.shape)
+    model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
+    coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), interval=3)
+    coupling.solver.linear.maxiter = 1
+    with pytest.raises(FluidError, match=r"fluid solve at DEM step 3 \(t = 3e-06 s\): no "
+                                         r"convergence after 1 iterations: relative residual "
+                                         r"\S+ > 1e-08 \(largest in cell \d+\)"):
+        coupling.advance(3)

@@ -83,7 +83,7 @@ def test_single_grain_settles_at_closure_terminal_velocity(cell_d):
     assert abs(mean_accel) < 1e-3 * G  # terminal: no net acceleration over the window
     assert np.mean(slips) == pytest.approx(u_stokes, rel=0.02)
     assert np.ptp(speeds) < 0.05 * np.mean(speeds)
-    assert 1.5 < np.mean(speeds) / u_stokes < 4.0  # measured 2.3-2.8 at 1-4 d cells
+    assert 2.5 < np.mean(speeds) / u_stokes < 5.0  # measured 3.96 (2 d cells), 2.99 (4 d)
 
 
 def _suspension_layer(d, cell, nx, ny, rows, y0):
