@@ -3,6 +3,9 @@
 Sub-commands so far:
   grt config CONFIG.yaml [--set section.key=value ...]   validate, print the effective config
   grt pack CONFIG.yaml [--set ...] -o PACK.npz           build the t = 0 pack (section 4)
+  grt simulate CONFIG.yaml [--set ...] -o RUN_DIR [-q]   run the protocol, write fields.nc
+  grt resume RUN_DIR [-q]                                continue from the last checkpoint
+  grt info FILE.nc                                       what a file holds, its provenance
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import time
 from pathlib import Path
 
 from .config import ConfigError, config_json, describe_config, load_config
+from .io import FileError
 
 __all__ = ["main"]
 
@@ -59,6 +63,58 @@ def cmd_pack(args) -> int:
     return 0
 
 
+def cmd_simulate(args) -> int:
+    from .simulation import Simulation
+
+    cfg = _load(args)  # every check before anything is written
+    _console_log(args.quiet)
+    sim = Simulation.start(cfg, Path(args.output))
+    return _run(sim, args)
+
+
+def cmd_resume(args) -> int:
+    from .simulation import Simulation
+
+    _console_log(args.quiet)
+    sim = Simulation.resume(Path(args.run_dir))
+    return _run(sim, args)
+
+
+def _run(sim, args) -> int:
+    from .simulation import RunError
+
+    try:
+        code = sim.run(progress=not args.quiet)
+    except RunError as exc:
+        print(f"grt {args.command}: run stopped: {exc}", file=sys.stderr)
+        return 1
+    if code == 0:
+        print(f"{sim.fields_final}")
+    else:
+        print(f"grt {args.command}: interrupted at t = {sim.dem.time:.6g} s; checkpoint "
+              f"written, continue with: grt resume {sim.run_dir}", file=sys.stderr)
+    return code
+
+
+def _console_log(quiet: bool) -> None:
+    import logging
+
+    log = logging.getLogger("granular_rt.run")
+    if not any(isinstance(h, logging.StreamHandler) and not isinstance(h, logging.FileHandler)
+               for h in log.handlers):
+        h = logging.StreamHandler(sys.stderr)
+        h.setFormatter(logging.Formatter("%(message)s"))
+        h.setLevel(logging.WARNING if quiet else logging.INFO)
+        log.addHandler(h)
+
+
+def cmd_info(args) -> int:
+    from .io import describe
+
+    print(describe(Path(args.file)))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -72,6 +128,20 @@ def build_parser() -> argparse.ArgumentParser:
     sub.choices["config"].add_argument("--json", action="store_true",
                                        help="print the effective configuration as JSON")
     sub.choices["pack"].add_argument("-o", "--output", required=True, help="PACK.npz")
+    p = sub.add_parser("simulate", help="run the experiment's protocol to t_end")
+    p.add_argument("config", help="YAML configuration file")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                   help="override a key (repeatable)")
+    p.add_argument("-o", "--output", required=True, help="run directory")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
+    p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser("resume", help="continue a run from its last checkpoint")
+    p.add_argument("run_dir", help="run directory")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
+    p.set_defaults(func=cmd_resume)
+    p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")
+    p.add_argument("file", help="FILE.nc")
+    p.set_defaults(func=cmd_info)
     return ap
 
 
@@ -80,6 +150,9 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except ConfigError as exc:
+        print(f"grt {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except FileError as exc:
         print(f"grt {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

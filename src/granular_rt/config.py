@@ -31,6 +31,7 @@ __all__ = [
     "Contact",
     "Numerics",
     "Packing",
+    "Output",
     "Run",
     "Config",
     "load_config",
@@ -118,6 +119,12 @@ class Contact:
                                            optional=True)
     overlap_target: float = param(0.005, "d", "target maximal overlap under the pack's "
                                   "weight, used to derive k_n", gt=0.0, le=0.05)
+    impact_overlap: float = param(0.02, "d", "target maximal overlap of a grain hitting the "
+                                  "floor at impact_speed, also used to derive k_n (the "
+                                  "stiffer of the two wins)", gt=0.0, le=0.05)
+    impact_speed: float | None = param(None, "m/s", "impact speed for impact_overlap (null: "
+                                       "free fall across the clear gap, sqrt(2 g (H - h_p)))",
+                                       ge=0.0, le=1e3, optional=True)
     tangential_stiffness_ratio: float = param(2.0 / 7.0, "1", "k_t / k_n (2/7 matches the "
                                               "normal and tangential periods)", gt=0.0, le=1.0)
 
@@ -164,6 +171,21 @@ class Packing:
 
 
 @dataclass(frozen=True)
+class Output:
+    """What a run writes, and how often (DESIGN section 5)."""
+
+    field_interval: float = param(0.005, "s", "simulated time between records of fields.nc",
+                                  gt=0.0, le=1e4)
+    analysis_cell: float = param(1.0, "d", "cell of the solid-fraction grid of fields.nc",
+                                 ge=0.25, le=100.0)
+    grains_interval: float | None = param(None, "s", "simulated time between grain "
+                                          "snapshots in grains.nc (null: no grains.nc)",
+                                          gt=0.0, le=1e4, optional=True)
+    checkpoint_interval: float = param(300.0, "s", "wall time between checkpoints (and one "
+                                       "at the end)", gt=0.0, le=1e6)
+
+
+@dataclass(frozen=True)
 class Run:
     """What to run and for how long."""
 
@@ -183,6 +205,7 @@ class Config:
     contact: Contact = field(default_factory=Contact)
     numerics: Numerics = field(default_factory=Numerics)
     packing: Packing = field(default_factory=Packing)
+    output: Output = field(default_factory=Output)
     run: Run = field(default_factory=Run)
 
 
@@ -280,6 +303,10 @@ def _check_consistency(cfg: Config) -> None:
                           f"across (pressure_cell <= {cfg.domain.width_d / 2.5:g} d)")
     if cfg.numerics.pressure_cell > min(cfg.domain.width_d, cfg.domain.height_d):
         raise ConfigError(f"numerics.pressure_cell = {cfg.numerics.pressure_cell:g}: must not "
+                          f"exceed the cell's width and height ("
+                          f"{min(cfg.domain.width_d, cfg.domain.height_d):g} d)")
+    if cfg.output.analysis_cell > min(cfg.domain.width_d, cfg.domain.height_d):
+        raise ConfigError(f"output.analysis_cell = {cfg.output.analysis_cell:g}: must not "
                           f"exceed the cell's width and height ("
                           f"{min(cfg.domain.width_d, cfg.domain.height_d):g} d)")
     d_max = 1.0 + cfg.grains.polydispersity

@@ -176,6 +176,7 @@ class FluidCoupling:
         self.n_solves = 0
         self.interval = interval if interval is not None else 1
         self._last_interval = 1
+        self._steps_since_solve = 0
         self.interval_reason = "fixed" if interval is not None else "start"
         self.solver_time = 0.0
         self._apply_seepage_force()
@@ -303,14 +304,20 @@ class FluidCoupling:
         self.solver_time += time.perf_counter() - t0
 
     def advance(self, n_steps: int) -> None:
-        """Advance the coupled system by n_steps DEM steps (solves every ``interval``)."""
+        """Advance the coupled system by n_steps DEM steps, solving the fluid every
+        ``interval`` steps. The solve schedule does not depend on how the caller splits
+        the steps (advance(a); advance(b) solves where advance(a + b) would), so that
+        output and checkpoints do not change the run."""
         left = int(n_steps)
         while left > 0:
-            n = min(self.interval, left)
-            self._last_interval = n
+            n = min(self.interval - self._steps_since_solve, left)
             self.dem.step(n)
-            self.solve(n * self.dem.dt)
+            self._steps_since_solve += n
             left -= n
+            if self._steps_since_solve >= self.interval:
+                self._last_interval = self._steps_since_solve
+                self._steps_since_solve = 0
+                self.solve(self._last_interval * self.dem.dt)
 
     def advance_to(self, t: float) -> None:
         """Advance until the DEM time reaches t [s] (to within one DEM step)."""

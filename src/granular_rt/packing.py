@@ -19,7 +19,16 @@ import numpy as np
 from numba import njit
 
 from .config import Config
-from .dem import DEM, Box, ContactLaw, DEMError, contact_time, sphere_mass, stiffness_for_overlap
+from .dem import (
+    DEM,
+    Box,
+    ContactLaw,
+    DEMError,
+    contact_time,
+    sphere_mass,
+    stiffness_for_impact,
+    stiffness_for_overlap,
+)
 
 __all__ = [
     "draw_diameters",
@@ -297,14 +306,29 @@ class PackInfo:
     max_overlap: float  # [d] after settling
 
 
+def impact_speed(cfg: Config) -> float:
+    """The impact speed the contacts are made stiff enough for [m/s]: ``contact.impact_speed``
+    or free fall across the clear gap below the pack (an upper bound: the fluid slows the
+    grains down)."""
+    if cfg.contact.impact_speed is not None:
+        return cfg.contact.impact_speed
+    gap = (cfg.domain.height_d - cfg.domain.pack_height_d) * cfg.grains.diameter
+    return float(np.sqrt(2.0 * cfg.run.gravity * gap))
+
+
 def contact_law_from_config(cfg: Config) -> tuple[ContactLaw, float, float]:
     """The contact law, time step [s] and lightest-pair contact time [s] of a config."""
     g, c = cfg.grains, cfg.contact
     d = g.diameter
     m_b = float(sphere_mass(np.array(d), g.density - cfg.fluid.density))
-    k_n = c.normal_stiffness or stiffness_for_overlap(
-        buoyant_weight=m_b * cfg.run.gravity, n_layers=cfg.domain.pack_height_d,
-        diameter=d, overlap_target=c.overlap_target)
+    k_n = c.normal_stiffness or max(
+        stiffness_for_overlap(buoyant_weight=m_b * cfg.run.gravity,
+                              n_layers=cfg.domain.pack_height_d, diameter=d,
+                              overlap_target=c.overlap_target),
+        stiffness_for_impact(mass=float(sphere_mass(np.array(d * (1 + g.polydispersity)),
+                                                    g.density)),
+                             speed=impact_speed(cfg), diameter=d,
+                             overlap_target=c.impact_overlap))
     e_w = c.wall_restitution if c.wall_restitution is not None else c.restitution
     mu_w = c.wall_friction if c.wall_friction is not None else c.friction
     law = ContactLaw.from_targets(k_n=k_n, restitution=c.restitution, friction=c.friction,

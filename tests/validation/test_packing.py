@@ -23,9 +23,10 @@ from granular_rt.packing import (
 G = 9.81
 
 
-def small_config(**domain):
+def small_config(contact=None, **domain):
     dom = {"width_d": 40, "height_d": 60, "pack_height_d": 20, **domain}
-    return load_config({"domain": dom, "numerics": {"threads": 1}, "run": {"seed": 7}})
+    return load_config({"domain": dom, "numerics": {"threads": 1}, "run": {"seed": 7},
+                        "contact": contact or {}})
 
 
 def _gaps(pos, diam, width, periodic):
@@ -88,7 +89,8 @@ def test_settled_pack_bottom_wall_carries_buoyant_weight(side):
 
 
 def test_prepare_pack_turns_the_cell_over():
-    cfg = small_config(periodic_x=True)
+    # slow impacts: k_n from the pack's weight (the impact criterion would be the stiffer)
+    cfg = small_config(contact={"impact_speed": 0.01}, periodic_x=True)
     d = cfg.grains.diameter
     dem, info = prepare_pack(cfg)
     h = cfg.domain.height_d * d
@@ -110,3 +112,27 @@ def test_pack_fixed_by_seed():
                                      "numerics": {"threads": 1}, "run": {"seed": 8}}))
     assert np.array_equal(a.pos, b.pos) and np.array_equal(a.diameter, b.diameter)
     assert a.n_grains != c.n_grains or not np.array_equal(a.pos, c.pos)
+
+
+@pytest.mark.parametrize("e", [0.5, 0.9])
+def test_impact_stiffness_bounds_the_overlap_of_a_grain_hitting_the_floor(e):
+    """k_n from contact.impact_overlap: the largest grain hitting the floor at impact_speed
+    overlaps it by at most impact_overlap d (less with damping: 0.85 of it at e = 0.9)."""
+    from granular_rt.dem import DEM, Box
+    from granular_rt.packing import contact_law_from_config, impact_speed
+
+    cfg = small_config(contact={"restitution": e})
+    d = cfg.grains.diameter
+    law, dt, _ = contact_law_from_config(cfg)
+    v = impact_speed(cfg)
+    assert v == pytest.approx(np.sqrt(2 * G * 40 * d))  # free fall across the 40 d gap
+    big = d * (1 + cfg.grains.polydispersity)
+    dem = DEM(np.array([[20 * d, 0.5 * big + 1e-3 * d]]), np.array([[0.0, -v]]), np.zeros(1),
+              np.array([big]), grain_density=cfg.grains.density, fluid_density=0.0,
+              box=Box(40 * d, 60 * d), law=law, dt=dt, gravity=(0.0, 0.0), skin=0.3 * d,
+              max_overlap=0.05 * d, threads=1)
+    deepest = 0.0
+    for _ in range(200):
+        dem.step(1)
+        deepest = max(deepest, 0.5 * big - dem.pos[0, 1])
+    assert 0.5 * cfg.contact.impact_overlap < deepest / d <= cfg.contact.impact_overlap

@@ -65,6 +65,14 @@ def stiffness_for_overlap(*, buoyant_weight: float, n_layers: float, diameter: f
     return force / (overlap_target * diameter)
 
 
+def stiffness_for_impact(*, mass: float, speed: float, diameter: float,
+                         overlap_target: float) -> float:
+    """Normal stiffness k_n [N/m] such that a grain of ``mass`` [kg] hitting a wall at
+    ``speed`` [m/s] overlaps it by at most ``overlap_target`` * d: the undamped peak
+    v sqrt(m / k) (damping only lowers it)."""
+    return mass * speed * speed / (overlap_target * diameter) ** 2
+
+
 @dataclass(frozen=True)
 class ContactLaw:
     """Numbers the force kernel needs, grain-grain and grain-wall.

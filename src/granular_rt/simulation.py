@@ -1,0 +1,341 @@
+"""A run of the experiment's protocol: pack, release, coupled grains and fluid to t_end, with
+output on a simulated-time schedule, checkpoints on a wall-time schedule, a progress bar,
+logging and clean stops (DESIGN sections 4-6).
+
+A run directory holds:
+
+- ``config.yaml``: the effective configuration (written first, after validation);
+- ``run.log``: what the run did;
+- ``fields.nc.part`` while running, renamed ``fields.nc`` when the run is complete;
+- ``grains.nc.part`` / ``grains.nc`` likewise, if ``output.grains_interval`` is set;
+- ``checkpoint.npz`` (the full state) and ``fields.nc.ckpt`` (the records up to it).
+
+The run advances in segments that end at fixed steps (every ``SEGMENT_STEPS`` steps and at
+every output step); checkpoints are taken only at segment ends and never change the state,
+so with a fixed thread count a run that is interrupted at any point (even by kill -9) and
+resumed from its last checkpoint ends with fields bit-identical to an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import shutil
+import signal
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import __version__
+from .config import Config, ConfigError, config_to_dict, load_config
+from .coupling import FluidCoupling
+from .dem import DEMError
+from .fluid import FluidError, PressureGrid, deposit
+from .io import FieldsFile, FileError, GrainsFile, Grid, complete, copy_records
+from .packing import dem_from_config, prepare_pack
+from .state import capture, restore
+
+__all__ = ["Simulation", "RunError", "SEGMENT_STEPS"]
+
+SEGMENT_STEPS = 500
+CHECKPOINT_FORMAT = "granular-rt checkpoint 1"
+
+log = logging.getLogger("granular_rt.run")
+
+
+class RunError(RuntimeError):
+    """The run stopped: a guard fired or a solve failed (the message says which)."""
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+class Simulation:
+    """One run in its directory. Build with :meth:`start` or :meth:`resume`, then
+    :meth:`run`."""
+
+    def __init__(self, cfg: Config, run_dir: Path, dem, coupling: FluidCoupling):
+        self.cfg = cfg
+        self.run_dir = Path(run_dir)
+        self.dem = dem
+        self.coupling = coupling
+        d = cfg.grains.diameter
+        w, h = cfg.domain.width_d * d, cfg.domain.height_d * d
+        self.analysis_grid = PressureGrid.for_box(w, h, cfg.output.analysis_cell * d,
+                                                  cfg.domain.periodic_x)
+        self.end_step = int(round(cfg.run.t_end / dem.dt))
+        self.n_field_records = 0
+        self.n_grain_records = 0
+        self.wall_before = 0.0  # wall time of earlier sessions [s]
+        self._stop_signal = None
+        self._session_start = time.perf_counter()
+        self._last_checkpoint = self._session_start
+
+    # -- files ---------------------------------------------------------------------------
+    @property
+    def fields_part(self) -> Path:
+        return self.run_dir / "fields.nc.part"
+
+    @property
+    def fields_final(self) -> Path:
+        return self.run_dir / "fields.nc"
+
+    @property
+    def grains_part(self) -> Path:
+        return self.run_dir / "grains.nc.part"
+
+    @property
+    def checkpoint_path(self) -> Path:
+        return self.run_dir / "checkpoint.npz"
+
+    def _extra_attrs(self) -> dict:
+        c = self.coupling
+        g = c.grid
+        a = self.analysis_grid
+        return {"grid_pressure": f"{g.nx} x {g.ny} cells of {g.dx:.6g} x {g.dy:.6g} m",
+                "grid_analysis": f"{a.nx} x {a.ny} cells of {a.dx:.6g} x {a.dy:.6g} m",
+                "coupling": ("fixed interval of "
+                             f"{c.fixed_interval} DEM steps" if c.fixed_interval else
+                             f"adaptive: grain travel <= {c.max_travel:g} d, seepage-force "
+                             f"change <= {c.max_force_change:g} of the buoyant weight "
+                             "between solves"),
+                "dem_time_step": self.dem.dt}
+
+    # -- schedule ------------------------------------------------------------------------
+    def _field_step(self, k: int) -> int:
+        return min(int(round(k * self.cfg.output.field_interval / self.dem.dt)),
+                   self.end_step)
+
+    def _grain_step(self, k: int) -> int | None:
+        gi = self.cfg.output.grains_interval
+        if gi is None:
+            return None
+        return min(int(round(k * gi / self.dem.dt)), self.end_step)
+
+    # -- start / resume ------------------------------------------------------------------
+    @classmethod
+    def start(cls, cfg: Config, run_dir: Path) -> Simulation:
+        """Prepare the pack and the run directory (which must not hold a run already)."""
+        run_dir = Path(run_dir)
+        if run_dir.exists() and not run_dir.is_dir():
+            raise ConfigError(f"-o {run_dir}: exists and is not a directory")
+        if (run_dir / "config.yaml").exists():
+            raise ConfigError(f"-o {run_dir}: already holds a run (config.yaml); continue it "
+                              f"with 'grt resume {run_dir}' or choose another directory")
+        run_dir.mkdir(parents=True, exist_ok=True)
+        _setup_log(run_dir)
+        log.info("granular-rt %s: new run in %s", __version__, run_dir)
+        _atomic_write_text(run_dir / "config.yaml",
+                           yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
+        t0 = time.perf_counter()
+        dem, info = prepare_pack(cfg)
+        log.info("pack: %d grains, 2D solid fraction %.3f, k_n = %.4g N/m, dt = %.4g s, "
+                 "settled in %d steps (%.1f s)", info.n_grains, info.solid_fraction, info.k_n,
+                 info.dt, info.settle_steps, time.perf_counter() - t0)
+        coupling = FluidCoupling.from_config(cfg, dem)
+        sim = cls(cfg, run_dir, dem, coupling)
+        g = coupling.grid
+        log.info("fluid: %s (%s), pressure grid %d x %d, coupling %s", cfg.fluid.name,
+                 "compressible" if cfg.fluid.compressible else "incompressible", g.nx, g.ny,
+                 sim._extra_attrs()["coupling"])
+        FieldsFile.create(sim.fields_part, cfg, Grid(sim.analysis_grid.x,
+                                                     sim.analysis_grid.y),
+                          Grid(g.x, g.y), sim._extra_attrs())
+        if cfg.output.grains_interval is not None:
+            GrainsFile.create(sim.grains_part, cfg, dem.diameter[np.argsort(dem.grain_id)],
+                              sim._extra_attrs())
+        sim._write_records()
+        sim.checkpoint()
+        return sim
+
+    @classmethod
+    def resume(cls, run_dir: Path) -> Simulation:
+        """Rebuild a run from its last checkpoint."""
+        run_dir = Path(run_dir)
+        if not (run_dir / "config.yaml").exists():
+            raise FileError(f"{run_dir}: not a run directory (no config.yaml)")
+        cfg = load_config(run_dir / "config.yaml")
+        path = run_dir / "checkpoint.npz"
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+        except FileNotFoundError:
+            raise FileError(f"{path}: no checkpoint to resume from") from None
+        except (OSError, ValueError, EOFError) as exc:
+            raise FileError(f"{path}: not a readable checkpoint ({exc})") from None
+        try:
+            meta = json.loads(str(arrays.pop("meta")))
+            assert meta["format"] == CHECKPOINT_FORMAT
+        except (KeyError, ValueError, AssertionError):
+            raise FileError(f"{path}: not a granular-rt checkpoint") from None
+        _setup_log(run_dir)
+        dem = dem_from_config(cfg, arrays["dem/pos"], arrays["dem/diameter"])
+        coupling = FluidCoupling.from_config(cfg, dem)  # (it sets the DEM's external force)
+        restore(dem, "dem", arrays, meta["scalars"])
+        restore(coupling, "coupling", arrays, meta["scalars"])
+        restore(coupling.solver, "solver", arrays, meta["scalars"])
+        restore(coupling.deposit, "deposit", arrays, meta["scalars"])
+        sim = cls(cfg, run_dir, dem, coupling)
+        sim.n_field_records = meta["n_field_records"]
+        sim.n_grain_records = meta["n_grain_records"]
+        sim.wall_before = meta["wall_time"]
+        if sim.fields_final.exists():
+            return sim  # complete: run() has nothing to do
+        copy_records(run_dir / "fields.nc.ckpt", sim.fields_part, sim.n_field_records)
+        if cfg.output.grains_interval is not None:
+            copy_records(run_dir / "grains.nc.ckpt", sim.grains_part, sim.n_grain_records)
+        log.info("resumed at step %d (t = %.6g s) with %d records", dem.step_count, dem.time,
+                 sim.n_field_records)
+        return sim
+
+    # -- output --------------------------------------------------------------------------
+    def solid_fraction(self) -> np.ndarray:
+        """2D solid fraction on the analysis grid, (ny, nx)."""
+        g = self.analysis_grid
+        dep = deposit(g, self.dem.pos, self.dem.vel, self.dem.diameter)
+        return dep.area_fraction.reshape(g.ny, g.nx)
+
+    def wall_time(self) -> float:
+        return self.wall_before + time.perf_counter() - self._session_start
+
+    def _write_records(self) -> None:
+        """Write the records due at the current step."""
+        dem = self.dem
+        step = dem.step_count
+        if self._field_step(self.n_field_records) <= step:
+            diag = {"kinetic_energy": dem.kinetic_energy(),
+                    "max_overlap": dem.max_overlap() / self.cfg.grains.diameter,
+                    "fluid_mass": self.coupling.fluid_mass(),
+                    "n_grains": dem.n_grains,
+                    "wall_time": self.wall_time(),
+                    "coupling_interval": self.coupling.interval}
+            self.n_field_records = FieldsFile(self.fields_part).append(
+                dem.time, self.solid_fraction(), self.coupling.pressure, diag)
+        gs = self._grain_step(self.n_grain_records)
+        if gs is not None and gs <= step:
+            order = np.argsort(dem.grain_id)
+            self.n_grain_records = GrainsFile(self.grains_part).append(
+                dem.time, dem.pos[order], dem.vel[order])
+
+    def _next_stop(self) -> int:
+        step = self.dem.step_count
+        stops = [self.end_step, (step // SEGMENT_STEPS + 1) * SEGMENT_STEPS,
+                 self._field_step(self.n_field_records)]
+        gs = self._grain_step(self.n_grain_records)
+        if gs is not None:
+            stops.append(gs)
+        return min(s for s in stops if s > step) if any(s > step for s in stops) else step
+
+    # -- checkpoints ---------------------------------------------------------------------
+    def checkpoint(self) -> None:
+        """Write the full state and the records so far (atomically, records first)."""
+        arrays, scalars = {}, {}
+        capture(self.dem, "dem", arrays, scalars)
+        capture(self.coupling, "coupling", arrays, scalars)
+        capture(self.coupling.solver, "solver", arrays, scalars)
+        capture(self.coupling.deposit, "deposit", arrays, scalars)
+        meta = {"format": CHECKPOINT_FORMAT, "version": __version__, "scalars": scalars,
+                "n_field_records": self.n_field_records,
+                "n_grain_records": self.n_grain_records,
+                "wall_time": self.wall_time()}
+        rd = self.run_dir
+        copies = [(self.fields_part, rd / "fields.nc.ckpt")]
+        if self.cfg.output.grains_interval is not None:
+            copies.append((self.grains_part, rd / "grains.nc.ckpt"))
+        for src, dst in copies:
+            shutil.copyfile(src, dst.with_name(dst.name + ".tmp"))
+        tmp = rd / "checkpoint.tmp.npz"
+        np.savez(tmp, meta=np.array(json.dumps(meta)), **arrays)
+        for _, dst in copies:
+            os.replace(dst.with_name(dst.name + ".tmp"), dst)
+        os.replace(tmp, self.checkpoint_path)
+        self._last_checkpoint = time.perf_counter()
+
+    # -- running -------------------------------------------------------------------------
+    def _on_signal(self, signum, frame):  # noqa: ARG002
+        self._stop_signal = signum
+
+    def run(self, progress: bool = True) -> int:
+        """Run to t_end. Returns 0 when complete, 128 + signal number when stopped by
+        SIGINT / SIGTERM (after writing a checkpoint); raises :class:`RunError` when a guard
+        fires (the last good checkpoint and the records so far stay)."""
+        self._session_start = time.perf_counter()
+        if self.fields_final.exists():
+            log.info("%s is complete; nothing to do", self.run_dir)
+            return 0
+        self._last_checkpoint = time.perf_counter()
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        bar = _progress_bar(self.cfg.run.t_end, self.dem.time, enabled=progress)
+        dem = self.dem
+        try:
+            while dem.step_count < self.end_step:
+                stop = self._next_stop()
+                t_before, s_before, w_before = dem.time, dem.step_count, time.perf_counter()
+                try:
+                    self.coupling.advance(stop - dem.step_count)
+                except (DEMError, FluidError) as exc:
+                    log.error("stopped: %s", exc)
+                    raise RunError(f"{exc}. The last checkpoint (step <= {dem.step_count}) "
+                                   f"and the {self.n_field_records} records written so far "
+                                   f"are kept in {self.run_dir}") from None
+                self._write_records()
+                if bar is not None:
+                    rate = (dem.step_count - s_before) / max(time.perf_counter() - w_before,
+                                                             1e-9)
+                    bar.set_postfix_str(f"{rate:,.0f} steps/s", refresh=False)
+                    bar.update(dem.time - t_before)
+                if self._stop_signal is not None:
+                    self.checkpoint()
+                    name = signal.Signals(self._stop_signal).name
+                    log.warning("%s: checkpoint written at step %d (t = %.6g s); continue "
+                                "with 'grt resume %s'", name, dem.step_count, dem.time,
+                                self.run_dir)
+                    return 128 + int(self._stop_signal)
+                if time.perf_counter() - self._last_checkpoint \
+                        >= self.cfg.output.checkpoint_interval:
+                    self.checkpoint()
+            self.checkpoint()
+            complete(self.fields_part, self.fields_final, wall_time_total=self.wall_time(),
+                     n_fluid_solves=self.coupling.n_solves, n_dem_steps=dem.step_count)
+            if self.cfg.output.grains_interval is not None:
+                complete(self.grains_part, self.run_dir / "grains.nc")
+            for ckpt in ("fields.nc.ckpt", "grains.nc.ckpt"):
+                (self.run_dir / ckpt).unlink(missing_ok=True)
+            log.info("complete: t = %.6g s in %d steps and %d fluid solves, %.1f s wall -> %s",
+                     dem.time, dem.step_count, self.coupling.n_solves, self.wall_time(),
+                     self.fields_final)
+            return 0
+        finally:
+            if bar is not None:
+                bar.close()
+            for s, h in old.items():
+                signal.signal(s, h)
+
+
+def _progress_bar(total: float, start: float, enabled: bool):
+    if not enabled or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=start, unit="s", unit_scale=False,
+                bar_format="{l_bar}{bar}| t = {n:.4f}/{total:.4f} s [{elapsed}<{remaining}"
+                           "{postfix}]", file=sys.stderr)
+
+
+def _setup_log(run_dir: Path) -> None:
+    handler = logging.FileHandler(run_dir / "run.log")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+    for h in list(log.handlers):
+        if isinstance(h, logging.FileHandler):
+            log.removeHandler(h)
+            h.close()
+    log.addHandler(handler)
+    log.setLevel(logging.INFO)
+
