@@ -247,6 +247,12 @@ def _check_value(where: str, f: dataclasses.Field, value: Any):
             return None
         raise ConfigError(f"{where} = null: a value is required{unit}")
     tname, t = _type_name(f)
+    if t is float and isinstance(value, str):
+        # YAML 1.1 reads 1e-6 (no dot) as a string; a number is what anyone means by it
+        try:
+            value = float(value)
+        except ValueError:
+            pass
     ok = (t is bool and isinstance(value, bool)) or (
         t is int and isinstance(value, int) and not isinstance(value, bool)) or (
         t is float and isinstance(value, (int, float)) and not isinstance(value, bool)) or (

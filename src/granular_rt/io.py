@@ -12,11 +12,16 @@ from __future__ import annotations
 import datetime as _dt
 import os
 import shutil
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import netCDF4
-import numpy as np
+# A reader (xarray, ncdump) holding fields.nc.part open must not stop the run from appending
+# to it: HDF5's advisory file locks are switched off (read when a file is opened).
+os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
+
+import netCDF4  # noqa: E402
+import numpy as np  # noqa: E402
 
 from . import __version__
 from .config import Config, config_json
@@ -38,6 +43,18 @@ DIAGNOSTICS = {
     "wall_time": ("s", "wall-clock time of the run when the record was written", "f8"),
     "coupling_interval": ("1", "DEM steps per fluid solve at the record", "i8"),
 }
+
+
+def _open_for_append(path: Path, attempts: int = 20):
+    """Open for appending, retrying for a while if another process holds the file."""
+    for k in range(attempts):
+        try:
+            return netCDF4.Dataset(path, "a")
+        except OSError:
+            if k == attempts - 1:
+                raise
+            time.sleep(0.05 * (k + 1))
+    raise AssertionError("unreachable")
 
 
 class FileError(ValueError):
@@ -136,7 +153,7 @@ class FieldsFile:
     def append(self, time: float, solid_fraction: np.ndarray, pressure: np.ndarray,
                diagnostics: dict) -> int:
         """Append one record; returns the number of records now in the file."""
-        with netCDF4.Dataset(self.path, "a") as ds:
+        with _open_for_append(self.path) as ds:
             k = len(ds.dimensions["time"])
             ds["time"][k] = time
             ds["solid_fraction"][k] = solid_fraction.astype(np.float32)
@@ -184,7 +201,7 @@ class GrainsFile:
 
     def append(self, time: float, pos: np.ndarray, vel: np.ndarray) -> int:
         """pos, vel in the original grain order, (N, 2)."""
-        with netCDF4.Dataset(self.path, "a") as ds:
+        with _open_for_append(self.path) as ds:
             k = len(ds.dimensions["time"])
             ds["time"][k] = time
             ds["x"][k] = pos[:, 0].astype(np.float32)

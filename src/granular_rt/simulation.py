@@ -25,6 +25,7 @@ import shutil
 import signal
 import sys
 import time
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -36,7 +37,7 @@ from .coupling import FluidCoupling
 from .dem import DEMError
 from .fluid import FluidError, PressureGrid, deposit
 from .io import FieldsFile, FileError, GrainsFile, Grid, complete, copy_records
-from .packing import dem_from_config, prepare_pack
+from .packing import contact_law_from_config, dem_from_config, prepare_pack
 from .state import capture, restore
 
 __all__ = ["Simulation", "RunError", "SEGMENT_STEPS"]
@@ -124,6 +125,7 @@ class Simulation:
     def start(cls, cfg: Config, run_dir: Path) -> Simulation:
         """Prepare the pack and the run directory (which must not hold a run already)."""
         run_dir = Path(run_dir)
+        contact_law_from_config(cfg)  # the derived checks (time step), before any output
         if run_dir.exists() and not run_dir.is_dir():
             raise ConfigError(f"-o {run_dir}: exists and is not a directory")
         if (run_dir / "config.yaml").exists():
@@ -168,7 +170,7 @@ class Simulation:
                 arrays = {k: z[k] for k in z.files}
         except FileNotFoundError:
             raise FileError(f"{path}: no checkpoint to resume from") from None
-        except (OSError, ValueError, EOFError) as exc:
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
             raise FileError(f"{path}: not a readable checkpoint ({exc})") from None
         try:
             meta = json.loads(str(arrays.pop("meta")))

@@ -100,3 +100,11 @@ def test_explicit_dt_above_accuracy_limit_rejected():
 
     with pytest.raises(ConfigError, match=r"numerics.dt = 0.001: must be <= t_c / steps_per"):
         contact_law_from_config(load_config({"numerics": {"dt": 1e-3}}))
+
+
+def test_exponent_without_a_dot_is_a_number():
+    """YAML 1.1 reads 1e-6 as a string; the config takes it as the number it means."""
+    cfg = load_config({}, overrides=["numerics.dt=1e-9", "run.t_end=2e-2"])
+    assert cfg.numerics.dt == 1e-9 and cfg.run.t_end == 0.02
+    with pytest.raises(ConfigError, match="must be a number"):
+        load_config({}, overrides=["run.t_end=1e-6x"])

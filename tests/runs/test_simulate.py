@@ -1,0 +1,256 @@
+"""grt simulate / resume / info (issue 4): output schema, completion, checkpoints, stops."""
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+import pytest
+import xarray as xr
+
+from granular_rt.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "config" / "example.yaml"
+# a small coupled run in air: ~300 grains, ~90,000 steps, ~3 s
+SMALL = ["domain.width_d=30", "domain.height_d=30", "domain.pack_height_d=10",
+         "numerics.threads=1", "run.t_end=0.06", "output.field_interval=0.005",
+         "output.grains_interval=0.02"]
+
+
+def _sets(items):
+    return [a for item in items for a in ("--set", item)]
+
+
+def grt(*args):
+    return subprocess.run([sys.executable, "-m", "granular_rt.cli", *args],
+                          capture_output=True, text=True, cwd=ROOT)
+
+
+def _same(a: Path, b: Path, names):
+    with xr.open_dataset(a) as x, xr.open_dataset(b) as y:
+        return {n: bool(np.array_equal(x[n].values, y[n].values, equal_nan=True))
+                for n in names}
+
+
+FIELDS = ["time", "solid_fraction", "pressure", "kinetic_energy", "max_overlap", "fluid_mass",
+          "n_grains", "coupling_interval"]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    run = tmp_path_factory.mktemp("ref") / "run"
+    assert main(["simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(run), "-q"]) == 0
+    return run
+
+
+def test_fields_file_schema_and_provenance(reference):
+    path = reference / "fields.nc"
+    assert path.exists() and not (reference / "fields.nc.part").exists()
+    with xr.open_dataset(path) as ds:
+        d = ds.attrs["grain_diameter"]
+        assert d == pytest.approx(140e-6)
+        assert ds.attrs["complete"] == 1 and ds.attrs["compressible"] == 1
+        for key in ("fluid", "viscosity", "porosity_mapping", "permeability_closure", "seed",
+                    "config_json", "granular_rt_version", "created"):
+            assert key in ds.attrs
+        assert ds.sizes["time"] == 13  # t = 0, 0.005, ..., 0.06
+        np.testing.assert_allclose(ds.time, np.arange(13) * 0.005, atol=2e-6)
+        assert ds.sizes["x"] == 30 and ds.sizes["y"] == 30  # analysis cell = d
+        assert ds.sizes["x_p"] == 15 and ds.sizes["y_p"] == 15  # pressure cell = 2 d
+        sf = ds.solid_fraction
+        assert sf.dtype == np.float32 and ds.pressure.dtype == np.float32
+        # the area of the grains is on the grid: sum * cell area = total disk area
+        total = float(sf.isel(time=0).sum()) * d * d
+        assert 0.7 * 30 * 10 * d * d < total < 30 * 11 * d * d
+        for name in ds.variables:
+            assert "units" in ds[name].attrs or name in ("time",) or \
+                "units" in ds[name].encoding or ds[name].attrs.get("units") is not None
+            assert "long_name" in ds[name].attrs
+        assert np.all(np.isfinite(ds.pressure)) and float(ds.pressure.min()) > 9e4
+        assert int(ds.n_grains[0]) == int(ds.n_grains[-1]) > 200
+        mass = ds.fluid_mass.values
+        np.testing.assert_allclose(mass, mass[0], rtol=1e-10)  # closed cell: conserved
+    with netCDF4.Dataset(path) as nc:
+        assert nc["solid_fraction"].filters()["zlib"]
+        for c in ("time", "x", "y", "x_p", "y_p"):
+            assert "_FillValue" not in nc[c].ncattrs()
+            assert nc[c].units in ("s", "m")
+        assert nc.dimensions["time"].isunlimited()
+    with xr.open_dataset(reference / "grains.nc") as g:
+        assert g.sizes["time"] == 4 and g.x.dtype == np.float32
+        assert g.sizes["grain"] == int(xr.open_dataset(path).n_grains[0])
+
+
+def test_info_describes_a_run_and_refuses_bad_files(reference, tmp_path, capsys):
+    assert main(["info", str(reference / "fields.nc")]) == 0
+    out = capsys.readouterr().out
+    assert "state: complete" in out and "solid_fraction(time, y, x) [1]" in out
+    assert "permeability_closure: carman_kozeny_stokes" in out
+    # truncated
+    bad = tmp_path / "truncated.nc"
+    data = (reference / "fields.nc").read_bytes()
+    bad.write_bytes(data[: len(data) // 3])
+    r = grt("info", str(bad))
+    assert r.returncode == 2 and "Traceback" not in r.stderr and "truncated" in r.stderr
+    # foreign NetCDF
+    foreign = tmp_path / "foreign.nc"
+    xr.Dataset({"a": ("t", np.arange(3.0))}).to_netcdf(foreign)
+    r = grt("info", str(foreign))
+    assert r.returncode == 2 and "not one written by granular-rt" in r.stderr
+    r = grt("info", str(tmp_path / "missing.nc"))
+    assert r.returncode == 2 and "no such file" in r.stderr
+
+
+def _wait_for_checkpoint(run: Path, proc, timeout=120):
+    """Until the run has written a checkpoint beyond the first one."""
+    t0 = time.time()
+    first = None
+    while time.time() - t0 < timeout:
+        ck = run / "checkpoint.npz"
+        if ck.exists():
+            m = ck.stat().st_mtime_ns
+            if first is None:
+                first = m
+            elif m != first:
+                return
+        if proc.poll() is not None:
+            raise AssertionError(f"run ended early: {proc.stderr.read()}")
+        time.sleep(0.05)
+    raise AssertionError("no second checkpoint")
+
+
+def test_kill_9_and_resume_is_bit_identical(reference, tmp_path):
+    run = tmp_path / "run"
+    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
+            *_sets(SMALL + ["output.checkpoint_interval=0.2"]), "-o", str(run), "-q"]
+    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    _wait_for_checkpoint(run, proc)
+    time.sleep(0.3)  # somewhere after it
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not (run / "fields.nc").exists()  # nothing looks finished
+    assert main(["info", str(run / "fields.nc.part")]) == 0
+    r = grt("resume", str(run), "-q")
+    assert r.returncode == 0, r.stderr
+    same = _same(reference / "fields.nc", run / "fields.nc", FIELDS)
+    assert all(same.values()), same
+    assert all(_same(reference / "grains.nc", run / "grains.nc", ["x", "y", "u", "v"]).values())
+    assert "resumed at step" in (run / "run.log").read_text()
+
+
+def test_sigterm_writes_a_checkpoint_and_resume_finishes(reference, tmp_path):
+    run = tmp_path / "run"
+    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
+            *_sets(SMALL + ["output.checkpoint_interval=1000"]), "-o", str(run), "-q"]
+    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not (run / "fields.nc.part").exists() and time.time() - t0 < 60:
+        time.sleep(0.05)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    err = proc.communicate(timeout=60)[1]
+    if proc.returncode == 0:
+        pytest.skip("the run finished before the signal")
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "checkpoint written" in err and "grt resume" in err
+    assert main(["resume", str(run), "-q"]) == 0
+    assert all(_same(reference / "fields.nc", run / "fields.nc", FIELDS).values())
+    # a complete run: resume has nothing to do
+    assert main(["resume", str(run), "-q"]) == 0
+
+
+def test_a_guard_stops_the_run_and_keeps_what_was_written(tmp_path):
+    run = tmp_path / "run"
+    # contacts 1000x too soft for their time step: the overlap guard fires at the first impact
+    r = grt("simulate", str(EXAMPLE), *_sets(SMALL + ["contact.normal_stiffness=0.05",
+                                                       "numerics.dt=1e-6"]),
+            "-o", str(run), "-q")
+    assert r.returncode == 1, r.stderr
+    assert "run stopped" in r.stderr and "overlap" in r.stderr and "Traceback" not in r.stderr
+    assert not (run / "fields.nc").exists()
+    with xr.open_dataset(run / "fields.nc.part") as ds:
+        assert ds.sizes["time"] >= 1 and ds.attrs["complete"] == 0
+    assert (run / "checkpoint.npz").exists()
+
+
+def test_a_run_directory_is_not_reused(reference):
+    r = grt("simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(reference), "-q")
+    assert r.returncode == 2 and "already holds a run" in r.stderr
+
+
+def test_resume_of_a_broken_checkpoint_is_a_clear_error(reference, tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.yaml").write_text((reference / "config.yaml").read_text())
+    (run / "checkpoint.npz").write_bytes(b"PK\x03\x04 not really a zip")
+    r = grt("resume", str(run))
+    assert r.returncode == 2 and "checkpoint" in r.stderr and "Traceback" not in r.stderr
+    r = grt("resume", str(tmp_path / "nowhere"))
+    assert r.returncode == 2 and "not a run directory" in r.stderr
+
+
+BAD = [
+    ("grains.diameter_um=0", "grains.diameter_um = 0: must be > 0"),
+    ("grains.diameter_um=-140", "grains.diameter_um = -140: must be > 0"),
+    ("grains.density=0", "grains.density = 0: must be > 0"),
+    ("grains.density=abc", "grains.density = 'abc': must be a number"),
+    ("grains.polydispersity=0.7", "grains.polydispersity = 0.7: must be >= 0 and < 0.5"),
+    ("fluid.viscosity_mPa_s=0", "fluid.viscosity_mPa_s = 0: must be > 0"),
+    ("fluid.viscosity_mPa_s=-1", "fluid.viscosity_mPa_s = -1: must be > 0"),
+    ("fluid.density=-1", "fluid.density = -1: must be > 0"),
+    ("fluid.density=2000", "fluid.density = 2000: must be < grains.density"),
+    ("fluid.compressible=maybe", "fluid.compressible = 'maybe': must be true or false"),
+    ("fluid.porosity_mapping=cubic", "fluid.porosity_mapping = 'cubic': must be one of"),
+    ("domain.pack_height_d=90", "domain.pack_height_d = 90: must be < domain.height_d"),
+    ("domain.width_d=1", "domain.width_d = 1: must be >= 4"),
+    ("numerics.pressure_cell=0.5", "numerics.pressure_cell = 0.5: must be >= 1"),
+    ("numerics.dt=1e-3", "numerics.dt = 0.001: must be <= t_c / steps_per_contact"),
+    ("numerics.steps_per_contact=5", "numerics.steps_per_contact = 5: must be >= 20"),
+    ("run.t_end=0", "run.t_end = 0: must be > 0"),
+    ("run.t_end=-1", "run.t_end = -1: must be > 0"),
+    ("run.seed=-3", "run.seed = -3: must be >= 0"),
+    ("output.field_interval=0", "output.field_interval = 0: must be > 0"),
+    ("output.analysis_cell=0.1", "output.analysis_cell = 0.1: must be >= 0.25"),
+    ("contact.restitution=1.5", "contact.restitution = 1.5: must be > 0 and <= 1"),
+    ("grains.diameter=140", "grains.diameter: unknown key (did you mean 'diameter_um'?)"),
+    ("grain.diameter_um=80", "grain: unknown section (did you mean 'grains'?)"),
+]
+
+
+@pytest.mark.parametrize("override, message", BAD, ids=[b[0] for b in BAD])
+def test_bad_config_exits_2_before_any_output(override, message, tmp_path):
+    run = tmp_path / "run"
+    r = grt("simulate", str(EXAMPLE), "--set", override, "-o", str(run))
+    assert r.returncode == 2, r.stderr
+    assert message in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr  # one message
+    assert not run.exists()  # nothing written
+
+
+def test_readable_while_running(tmp_path):
+    run = tmp_path / "run"
+    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
+            *_sets(SMALL), "-o", str(run), "-q"]
+    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    seen = 0
+    try:
+        t0 = time.time()
+        while proc.poll() is None and time.time() - t0 < 120:
+            part = run / "fields.nc.part"
+            if part.exists():
+                try:
+                    with xr.open_dataset(part) as ds:
+                        seen = max(seen, ds.sizes["time"])
+                except OSError:
+                    pass  # caught between a record's open and close
+            time.sleep(0.1)
+    finally:
+        proc.wait(timeout=120)
+    assert proc.returncode == 0
+    assert seen >= 2
+
+
