@@ -6,6 +6,7 @@ Sub-commands so far:
   grt simulate CONFIG.yaml [--set ...] -o RUN_DIR [-q]   run the protocol, write fields.nc
   grt resume RUN_DIR [-q]                                continue from the last checkpoint
   grt info FILE.nc                                       what a file holds, its provenance
+  grt plot snapshots RUN/fields.nc -o FIG.png [--times T ...]   solid-fraction maps
 """
 
 from __future__ import annotations
@@ -115,6 +116,15 @@ def cmd_info(args) -> int:
     return 0
 
 
+def cmd_plot(args) -> int:
+    from .plotting import plot_snapshots
+
+    if args.kind == "snapshots":
+        out = plot_snapshots(Path(args.file), Path(args.output), times=args.times, n=args.n)
+        print(out)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -139,6 +149,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run_dir", help="run directory")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
     p.set_defaults(func=cmd_resume)
+    p = sub.add_parser("plot", help="figures: snapshots (spectra and master curves follow)")
+    p.add_argument("kind", choices=["snapshots"], help="what to plot")
+    p.add_argument("file", help="RUN_DIR/fields.nc")
+    p.add_argument("-o", "--output", required=True, help="FIG.png (or .pdf, .svg)")
+    p.add_argument("--times", type=float, nargs="+", metavar="T",
+                   help="times [s] of the panels (default: --n evenly spaced records)")
+    p.add_argument("--n", type=int, default=4, help="number of panels without --times")
+    p.set_defaults(func=cmd_plot)
     p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")
     p.add_argument("file", help="FILE.nc")
     p.set_defaults(func=cmd_info)

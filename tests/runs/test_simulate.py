@@ -254,3 +254,12 @@ def test_readable_while_running(tmp_path):
     assert seen >= 2
 
 
+
+
+def test_plot_snapshots(reference, tmp_path):
+    fig = tmp_path / "snap.png"
+    assert main(["plot", "snapshots", str(reference / "fields.nc"), "-o", str(fig),
+                 "--times", "0", "0.03", "0.06"]) == 0
+    assert fig.stat().st_size > 20_000
+    r = grt("plot", "snapshots", str(reference / "fields.nc"), "-o", str(fig), "--times", "1")
+    assert r.returncode == 2 and "outside the file's" in r.stderr

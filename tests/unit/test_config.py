@@ -1,5 +1,7 @@
 """Config loading: units, defaults, overrides and the error messages for bad input."""
 
+from pathlib import Path
+
 import pytest
 
 from granular_rt.config import (
@@ -108,3 +110,13 @@ def test_exponent_without_a_dot_is_a_number():
     assert cfg.numerics.dt == 1e-9 and cfg.run.t_end == 0.02
     with pytest.raises(ConfigError, match="must be a number"):
         load_config({}, overrides=["run.t_end=1e-6x"])
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).resolve().parents[2] / "config")
+                                        .glob("**/*.yaml")), ids=lambda p: p.name)
+def test_shipped_configs_load_and_derive_a_time_step(path):
+    from granular_rt.packing import contact_law_from_config
+
+    cfg = load_config(path)
+    law, dt, t_c = contact_law_from_config(cfg)
+    assert 0 < dt <= t_c / cfg.numerics.steps_per_contact

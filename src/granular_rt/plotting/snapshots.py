@@ -1,0 +1,81 @@
+"""A row of solid-fraction maps at chosen times, like the paper's simulation figures:
+grains white on black, lengths in grain diameters (and mm on the top and right axes), the
+time above each panel."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from ..io import FileError  # noqa: E402
+
+__all__ = ["plot_snapshots", "pick_times"]
+
+
+def pick_times(available: np.ndarray, wanted, n: int = 4) -> list[int]:
+    """Indices of the records closest to the wanted times [s] (default: n evenly spaced)."""
+    if wanted is None or len(wanted) == 0:
+        return sorted(set(np.linspace(0, available.size - 1, min(n, available.size))
+                          .round().astype(int).tolist()))
+    out = []
+    tol = 0.5 * float(np.min(np.diff(available))) if available.size > 1 else 1e-9
+    for t in wanted:
+        if t < available[0] - tol or t > available[-1] + tol:
+            raise FileError(f"--times {t:g}: outside the file's {available[0]:g} .. "
+                            f"{available[-1]:g} s")
+        out.append(int(np.argmin(np.abs(available - t))))
+    return out
+
+
+def plot_snapshots(fields: Path, output: Path, times=None, n: int = 4,
+                   dpi: int = 150) -> Path:
+    """Write the figure to ``output`` (atomically); returns its path."""
+    fields, output = Path(fields), Path(output)
+    try:
+        ds = xr.open_dataset(fields)
+    except (OSError, ValueError) as exc:
+        raise FileError(f"{fields}: not a readable NetCDF file ({exc})") from None
+    with ds:
+        if "solid_fraction" not in ds or "grain_diameter" not in ds.attrs:
+            raise FileError(f"{fields}: not a granular-rt fields file (no solid_fraction or "
+                            "grain_diameter)")
+        d = float(ds.attrs["grain_diameter"])
+        t = ds["time"].values
+        idx = pick_times(t, times, n)
+        x = ds["x"].values / d
+        y = ds["y"].values / d
+        dx, dy = x[1] - x[0] if x.size > 1 else 1.0, y[1] - y[0] if y.size > 1 else 1.0
+        extent = (x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2)
+        w, h = extent[1] - extent[0], extent[3] - extent[2]
+        panel_w = 3.0
+        fig, axes = plt.subplots(1, len(idx), figsize=(panel_w * len(idx) + 0.8,
+                                                       panel_w * h / w + 1.1),
+                                 squeeze=False, constrained_layout=True)
+        for ax, k in zip(axes[0], idx, strict=True):
+            sf = ds["solid_fraction"].isel(time=k).values
+            ax.imshow(np.clip(sf, 0.0, 1.0), origin="lower", extent=extent, cmap="gray",
+                      vmin=0.0, vmax=1.0, interpolation="nearest")
+            ax.set_title(f"t = {1e3 * t[k]:.1f} ms")
+            ax.set_xlabel("x [d]")
+            mm = ax.secondary_xaxis("top", functions=(lambda v: v * d * 1e3,
+                                                       lambda v: v / (d * 1e3)))
+            mm.set_xlabel("x [mm]")
+        axes[0][0].set_ylabel("y [d]")
+        sec = axes[0][-1].secondary_yaxis("right", functions=(lambda v: v * d * 1e3,
+                                                               lambda v: v / (d * 1e3)))
+        sec.set_ylabel("y [mm]")
+        fig.suptitle(f"{ds.attrs.get('fluid', '')}, d = {d * 1e6:.0f} um, seed "
+                     f"{ds.attrs.get('seed', '?')}: solid fraction (grains white)")
+        output.parent.mkdir(parents=True, exist_ok=True)
+        tmp = output.with_name(f".{output.stem}.tmp{output.suffix}")
+        fig.savefig(tmp, dpi=dpi)
+        plt.close(fig)
+    os.replace(tmp, output)
+    return output
