@@ -1,4 +1,4 @@
-# A small cell for a first look (about a minute here): 140 um polystyrene in air.
+# A small cell for a first look (about 20 s here): 140 um polystyrene in air.
 # Every key and its unit: `grt config config/example.yaml`.
 grains:
   diameter_um: 140        # mean grain diameter d [um]
@@ -28,4 +28,4 @@ numerics:
   coupling_interval: null # DEM steps per fluid solve (null: adaptive, see docs/fluid.md)
 run:
   seed: 0
-  t_end: 0.03             # [s] after release: grains detach, the first fingers form
+  t_end: 0.06             # [s] after release: grains detach and fall in fingers

@@ -7,7 +7,7 @@ from the top wall and grains detach from its lower boundary. ``--dry`` runs the 
 nothing holds the pack up and it falls as a block.
 
 How: python examples/falling_pack.py [CONFIG.yaml] [-o results/example] [--dry]
-Cost: about 1 minute on one core for config/example.yaml (~3,000 grains, ~1e4 steps).
+Cost: about 20 s on this 2-core machine for config/example.yaml (~3,000 grains, ~1e5 steps).
 Writes results/example/falling_pack.png (grains at four times) and prints timings.
 """
 

@@ -78,6 +78,7 @@ class Simulation:
         self._stop_signal = None
         self._session_start = time.perf_counter()
         self._last_checkpoint = self._session_start
+        self.output_seconds = 0.0  # wall time spent writing records and checkpoints [s]
 
     # -- files ---------------------------------------------------------------------------
     @property
@@ -209,6 +210,11 @@ class Simulation:
 
     def _write_records(self) -> None:
         """Write the records due at the current step."""
+        t0 = time.perf_counter()
+        self._write_due_records()
+        self.output_seconds += time.perf_counter() - t0
+
+    def _write_due_records(self) -> None:
         dem = self.dem
         step = dem.step_count
         if self._field_step(self.n_field_records) <= step:
@@ -238,6 +244,12 @@ class Simulation:
     # -- checkpoints ---------------------------------------------------------------------
     def checkpoint(self) -> None:
         """Write the full state and the records so far (atomically, records first)."""
+        t0 = time.perf_counter()
+        self._checkpoint()
+        self.output_seconds += time.perf_counter() - t0
+        self.last_checkpoint_seconds = time.perf_counter() - t0
+
+    def _checkpoint(self) -> None:
         arrays, scalars = {}, {}
         capture(self.dem, "dem", arrays, scalars)
         capture(self.coupling, "coupling", arrays, scalars)
