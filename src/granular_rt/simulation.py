@@ -315,6 +315,9 @@ class Simulation:
                 if time.perf_counter() - self._last_checkpoint \
                         >= self.cfg.output.checkpoint_interval:
                     self.checkpoint()
+            if bar is not None:
+                bar.close()  # before the closing messages
+                bar = None
             self.checkpoint()
             complete(self.fields_part, self.fields_final, wall_time_total=self.wall_time(),
                      n_fluid_solves=self.coupling.n_solves, n_dem_steps=dem.step_count)

@@ -191,6 +191,24 @@ def test_resume_of_a_broken_checkpoint_is_a_clear_error(reference, tmp_path):
     assert r.returncode == 2 and "checkpoint" in r.stderr and "Traceback" not in r.stderr
     r = grt("resume", str(tmp_path / "nowhere"))
     assert r.returncode == 2 and "not a run directory" in r.stderr
+    r = grt("resume", str(reference / "fields.nc"))  # a NetCDF file, not a run directory
+    assert r.returncode == 2 and "not a run directory" in r.stderr
+
+
+def test_resume_with_truncated_records_is_a_clear_error(tmp_path):
+    run = tmp_path / "run"
+    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
+            *_sets(SMALL + ["output.checkpoint_interval=0.2"]), "-o", str(run), "-q"]
+    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    _wait_for_checkpoint(run, proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    ckpt = run / "fields.nc.ckpt"
+    data = ckpt.read_bytes()
+    ckpt.write_bytes(data[: len(data) // 2])
+    r = grt("resume", str(run))
+    assert r.returncode == 2, r.stderr
+    assert "fields.nc.ckpt" in r.stderr and "Traceback" not in r.stderr
 
 
 BAD = [
