@@ -1,0 +1,119 @@
+"""Power spectra of profiles (DESIGN section 7, step 3).
+
+Convention (tested): for a profile rho_j, j = 0..N-1, spacing dx, the mean is removed, a Hann
+window w_j = (1 - cos(2 pi j / N)) / 2 scaled so that mean(w^2) = 1 is applied unless the
+profile is periodic, and with F_m = sum_j w_j (rho_j - mean) exp(-2 pi i j m / N)
+
+    S(k_m) = c_m |F_m|^2 dx / (2 pi N),   k_m = 2 pi m / (N dx),  m = 0 .. N/2,
+
+c_m = 1 for m = 0 and the Nyquist wavenumber (N even), 2 otherwise: a one-sided spectrum in
+[density^2 m / rad] whose sum S(k_m) dk over m equals the variance of the windowed profile
+(Parseval), i.e. the variance of the profile itself when periodic.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+__all__ = ["AnalysisError", "power_spectrum", "hann_window", "spectra_dataset"]
+
+
+class AnalysisError(ValueError):
+    """Input an analysis cannot use; the message says which file or variable and why."""
+
+
+def hann_window(n: int) -> np.ndarray:
+    """The periodic Hann window, scaled to mean(w^2) = 1."""
+    w = 0.5 * (1.0 - np.cos(2.0 * np.pi * np.arange(n) / n))
+    return w / np.sqrt(np.mean(w * w))
+
+
+def power_spectrum(profiles, dx: float, periodic: bool):
+    """(k [rad/m], S) of profiles (..., N) by the convention of the module docstring."""
+    y = np.asarray(profiles, dtype=np.float64)
+    n = y.shape[-1]
+    y = y - y.mean(axis=-1, keepdims=True)
+    if not periodic:
+        y = y * hann_window(n)
+    f = np.fft.rfft(y, axis=-1)
+    c = np.full(f.shape[-1], 2.0)
+    c[0] = 1.0
+    if n % 2 == 0:
+        c[-1] = 1.0
+    s = c * np.abs(f) ** 2 * dx / (2.0 * np.pi * n)
+    k = 2.0 * np.pi * np.fft.rfftfreq(n, d=dx)
+    return k, s
+
+
+def _check_profiles(ds: xr.Dataset, name: str) -> None:
+    if "density_profile" not in ds:
+        raise AnalysisError(f"{name}: no variable density_profile (a profiles.nc file has "
+                            "density_profile(time, x))")
+    if "grain_diameter" not in ds.attrs:
+        raise AnalysisError(f"{name}: no attribute grain_diameter [m]")
+    p = ds["density_profile"]
+    if p.dims != ("time", "x"):
+        raise AnalysisError(f"{name}: density_profile has dimensions {p.dims}, expected "
+                            "(time, x)")
+    if not np.all(np.isfinite(p.values)):
+        bad = np.argwhere(~np.isfinite(p.values))[0]
+        raise AnalysisError(f"{name}: density_profile is not finite at time index {bad[0]}, "
+                            f"x index {bad[1]}")
+    t = ds["time"].values
+    if t.size > 1 and np.any(np.diff(t) <= 0):
+        i = int(np.argmax(np.diff(t) <= 0))
+        raise AnalysisError(f"{name}: time is not increasing (index {i + 1}: {t[i + 1]:g} "
+                            f"after {t[i]:g} s)")
+    x = ds["x"].values
+    if x.size < 8:
+        raise AnalysisError(f"{name}: only {x.size} points along x (at least 8 needed)")
+    if not np.allclose(np.diff(x), x[1] - x[0], rtol=1e-6):
+        raise AnalysisError(f"{name}: x is not evenly spaced")
+
+
+def spectra_dataset(profiles: list[xr.Dataset], names=None) -> xr.Dataset:
+    """The replicate-averaged spectra of profile datasets that share d, x and times."""
+    if not profiles:
+        raise AnalysisError("no profiles given")
+    names = names or [f"profiles #{i + 1}" for i in range(len(profiles))]
+    for ds, name in zip(profiles, names, strict=True):
+        _check_profiles(ds, name)
+    ref, ref_name = profiles[0], names[0]
+    d = float(ref.attrs["grain_diameter"])
+    for ds, name in zip(profiles[1:], names[1:], strict=True):
+        d2 = float(ds.attrs["grain_diameter"])
+        if not np.isclose(d2, d, rtol=1e-9):
+            raise AnalysisError(f"{name}: grain_diameter {d2:g} m differs from {ref_name}'s "
+                                f"{d:g} m: replicates must share d")
+        if ds.sizes["x"] != ref.sizes["x"] or not np.allclose(ds.x, ref.x, rtol=1e-9):
+            raise AnalysisError(f"{name}: its x grid differs from {ref_name}'s: replicates "
+                                "must share the x grid")
+        if ds.sizes["time"] != ref.sizes["time"] or not np.allclose(ds.time, ref.time,
+                                                                   rtol=1e-9, atol=1e-12):
+            raise AnalysisError(f"{name}: its times differ from {ref_name}'s: replicates "
+                                "must share the output times")
+    periodic = bool(int(ref.attrs.get("periodic", 0)))
+    dx = float(ref.x[1] - ref.x[0])
+    power = None
+    variance = None
+    for ds in profiles:
+        k, s = power_spectrum(ds["density_profile"].values, dx, periodic)
+        v = ds["density_profile"].values.var(axis=-1)
+        power = s if power is None else power + s
+        variance = v if variance is None else variance + v
+    n = len(profiles)
+    out = xr.Dataset(
+        {"power": (("time", "k"), power / n,
+                   {"units": "m", "long_name": "one-sided power spectrum of the profile "
+                    "(density^2 m per rad), averaged over replicates; sum(power dk) = "
+                    "windowed variance"}),
+         "variance": (("time",), variance / n,
+                      {"units": "1", "long_name": "variance sigma^2 of the profile along x, "
+                       "averaged over replicates"})},
+        coords={"time": ("time", ref.time.values, {"units": "s", "long_name": "time"}),
+                "k": ("k", k, {"units": "rad/m", "long_name": "wavenumber"})},
+        attrs={"grain_diameter": d, "n_replicates": n, "periodic": int(periodic),
+               "window": "none (periodic)" if periodic else "Hann, mean(w^2) = 1",
+               "length": float(ref.sizes["x"] * dx)})
+    return out
