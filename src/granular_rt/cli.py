@@ -7,6 +7,8 @@ Sub-commands so far:
   grt resume RUN_DIR [-q]                                continue from the last checkpoint
   grt info FILE.nc                                       what a file holds, its provenance
   grt plot snapshots RUN/fields.nc -o FIG.png [--times T ...]   solid-fraction maps
+  grt profiles RUN/fields.nc -o profiles.nc [--band D] [--threshold S]
+  grt spectra P1.nc [P2.nc ...] -o spectra.nc             replicates averaged
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from .analysis.spectra import AnalysisError
 from .config import ConfigError, config_json, describe_config, load_config
 from .io import FileError
 
@@ -125,6 +128,27 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def cmd_profiles(args) -> int:
+    from .analysis.profiles import profiles_from_fields
+    from .io import open_input, write_atomic
+
+    fields = open_input(Path(args.fields), "a fields.nc of grt simulate")
+    out = profiles_from_fields(fields, band=args.band, threshold=args.threshold,
+                               name=str(args.fields))
+    print(write_atomic(out, Path(args.output)))
+    return 0
+
+
+def cmd_spectra(args) -> int:
+    from .analysis.spectra import spectra_dataset
+    from .io import open_input, write_atomic
+
+    profiles = [open_input(Path(p), "a profiles.nc") for p in args.profiles]
+    out = spectra_dataset(profiles, names=[str(p) for p in args.profiles])
+    print(write_atomic(out, Path(args.output)))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -157,6 +181,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="times [s] of the panels (default: --n evenly spaced records)")
     p.add_argument("--n", type=int, default=4, help="number of panels without --times")
     p.set_defaults(func=cmd_plot)
+    p = sub.add_parser("profiles", help="density profiles under the detachment front")
+    p.add_argument("fields", help="RUN_DIR/fields.nc")
+    p.add_argument("-o", "--output", required=True, help="profiles.nc")
+    p.add_argument("--band", type=float, default=10.0, help="band height under the front [d]")
+    p.add_argument("--threshold", type=float, default=0.5,
+                   help="front: fraction of the pack's solid fraction (0..1)")
+    p.set_defaults(func=cmd_profiles)
+    p = sub.add_parser("spectra", help="power spectra of profiles, averaged over replicates")
+    p.add_argument("profiles", nargs="+", help="profiles.nc files (replicates)")
+    p.add_argument("-o", "--output", required=True, help="spectra.nc")
+    p.set_defaults(func=cmd_spectra)
     p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")
     p.add_argument("file", help="FILE.nc")
     p.set_defaults(func=cmd_info)
@@ -170,7 +205,7 @@ def main(argv=None) -> int:
     except ConfigError as exc:
         print(f"grt {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except FileError as exc:
+    except (FileError, AnalysisError) as exc:
         print(f"grt {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

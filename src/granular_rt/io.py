@@ -296,3 +296,31 @@ def describe(path: Path) -> str:
             if key in attrs:
                 lines.append(f"    {key}: {attrs[key]}")
     return "\n".join(lines)
+
+
+def write_atomic(ds, path: Path) -> Path:
+    """Write an xarray Dataset to NetCDF under a temporary name, then rename it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
+    for name in ds.coords:
+        encoding[name] = {"_FillValue": None}
+    ds.to_netcdf(tmp, format="NETCDF4", encoding=encoding)
+    os.replace(tmp, path)
+    return path
+
+
+def open_input(path: Path, what: str):
+    """Open a NetCDF input with xarray (loaded into memory), or raise FileError."""
+    import xarray as xr
+
+    path = Path(path)
+    if not path.exists():
+        raise FileError(f"{path}: no such file")
+    try:
+        with xr.open_dataset(path) as ds:
+            return ds.load()
+    except (OSError, ValueError) as exc:
+        raise FileError(f"{path}: not a readable NetCDF file ({exc}); {what} expected") \
+            from None

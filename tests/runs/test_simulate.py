@@ -281,3 +281,21 @@ def test_plot_snapshots(reference, tmp_path):
     assert fig.stat().st_size > 20_000
     r = grt("plot", "snapshots", str(reference / "fields.nc"), "-o", str(fig), "--times", "1")
     assert r.returncode == 2 and "outside the file's" in r.stderr
+
+
+def test_profiles_and_spectra_of_a_run(reference, tmp_path):
+    prof = tmp_path / "profiles.nc"
+    assert main(["profiles", str(reference / "fields.nc"), "-o", str(prof)]) == 0
+    with xr.open_dataset(prof) as p:
+        assert p.sizes["time"] >= 5 and p.sizes["x"] == 30
+        assert p.attrs["grain_diameter"] == pytest.approx(140e-6)
+        assert 0.7 < p.attrs["pack_solid_fraction"] < 0.9
+        front = p.front_height.values / p.attrs["grain_diameter"]
+        assert np.all((front > 5) & (front < 30))
+    spec = tmp_path / "spectra.nc"
+    assert main(["spectra", str(prof), str(prof), "-o", str(spec)]) == 0
+    with xr.open_dataset(spec) as s:
+        assert s.attrs["n_replicates"] == 2 and s.power.dims == ("time", "k")
+        assert s.k.attrs["units"] == "rad/m"
+    r = grt("spectra", str(prof), str(reference / "fields.nc"), "-o", str(spec))
+    assert r.returncode == 2 and "no variable density_profile" in r.stderr

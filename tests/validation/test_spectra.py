@@ -5,8 +5,7 @@ import pytest
 import xarray as xr
 
 from granular_rt import testing
-from granular_rt.analysis.spectra import (AnalysisError, hann_window, power_spectrum,
-                                          spectra_dataset)
+from granular_rt.analysis.spectra import AnalysisError, hann_window, power_spectrum, spectra_dataset
 
 
 def _slope(k, s, kmin, kmax):
@@ -97,10 +96,16 @@ def _pair(**changes):
     return [a, b]
 
 
+def test_replicates_are_averaged_at_their_common_times():
+    a, b = _pair()
+    sp = spectra_dataset([a, b.isel(time=[1])])
+    assert list(sp.time.values) == [2.0] and sp.attrs["times_in_all_replicates"] == 1
+
+
 @pytest.mark.parametrize("change, message", [
     (dict(d=lambda b: b.assign_attrs(grain_diameter=2.0)), "replicates must share d"),
     (dict(x=lambda b: b.assign_coords(x=b.x * 2)), "must share the x grid"),
-    (dict(t=lambda b: b.assign_coords(time=[1.0, 3.0])), "must share the output times"),
+    (dict(t=lambda b: b.assign_coords(time=[3.0, 4.0])), "have no time in common"),
     (dict(nan=lambda b: b.where(b.x != b.x[3])), "not finite at time index 0, x index 3"),
     (dict(order=lambda b: b.assign_coords(time=[2.0, 1.0])), "time is not increasing"),
     (dict(var=lambda b: b.rename(density_profile="rho")), "no variable density_profile"),

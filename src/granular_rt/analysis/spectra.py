@@ -73,7 +73,8 @@ def _check_profiles(ds: xr.Dataset, name: str) -> None:
 
 
 def spectra_dataset(profiles: list[xr.Dataset], names=None) -> xr.Dataset:
-    """The replicate-averaged spectra of profile datasets that share d, x and times."""
+    """The replicate-averaged spectra of profile datasets that share d and x, at the times
+    they all have."""
     if not profiles:
         raise AnalysisError("no profiles given")
     names = names or [f"profiles #{i + 1}" for i in range(len(profiles))]
@@ -89,10 +90,16 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None) -> xr.Dataset:
         if ds.sizes["x"] != ref.sizes["x"] or not np.allclose(ds.x, ref.x, rtol=1e-9):
             raise AnalysisError(f"{name}: its x grid differs from {ref_name}'s: replicates "
                                 "must share the x grid")
-        if ds.sizes["time"] != ref.sizes["time"] or not np.allclose(ds.time, ref.time,
-                                                                   rtol=1e-9, atol=1e-12):
-            raise AnalysisError(f"{name}: its times differ from {ref_name}'s: replicates "
-                                "must share the output times")
+    # the times all replicates have (profiles may drop times where no front is found)
+    common = ref.time.values
+    for ds in profiles[1:]:
+        t = ds.time.values
+        common = common[np.isclose(common[:, None], t[None, :], rtol=1e-9,
+                                   atol=1e-12).any(axis=1)]
+    if common.size < 1:
+        raise AnalysisError(f"the replicates {', '.join(names)} have no time in common")
+    profiles = [ds.sel(time=common, method="nearest") for ds in profiles]
+    ref = profiles[0]
     periodic = bool(int(ref.attrs.get("periodic", 0)))
     dx = float(ref.x[1] - ref.x[0])
     power = None
@@ -115,5 +122,6 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None) -> xr.Dataset:
                 "k": ("k", k, {"units": "rad/m", "long_name": "wavenumber"})},
         attrs={"grain_diameter": d, "n_replicates": n, "periodic": int(periodic),
                "window": "none (periodic)" if periodic else "Hann, mean(w^2) = 1",
-               "length": float(ref.sizes["x"] * dx)})
+               "length": float(ref.sizes["x"] * dx),
+               "times_in_all_replicates": int(common.size)})
     return out

@@ -1,0 +1,45 @@
+"""The detachment front: the lower boundary of the compact pack (DESIGN section 7, step 1).
+
+From the horizontally averaged solid fraction s(y, t), the pack's solid fraction s_pack is
+the mean of s over the rows of the pack at the first time (rows above half the maximum). At
+each time the front is where s, followed downwards from the top of the cell (past any gap
+against the top wall), first falls below ``threshold`` x s_pack (default 0.5), interpolated
+linearly between rows. NaN where no compact pack is left.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["DEFAULT_THRESHOLD", "pack_solid_fraction", "front_height"]
+
+DEFAULT_THRESHOLD = 0.5
+
+
+def pack_solid_fraction(mean_profile_t0: np.ndarray) -> float:
+    """s_pack from s(y) at the first time: the mean over rows above half its maximum."""
+    s = np.asarray(mean_profile_t0, dtype=np.float64)
+    rows = s > 0.5 * s.max()
+    return float(s[rows].mean()) if rows.any() else float("nan")
+
+
+def front_height(y: np.ndarray, mean_solid: np.ndarray, s_pack: float,
+                 threshold: float = DEFAULT_THRESHOLD) -> np.ndarray:
+    """Front height [m] per time from s(time, y) (y ascending)."""
+    s = np.asarray(mean_solid, dtype=np.float64)
+    level = threshold * s_pack
+    out = np.full(s.shape[0], np.nan)
+    for i, row in enumerate(s):
+        above = row >= level
+        if not above.any():
+            continue
+        j = int(np.nonzero(above)[0][-1])  # the highest row in the pack: start there
+        while j > 0 and row[j - 1] >= level:
+            j -= 1
+        if j == 0:
+            out[i] = y[0]  # the pack reaches the floor
+            continue
+        # crossing between rows j - 1 (below the level) and j (at or above)
+        a, b = row[j - 1], row[j]
+        out[i] = y[j - 1] + (level - a) / (b - a) * (y[j] - y[j - 1])
+    return out

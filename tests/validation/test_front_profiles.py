@@ -1,0 +1,85 @@
+"""Detachment front and profiles under it (issue 5), on fields whose answer is known."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from granular_rt.analysis.front import front_height, pack_solid_fraction
+from granular_rt.analysis.profiles import profiles_from_fields
+from granular_rt.analysis.spectra import AnalysisError
+
+D = 1e-4
+
+
+def _fields(fronts_d, nx=64, ny=100, pack=0.8, below=0.05, seed=0):
+    """A pack from the top wall down to the given front heights [d], sparse grains below;
+    under the front a band whose solid fraction varies along x as a known sine."""
+    rng = np.random.default_rng(seed)
+    y = (np.arange(ny) + 0.5) * D
+    x = (np.arange(nx) + 0.5) * D
+    sf = np.empty((len(fronts_d), ny, nx))
+    for i, f in enumerate(fronts_d):
+        col = np.where(y >= f * D, pack, below)[:, None] * np.ones(nx)
+        under = (y < f * D) & (y >= (f - 10) * D)
+        col[under] = below + 0.1 * (1 + np.sin(2 * np.pi * 4 * x / (nx * D)))
+        sf[i] = col + 0.001 * rng.standard_normal((ny, nx))
+    return xr.Dataset({"solid_fraction": (("time", "y", "x"), sf.astype(np.float32))},
+                      coords={"time": np.arange(len(fronts_d)) * 0.01, "y": y, "x": x},
+                      attrs={"grain_diameter": D, "periodic_x": 0})
+
+
+def test_front_is_found_where_the_pack_ends():
+    ds = _fields([60, 55.5, 50.25, 40])
+    mean = ds.solid_fraction.values.mean(axis=2)
+    s_pack = pack_solid_fraction(mean[0])
+    assert s_pack == pytest.approx(0.8, abs=0.005)
+    front = front_height(ds.y.values, mean, s_pack, 0.5) / D
+    # the crossing of 0.4 between the band row (~0.15) and the pack row (0.8): within a cell
+    np.testing.assert_allclose(front, [60, 55.5, 50.25, 40], atol=1.0)
+    assert np.all(np.diff(front) < 0)
+
+
+def test_front_starts_below_a_gap_at_the_top_wall_and_is_nan_without_a_pack():
+    ds = _fields([60, 50])
+    sf = ds.solid_fraction.values.copy()
+    sf[:, -3:, :] = 0.0  # a layer under the top wall without grains
+    sf[1] = 0.02  # the pack is gone
+    mean = sf.mean(axis=2)
+    front = front_height(ds.y.values, mean, 0.8, 0.5) / D
+    assert front[0] == pytest.approx(60, abs=1.0) and np.isnan(front[1])
+
+
+def test_profiles_average_the_band_under_the_front():
+    ds = _fields([70, 65, 60])
+    p = profiles_from_fields(ds, band=10, threshold=0.5)
+    x = ds.x.values
+    want = 0.05 + 0.1 * (1 + np.sin(2 * np.pi * 4 * x / (64 * D)))
+    assert p.sizes["time"] == 3
+    for i in range(3):
+        np.testing.assert_allclose(p.density_profile.values[i], want, atol=0.03)
+    assert p.attrs["grain_diameter"] == D and p.attrs["band_height_d"] == 10
+    assert p.density_profile.attrs["units"] == "1" and p.x.attrs["units"] == "m"
+
+
+def test_times_whose_band_leaves_the_cell_are_dropped():
+    ds = _fields([70, 30, 5])
+    p = profiles_from_fields(ds, band=10)
+    assert p.sizes["time"] == 2 and p.attrs["dropped_times"] == "0.02"
+
+
+@pytest.mark.parametrize("mutate, message", [
+    (lambda d: d.rename(solid_fraction="phi"), "no variable solid_fraction"),
+    (lambda d: xr.Dataset(d.data_vars, coords=d.coords), "no attribute grain_diameter"),
+    (lambda d: d.isel(time=[0]), "a profile series needs >= 2"),
+    (lambda d: d.assign_coords(time=[0.02, 0.01, 0.0]), "time is not increasing"),
+])
+def test_bad_fields_are_refused(mutate, message):
+    with pytest.raises(AnalysisError, match=message):
+        profiles_from_fields(mutate(_fields([70, 65, 60])))
+
+
+def test_bad_band_and_threshold_are_refused():
+    with pytest.raises(AnalysisError, match="--threshold 1.5: must be > 0 and < 1"):
+        profiles_from_fields(_fields([70, 65]), threshold=1.5)
+    with pytest.raises(AnalysisError, match="--band -1: must be > 0"):
+        profiles_from_fields(_fields([70, 65]), band=-1)
