@@ -9,6 +9,7 @@ Sub-commands so far:
   grt plot snapshots RUN/fields.nc -o FIG.png [--times T ...]   solid-fraction maps
   grt profiles RUN/fields.nc -o profiles.nc [--band D] [--threshold S]
   grt spectra P1.nc [P2.nc ...] -o spectra.nc             replicates averaged
+  grt scaling S1.nc [S2.nc ...] [--group NAME] --table exponents.csv [--figure FIG.png]
 """
 
 from __future__ import annotations
@@ -149,6 +150,31 @@ def cmd_spectra(args) -> int:
     return 0
 
 
+def cmd_scaling(args) -> int:
+    from .analysis.scaling import fit_group
+    from .analysis.table import result_row, write_table
+    from .io import open_input
+
+    spectra = [open_input(Path(p), "a spectra.nc") for p in args.spectra]
+    group = args.group or Path(args.spectra[0]).stem
+    window = tuple(args.k_window) if args.k_window else None
+    res = fit_group(spectra, names=[str(p) for p in args.spectra], n_boot=args.n_boot,
+                    k_window=window)
+    if args.table:
+        for p in write_table(Path(args.table), result_row(group, res)):
+            print(p)
+    if args.figure:
+        from .plotting.scaling import plot_scaling
+
+        print(plot_scaling(spectra, res, Path(args.figure), group=group))
+    print(f"{group}: zeta = {res.zeta:.3f} +- {res.zeta_err:.3f}, z = {res.z:.3f} +- "
+          f"{res.z_err:.3f}, beta = {res.beta:.3f} +- {res.beta_err:.3f} (zeta/z = "
+          f"{res.zeta / res.z:.3f}), tau = {res.tau:.4g} s, collapse quality "
+          f"{res.collapse_quality:.3g}; zeta from C(l) = {res.zeta_hdc:.3f} +- "
+          f"{res.zeta_hdc_err:.3f}; {res.k_window}, {res.t_window}", file=sys.stderr)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -192,6 +218,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("profiles", nargs="+", help="profiles.nc files (replicates)")
     p.add_argument("-o", "--output", required=True, help="spectra.nc")
     p.set_defaults(func=cmd_spectra)
+    p = sub.add_parser("scaling", help="Family-Vicsek exponents of a group of spectra")
+    p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
+    p.add_argument("--group", help="the group's name in the table (default: first file)")
+    p.add_argument("--table", help="exponents.csv (.md and .tex are written beside it)")
+    p.add_argument("--figure", help="FIG.png: spectra and the master curve")
+    p.add_argument("--k-window", type=float, nargs=2, metavar=("DK_LO", "DK_HI"),
+                   help="zeta fit window in d k (default: automatic, 2 k_c .. the cut)")
+    p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
+    p.set_defaults(func=cmd_scaling)
     p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")
     p.add_argument("file", help="FILE.nc")
     p.set_defaults(func=cmd_info)

@@ -91,7 +91,7 @@ def test_single_step_keeps_its_constraint_and_roughens():
 def _pair(**changes):
     rng = np.random.default_rng(6)
     a, b = testing.edwards_wilkinson(rng, 64, [1.0, 2.0], n_replicates=2)
-    for key, value in changes.items():
+    for value in changes.values():
         b = value(b)
     return [a, b]
 

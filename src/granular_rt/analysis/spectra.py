@@ -102,22 +102,28 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None) -> xr.Dataset:
     ref = profiles[0]
     periodic = bool(int(ref.attrs.get("periodic", 0)))
     dx = float(ref.x[1] - ref.x[0])
-    power = None
-    variance = None
+    samples, variances = [], []
     for ds in profiles:
         k, s = power_spectrum(ds["density_profile"].values, dx, periodic)
-        v = ds["density_profile"].values.var(axis=-1)
-        power = s if power is None else power + s
-        variance = v if variance is None else variance + v
+        samples.append(s)
+        variances.append(ds["density_profile"].values.var(axis=-1))
     n = len(profiles)
+    power = np.mean(samples, axis=0)
+    variance = np.mean(variances, axis=0)
     out = xr.Dataset(
-        {"power": (("time", "k"), power / n,
+        {"power": (("time", "k"), power,
                    {"units": "m", "long_name": "one-sided power spectrum of the profile "
                     "(density^2 m per rad), averaged over replicates; sum(power dk) = "
                     "windowed variance"}),
          "variance": (("time",), variance / n,
                       {"units": "1", "long_name": "variance sigma^2 of the profile along x, "
-                       "averaged over replicates"})},
+                       "averaged over replicates"}),
+         "replicate_power": (("replicate", "time", "k"), np.array(samples, dtype=np.float32),
+                             {"units": "m", "long_name": "power spectrum of each replicate "
+                              "(for bootstrap errors)"}),
+         "replicate_variance": (("replicate", "time"), np.array(variances),
+                                {"units": "1", "long_name": "variance of each replicate's "
+                                 "profile"})},
         coords={"time": ("time", ref.time.values, {"units": "s", "long_name": "time"}),
                 "k": ("k", k, {"units": "rad/m", "long_name": "wavenumber"})},
         attrs={"grain_diameter": d, "n_replicates": n, "periodic": int(periodic),

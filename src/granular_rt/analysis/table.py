@@ -1,0 +1,89 @@
+"""The exponent table (DESIGN section 5): one row per group, as .csv, .md and .tex side by
+side. Writing a group replaces its row and keeps the others (each file atomically)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from pathlib import Path
+
+from .scaling import ScalingResult
+
+__all__ = ["COLUMNS", "result_row", "write_table", "read_table"]
+
+COLUMNS = ["group", "zeta", "zeta_err", "z", "z_err", "beta", "beta_err", "tau",
+           "collapse_quality", "n_runs", "k_window", "t_window",
+           "zeta_hdc", "zeta_hdc_err", "tau_err", "zeta_over_z", "n_boot"]
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return "nan" if not math.isfinite(v) else f"{v:.6g}"
+    return str(v)
+
+
+def result_row(group: str, r: ScalingResult) -> dict:
+    return {"group": group, "zeta": r.zeta, "zeta_err": r.zeta_err, "z": r.z,
+            "z_err": r.z_err, "beta": r.beta, "beta_err": r.beta_err, "tau": r.tau,
+            "collapse_quality": r.collapse_quality, "n_runs": r.n_runs,
+            "k_window": r.k_window, "t_window": r.t_window, "zeta_hdc": r.zeta_hdc,
+            "zeta_hdc_err": r.zeta_hdc_err, "tau_err": r.tau_err,
+            "zeta_over_z": r.zeta / r.z, "n_boot": r.n_boot}
+
+
+def read_table(path: Path) -> list[dict]:
+    path = Path(path)
+    if not path.exists():
+        return []
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _pm(row, key):
+    v, e = row[key], row.get(f"{key}_err", "nan")
+    return f"{float(v):.3f} +- {float(e):.3f}" if e not in ("nan", "") else f"{float(v):.3f}"
+
+
+def write_table(path: Path, row: dict) -> list[Path]:
+    """Put ``row`` into the table at ``path`` (.csv) and rewrite its .md and .tex."""
+    path = Path(path)
+    if path.suffix != ".csv":
+        raise ValueError(f"--table {path}: must end in .csv (the .md and .tex go beside it)")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows = [r for r in read_table(path) if r["group"] != row["group"]]
+    rows.append({k: _fmt(v) for k, v in row.items()})
+    rows.sort(key=lambda r: r["group"])
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: r.get(k, "") for k in COLUMNS})
+    _atomic(path, buf.getvalue())
+    md = ["| group | zeta | z | beta | zeta / z | tau [s] | collapse quality | runs | k window "
+          "| t window |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    tex = [r"\begin{tabular}{lccccccc}", r"\hline",
+           r"group & $\zeta$ & $z$ & $\beta$ & $\zeta/z$ & $\tau$ [s] & quality & runs \\",
+           r"\hline"]
+    for r in rows:
+        md.append(f"| {r['group']} | {_pm(r, 'zeta')} | {_pm(r, 'z')} | {_pm(r, 'beta')} | "
+                  f"{float(r['zeta_over_z']):.3f} | {float(r['tau']):.4g} | "
+                  f"{float(r['collapse_quality']):.3g} | {r['n_runs']} | {r['k_window']} | "
+                  f"{r['t_window']} |")
+        pm = {k: _pm(r, k).replace("+-", r"\pm") for k in ("zeta", "z", "beta")}
+        name = r["group"].replace("_", "\\_")
+        tex.append(f"{name} & ${pm['zeta']}$ & ${pm['z']}$ & "
+                   f"${pm['beta']}$ & {float(r['zeta_over_z']):.3f} & "
+                   f"{float(r['tau']):.3g} & {float(r['collapse_quality']):.3g} & "
+                   f"{r['n_runs']} \\\\")
+    tex += [r"\hline", r"\end{tabular}"]
+    _atomic(path.with_suffix(".md"), "\n".join(md) + "\n")
+    _atomic(path.with_suffix(".tex"), "\n".join(tex) + "\n")
+    return [path, path.with_suffix(".md"), path.with_suffix(".tex")]
