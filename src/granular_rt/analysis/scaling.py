@@ -107,9 +107,21 @@ def _cut(ds: xr.Dataset) -> float:
     return d * min(2 * np.pi / (6 * _spacing(ds)), 2 * np.pi / (3 * d))
 
 
+def _time_bins(t: np.ndarray, max_bins: int) -> list[np.ndarray]:
+    """Indices of the times t > 0, grouped into at most max_bins log-spaced bins."""
+    idx = np.flatnonzero(t > 0)
+    if idx.size <= max_bins:
+        return [np.array([i]) for i in idx]
+    edges = np.geomspace(t[idx[0]], t[idx[-1]] * (1 + 1e-12), max_bins + 1)
+    which = np.clip(np.searchsorted(edges, t[idx], side="right") - 1, 0, max_bins - 1)
+    return [idx[which == b] for b in range(max_bins) if np.any(which == b)]
+
+
 def binned_group(spectra: list[xr.Dataset], replicates: list[np.ndarray] | None = None,
-                 bins_per_decade: int = 8) -> list[Curve]:
-    """Log-binned curves of every file and time (replicates: indices to use per file)."""
+                 bins_per_decade: int = 8, max_times: int = 16) -> list[Curve]:
+    """Log-binned curves of every file: bins of d k (``bins_per_decade``) and, where a file
+    has more than ``max_times`` times after t = 0, log-spaced bins of neighbouring times
+    (PHYSICS_NOTES pitfall 3); ``replicates``: the replicate indices to use per file."""
     curves = []
     lo = min(float(ds.attrs["grain_diameter"]) * float(ds["k"].values[1]) for ds in spectra)
     hi = max(float(ds.attrs["grain_diameter"]) * float(ds["k"].values[-1]) for ds in spectra)
@@ -125,19 +137,19 @@ def binned_group(spectra: list[xr.Dataset], replicates: list[np.ndarray] | None 
         n_rep = rp.shape[0]
         mean = rp.mean(axis=0)
         which = np.digitize(dk, edges) - 1
+        bins = np.unique(which)
+        counts = np.array([int(np.sum(which == b)) for b in bins])
+        centres = np.sqrt(edges[bins] * edges[bins + 1])
+        # bin means over k (one matrix product for all times)
+        member = (which[None, :] == bins[:, None]).astype(np.float64) / counts[:, None]
+        binned = mean @ member.T  # (time, bin)
         k_hi = _cut(ds)
-        for i, t in enumerate(ds["time"].values):
-            if t <= 0:
-                continue
-            centres, power, err = [], [], []
-            for b in np.unique(which):
-                sel = which == b
-                n = int(sel.sum()) * n_rep
-                centres.append(math.sqrt(edges[b] * edges[b + 1]))
-                power.append(mean[i, sel].mean())
-                err.append(1.0 / math.sqrt(n))
-            curves.append(Curve(f, float(t), d, np.array(centres), np.array(power),
-                                np.array(err), k_hi))
+        t = ds["time"].values
+        for group in _time_bins(t, max_times):
+            power = binned[group].mean(axis=0)
+            err = 1.0 / np.sqrt(counts * n_rep * group.size)
+            curves.append(Curve(f, float(np.exp(np.mean(np.log(t[group])))), d, centres,
+                                power, err, k_hi))
     return curves
 
 
@@ -310,26 +322,40 @@ def _zeta_hdc(spectra, replicates, z, tau):
 
 # -- the whole fit -------------------------------------------------------------------------
 
-def _estimate(spectra, replicates=None, k_window=None, bins_per_decade=8, low_factor=3.0):
-    curves = binned_group(spectra, replicates, bins_per_decade)
-    groups = []
-    lo_used, hi_used = math.inf, 0.0
+def _windows(curves, k_window, low_factor):
+    """The zeta fit window (lo, hi) in d k of every curve (None: not used)."""
+    out = []
     for c in curves:
         if k_window is not None:
             lo, hi = k_window
         else:
             kc, _ = _crossover(c)
             if not math.isfinite(kc):
+                out.append(None)
                 continue
             lo, hi = low_factor * kc, c.k_hi
         m = (c.dk >= lo) & (c.dk <= hi) & (c.power > 0)
-        if m.sum() < 3 or hi / lo < 10**0.5:
+        out.append((lo, hi) if m.sum() >= 3 and hi / lo >= 10**0.5 else None)
+    return out
+
+
+def _estimate(spectra, replicates=None, k_window=None, bins_per_decade=8, low_factor=3.0,
+              windows=None):
+    curves = binned_group(spectra, replicates, bins_per_decade)
+    if windows is None:
+        windows = _windows(curves, k_window, low_factor)
+    groups = []
+    lo_used, hi_used = math.inf, 0.0
+    for c, win in zip(curves, windows, strict=True):
+        if win is None:
             continue
+        lo, hi = win
+        m = (c.dk >= lo) & (c.dk <= hi) & (c.power > 0)
         lo_used, hi_used = min(lo_used, lo), max(hi_used, hi)
         groups.append((np.log(c.dk[m]), np.log(c.power[m]), 1.0 / c.rel_err[m] ** 2))
     if not groups:
         raise AnalysisError("no spectrum of the group has a high-k range of half a decade "
-                            "between 2 k_c and the grid/grain cut: times too early, or give "
+                            "between 3 k_c and the grid/grain cut: times too early, or give "
                             "--k-window")
     zeta = (-_within_slope(groups) - 1.0) / 2.0
     z, quality = _best_z(curves, zeta)
@@ -340,7 +366,7 @@ def _estimate(spectra, replicates=None, k_window=None, bins_per_decade=8, low_fa
     zeta_h = _zeta_hdc(spectra, replicates, z, tau)
     return {"zeta": zeta, "z": z, "tau": tau, "beta": beta, "collapse_quality": quality,
             "zeta_hdc": zeta_h, "k_window": (lo_used, hi_used), "t_window": t_win,
-            "master_level": level, "beta_variants": beta_variants}
+            "master_level": level, "beta_variants": beta_variants, "windows": windows}
 
 
 def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed: int = 0,
@@ -362,7 +388,9 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
         for _ in range(n_boot):
             reps = [rng.integers(0, n, n) for n in n_rep]
             try:
-                boots.append(_estimate(spectra, reps, k_window, bins_per_decade))
+                # the windows chosen on all the data (the bootstrap varies the data only)
+                boots.append(_estimate(spectra, reps, k_window, bins_per_decade,
+                                       windows=est["windows"]))
             except AnalysisError:
                 continue
     res = ScalingResult(zeta=est["zeta"], z=est["z"], tau=est["tau"], beta=est["beta"],
