@@ -8,6 +8,7 @@ Sub-commands so far:
   grt info FILE.nc                                       what a file holds, its provenance
   grt plot snapshots RUN/fields.nc -o FIG.png [--times T ...]   solid-fraction maps
   grt profiles RUN/fields.nc -o profiles.nc [--band D] [--threshold S]
+  grt profiles-from-images DIR --grain-diameter M --pixel-size M --frame-rate HZ -o P.nc
   grt spectra P1.nc [P2.nc ...] -o spectra.nc             replicates averaged
   grt scaling S1.nc [S2.nc ...] [--group NAME] --table exponents.csv [--figure FIG.png]
 """
@@ -140,6 +141,17 @@ def cmd_profiles(args) -> int:
     return 0
 
 
+def cmd_profiles_from_images(args) -> int:
+    from .analysis.images import profiles_from_images
+    from .io import write_atomic
+
+    out = profiles_from_images(Path(args.directory), grain_diameter=args.grain_diameter,
+                               pixel_size=args.pixel_size, frame_rate=args.frame_rate,
+                               band=args.band, threshold=args.threshold)
+    print(write_atomic(out, Path(args.output)))
+    return 0
+
+
 def cmd_spectra(args) -> int:
     from .analysis.spectra import spectra_dataset
     from .io import open_input, write_atomic
@@ -214,6 +226,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threshold", type=float, default=0.5,
                    help="front: fraction of the pack's solid fraction (0..1)")
     p.set_defaults(func=cmd_profiles)
+    p = sub.add_parser("profiles-from-images", help="profiles from a grey-value image sequence")
+    p.add_argument("directory", help="folder of PNG or TIFF images (sorted by name)")
+    p.add_argument("--grain-diameter", type=float, required=True, help="d [m]")
+    p.add_argument("--pixel-size", type=float, required=True, help="[m]")
+    p.add_argument("--frame-rate", type=float, required=True, help="[Hz]")
+    p.add_argument("-o", "--output", required=True, help="profiles.nc")
+    p.add_argument("--band", type=float, default=10.0, help="band height under the front [d]")
+    p.add_argument("--threshold", type=float, default=0.5,
+                   help="front: fraction of the pack's density (0..1)")
+    p.set_defaults(func=cmd_profiles_from_images)
     p = sub.add_parser("spectra", help="power spectra of profiles, averaged over replicates")
     p.add_argument("profiles", nargs="+", help="profiles.nc files (replicates)")
     p.add_argument("-o", "--output", required=True, help="spectra.nc")

@@ -299,3 +299,79 @@ def test_profiles_and_spectra_of_a_run(reference, tmp_path):
         assert s.k.attrs["units"] == "rad/m"
     r = grt("spectra", str(prof), str(reference / "fields.nc"), "-o", str(spec))
     assert r.returncode == 2 and "no variable density_profile" in r.stderr
+
+
+def _render_disks(x, y, diam, width, height, pixel):
+    """Grains white on black: a pixel is white when its centre lies inside a disk."""
+    nx, ny = int(round(width / pixel)), int(round(height / pixel))
+    img = np.zeros((ny, nx), dtype=np.uint8)
+    px = (np.arange(nx) + 0.5) * pixel
+    py = (np.arange(ny) + 0.5) * pixel
+    for xi, yi, di in zip(x, y, diam, strict=True):
+        r = di / 2
+        cols = np.flatnonzero(np.abs(px - xi) <= r)
+        rows = np.flatnonzero(np.abs(py - yi) <= r)
+        if cols.size and rows.size:
+            inside = (px[cols][None, :] - xi) ** 2 + (py[rows][:, None] - yi) ** 2 <= r * r
+            sub = img[np.ix_(ny - 1 - rows, cols)]
+            img[np.ix_(ny - 1 - rows, cols)] = np.where(inside, 255, sub)
+    return img
+
+
+def test_profiles_from_images_match_the_fields(reference, tmp_path):
+    """The run's solid fraction as a 16-bit TIFF stack and as 8-bit PNGs: the image chain
+    gives the field-based profiles (to the grey-value quantisation); rendered grains (white
+    disks, 4 pixels per d) give the same front within two grain diameters."""
+    import imageio.v3 as iio
+    import tifffile
+
+    from granular_rt.analysis.profiles import profiles_from_fields
+
+    with xr.open_dataset(reference / "fields.nc") as ds:
+        ds = ds.load()
+    d = ds.attrs["grain_diameter"]
+    sf = np.clip(ds.solid_fraction.values, 0, 1)[:, ::-1, :]  # image row 0 at the top
+    (tmp_path / "tif").mkdir()
+    tifffile.imwrite(tmp_path / "tif" / "stack.tif", (sf * 65535).round().astype(np.uint16))
+    (tmp_path / "png").mkdir()
+    for i, frame in enumerate(sf):
+        iio.imwrite(tmp_path / "png" / f"frame_{i:04d}.png", (frame * 255).round()
+                    .astype(np.uint8))
+    rate = 1.0 / float(ds.time[1] - ds.time[0])
+    want = profiles_from_fields(ds.assign(solid_fraction=ds.solid_fraction.clip(0, 1)))
+    for kind, tol in (("tif", 1e-4), ("png", 3e-3)):
+        out = tmp_path / f"{kind}.nc"
+        assert main(["profiles-from-images", str(tmp_path / kind), "--grain-diameter", str(d),
+                     "--pixel-size", str(d), "--frame-rate", str(rate), "-o", str(out)]) == 0
+        with xr.open_dataset(out) as got:
+            assert got.sizes["time"] == want.sizes["time"]
+            np.testing.assert_allclose(got.density_profile, want.density_profile, atol=tol)
+            np.testing.assert_allclose(got.front_height, want.front_height, atol=0.05 * d)
+            assert got.attrs["grain_diameter"] == d
+    # rendered grains
+    with xr.open_dataset(reference / "grains.nc") as g:
+        g = g.load()
+    (tmp_path / "cam").mkdir()
+    w = float(ds.x[-1] + ds.x[0])
+    h = float(ds.y[-1] + ds.y[0])
+    for i in range(g.sizes["time"]):
+        img = _render_disks(g.x.values[i], g.y.values[i], g.diameter.values, w, h, d / 4)
+        iio.imwrite(tmp_path / "cam" / f"f{i}.png", img)
+    out = tmp_path / "cam.nc"
+    assert main(["profiles-from-images", str(tmp_path / "cam"), "--grain-diameter", str(d),
+                 "--pixel-size", str(d / 4), "--frame-rate", str(1.0 / 0.02), "-o",
+                 str(out)]) == 0
+    with xr.open_dataset(out) as cam:
+        fronts = want.front_height.sel(time=cam.time.values, method="nearest").values
+        # point-sampled disks against cloud-in-cell cells of 1 d: measured <= 1.3 d apart
+        np.testing.assert_allclose(cam.front_height.values, fronts, atol=2.0 * d)
+
+
+def test_profiles_from_images_refuses_bad_input(tmp_path):
+    r = grt("profiles-from-images", str(tmp_path), "--grain-diameter", "1e-4",
+            "--pixel-size", "1e-5", "--frame-rate", "100", "-o", str(tmp_path / "p.nc"))
+    assert r.returncode == 2 and "no PNG or TIFF images" in r.stderr
+    (tmp_path / "a.png").write_bytes(b"not a png")
+    r = grt("profiles-from-images", str(tmp_path), "--grain-diameter", "1e-4",
+            "--pixel-size", "1e-5", "--frame-rate", "100", "-o", str(tmp_path / "p.nc"))
+    assert r.returncode == 2 and "cannot read the image" in r.stderr

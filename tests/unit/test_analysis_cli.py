@@ -1,0 +1,77 @@
+"""grt spectra / scaling on synthetic files: outputs and clear errors (exit 2)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from granular_rt import testing
+from granular_rt.analysis.table import read_table
+from granular_rt.cli import main
+from granular_rt.io import write_atomic
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def grt(*args):
+    return subprocess.run([sys.executable, "-m", "granular_rt.cli", *args],
+                          capture_output=True, text=True, cwd=ROOT)
+
+
+@pytest.fixture(scope="module")
+def spectra_files(tmp_path_factory):
+    """profiles.nc of 3 sizes x 3 replicates (FV surrogate), then grt spectra per size."""
+    root = tmp_path_factory.mktemp("fv")
+    rng = np.random.default_rng(21)
+    out = []
+    for d in (80e-6, 210e-6, 570e-6):
+        runs = testing.family_vicsek_surrogate(rng, [d], np.geomspace(0.02, 1.0, 10),
+                                               n_points=512, n_replicates=3)
+        paths = [write_atomic(ds, root / f"p_{int(d * 1e6)}_{i}.nc")
+                 for i, ds in enumerate(runs)]
+        spec = root / f"s_{int(d * 1e6)}.nc"
+        assert main(["spectra", *map(str, paths), "-o", str(spec)]) == 0
+        out.append(spec)
+    return out
+
+
+def test_scaling_writes_the_table_and_figure(spectra_files, tmp_path):
+    table = tmp_path / "tables" / "exponents.csv"
+    fig = tmp_path / "master.png"
+    args = ["scaling", *map(str, spectra_files), "--group", "air", "--table", str(table),
+            "--figure", str(fig), "--n-boot", "10"]
+    assert main(args) == 0
+    assert main(["scaling", str(spectra_files[0]), "--group", "one_size", "--table",
+                 str(table), "--n-boot", "0"]) == 0
+    assert main(args) == 0  # rewriting a group replaces its row
+    rows = read_table(table)
+    assert [r["group"] for r in rows] == ["air", "one_size"]
+    air = rows[0]
+    for col in ("zeta", "zeta_err", "z", "z_err", "beta", "beta_err", "tau",
+                "collapse_quality", "n_runs", "k_window", "t_window"):
+        assert col in air
+    assert float(air["zeta"]) == pytest.approx(0.75, abs=0.08)
+    assert float(air["z"]) == pytest.approx(1.0, abs=0.15)
+    assert air["n_runs"] == "9" and air["k_window"].startswith("dk in [")
+    assert "| air |" in table.with_suffix(".md").read_text()
+    assert r"\begin{tabular}" in table.with_suffix(".tex").read_text()
+    assert fig.stat().st_size > 30_000
+
+
+def test_scaling_and_spectra_refuse_bad_input(spectra_files, tmp_path):
+    r = grt("scaling", str(tmp_path / "missing.nc"), "--table", str(tmp_path / "t.csv"))
+    assert r.returncode == 2 and "no such file" in r.stderr
+    one = tmp_path / "one_time.nc"
+    with xr.open_dataset(spectra_files[0]) as ds:
+        write_atomic(ds.isel(time=[0]).load(), one)
+    r = grt("scaling", str(one), "--n-boot", "0")
+    assert r.returncode == 2 and "a collapse needs >= 2" in r.stderr
+    assert "Traceback" not in r.stderr
+    # replicates of different sizes are not replicates
+    p80 = sorted(spectra_files[0].parent.glob("p_80_*.nc"))[0]
+    p570 = sorted(spectra_files[0].parent.glob("p_570_*.nc"))[0]
+    r = grt("spectra", str(p80), str(p570), "-o", str(tmp_path / "s.nc"))
+    assert r.returncode == 2 and "replicates must share d" in r.stderr
