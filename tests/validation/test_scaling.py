@@ -105,3 +105,16 @@ def test_a_group_with_one_time_or_bad_spectra_is_refused():
         fit_group([bad], n_boot=0, names=["b.nc"])
     with pytest.raises(AnalysisError, match="time is not increasing"):
         fit_group([group[0].assign_coords(time=group[0].time.values[::-1])], n_boot=0)
+
+
+def test_one_replicate_is_bootstrapped_over_profile_segments():
+    rng = np.random.default_rng(3)
+    group = [spectra_dataset(testing.family_vicsek_surrogate(
+        rng, [d], TIMES, n_points=2048, n_replicates=1)) for d in SIZES]
+    assert group[0].attrs["samples"] == "4 segments of the single replicate's profile"
+    assert group[0].sizes["replicate"] == 4
+    r = fit_group(group, n_boot=20)
+    assert r.extras["zeta_stat_err"] > 0  # a bootstrap error, not only the systematic one
+    # measured: zeta 0.710 +- 0.024, z 0.974 +- 0.029, beta 0.772 +- 0.023
+    for key, truth in (("zeta", 0.75), ("z", 1.0), ("beta", 0.75)):
+        assert abs(getattr(r, key) - truth) <= 3 * getattr(r, f"{key}_err"), key

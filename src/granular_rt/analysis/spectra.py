@@ -72,14 +72,31 @@ def _check_profiles(ds: xr.Dataset, name: str) -> None:
         raise AnalysisError(f"{name}: x is not evenly spaced")
 
 
-def spectra_dataset(profiles: list[xr.Dataset], names=None) -> xr.Dataset:
+def _segments(ds: xr.Dataset, n: int) -> list[xr.Dataset]:
+    """n equal, non-overlapping segments along x of one profile series (not periodic)."""
+    size = ds.sizes["x"] // n
+    out = []
+    for i in range(n):
+        seg = ds.isel(x=slice(i * size, (i + 1) * size))
+        out.append(seg.assign_coords(x=ds.x.values[:size]).assign_attrs(periodic=0))
+    return out
+
+
+def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4) -> xr.Dataset:
     """The replicate-averaged spectra of profile datasets that share d and x, at the times
-    they all have."""
+    they all have. A single replicate is cut into ``segments`` segments along x (each at
+    least 64 points; windowed as non-periodic), which then serve as the samples of the
+    bootstrap (and are averaged into the spectrum, at their coarser k spacing)."""
     if not profiles:
         raise AnalysisError("no profiles given")
     names = names or [f"profiles #{i + 1}" for i in range(len(profiles))]
     for ds, name in zip(profiles, names, strict=True):
         _check_profiles(ds, name)
+    samples_are = "replicates"
+    if len(profiles) == 1 and segments > 1 and profiles[0].sizes["x"] // segments >= 64:
+        profiles = _segments(profiles[0], segments)
+        names = [f"{names[0]} segment {i + 1}" for i in range(segments)]
+        samples_are = f"{segments} segments of the single replicate's profile"
     ref, ref_name = profiles[0], names[0]
     d = float(ref.attrs["grain_diameter"])
     for ds, name in zip(profiles[1:], names[1:], strict=True):
@@ -126,7 +143,8 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None) -> xr.Dataset:
                                  "profile"})},
         coords={"time": ("time", ref.time.values, {"units": "s", "long_name": "time"}),
                 "k": ("k", k, {"units": "rad/m", "long_name": "wavenumber"})},
-        attrs={"grain_diameter": d, "n_replicates": n, "periodic": int(periodic),
+        attrs={"grain_diameter": d, "n_replicates": n, "samples": samples_are,
+               "periodic": int(periodic),
                "window": "none (periodic)" if periodic else "Hann, mean(w^2) = 1",
                "length": float(ref.sizes["x"] * dx),
                "times_in_all_replicates": int(common.size)})
