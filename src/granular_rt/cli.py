@@ -187,6 +187,12 @@ def cmd_scaling(args) -> int:
     return 0
 
 
+def _band_options(p) -> None:
+    p.add_argument("--band", type=float, default=10.0, help="band height under the front [d]")
+    p.add_argument("--threshold", type=float, default=0.5,
+                   help="front: fraction of the pack's solid fraction (0..1)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -222,9 +228,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("profiles", help="density profiles under the detachment front")
     p.add_argument("fields", help="RUN_DIR/fields.nc")
     p.add_argument("-o", "--output", required=True, help="profiles.nc")
-    p.add_argument("--band", type=float, default=10.0, help="band height under the front [d]")
-    p.add_argument("--threshold", type=float, default=0.5,
-                   help="front: fraction of the pack's solid fraction (0..1)")
+    _band_options(p)
     p.set_defaults(func=cmd_profiles)
     p = sub.add_parser("profiles-from-images", help="profiles from a grey-value image sequence")
     p.add_argument("directory", help="folder of PNG or TIFF images (sorted by name)")
@@ -232,9 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pixel-size", type=float, required=True, help="[m]")
     p.add_argument("--frame-rate", type=float, required=True, help="[Hz]")
     p.add_argument("-o", "--output", required=True, help="profiles.nc")
-    p.add_argument("--band", type=float, default=10.0, help="band height under the front [d]")
-    p.add_argument("--threshold", type=float, default=0.5,
-                   help="front: fraction of the pack's density (0..1)")
+    _band_options(p)
     p.set_defaults(func=cmd_profiles_from_images)
     p = sub.add_parser("spectra", help="power spectra of profiles, averaged over replicates")
     p.add_argument("profiles", nargs="+", help="profiles.nc files (replicates)")

@@ -4,7 +4,6 @@ asymptotes; a colour per time, a line style per file (grain size)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
@@ -14,6 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..analysis.scaling import ScalingResult, binned_group  # noqa: E402
+from .common import save_figure  # noqa: E402
 
 __all__ = ["plot_scaling"]
 
@@ -60,9 +60,4 @@ def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
     fig.colorbar(sm, ax=axes, label="t [s]", shrink=0.85)
     if group:
         fig.suptitle(group)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = output.with_name(f".{output.stem}.tmp{output.suffix}")
-    fig.savefig(tmp, dpi=dpi)
-    plt.close(fig)
-    os.replace(tmp, output)
-    return output
+    return save_figure(fig, output, dpi)

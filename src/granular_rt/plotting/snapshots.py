@@ -4,7 +4,6 @@ time above each panel."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
@@ -15,6 +14,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from ..io import FileError  # noqa: E402
+from .common import save_figure  # noqa: E402
 
 __all__ = ["plot_snapshots", "pick_times"]
 
@@ -73,9 +73,4 @@ def plot_snapshots(fields: Path, output: Path, times=None, n: int = 4,
         sec.set_ylabel("y [mm]")
         fig.suptitle(f"{ds.attrs.get('fluid', '')}, d = {d * 1e6:.0f} um, seed "
                      f"{ds.attrs.get('seed', '?')}: solid fraction (grains white)")
-        output.parent.mkdir(parents=True, exist_ok=True)
-        tmp = output.with_name(f".{output.stem}.tmp{output.suffix}")
-        fig.savefig(tmp, dpi=dpi)
-        plt.close(fig)
-    os.replace(tmp, output)
-    return output
+    return save_figure(fig, output, dpi)
