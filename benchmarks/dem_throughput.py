@@ -34,7 +34,9 @@ def standard_config(n_grains: int, threads: int, skin: float | None = None):
     return load_config({
         "domain": {"width_d": WIDTH_D, "height_d": 2.5 * pack_height_d + 10,
                    "pack_height_d": pack_height_d},
-        "contact": {"restitution": 0.5, "friction": 0.5},
+        # k_n from the pack's weight alone, as issue 2 defines the standard case (the impact
+        # criterion added in issue 4 would make the contacts ~30x stiffer here)
+        "contact": {"restitution": 0.5, "friction": 0.5, "impact_speed": 0.0},
         "numerics": {"threads": threads, **({"skin": skin} if skin else {})},
         "packing": {"settle_tolerance": 1e-6},
         "run": {"seed": 1},
@@ -45,7 +47,11 @@ def build_pack(n_grains: int, cache: Path | None):
     """Positions and diameters of the settled standard pack (cached as .npz if asked)."""
     from granular_rt.packing import prepare_pack
 
-    path = cache / f"pack_{n_grains}.npz" if cache else None
+    from granular_rt.packing import contact_law_from_config
+
+    # the pack depends on the contact law (its settled overlaps): keep one per stiffness
+    k_n = contact_law_from_config(standard_config(n_grains, 1))[0].k_n
+    path = cache / f"pack_{n_grains}_kn{k_n:.4g}.npz" if cache else None
     if path is not None and path.exists():
         data = np.load(path)
         return data["pos"], data["diameter"], 0.0
