@@ -45,9 +45,7 @@ def standard_config(n_grains: int, threads: int, skin: float | None = None):
 
 def build_pack(n_grains: int, cache: Path | None):
     """Positions and diameters of the settled standard pack (cached as .npz if asked)."""
-    from granular_rt.packing import prepare_pack
-
-    from granular_rt.packing import contact_law_from_config
+    from granular_rt.packing import contact_law_from_config, prepare_pack
 
     # the pack depends on the contact law (its settled overlaps): keep one per stiffness
     k_n = contact_law_from_config(standard_config(n_grains, 1))[0].k_n
