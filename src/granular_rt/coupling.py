@@ -19,6 +19,7 @@ The default n_f keeps the fastest grain's travel between solves below ``max_trav
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -278,8 +279,6 @@ class FluidCoupling:
     def solve(self, dt_fluid: float) -> None:
         """Deposit the grains and bring the pressure to the DEM's time (dt_fluid [s] since
         the last solve), then update the seepage forces."""
-        import time
-
         t0 = time.perf_counter()
         self._update_deposit()
         phi_new = self.model.porosity(self.deposit.area_fraction)

@@ -10,7 +10,6 @@ tolerance whichever hierarchy preconditions it.
 from __future__ import annotations
 
 import numpy as np
-import pyamg
 import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator
 
@@ -41,6 +40,8 @@ class AMGCG:
         self.n_solves = 0
 
     def _build(self, A: sp.csr_matrix) -> None:
+        import pyamg  # only this alternative solver needs it
+
         B = np.ones((A.shape[0], 1))
         self._ml = pyamg.smoothed_aggregation_solver(A, B=B, max_coarse=64,
                                                      symmetry="symmetric")
@@ -48,6 +49,8 @@ class AMGCG:
         self._iters_at_build = None
 
     def _cg(self, A, b, x0):
+        import pyamg
+
         residuals: list[float] = []
         M = self._ml.aspreconditioner(cycle="V")
         if self.singular:

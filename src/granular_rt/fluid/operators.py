@@ -1,5 +1,5 @@
-"""Finite-volume operators on the pressure grid: face coefficients, the weighted Laplacian,
-divergence and gradients (numba kernels), and a fixed-pattern sparse matrix.
+"""Finite-volume operators on the pressure grid: face coefficients, divergence and gradients
+(numba kernels), and the weighted Laplacian as a fixed-pattern sparse matrix.
 
 With a face coefficient t_f [m2/(Pa s) or m2/s] between cells lo and hi, the flux from lo to
 hi is ``t_f (P_lo - P_hi)`` per unit depth and the operator ``(L P)_c = sum_f t_f (P_c - P_nb)``
@@ -17,8 +17,8 @@ from numba import njit
 
 from .grid import PressureGrid
 
-__all__ = ["DirichletFaces", "FaceMatrix", "face_transmissibility", "apply_laplacian",
-           "face_normal_velocity", "divergence", "cell_gradient", "face_flux"]
+__all__ = ["DirichletFaces", "FaceMatrix", "face_transmissibility", "face_normal_velocity",
+           "divergence", "cell_gradient"]
 
 
 @dataclass(frozen=True)
@@ -64,18 +64,6 @@ def face_transmissibility(coef, face_lo, face_hi, face_h, face_len, out):
 
 
 @njit(cache=True)
-def apply_laplacian(t, face_lo, face_hi, p, out):
-    """out_c = sum_f t_f (p_c - p_nb): net outflow of each cell."""
-    out[:] = 0.0
-    for f in range(face_lo.size):
-        lo = face_lo[f]
-        hi = face_hi[f]
-        q = t[f] * (p[lo] - p[hi])
-        out[lo] += q
-        out[hi] -= q
-
-
-@njit(cache=True)
 def face_normal_velocity(vel, face_lo, face_hi, face_axis, out):
     """Normal component of a cell velocity field on faces: the mean of the two cells."""
     for f in range(face_lo.size):
@@ -91,12 +79,6 @@ def divergence(face_flux_values, face_lo, face_hi, out):
         q = face_flux_values[f]
         out[face_lo[f]] += q
         out[face_hi[f]] -= q
-
-
-@njit(cache=True)
-def face_flux(values, face_len, out):
-    for f in range(values.size):
-        out[f] = values[f] * face_len[f]
 
 
 @njit(cache=True)
