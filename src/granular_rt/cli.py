@@ -193,6 +193,22 @@ def _band_options(p) -> None:
                    help="front: fraction of the pack's solid fraction (0..1)")
 
 
+def cmd_table(args) -> int:
+    from .analysis.table import read_table, write_rows
+
+    rows = []
+    for p in args.tables:
+        if not Path(p).exists():
+            raise FileError(f"{p}: no such file")
+        rows += read_table(Path(p))
+    groups = [r["group"] for r in rows]
+    if len(set(groups)) != len(groups):
+        raise FileError(f"the tables repeat a group: {sorted(groups)}")
+    for p in write_rows(Path(args.output), rows):
+        print(p)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -251,6 +267,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="zeta fit window in d k (default: automatic, 2 k_c .. the cut)")
     p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
     p.set_defaults(func=cmd_scaling)
+    p = sub.add_parser("table", help="merge exponent tables (one row per group)")
+    p.add_argument("tables", nargs="+", help="exponents .csv files")
+    p.add_argument("-o", "--output", required=True, help="exponents.csv (.md, .tex beside it)")
+    p.set_defaults(func=cmd_table)
     p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")
     p.add_argument("file", help="FILE.nc")
     p.set_defaults(func=cmd_info)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from .scaling import ScalingResult
 
-__all__ = ["COLUMNS", "result_row", "write_table", "read_table"]
+__all__ = ["COLUMNS", "result_row", "write_table", "write_rows", "read_table"]
 
 COLUMNS = ["group", "zeta", "zeta_err", "z", "z_err", "beta", "beta_err", "tau",
            "collapse_quality", "n_runs", "k_window", "t_window",
@@ -54,13 +54,18 @@ def _pm(row, key):
 
 def write_table(path: Path, row: dict) -> list[Path]:
     """Put ``row`` into the table at ``path`` (.csv) and rewrite its .md and .tex."""
+    rows = [r for r in read_table(path) if r["group"] != row["group"]]
+    return write_rows(path, rows + [row])
+
+
+def write_rows(path: Path, rows: list[dict]) -> list[Path]:
+    """Write the table of these rows (one per group) as .csv, .md and .tex."""
     path = Path(path)
     if path.suffix != ".csv":
         raise ValueError(f"--table {path}: must end in .csv (the .md and .tex go beside it)")
     path.parent.mkdir(parents=True, exist_ok=True)
-    rows = [r for r in read_table(path) if r["group"] != row["group"]]
-    rows.append({k: _fmt(v) for k, v in row.items()})
-    rows.sort(key=lambda r: r["group"])
+    rows = sorted(({k: _fmt(v) for k, v in r.items()} for r in rows),
+                  key=lambda r: r["group"])
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
     w.writeheader()

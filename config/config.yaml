@@ -1,0 +1,36 @@
+# The default sweep: `snakemake --cores 2` runs the whole chain (simulations, profiles,
+# spectra, exponents, figures) at small sizes in a few minutes on a 2-core laptop.
+# The paper's sweep is config/paper.yaml (issue 7; hours, meant for a cluster).
+
+# run configuration every sweep point starts from (grt simulate's CONFIG.yaml)
+base_config: config/example.yaml
+# folder of all results (runs/, profiles/, spectra/, scaling/, tables/, figures/, logs/)
+output: results
+# overrides applied to every run (section.key: value, as grt simulate --set)
+set:
+  domain.width_d: 100         # cell width [d]
+  domain.height_d: 80         # cell height [d]
+  domain.pack_height_d: 30    # settled pack height [d]
+  run.t_end: 0.06             # [s] simulated after the release
+  output.field_interval: 0.003  # [s] between records of fields.nc
+# replicates per parameter point: seeds 0 .. seeds - 1
+seeds: 2
+# grains falling in air (compressible), polystyrene
+air:
+  diameters_um: [80, 140, 210, 570]   # grain diameters [um], 50-570
+  grain_density: 1050                 # [kg/m3]
+# glass grains in liquids of water density (incompressible)
+liquids:
+  viscosities_mPa_s: [0.018, 0.073, 0.9]  # [mPa s], 0.018-0.9
+  diameter_um: 140                        # [um]
+  grain_density: 2500                     # [kg/m3]
+  fluid_density: 1000                     # [kg/m3]
+# the analysis
+analysis:
+  band_d: 10          # band under the detachment front [d]
+  threshold: 0.5      # front: fraction of the pack's solid fraction
+  k_window: [0.2, 1.0]  # zeta fit window in d k; null = automatic (needs wider cells)
+  n_boot: 50          # bootstrap resamples for the errors
+# per-rule resources (threads, mem_mb, runtime [min]); used by the SLURM profile
+resources:
+  simulate: {threads: 1, mem_mb: 2000, runtime: 60}

@@ -1,0 +1,20 @@
+# The smoke sweep (CI): the whole chain at the smallest sizes, ~1 minute on 2 cores.
+# Every key is explained in config/config.yaml.
+base_config: config/example.yaml
+output: results/smoke
+set:
+  domain.width_d: 48
+  domain.height_d: 40
+  domain.pack_height_d: 15
+  run.t_end: 0.03
+  output.field_interval: 0.003
+seeds: 2
+air:
+  diameters_um: [140, 210]
+liquids:
+  viscosities_mPa_s: [0.9]
+  diameter_um: 140
+analysis:
+  band_d: 5
+  k_window: [0.2, 1.0]   # too small a cell for the automatic window
+  n_boot: 10

@@ -1,0 +1,63 @@
+"""The smoke sweep end to end through Snakemake (issue 6, first part)."""
+
+import csv
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+def smk(*args, out, extra=()):
+    return subprocess.run([*SNAKEMAKE, "--cores", "2", "--configfile", "config/smoke.yaml",
+                           *map(str, extra), "--config", f"output={out}", *args],
+                          capture_output=True, text=True, cwd=ROOT)
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    out = tmp_path_factory.mktemp("smoke") / "results"
+    r = smk(out=out)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return out
+
+
+def test_the_table_has_a_row_per_group_with_finite_exponents(smoke):
+    with open(smoke / "tables" / "exponents.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["group"] for r in rows] == ["air", "liquid_900uPas"]
+    for r in rows:
+        for key in ("zeta", "z", "beta", "tau", "collapse_quality"):
+            assert math.isfinite(float(r[key])), (r["group"], key)
+    assert rows[0]["n_runs"] == "4"  # two sizes x two seeds
+    for ext in ("md", "tex"):
+        assert (smoke / "tables" / f"exponents.{ext}").stat().st_size > 100
+
+
+def test_the_figures_exist(smoke):
+    figs = list((smoke / "figures").rglob("*.png"))
+    assert len(figs) == 2 + 6  # master curves of 2 groups, snapshots of 6 runs
+    assert all(f.stat().st_size > 20_000 for f in figs)
+
+
+def test_a_second_invocation_has_nothing_to_do(smoke):
+    r = smk("-n", out=smoke)
+    assert r.returncode == 0
+    assert "Nothing to be done" in r.stdout + r.stderr
+
+
+@pytest.mark.parametrize("override, message", [
+    ("air: {diameters_um: [600]}", "600 is greater than the maximum of 570"),
+    ("colour: blue", "Additional properties are not allowed ('colour' was unexpected)"),
+])
+def test_a_bad_config_stops_before_any_job(override, message, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(override + "\n")
+    r = smk(out=tmp_path / "r", extra=[bad])
+    assert r.returncode != 0
+    assert message in r.stdout + r.stderr
+    assert not (tmp_path / "r").exists()

@@ -1,0 +1,57 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: the sweep of a granular-rt workflow (config/config.yaml)
+type: object
+additionalProperties: false
+required: [base_config, output, seeds, air, liquids]
+properties:
+  base_config:
+    type: string
+    description: run configuration every point starts from (grt simulate's CONFIG.yaml)
+  output:
+    type: string
+    description: folder of all results
+  set:
+    type: object
+    description: section.key -> value overrides applied to every run
+  seeds:
+    type: integer
+    minimum: 1
+    maximum: 1000
+    description: replicates per parameter point (seeds 0 .. seeds-1)
+  air:
+    type: object
+    additionalProperties: false
+    required: [diameters_um]
+    properties:
+      diameters_um:
+        type: array
+        items: {type: integer, minimum: 50, maximum: 570}
+        description: grain diameters [um] of the air runs (polystyrene)
+      grain_density: {type: number, exclusiveMinimum: 0, default: 1050}
+  liquids:
+    type: object
+    additionalProperties: false
+    required: [viscosities_mPa_s, diameter_um]
+    properties:
+      viscosities_mPa_s:
+        type: array
+        items: {type: number, minimum: 0.018, maximum: 0.9}
+        description: liquid viscosities [mPa s]
+      diameter_um: {type: integer, minimum: 50, maximum: 570}
+      grain_density: {type: number, exclusiveMinimum: 0, default: 2500}
+      fluid_density: {type: number, exclusiveMinimum: 0, default: 1000}
+  analysis:
+    type: object
+    additionalProperties: false
+    properties:
+      band_d: {type: number, exclusiveMinimum: 0, default: 10}
+      threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5}
+      k_window:
+        description: zeta fit window in d k ([lo, hi]; null = automatic)
+        oneOf:
+          - {type: "null"}
+          - {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
+      n_boot: {type: integer, minimum: 0, default: 100}
+  resources:
+    type: object
+    description: per-rule threads, mem_mb and runtime [min] (see profiles/slurm)
