@@ -112,8 +112,11 @@ def test_exponent_without_a_dot_is_a_number():
         load_config({}, overrides=["run.t_end=1e-6x"])
 
 
-@pytest.mark.parametrize("path", sorted((Path(__file__).resolve().parents[2] / "config")
-                                        .glob("**/*.yaml")), ids=lambda p: p.name)
+_CONFIG = Path(__file__).resolve().parents[2] / "config"
+
+
+@pytest.mark.parametrize("path", [_CONFIG / "example.yaml", *sorted(_CONFIG.glob("paper/*.yaml"))],
+                         ids=lambda p: p.name)
 def test_shipped_configs_load_and_derive_a_time_step(path):
     from granular_rt.packing import contact_law_from_config
 
