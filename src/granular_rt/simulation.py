@@ -323,8 +323,14 @@ class Simulation:
                      n_fluid_solves=self.coupling.n_solves, n_dem_steps=dem.step_count)
             if self.cfg.output.grains_interval is not None:
                 complete(self.grains_part, self.run_dir / "grains.nc")
-            for ckpt in ("fields.nc.ckpt", "grains.nc.ckpt"):
-                (self.run_dir / ckpt).unlink(missing_ok=True)
+            # the records of the final checkpoint become the final files themselves (a hard
+            # link, no copy): if a workflow manager removes fields.nc after all (a job killed
+            # just as it ended), resume rebuilds it from them at once
+            finals = [("fields.nc", "fields.nc.ckpt")]
+            if self.cfg.output.grains_interval is not None:
+                finals.append(("grains.nc", "grains.nc.ckpt"))
+            for final, ckpt in finals:
+                _link_or_copy(self.run_dir / final, self.run_dir / ckpt)
             log.info("complete: t = %.6g s in %d steps and %d fluid solves, %.1f s wall -> %s",
                      dem.time, dem.step_count, self.coupling.n_solves, self.wall_time(),
                      self.fields_final)
@@ -334,6 +340,16 @@ class Simulation:
                 bar.close()
             for s, h in old.items():
                 signal.signal(s, h)
+
+
+def _link_or_copy(src: Path, dst: Path) -> None:
+    tmp = dst.with_name(dst.name + ".tmp")
+    tmp.unlink(missing_ok=True)
+    try:
+        os.link(src, tmp)
+    except OSError:
+        shutil.copyfile(src, tmp)
+    os.replace(tmp, dst)
 
 
 def _progress_bar(total: float, start: float, enabled: bool):

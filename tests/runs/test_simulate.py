@@ -375,3 +375,15 @@ def test_profiles_from_images_refuses_bad_input(tmp_path):
     r = grt("profiles-from-images", str(tmp_path), "--grain-diameter", "1e-4",
             "--pixel-size", "1e-5", "--frame-rate", "100", "-o", str(tmp_path / "p.nc"))
     assert r.returncode == 2 and "cannot read the image" in r.stderr
+
+
+def test_a_complete_run_whose_fields_were_removed_is_rebuilt_by_resume(reference, tmp_path):
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(reference, run)
+    (run / "fields.nc").unlink()  # what a workflow manager does to a job it stopped
+    (run / "grains.nc").unlink()
+    assert main(["resume", str(run), "-q"]) == 0
+    assert all(_same(reference / "fields.nc", run / "fields.nc", FIELDS).values())
+    assert (run / "grains.nc").exists()

@@ -61,3 +61,39 @@ def test_a_bad_config_stops_before_any_job(override, message, tmp_path):
     assert r.returncode != 0
     assert message in r.stdout + r.stderr
     assert not (tmp_path / "r").exists()
+
+
+def test_an_interrupted_sweep_completes_without_redoing_finished_runs(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "results"
+    cmd = [*SNAKEMAKE, "--cores", "2", "--configfile", "config/smoke.yaml", "--config",
+           f"output={out}"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, start_new_session=True)
+    t0 = time.time()
+    finished = []
+    while time.time() - t0 < 120:
+        finished = sorted((out / "runs").glob("*/fields.nc")) if (out / "runs").exists() \
+            else []
+        if len(finished) >= 3 or proc.poll() is not None:
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, "the sweep ended before it could be interrupted"
+    os_killpg = __import__("os").killpg
+    os_killpg(proc.pid, signal.SIGTERM)  # snakemake and the jobs it runs
+    proc.wait(timeout=60)
+    # (snakemake removes the outputs of the jobs it stopped, even one that had just appeared)
+    done = {p: p.stat().st_mtime_ns for p in sorted((out / "runs").glob("*/fields.nc"))}
+    assert 1 <= len(done) < 6
+    # no partial file looks finished: runs that were going have no fields.nc
+    for run in (out / "runs").iterdir():
+        if not (run / "fields.nc").exists():
+            assert not any(run.glob("fields.nc")) and (run / "config.yaml").exists()
+    r = smk("--rerun-incomplete", out=out)
+    assert r.returncode == 0, r.stderr[-3000:]
+    for p, mtime in done.items():
+        assert p.stat().st_mtime_ns == mtime, f"{p} was redone"
+    assert len(list((out / "runs").glob("*/fields.nc"))) == 6
+    assert (out / "tables" / "exponents.csv").exists()
