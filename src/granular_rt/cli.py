@@ -264,7 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--table", help="exponents.csv (.md and .tex are written beside it)")
     p.add_argument("--figure", help="FIG.png: spectra and the master curve")
     p.add_argument("--k-window", type=float, nargs=2, metavar=("DK_LO", "DK_HI"),
-                   help="zeta fit window in d k (default: automatic, 2 k_c .. the cut)")
+                   help="zeta fit window in d k (default: automatic, 3 k_c .. the cut)")
     p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
     p.set_defaults(func=cmd_scaling)
     p = sub.add_parser("table", help="merge exponent tables (one row per group)")
