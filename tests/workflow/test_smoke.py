@@ -97,3 +97,19 @@ def test_an_interrupted_sweep_completes_without_redoing_finished_runs(tmp_path):
         assert p.stat().st_mtime_ns == mtime, f"{p} was redone"
     assert len(list((out / "runs").glob("*/fields.nc"))) == 6
     assert (out / "tables" / "exponents.csv").exists()
+
+
+def test_the_papers_sweep_builds_its_jobs(tmp_path):
+    """config/paper.yaml (a dry run): 4 air sizes + 3 viscosities, 4 seeds, 5 groups, with the
+    per-fluid and per-viscosity overrides reaching the runs."""
+    r = subprocess.run([*SNAKEMAKE, "-n", "-p", "--configfile", "config/paper.yaml", "--config",
+                        f"output={tmp_path}"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr[-2000:]
+    text = r.stdout + r.stderr
+    assert "simulate        28" in text and "scaling          5" in text
+    lines = text.splitlines()
+    air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
+    liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]
+    assert air and all("--set run.t_end=0.25" in line for line in air)
+    assert liq and all("--set contact.impact_speed=0.1" in line for line in liq)
+    assert all("domain.width_d=400" in line for line in air + liq)

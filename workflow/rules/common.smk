@@ -64,12 +64,17 @@ def sets(wc):
         base.update({"fluid.name": "air", "fluid.compressible": True,
                      "fluid.viscosity_mPa_s": 0.018, "fluid.density": 1.2,
                      "grains.density": config["air"].get("grain_density", 1050)})
+        base.update(config["air"].get("set", {}) or {})
     else:
         liq = config["liquids"]
         base.update({"fluid.name": f"liquid_{mu}uPas", "fluid.compressible": False,
                      "fluid.viscosity_mPa_s": int(mu) / 1000,
                      "fluid.density": liq.get("fluid_density", 1000),
                      "grains.density": liq.get("grain_density", 2500)})
+        base.update(liq.get("set", {}) or {})
+        for key, extra in (liq.get("set_by_viscosity", {}) or {}).items():
+            if round(float(key) * 1000) == int(mu):
+                base.update(extra or {})
     return " ".join(f"--set {k}={v}" for k, v in base.items())
 
 

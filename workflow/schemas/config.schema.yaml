@@ -28,6 +28,7 @@ properties:
         items: {type: integer, minimum: 50, maximum: 570}
         description: grain diameters [um] of the air runs (polystyrene)
       grain_density: {type: number, exclusiveMinimum: 0, default: 1050}
+      set: {type: object, description: overrides for the air runs only}
   liquids:
     type: object
     additionalProperties: false
@@ -40,6 +41,10 @@ properties:
       diameter_um: {type: integer, minimum: 50, maximum: 570}
       grain_density: {type: number, exclusiveMinimum: 0, default: 2500}
       fluid_density: {type: number, exclusiveMinimum: 0, default: 1000}
+      set: {type: object, description: overrides for the liquid runs only}
+      set_by_viscosity:
+        type: object
+        description: overrides for one viscosity (keys in mPa s, as in viscosities_mPa_s)
   analysis:
     type: object
     additionalProperties: false
