@@ -113,3 +113,13 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert air and all("--set run.t_end=0.25" in line for line in air)
     assert liq and all("--set contact.impact_speed=0.1" in line for line in liq)
     assert all("domain.width_d=400" in line for line in air + liq)
+
+
+def test_the_report_holds_the_figures_and_the_table(smoke):
+    report = smoke / "report.html"
+    r = smk("--report", str(report), out=smoke)
+    assert r.returncode == 0, r.stderr[-2000:]
+    text = report.read_text(errors="replace")
+    assert report.stat().st_size > 100_000
+    for name in ("master_air.png", "exponents.csv", "master curves", "snapshots"):
+        assert name in text, name
