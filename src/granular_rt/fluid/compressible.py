@@ -109,7 +109,6 @@ class CompressibleSolver:
         self._k_face = np.zeros(nf)
         self._u_face = np.zeros(nf)
         self._phi_half = np.zeros(grid.n_cells)
-        self._tmp = np.zeros(grid.n_cells)
         # unit-coefficient Laplacian for the solid-flux correction (fixed matrix)
         self._unit_t = grid.face_len / grid.face_h
         # a loose tolerance suffices: what it leaves of the volume mismatch (1 %) is a gas
