@@ -3,27 +3,10 @@
 import csv
 import math
 import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-SNAKEMAKE = [sys.executable, "-m", "snakemake"]
-
-
-def smk(*args, out, extra=()):
-    return subprocess.run([*SNAKEMAKE, "--cores", "2", "--configfile", "config/smoke.yaml",
-                           *map(str, extra), "--config", f"output={out}", *args],
-                          capture_output=True, text=True, cwd=ROOT)
-
-
-@pytest.fixture(scope="module")
-def smoke(tmp_path_factory):
-    out = tmp_path_factory.mktemp("smoke") / "results"
-    r = smk(out=out)
-    assert r.returncode == 0, r.stderr[-3000:]
-    return out
+from .conftest import ROOT, SNAKEMAKE, smk
 
 
 def test_the_table_has_a_row_per_group_with_finite_exponents(smoke):

@@ -1,0 +1,130 @@
+"""The smoke sweep through the SLURM executor on a single-node Slurm that this test starts
+(profiles/slurm/local-cluster.sh), compared with the local run (issue 6)."""
+
+import csv
+import os
+import shutil
+import socket
+import subprocess
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from .conftest import ROOT, SNAKEMAKE
+
+SCRIPT = ROOT / "profiles" / "slurm" / "local-cluster.sh"
+# CI sets this: there a skipped SLURM test is a failure, not a pass
+REQUIRED = os.environ.get("GRT_REQUIRE_SLURM") == "1"
+
+
+def _unavailable(why):
+    if REQUIRED:
+        pytest.fail(f"GRT_REQUIRE_SLURM=1 but {why}")
+    pytest.skip(why)
+
+
+def _free_port_pair():
+    """A port p with p and p + 1 both free on 127.0.0.1 (slurmctld, slurmd)."""
+    for _ in range(50):
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            p = s.getsockname()[1]
+        if p < 65535:
+            try:
+                with socket.socket() as s2:
+                    s2.bind(("127.0.0.1", p + 1))
+                return p
+            except OSError:
+                continue
+    raise RuntimeError("no two consecutive free ports")
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A running single-node cluster: (environment for its clients, state directory)."""
+    if shutil.which("slurmctld") is None or shutil.which("munged") is None:
+        if os.geteuid() != 0 or shutil.which("apt-get") is None:
+            _unavailable("slurm-wlm/munge are not installed and cannot be (needs root and apt)")
+    r = subprocess.run(["bash", str(SCRIPT), "install"], capture_output=True, text=True)
+    if r.returncode != 0:
+        _unavailable(f"installing slurm failed: {r.stderr[-2000:]}")
+    state = tmp_path_factory.mktemp("slurm")
+    env = dict(os.environ, GRT_SLURM_PORT=str(_free_port_pair()))
+    r = subprocess.run(["bash", str(SCRIPT), "start", str(state)], capture_output=True,
+                       text=True, env=env, timeout=120)
+    try:
+        assert r.returncode == 0, r.stdout + r.stderr
+        env["PATH"] = f"{state / 'bin'}{os.pathsep}{env['PATH']}"
+        yield env, state
+    finally:
+        subprocess.run(["bash", str(SCRIPT), "stop", str(state)], env=env, timeout=120)
+        for name in ("slurmctld", "slurmd", "munge/munged"):
+            assert not (state / f"{name}.pid").exists(), f"{name} was not stopped"
+
+
+@pytest.fixture(scope="module")
+def slurm_smoke(cluster, tmp_path_factory):
+    env, state = cluster
+    out = tmp_path_factory.mktemp("slurm-smoke") / "results"
+    r = subprocess.run(
+        [*SNAKEMAKE, "--profile", "profiles/slurm", "--jobs", "2",
+         "--slurm-status-command", "squeue", "--slurm-no-account",
+         "--slurm-logdir", str(out.parent / "slurm_logs"),
+         "--slurm-init-seconds-before-status-checks", "2", "--seconds-between-status-checks", "2",
+         "--configfile", "config/smoke.yaml", "--config", f"output={out}"],
+        capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
+    assert r.returncode == 0, (r.stdout + r.stderr)[-4000:]
+    return out, r.stdout + r.stderr
+
+
+def test_the_jobs_ran_through_slurm(slurm_smoke, cluster):
+    out, log = slurm_smoke
+    env, state = cluster
+    # every job but the local rule `all`: 6 simulate, 6 profiles, 6 snapshots, 3 spectra,
+    # 2 scaling, 1 exponents
+    assert log.count("has been submitted with SLURM jobid") == 24
+    r = subprocess.run(["scontrol", "show", "config"], capture_output=True, text=True, env=env)
+    assert "accounting_storage/none" in r.stdout
+    assert "MinJobAge               = 300 sec" in r.stdout
+
+
+def _rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_the_table_equals_the_local_runs(slurm_smoke, smoke):
+    out, _ = slurm_smoke
+    local, remote = _rows(smoke / "tables" / "exponents.csv"), _rows(out / "tables" /
+                                                                       "exponents.csv")
+    assert [r["group"] for r in remote] == [r["group"] for r in local]
+    for a, b in zip(local, remote, strict=True):
+        for key, value in a.items():
+            try:
+                x, y = float(value), float(b[key])
+            except ValueError:
+                assert b[key] == value, key
+                continue
+            assert np.isclose(x, y, rtol=1e-9, atol=0, equal_nan=True), (a["group"], key, x, y)
+
+
+def test_the_fields_equal_the_local_runs(slurm_smoke, smoke):
+    out, _ = slurm_smoke
+    runs = sorted(p.name for p in (smoke / "runs").iterdir())
+    assert runs == sorted(p.name for p in (out / "runs").iterdir()) and len(runs) == 6
+    for run in runs:
+        with xr.open_dataset(smoke / "runs" / run / "fields.nc") as a, \
+                xr.open_dataset(out / "runs" / run / "fields.nc") as b:
+            for name in a.data_vars:
+                if name == "wall_time":
+                    continue
+                np.testing.assert_allclose(b[name].values, a[name].values, rtol=1e-12,
+                                           atol=0, equal_nan=True, err_msg=f"{run}: {name}")
+            assert b.attrs["complete"] == a.attrs["complete"] == 1
+
+
+def test_the_figures_exist(slurm_smoke):
+    out, _ = slurm_smoke
+    figs = list((out / "figures").rglob("*.png"))
+    assert len(figs) == 8 and all(f.stat().st_size > 20_000 for f in figs)
