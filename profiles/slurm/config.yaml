@@ -1,8 +1,10 @@
 # snakemake --profile profiles/slurm : a SLURM cluster through the executor plugin
-#   pip install snakemake-executor-plugin-slurm
-# Per-rule resources come from the rules (threads, mem_mb, runtime [min]; the sweep config's
-# `resources:` section sets simulate's). Set your account and partition below or with
-# --default-resources slurm_account=... slurm_partition=...
+#   pip install -e ".[cluster]"          (snakemake-executor-plugin-slurm)
+# Per-rule resources come from the rules: threads (-> cpus_per_task), mem_mb and runtime [min];
+# the sweep config's `resources:` section sets simulate's and scaling's (config/paper.yaml: one
+# thread, 4 GB, 24 h per run). Set your account and partition with
+#   --default-resources slurm_account=ACCOUNT slurm_partition=PARTITION
+# A cluster on this machine to try it: profiles/slurm/local-cluster.sh (docs/workflow.md).
 executor: slurm
 jobs: 100
 rerun-incomplete: true
@@ -11,11 +13,3 @@ latency-wait: 60
 default-resources:
   mem_mb: 2000
   runtime: 60
-set-resources:
-  simulate:
-    mem_mb: 4000
-    runtime: 600
-    cpus_per_task: 1
-  scaling:
-    mem_mb: 4000
-    runtime: 60

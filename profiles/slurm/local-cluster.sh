@@ -11,7 +11,7 @@
 #   snakemake --profile profiles/slurm --slurm-status-command squeue --slurm-no-account
 # The cluster has one node (127.0.0.1, this machine's cores and memory), one partition `debug`,
 # no accounting database (accounting_storage/none: sacct does not work, hence squeue for status)
-# and keeps finished jobs visible to squeue for MinJobAge = 300 s. Daemons run as the calling user;
+# and keeps finished jobs visible to squeue for MinJobAge = 600 s. Daemons run as the calling user;
 # installing needs root (apt-get). GRT_SLURM_PORT (default 16817) moves the daemons' ports, so that
 # two such clusters (a test's and a person's) can run side by side.
 set -euo pipefail
@@ -70,7 +70,7 @@ SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU_Memory
 MpiDefault=none
 ReturnToService=2
-MinJobAge=300
+MinJobAge=600
 KillWait=10
 InactiveLimit=0
 SlurmdTimeout=300

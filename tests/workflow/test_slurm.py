@@ -63,16 +63,28 @@ def cluster(tmp_path_factory):
             assert not (state / f"{name}.pid").exists(), f"{name} was not stopped"
 
 
+# the runs' own resources, to see them reach the cluster (they do not change results)
+RESOURCES = ("resources:\n  simulate: {threads: 1, mem_mb: 1500, runtime: 30}\n"
+             "  scaling: {mem_mb: 1800, runtime: 20}\n")
+# (rule, jobs, memory, time limit) that the cluster must have been asked for: the sweep
+# config's for simulate and scaling, the rules' own defaults for the others
+ASKED = [("simulate", 6, "1500M", "00:30:00"), ("profiles", 6, "1000M", "00:10:00"),
+         ("snapshots", 6, "1000M", "00:10:00"), ("spectra", 3, "1000M", "00:10:00"),
+         ("scaling", 2, "1800M", "00:20:00"), ("exponents", 1, "500M", "00:05:00")]
+
+
 @pytest.fixture(scope="module")
 def slurm_smoke(cluster, tmp_path_factory):
     env, state = cluster
     out = tmp_path_factory.mktemp("slurm-smoke") / "results"
+    resources = out.parent / "resources.yaml"
+    resources.write_text(RESOURCES)
     r = subprocess.run(
         [*SNAKEMAKE, "--profile", "profiles/slurm", "--jobs", "2",
          "--slurm-status-command", "squeue", "--slurm-no-account",
          "--slurm-logdir", str(out.parent / "slurm_logs"),
          "--slurm-init-seconds-before-status-checks", "2", "--seconds-between-status-checks", "2",
-         "--configfile", "config/smoke.yaml", "--config", f"output={out}"],
+         "--configfile", "config/smoke.yaml", resources, "--config", f"output={out}"],
         capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
     assert r.returncode == 0, (r.stdout + r.stderr)[-4000:]
     return out, r.stdout + r.stderr
@@ -86,7 +98,20 @@ def test_the_jobs_ran_through_slurm(slurm_smoke, cluster):
     assert log.count("has been submitted with SLURM jobid") == 24
     r = subprocess.run(["scontrol", "show", "config"], capture_output=True, text=True, env=env)
     assert "accounting_storage/none" in r.stdout
-    assert "MinJobAge               = 300 sec" in r.stdout
+    assert "MinJobAge               = 600 sec" in r.stdout
+    # each job asked for its rule's resources (the finished jobs stay known for MinJobAge)
+    r = subprocess.run(["scontrol", "-o", "show", "job"], capture_output=True, text=True,
+                       env=env)
+    jobs = [line for line in r.stdout.splitlines() if line.startswith("JobId=")]
+    assert len(jobs) == 24
+    asked = sorted((_field(j, "MinMemoryNode"), _field(j, "TimeLimit"), _field(j, "NumCPUs"))
+                   for j in jobs)
+    assert asked == sorted((mem, limit, "1") for _, n, mem, limit in ASKED for _ in range(n))
+    assert all(_field(j, "JobState") == "COMPLETED" for j in jobs)
+
+
+def _field(line, key):
+    return line.split(f" {key}=", 1)[1].split(" ", 1)[0]
 
 
 def _rows(path):

@@ -47,7 +47,7 @@ def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
     xs = np.array([c.dk[0] * (c.time / result.tau) ** (1 / result.z) for c in curves])
     level = result.extras.get("master_level", 1.0)
     big = np.array([c.dk[-1] * (c.time / result.tau) ** (1 / result.z) for c in curves])
-    xx = np.geomspace(max(xs.min(), 1e-6), big.max(), 100)
+    xx = np.geomspace(xs.min(), big.max(), 100)  # over the data only
     axes[2].loglog(xx, level * np.minimum(xx**a, 1.0), "k-", lw=2,
                    alpha=0.5, label=f"asymptotes: X^{a:.2f} and flat")
     axes[2].set_xlabel("X = d k (t / tau)^(1/z)")
