@@ -23,6 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from .analysis.spectra import AnalysisError
 from .config import ConfigError, config_json, describe_config, load_config
 from .io import FileError
@@ -187,6 +189,24 @@ def cmd_scaling(args) -> int:
     return 0
 
 
+def cmd_fingers(args) -> int:
+    from .analysis.fingers import invariance_spread, size_invariance
+    from .io import open_input, write_atomic
+
+    spectra = [open_input(Path(p), "a spectra.nc") for p in args.spectra]
+    inv = size_invariance(spectra, names=[Path(p).stem for p in args.spectra])
+    print(write_atomic(inv, Path(args.output)))
+    if args.figure:
+        from .plotting.fingers import plot_size_invariance
+
+        print(plot_size_invariance(inv, Path(args.figure), group=args.group or ""))
+    for name in ("front_rise_d", "wavelength_d"):
+        spread = invariance_spread(inv[name].values)
+        print(f"{name}: spread across sizes (max - min) / mean: median "
+              f"{np.nanmedian(spread):.3f} over {spread.size} times", file=sys.stderr)
+    return 0
+
+
 def _band_options(p) -> None:
     p.add_argument("--band", type=float, default=10.0, help="band height under the front [d]")
     p.add_argument("--threshold", type=float, default=0.5,
@@ -267,6 +287,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="zeta fit window in d k (default: automatic, 3 k_c .. the cut)")
     p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
     p.set_defaults(func=cmd_scaling)
+    p = sub.add_parser("fingers", help="front rise and finger wavelength in units of d, per "
+                       "grain size (size invariance)")
+    p.add_argument("spectra", nargs="+", help="spectra.nc files, one per grain size")
+    p.add_argument("-o", "--output", required=True, help="size_invariance.nc")
+    p.add_argument("--figure", help="FIG.png: both quantities versus time")
+    p.add_argument("--group", help="a title for the figure")
+    p.set_defaults(func=cmd_fingers)
     p = sub.add_parser("table", help="merge exponent tables (one row per group)")
     p.add_argument("tables", nargs="+", help="exponents .csv files")
     p.add_argument("-o", "--output", required=True, help="exponents.csv (.md, .tex beside it)")

@@ -132,7 +132,7 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4) -
                    {"units": "m", "long_name": "one-sided power spectrum of the profile "
                     "(density^2 m per rad), averaged over replicates; sum(power dk) = "
                     "windowed variance"}),
-         "variance": (("time",), variance / n,
+         "variance": (("time",), variance,
                       {"units": "1", "long_name": "variance sigma^2 of the profile along x, "
                        "averaged over replicates"}),
          "replicate_power": (("replicate", "time", "k"), np.array(samples, dtype=np.float32),
@@ -148,4 +148,12 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4) -
                "window": "none (periodic)" if periodic else "Hann, mean(w^2) = 1",
                "length": float(ref.sizes["x"] * dx),
                "times_in_all_replicates": int(common.size)})
+    if all("front_height" in ds for ds in profiles):
+        fronts = np.array([ds["front_height"].values for ds in profiles])
+        out["replicate_front_height"] = (("replicate", "time"), fronts,
+                                         {"units": "m", "long_name": "detachment front height "
+                                          "of each replicate's profiles"})
+        out["front_height"] = (("time",), fronts.mean(axis=0),
+                               {"units": "m", "long_name": "detachment front height, averaged "
+                                "over replicates"})
     return out
