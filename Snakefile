@@ -20,3 +20,4 @@ rule all:
         expand("{out}/tables/exponents.{ext}", out=OUT, ext=["csv", "md", "tex"]),
         expand("{out}/figures/master_{group}.png", out=OUT, group=GROUPS),
         expand("{out}/figures/snapshots/{run}.png", out=OUT, run=RUNS),
+        expand("{out}/figures/size_invariance_{group}.png", out=OUT, group=SIZE_GROUPS),

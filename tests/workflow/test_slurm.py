@@ -70,7 +70,8 @@ RESOURCES = ("resources:\n  simulate: {threads: 1, mem_mb: 1500, runtime: 30}\n"
 # config's for simulate and scaling, the rules' own defaults for the others
 ASKED = [("simulate", 6, "1500M", "00:30:00"), ("profiles", 6, "1000M", "00:10:00"),
          ("snapshots", 6, "1000M", "00:10:00"), ("spectra", 3, "1000M", "00:10:00"),
-         ("scaling", 2, "1800M", "00:20:00"), ("exponents", 1, "500M", "00:05:00")]
+         ("scaling", 2, "1800M", "00:20:00"), ("exponents", 1, "500M", "00:05:00"),
+         ("fingers", 1, "1000M", "00:10:00")]
 
 
 @pytest.fixture(scope="module")
@@ -93,9 +94,8 @@ def slurm_smoke(cluster, tmp_path_factory):
 def test_the_jobs_ran_through_slurm(slurm_smoke, cluster):
     out, log = slurm_smoke
     env, state = cluster
-    # every job but the local rule `all`: 6 simulate, 6 profiles, 6 snapshots, 3 spectra,
-    # 2 scaling, 1 exponents
-    assert log.count("has been submitted with SLURM jobid") == 24
+    # every job but the local rule `all`
+    assert log.count("has been submitted with SLURM jobid") == sum(n for _, n, *_ in ASKED)
     r = subprocess.run(["scontrol", "show", "config"], capture_output=True, text=True, env=env)
     assert "accounting_storage/none" in r.stdout
     assert "MinJobAge               = 600 sec" in r.stdout
@@ -103,7 +103,7 @@ def test_the_jobs_ran_through_slurm(slurm_smoke, cluster):
     r = subprocess.run(["scontrol", "-o", "show", "job"], capture_output=True, text=True,
                        env=env)
     jobs = [line for line in r.stdout.splitlines() if line.startswith("JobId=")]
-    assert len(jobs) == 24
+    assert len(jobs) == sum(n for _, n, *_ in ASKED)
     asked = sorted((_field(j, "MinMemoryNode"), _field(j, "TimeLimit"), _field(j, "NumCPUs"))
                    for j in jobs)
     assert asked == sorted((mem, limit, "1") for _, n, mem, limit in ASKED for _ in range(n))
@@ -152,4 +152,4 @@ def test_the_fields_equal_the_local_runs(slurm_smoke, smoke):
 def test_the_figures_exist(slurm_smoke):
     out, _ = slurm_smoke
     figs = list((out / "figures").rglob("*.png"))
-    assert len(figs) == 8 and all(f.stat().st_size > 20_000 for f in figs)
+    assert len(figs) == 9 and all(f.stat().st_size > 20_000 for f in figs)

@@ -45,6 +45,9 @@ for p in liquid:
     GROUPS[f"liquid_{mu}uPas"] = [p]
 if len(liquid) > 1:
     GROUPS["liquids"] = liquid
+# groups whose points differ in grain size: the size-invariance figure (front rise and finger
+# wavelength in units of d)
+SIZE_GROUPS = [g for g in ("air",) if len(GROUPS.get(g, [])) > 1]
 
 
 wildcard_constraints:
