@@ -19,5 +19,7 @@ rule all:
     input:
         expand("{out}/tables/exponents.{ext}", out=OUT, ext=["csv", "md", "tex"]),
         expand("{out}/figures/master_{group}.png", out=OUT, group=GROUPS),
-        expand("{out}/figures/snapshots/{run}.png", out=OUT, run=RUNS),
+        expand("{out}/figures/snapshots/{run}.png", out=OUT, run=SIMULATED),
         expand("{out}/figures/size_invariance_{group}.png", out=OUT, group=SIZE_GROUPS),
+        expand("{out}/tables/sensitivity.{ext}", out=OUT, ext=["csv", "md", "tex"])
+        if STUDY_GROUPS else [],

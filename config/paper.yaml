@@ -1,16 +1,18 @@
-# The paper's sweep (issue 7): cells the size of the experiment's (400 d wide, 490 d tall,
-# pack 250 d: ~1e5 grains a run), air at four grain sizes, glass in three liquids, four seeds.
-# Hours of one core per run (docs/runs.md): meant for a cluster,
-#   snakemake --profile profiles/slurm --configfile config/paper.yaml
-# or, slowly, snakemake --cores N --configfile config/paper.yaml. Keys: config/config.yaml.
+# The paper's sweep (issue 7, docs/reproduction.md): air at four grain sizes, glass in three
+# liquids, three seeds. Cells 200 d wide (the paper's are 350-400 d; the width study below
+# tests that the exponents do not depend on it), a pack 125 d thick over a 120 d gap:
+# ~25,600 grains a run, 45 min to 2 h of one core each on the project's 2-core machine.
+#   snakemake --cores 2 --configfile config/paper.yaml
+#   snakemake --profile profiles/slurm --configfile config/paper.yaml   (a cluster)
+# Keys: config/config.yaml.
 base_config: config/example.yaml
 output: results/paper
 set:
-  domain.width_d: 400
-  domain.height_d: 490
-  domain.pack_height_d: 250
+  domain.width_d: 200
+  domain.height_d: 245
+  domain.pack_height_d: 125
   output.field_interval: 0.005
-seeds: 4
+seeds: 3
 air:
   diameters_um: [80, 140, 210, 570]
   grain_density: 1050

@@ -224,6 +224,22 @@ def cmd_table(args) -> int:
     groups = [r["group"] for r in rows]
     if len(set(groups)) != len(groups):
         raise FileError(f"the tables repeat a group: {sorted(groups)}")
+    if args.baseline:
+        from .analysis.table import sensitivity_rows, write_sensitivity
+
+        changes = {}
+        for item in args.change or []:
+            group, sep, text = item.partition("=")
+            if not sep:
+                raise FileError(f"--change {item!r}: expected GROUP=TEXT")
+            changes[group] = text
+        try:
+            table = sensitivity_rows(rows, args.baseline, changes)
+        except ValueError as exc:
+            raise FileError(str(exc)) from None
+        for p in write_sensitivity(Path(args.output), table):
+            print(p)
+        return 0
     for p in write_rows(Path(args.output), rows):
         print(p)
     return 0
@@ -297,6 +313,11 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("table", help="merge exponent tables (one row per group)")
     p.add_argument("tables", nargs="+", help="exponents .csv files")
     p.add_argument("-o", "--output", required=True, help="exponents.csv (.md, .tex beside it)")
+    p.add_argument("--baseline", metavar="GROUP",
+                   help="a sensitivity table instead: each group's shift of zeta, z and beta "
+                        "from this group's")
+    p.add_argument("--change", action="append", metavar="GROUP=TEXT",
+                   help="with --baseline: what a group changes (repeatable)")
     p.set_defaults(func=cmd_table)
     p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")
     p.add_argument("file", help="FILE.nc")

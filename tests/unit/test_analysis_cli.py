@@ -75,3 +75,31 @@ def test_scaling_and_spectra_refuse_bad_input(spectra_files, tmp_path):
     p570 = sorted(spectra_files[0].parent.glob("p_570_*.nc"))[0]
     r = grt("spectra", str(p80), str(p570), "-o", str(tmp_path / "s.nc"))
     assert r.returncode == 2 and "replicates must share d" in r.stderr
+
+
+def test_table_with_a_baseline_writes_the_shifts(tmp_path, capsys):
+    from granular_rt.analysis.table import write_rows
+
+    rows = [{"group": g, "zeta": zeta, "zeta_err": 0.03, "z": 1.0, "z_err": 0.04, "beta": 0.7,
+             "beta_err": 0.05, "tau": 0.01, "collapse_quality": 1.0, "n_runs": 3,
+             "k_window": "", "t_window": "", "zeta_hdc": 0.7, "zeta_hdc_err": 0.1,
+             "tau_err": 0.001, "zeta_over_z": zeta, "n_boot": 10}
+            for g, zeta in (("study_base", 0.75), ("study_hs", 0.70))]
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    write_rows(a, rows[:1])
+    write_rows(b, rows[1:])
+    out = tmp_path / "sensitivity.csv"
+    assert main(["table", str(b), str(a), "-o", str(out), "--baseline", "study_base",
+                 "--change", "study_hs=fluid.porosity_mapping = hele_shaw"]) == 0
+    got = read_table(out)
+    assert [r["group"] for r in got] == ["study_base", "study_hs"]  # the baseline first
+    assert float(got[1]["d_zeta"]) == pytest.approx(-0.05)
+    assert float(got[1]["d_zeta_err"]) == pytest.approx(np.hypot(0.03, 0.03))
+    assert float(got[0]["d_z"]) == 0.0
+    assert "| study_hs | fluid.porosity_mapping = hele_shaw | 0.700 +- 0.030 | -0.050 +- " \
+           "0.042 |" in out.with_suffix(".md").read_text()
+    assert main(["table", str(a), "-o", str(out), "--baseline", "nope"]) == 2
+    assert "--baseline nope: no such group among ['study_base']" in capsys.readouterr().err
+    assert main(["table", str(a), "-o", str(out), "--baseline", "study_base", "--change",
+                 "oops"]) == 2
+    assert "expected GROUP=TEXT" in capsys.readouterr().err

@@ -89,13 +89,13 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
                         f"output={tmp_path}"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr[-2000:]
     text = r.stdout + r.stderr
-    assert "simulate        28" in text and "scaling          5" in text
+    assert "simulate        21" in text and "scaling          5" in text
     lines = text.splitlines()
     air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
     liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]
     assert air and all("--set run.t_end=0.25" in line for line in air)
     assert liq and all("--set contact.impact_speed=0.1" in line for line in liq)
-    assert all("domain.width_d=400" in line for line in air + liq)
+    assert all("domain.width_d=200" in line for line in air + liq)
 
 
 def test_the_report_holds_the_figures_and_the_table(smoke):
@@ -106,3 +106,45 @@ def test_the_report_holds_the_figures_and_the_table(smoke):
     assert report.stat().st_size > 100_000
     for name in ("master_air.png", "exponents.csv", "master curves", "snapshots"):
         assert name in text, name
+
+
+STUDY = """studies:
+  point: {fluid: air, diameter_um: 140}
+  seeds: 2
+  variants:
+    hs: {fluid.porosity_mapping: hele_shaw}
+    band8: {analysis.band_d: 8}
+"""
+
+
+def test_a_study_adds_its_variants_and_the_sensitivity_table(smoke, tmp_path):
+    """Variants of one point: one with runs of its own (another porosity mapping), one that
+    re-analyses the point's runs (another band height); the table gives each one's shifts."""
+    import shutil
+
+    import xarray as xr
+
+    out = tmp_path / "results"
+    shutil.copytree(smoke, out)  # the sweep is done: only the study's jobs remain
+    study = tmp_path / "study.yaml"
+    study.write_text(STUDY)
+    r = smk(out=out, extra=[study])
+    assert r.returncode == 0, r.stderr[-3000:]
+    with open(out / "tables" / "sensitivity.csv") as f:
+        rows = {row["group"]: row for row in csv.DictReader(f)}
+    assert list(rows) == ["study_base", "study_hs", "study_band8"]
+    assert rows["study_hs"]["change"] == "fluid.porosity_mapping = hele_shaw"
+    for name, row in rows.items():
+        for key in ("zeta", "z", "beta"):
+            shift = float(row[key]) - float(rows["study_base"][key])
+            assert math.isclose(float(row[f"d_{key}"]), shift, abs_tol=1e-5), (name, key)
+    runs = sorted(p.name for p in (out / "runs").glob("study~*"))
+    assert runs == [f"study~hs_fluid~air_viscosity~18_diameter~140_seed~{s}" for s in (0, 1)]
+    with xr.open_dataset(out / "runs" / runs[0] / "fields.nc") as ds:
+        assert ds.attrs["porosity_mapping"] == "hele_shaw"
+    base = "fluid~air_viscosity~18_diameter~140_seed~0"
+    with xr.open_dataset(out / "profiles" / f"study~band8_{base}.nc") as a, \
+            xr.open_dataset(out / "profiles" / f"{base}.nc") as b:
+        assert (a.attrs["band_height_d"], b.attrs["band_height_d"]) == (8.0, 5.0)
+        # the same run, analysed again (the point's profiles were made before the copy)
+        assert a.attrs["source"].split("/results/")[1] == b.attrs["source"].split("/results/")[1]

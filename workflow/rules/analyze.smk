@@ -1,13 +1,13 @@
 rule profiles:
     input:
-        f"{OUT}/runs/{{run}}/fields.nc",
+        lambda wc: fields_of(wc.run),
     output:
         f"{OUT}/profiles/{{run}}.nc",
     log:
         f"{OUT}/logs/profiles/{{run}}.log",
     params:
-        band=AN.get("band_d", 10),
-        threshold=AN.get("threshold", 0.5),
+        band=lambda wc: analysis_value(wc.run, "band_d", 10),
+        threshold=lambda wc: analysis_value(wc.run, "threshold", 0.5),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -40,7 +40,7 @@ rule spectra:
 
 rule scaling:
     input:
-        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=GROUPS[wc.group]),
+        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
     output:
         table=f"{OUT}/scaling/{{group}}.csv",
         figure=report(f"{OUT}/figures/master_{{group}}.png", category="master curves"),
@@ -79,3 +79,29 @@ rule exponents:
         runtime=5,
     shell:
         "grt table {input} -o {output.csv} > {log} 2>&1"
+
+
+# the studies: each variant's exponents beside the point's own, and the shifts
+rule sensitivity:
+    input:
+        expand(f"{OUT}/scaling/{{group}}.csv", group=STUDY_GROUPS),
+    output:
+        csv=report(f"{OUT}/tables/sensitivity.csv", category="exponents"),
+        md=f"{OUT}/tables/sensitivity.md",
+        tex=f"{OUT}/tables/sensitivity.tex",
+    log:
+        f"{OUT}/logs/sensitivity.log",
+    params:
+        changes=lambda wc: " ".join(
+            "--change 'study_{}={}'".format(
+                v, ", ".join(f"{k} = {val}" for k, val in VARIANTS[v].items()))
+            for v in VARIANTS),
+    conda:
+        "../envs/granular-rt.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    shell:
+        "grt table {input} -o {output.csv} --baseline study_base {params.changes} "
+        "> {log} 2>&1"

@@ -27,7 +27,61 @@ def _rows():
 SWEEP = _rows()
 PARAMS = Paramspace(SWEEP, filename_params="*", param_sep="~")
 RUNS = list(PARAMS.instance_patterns)
+
+# studies: variants of one point of the sweep (a width, a closure, a band height ...), each a
+# group of its own in tables/sensitivity.*, beside the point itself ("base"). A variant that
+# sets only analysis.* keys re-analyses the point's own runs; any other key gets runs of its own
+# (study~NAME_<point>_seed~S).
+STUDY = config.get("studies") or {}
+VARIANTS = STUDY.get("variants", {}) or {}
+
+
+def _point_name(spec):
+    if spec["fluid"] == "air":
+        return f"fluid~air_viscosity~18_diameter~{int(spec['diameter_um'])}"
+    mu = int(round(spec["viscosity_mPa_s"] * 1000))
+    return f"fluid~liquid_viscosity~{mu}_diameter~{int(spec['diameter_um'])}"
+
+
+def analysis_only(variant):
+    return all(k.startswith("analysis.") for k in VARIANTS[variant])
+
+
+STUDY_BASE = _point_name(STUDY["point"]) if STUDY else None
+if STUDY:
+    _base_runs = [r for r in RUNS if r.rsplit("_seed~", 1)[0] == STUDY_BASE]
+    if not _base_runs:
+        raise ValueError(f"studies.point {STUDY['point']} is not a point of the sweep "
+                         f"({STUDY_BASE} is not among its runs)")
+    for _v in VARIANTS:
+        RUNS += [f"study~{_v}_{STUDY_BASE}_seed~{s}" for s in range(STUDY.get("seeds", 1))]
 POINTS = sorted({r.rsplit("_seed~", 1)[0] for r in RUNS})
+SIMULATED = [r for r in RUNS
+             if not (r.startswith("study~") and analysis_only(r.split("_", 1)[0][6:]))]
+
+
+def study_of(name):
+    """(variant or None, name without the study prefix) of a run or point name."""
+    if name.startswith("study~"):
+        prefix, rest = name.split("_", 1)
+        return prefix[6:], rest
+    return None, name
+
+
+def fields_of(run):
+    """The fields.nc a run's profiles come from: an analysis-only variant reads its point's."""
+    variant, rest = study_of(run)
+    if variant is not None and analysis_only(variant):
+        return f"{OUT}/runs/{rest}/fields.nc"
+    return f"{OUT}/runs/{run}/fields.nc"
+
+
+def analysis_value(run, key, default):
+    """analysis.<key> for a run: its variant's, else the sweep's."""
+    variant, _ = study_of(run)
+    if variant is not None and f"analysis.{key}" in VARIANTS[variant]:
+        return VARIANTS[variant][f"analysis.{key}"]
+    return AN.get(key, default)
 
 
 def point_runs(point):
@@ -48,18 +102,26 @@ if len(liquid) > 1:
 # groups whose points differ in grain size: the size-invariance figure (front rise and finger
 # wavelength in units of d)
 SIZE_GROUPS = [g for g in ("air",) if len(GROUPS.get(g, [])) > 1]
+# the studies' groups: the point itself and each variant
+STUDY_GROUPS = {}
+if STUDY:
+    STUDY_GROUPS["study_base"] = [STUDY_BASE]
+    for _v in VARIANTS:
+        STUDY_GROUPS[f"study_{_v}"] = [f"study~{_v}_{STUDY_BASE}"]
+ALL_GROUPS = {**GROUPS, **STUDY_GROUPS}
 
 
 wildcard_constraints:
-    run=r"fluid~[a-z]+_viscosity~\d+_diameter~\d+_seed~\d+",
-    point=r"fluid~[a-z]+_viscosity~\d+_diameter~\d+",
+    run=r"(study~[A-Za-z0-9]+_)?fluid~[a-z]+_viscosity~\d+_diameter~\d+_seed~\d+",
+    point=r"(study~[A-Za-z0-9]+_)?fluid~[a-z]+_viscosity~\d+_diameter~\d+",
     group=r"[A-Za-z0-9_]+",
 
 
 def sets(wc):
     """grt --set options of a run."""
     base = dict(config.get("set", {}) or {})
-    fluid, mu, d, seed = wc.run.split("_")
+    variant, run = study_of(wc.run)
+    fluid, mu, d, seed = run.split("_")
     fluid, mu, d, seed = (v.split("~")[1] for v in (fluid, mu, d, seed))
     base["grains.diameter_um"] = int(d)
     base["run.seed"] = int(seed)
@@ -78,6 +140,9 @@ def sets(wc):
         for key, extra in (liq.get("set_by_viscosity", {}) or {}).items():
             if round(float(key) * 1000) == int(mu):
                 base.update(extra or {})
+    if variant is not None:
+        base.update({k: v for k, v in VARIANTS[variant].items()
+                     if not k.startswith("analysis.")})
     return " ".join(f"--set {k}={v}" for k, v in base.items())
 
 

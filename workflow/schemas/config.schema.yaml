@@ -60,3 +60,33 @@ properties:
   resources:
     type: object
     description: per-rule threads, mem_mb and runtime [min] (see profiles/slurm)
+  studies:
+    type: object
+    additionalProperties: false
+    required: [point, variants]
+    description: variants of one point of the sweep, each a group in tables/sensitivity.*
+    properties:
+      point:
+        type: object
+        additionalProperties: false
+        required: [fluid, diameter_um]
+        properties:
+          fluid: {enum: [air, liquid]}
+          diameter_um: {type: integer, minimum: 50, maximum: 570}
+          viscosity_mPa_s: {type: number, minimum: 0.018, maximum: 0.9}
+      seeds:
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 1
+        description: runs per variant (an analysis-only variant re-analyses the point's runs)
+      variants:
+        type: object
+        description: NAME (letters and digits) -> section.key -> value overrides; keys
+          analysis.band_d and analysis.threshold change the analysis only
+        propertyNames: {pattern: "^[A-Za-z0-9]+$"}
+        additionalProperties:
+          type: object
+          minProperties: 1
+          propertyNames:
+            pattern: "^(analysis\\.(band_d|threshold)|[a-z_]+\\.[a-z_0-9]+)$"
