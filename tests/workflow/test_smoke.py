@@ -110,16 +110,27 @@ def test_the_report_holds_the_figures_and_the_table(smoke):
 
 STUDY = """studies:
   point: {fluid: air, diameter_um: 140}
+  set: {domain.width_d: 40}
   seeds: 2
   variants:
+    w48: {domain.width_d: 48}
     hs: {fluid.porosity_mapping: hele_shaw}
     band8: {analysis.band_d: 8}
 """
 
 
+def _source(profiles):
+    import xarray as xr
+
+    with xr.open_dataset(profiles) as ds:
+        return ds.attrs["source"].split("/results/")[1], ds.attrs["band_height_d"]
+
+
 def test_a_study_adds_its_variants_and_the_sensitivity_table(smoke, tmp_path):
-    """Variants of one point: one with runs of its own (another porosity mapping), one that
-    re-analyses the point's runs (another band height); the table gives each one's shifts."""
+    """Variants of one point in cells of their own width (studies.set): one with runs of its
+    own (another porosity mapping), one that re-analyses the base's runs (another band
+    height), one that coincides with the sweep's own runs (its width) and reuses them; the
+    table gives each one's shifts from the base."""
     import shutil
 
     import xarray as xr
@@ -132,19 +143,20 @@ def test_a_study_adds_its_variants_and_the_sensitivity_table(smoke, tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     with open(out / "tables" / "sensitivity.csv") as f:
         rows = {row["group"]: row for row in csv.DictReader(f)}
-    assert list(rows) == ["study_base", "study_hs", "study_band8"]
+    assert list(rows) == ["study_base", "study_w48", "study_hs", "study_band8"]  # config order
     assert rows["study_hs"]["change"] == "fluid.porosity_mapping = hele_shaw"
     for name, row in rows.items():
         for key in ("zeta", "z", "beta"):
             shift = float(row[key]) - float(rows["study_base"][key])
             assert math.isclose(float(row[f"d_{key}"]), shift, abs_tol=1e-5), (name, key)
+    point = "fluid~air_viscosity~18_diameter~140"
     runs = sorted(p.name for p in (out / "runs").glob("study~*"))
-    assert runs == [f"study~hs_fluid~air_viscosity~18_diameter~140_seed~{s}" for s in (0, 1)]
-    with xr.open_dataset(out / "runs" / runs[0] / "fields.nc") as ds:
+    assert runs == [f"study~{v}_{point}_seed~{s}" for v in ("base", "hs") for s in (0, 1)]
+    with xr.open_dataset(out / "runs" / runs[2] / "fields.nc") as ds:
         assert ds.attrs["porosity_mapping"] == "hele_shaw"
-    base = "fluid~air_viscosity~18_diameter~140_seed~0"
-    with xr.open_dataset(out / "profiles" / f"study~band8_{base}.nc") as a, \
-            xr.open_dataset(out / "profiles" / f"{base}.nc") as b:
-        assert (a.attrs["band_height_d"], b.attrs["band_height_d"]) == (8.0, 5.0)
-        # the same run, analysed again (the point's profiles were made before the copy)
-        assert a.attrs["source"].split("/results/")[1] == b.attrs["source"].split("/results/")[1]
+        assert ds.sizes["x"] == 40  # the study's width
+    profiles = out / "profiles"
+    assert _source(profiles / f"study~band8_{point}_seed~0.nc") == \
+        (f"runs/study~base_{point}_seed~0/fields.nc", 8.0)
+    assert _source(profiles / f"study~w48_{point}_seed~0.nc") == \
+        (f"runs/{point}_seed~0/fields.nc", 5.0)

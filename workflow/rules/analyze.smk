@@ -95,7 +95,7 @@ rule sensitivity:
         changes=lambda wc: " ".join(
             "--change 'study_{}={}'".format(
                 v, ", ".join(f"{k} = {val}" for k, val in VARIANTS[v].items()))
-            for v in VARIANTS),
+            for v in VARIANTS if v != "base"),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1

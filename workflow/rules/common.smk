@@ -33,7 +33,12 @@ RUNS = list(PARAMS.instance_patterns)
 # sets only analysis.* keys re-analyses the point's own runs; any other key gets runs of its own
 # (study~NAME_<point>_seed~S).
 STUDY = config.get("studies") or {}
-VARIANTS = STUDY.get("variants", {}) or {}
+VARIANTS = dict(STUDY.get("variants", {}) or {})
+# studies.set (overrides of the base and of every variant, e.g. a narrower cell): then the base
+# is a variant of its own, "base", with runs of its own
+STUDY_SET = STUDY.get("set", {}) or {}
+if STUDY_SET:
+    VARIANTS = {"base": {}, **VARIANTS}
 
 
 def _point_name(spec):
@@ -44,6 +49,8 @@ def _point_name(spec):
 
 
 def analysis_only(variant):
+    if variant == "base":
+        return False
     return all(k.startswith("analysis.") for k in VARIANTS[variant])
 
 
@@ -56,8 +63,6 @@ if STUDY:
     for _v in VARIANTS:
         RUNS += [f"study~{_v}_{STUDY_BASE}_seed~{s}" for s in range(STUDY.get("seeds", 1))]
 POINTS = sorted({r.rsplit("_seed~", 1)[0] for r in RUNS})
-SIMULATED = [r for r in RUNS
-             if not (r.startswith("study~") and analysis_only(r.split("_", 1)[0][6:]))]
 
 
 def study_of(name):
@@ -69,10 +74,13 @@ def study_of(name):
 
 
 def fields_of(run):
-    """The fields.nc a run's profiles come from: an analysis-only variant reads its point's."""
+    """The fields.nc a run's profiles come from: an analysis-only variant reads its base's, a
+    variant that repeats a sweep run reads that run's."""
+    if run in ALIAS:
+        return f"{OUT}/runs/{ALIAS[run]}/fields.nc"
     variant, rest = study_of(run)
     if variant is not None and analysis_only(variant):
-        return f"{OUT}/runs/{rest}/fields.nc"
+        return f"{OUT}/runs/{'study~base_' if STUDY_SET else ''}{rest}/fields.nc"
     return f"{OUT}/runs/{run}/fields.nc"
 
 
@@ -105,7 +113,8 @@ SIZE_GROUPS = [g for g in ("air",) if len(GROUPS.get(g, [])) > 1]
 # the studies' groups: the point itself and each variant
 STUDY_GROUPS = {}
 if STUDY:
-    STUDY_GROUPS["study_base"] = [STUDY_BASE]
+    if not STUDY_SET:
+        STUDY_GROUPS["study_base"] = [STUDY_BASE]
     for _v in VARIANTS:
         STUDY_GROUPS[f"study_{_v}"] = [f"study~{_v}_{STUDY_BASE}"]
 ALL_GROUPS = {**GROUPS, **STUDY_GROUPS}
@@ -119,8 +128,13 @@ wildcard_constraints:
 
 def sets(wc):
     """grt --set options of a run."""
+    return " ".join(f"--set {k}={v}" for k, v in run_settings(wc.run).items())
+
+
+def run_settings(name):
+    """The section.key -> value overrides of a run (sweep, fluid, point, study, variant)."""
     base = dict(config.get("set", {}) or {})
-    variant, run = study_of(wc.run)
+    variant, run = study_of(name)
     fluid, mu, d, seed = run.split("_")
     fluid, mu, d, seed = (v.split("~")[1] for v in (fluid, mu, d, seed))
     base["grains.diameter_um"] = int(d)
@@ -141,10 +155,29 @@ def sets(wc):
             if round(float(key) * 1000) == int(mu):
                 base.update(extra or {})
     if variant is not None:
+        base.update(STUDY_SET)
         base.update({k: v for k, v in VARIANTS[variant].items()
                      if not k.startswith("analysis.")})
-    return " ".join(f"--set {k}={v}" for k, v in base.items())
+    return base
 
 
 def res(rule, key, default):
     return (RES.get(rule, {}) or {}).get(key, default)
+
+
+# a study run whose settings equal a sweep run's (say a width variant at the sweep's own width)
+# reuses that run instead of repeating it
+SWEEP_RUNS = [r for r in RUNS if not r.startswith("study~")]
+ALIAS = {}
+for _r in RUNS:
+    if _r.startswith("study~"):
+        _variant, _rest = study_of(_r)
+        _target = fields_of(_r).split("/runs/")[1].rsplit("/", 1)[0]
+        if _target != _r:
+            ALIAS[_r] = _target  # analysis-only: the base's runs
+            continue
+        _mine = run_settings(_r)
+        for _s in SWEEP_RUNS:
+            if _s == _rest and run_settings(_s) == _mine:
+                ALIAS[_r] = _s
+SIMULATED = [r for r in RUNS if r not in ALIAS]

@@ -74,17 +74,21 @@ properties:
           fluid: {enum: [air, liquid]}
           diameter_um: {type: integer, minimum: 50, maximum: 570}
           viscosity_mPa_s: {type: number, minimum: 0.018, maximum: 0.9}
+      set:
+        type: object
+        description: overrides of the study's base and every variant (the base then has runs
+          of its own, study~base_...); without it the base is the point's own runs
       seeds:
         type: integer
         minimum: 1
         maximum: 1000
         default: 1
-        description: runs per variant (an analysis-only variant re-analyses the point's runs)
+        description: runs per variant (an analysis-only variant re-analyses the base's runs)
       variants:
         type: object
         description: NAME (letters and digits) -> section.key -> value overrides; keys
           analysis.band_d and analysis.threshold change the analysis only
-        propertyNames: {pattern: "^[A-Za-z0-9]+$"}
+        propertyNames: {pattern: "^[A-Za-z0-9]+$", not: {const: base}}
         additionalProperties:
           type: object
           minProperties: 1

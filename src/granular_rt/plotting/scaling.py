@@ -47,15 +47,17 @@ def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
     xs = np.array([c.dk[0] * (c.time / result.tau) ** (1 / result.z) for c in curves])
     level = result.extras.get("master_level", 1.0)
     big = np.array([c.dk[-1] * (c.time / result.tau) ** (1 / result.z) for c in curves])
-    xx = np.geomspace(xs.min(), big.max(), 100)  # over the data only
-    axes[2].loglog(xx, level * np.minimum(xx**a, 1.0), "k-", lw=2,
-                   alpha=0.5, label=f"asymptotes: X^{a:.2f} and flat")
+    lo, hi = xs[(xs > 0) & np.isfinite(xs)], big[(big > 0) & np.isfinite(big)]
+    if lo.size and hi.size and hi.max() > lo.min():  # over the data only
+        xx = np.geomspace(lo.min(), hi.max(), 100)
+        axes[2].loglog(xx, level * np.minimum(xx**a, 1.0), "k-", lw=2,
+                       alpha=0.5, label=f"asymptotes: X^{a:.2f} and flat")
+        axes[2].legend(fontsize=8)
     axes[2].set_xlabel("X = d k (t / tau)^(1/z)")
     axes[2].set_ylabel("S (d k)^(1+2 zeta) / d")
     axes[2].set_title(f"zeta = {result.zeta:.3f} +- {result.zeta_err:.3f}, z = "
                       f"{result.z:.3f} +- {result.z_err:.3f}\ntau = {result.tau:.3g} s, "
                       f"quality {result.collapse_quality:.3g}", fontsize=9)
-    axes[2].legend(fontsize=8)
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(t_all.min(), t_all.max()))
     fig.colorbar(sm, ax=axes, label="t [s]", shrink=0.85)
     if group:
