@@ -29,6 +29,24 @@ liquids:
   set_by_viscosity:
     "0.9":
       contact.impact_speed: 0.1  # grains stay slow in the viscous liquid (config/paper/)
+# The width study and the sensitivity study (docs/reproduction.md): variants of the 140 um
+# air point, in cells 100 d wide (the width variants test that choice), two seeds each.
+studies:
+  point: {fluid: air, diameter_um: 140}
+  set: {domain.width_d: 100}
+  seeds: 2
+  variants:
+    width200: {domain.width_d: 200}            # = the sweep's own runs (reused)
+    width400: {domain.width_d: 400}
+    heleshaw: {fluid.porosity_mapping: hele_shaw}
+    carmankozeny: {fluid.permeability_closure: carman_kozeny}
+    cell1p5: {numerics.pressure_cell: 1.5}
+    cell4: {numerics.pressure_cell: 4}
+    band5: {analysis.band_d: 5}
+    band20: {analysis.band_d: 20}
+    stiff: {contact.overlap_target: 0.002}     # k_n from a 0.2 % d overlap (default 0.5 %)
+    friction03: {contact.friction: 0.3}
+    poly02: {grains.polydispersity: 0.2}
 analysis:
   band_d: 10
   threshold: 0.5

@@ -83,19 +83,28 @@ def test_an_interrupted_sweep_completes_without_redoing_finished_runs(tmp_path):
 
 
 def test_the_papers_sweep_builds_its_jobs(tmp_path):
-    """config/paper.yaml (a dry run): 4 air sizes + 3 viscosities, 4 seeds, 5 groups, with the
-    per-fluid and per-viscosity overrides reaching the runs."""
+    """config/paper.yaml (a dry run): 4 air sizes + 3 viscosities, 3 seeds, 5 groups, and the
+    studies, with the per-fluid, per-viscosity and per-study overrides reaching the runs."""
     r = subprocess.run([*SNAKEMAKE, "-n", "-p", "--configfile", "config/paper.yaml", "--config",
                         f"output={tmp_path}"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr[-2000:]
     text = r.stdout + r.stderr
-    assert "simulate        21" in text and "scaling          5" in text
+    import re
+
+    counts = dict(re.findall(r"^(\w+)\s+(\d+)$", text, flags=re.M))
+    assert counts["simulate"] == "39"  # 21 of the sweep, 18 of the studies (2 reuse the sweep's)
+    assert counts["scaling"] == "17"  # 5 groups, the study's base and 11 variants
     lines = text.splitlines()
     air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
     liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]
     assert air and all("--set run.t_end=0.25" in line for line in air)
     assert liq and all("--set contact.impact_speed=0.1" in line for line in liq)
-    assert all("domain.width_d=200" in line for line in air + liq)
+    sweep = [line for line in air + liq if "study~" not in line]
+    study = [line for line in air if "study~" in line]
+    assert len(sweep) == 12 + 3 and all("domain.width_d=200" in line for line in sweep)
+    assert len(study) == 18
+    assert all("domain.width_d=100" in line for line in study if "study~width400" not in line)
+    assert sum("fluid.porosity_mapping=hele_shaw" in line for line in study) == 2
 
 
 def test_the_report_holds_the_figures_and_the_table(smoke):
