@@ -21,5 +21,6 @@ rule all:
         expand("{out}/figures/master_{group}.png", out=OUT, group=GROUPS),
         expand("{out}/figures/snapshots/{run}.png", out=OUT, run=SIMULATED),
         expand("{out}/figures/size_invariance_{group}.png", out=OUT, group=SIZE_GROUPS),
+        expand("{out}/figures/sizes_{group}.png", out=OUT, group=SIZE_GROUPS),
         expand("{out}/tables/sensitivity.{ext}", out=OUT, ext=["csv", "md", "tex"])
         if STUDY_GROUPS else [],

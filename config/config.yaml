@@ -31,6 +31,16 @@ analysis:
   threshold: 0.5      # front: fraction of the pack's solid fraction
   k_window: [0.2, 1.0]  # zeta fit window in d k; null = automatic (needs wider cells)
   n_boot: 50          # bootstrap resamples for the errors
+  size_times: [0.02, 0.05]  # [s] rows of figures/sizes_air.png (all grain sizes side by side)
+# studies: variants of one point, each a row of tables/sensitivity.* (none here; see
+# config/paper.yaml):
+# studies:
+#   point: {fluid: air, diameter_um: 140}   # a point of the sweep above
+#   set: {domain.width_d: 100}              # overrides of the study's base and all variants
+#   seeds: 2                                # runs per variant
+#   variants:                               # NAME -> overrides; analysis.band_d and
+#     heleshaw: {fluid.porosity_mapping: hele_shaw}   # analysis.threshold only re-analyse
+#     band5: {analysis.band_d: 5}
 # per-rule resources (threads, mem_mb, runtime [min]); used by the SLURM profile
 resources:
   simulate: {threads: 1, mem_mb: 2000, runtime: 60}

@@ -52,6 +52,7 @@ analysis:
   threshold: 0.5
   k_window: null                 # automatic: cells this wide have a scaling range
   n_boot: 100
+  size_times: [0.05, 0.1]
 resources:
   simulate: {threads: 1, mem_mb: 4000, runtime: 1440}
   scaling: {mem_mb: 4000, runtime: 60}

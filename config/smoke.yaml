@@ -18,3 +18,4 @@ analysis:
   band_d: 5
   k_window: [0.2, 1.0]   # too small a cell for the automatic window
   n_boot: 10
+  size_times: [0.015, 0.03]

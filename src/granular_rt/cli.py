@@ -127,8 +127,14 @@ def cmd_plot(args) -> int:
     from .plotting import plot_snapshots
 
     if args.kind == "snapshots":
-        out = plot_snapshots(Path(args.file), Path(args.output), times=args.times, n=args.n)
+        if len(args.file) != 1:
+            raise FileError("plot snapshots: one fields.nc (plot sizes takes several)")
+        out = plot_snapshots(Path(args.file[0]), Path(args.output), times=args.times, n=args.n)
         print(out)
+    elif args.kind == "sizes":
+        from .plotting.snapshots import plot_size_grid
+
+        print(plot_size_grid([Path(f) for f in args.file], Path(args.output), args.times))
     return 0
 
 
@@ -269,9 +275,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run_dir", help="run directory")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
     p.set_defaults(func=cmd_resume)
-    p = sub.add_parser("plot", help="figures: snapshots (spectra and master curves follow)")
-    p.add_argument("kind", choices=["snapshots"], help="what to plot")
-    p.add_argument("file", help="RUN_DIR/fields.nc")
+    p = sub.add_parser("plot", help="figures: snapshots of a run, or of runs of several sizes")
+    p.add_argument("kind", choices=["snapshots", "sizes"],
+                   help="snapshots: one run at several times; sizes: several runs (one per "
+                        "grain size, columns) at the same --times (rows)")
+    p.add_argument("file", nargs="+", help="RUN_DIR/fields.nc (sizes: several)")
     p.add_argument("-o", "--output", required=True, help="FIG.png (or .pdf, .svg)")
     p.add_argument("--times", type=float, nargs="+", metavar="T",
                    help="times [s] of the panels (default: --n evenly spaced records)")

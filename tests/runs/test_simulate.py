@@ -283,6 +283,23 @@ def test_plot_snapshots(reference, tmp_path):
     assert r.returncode == 2 and "outside the file's" in r.stderr
 
 
+def test_plot_sizes_puts_runs_side_by_side(reference, tmp_path):
+    from PIL import Image
+
+    fig = tmp_path / "sizes.png"
+    f = str(reference / "fields.nc")
+    one = tmp_path / "one.png"
+    assert main(["plot", "sizes", f, f, f, "-o", str(fig), "--times", "0", "0.03"]) == 0
+    assert main(["plot", "sizes", f, "-o", str(one), "--times", "0", "0.03"]) == 0
+    (w3, h3), (w1, h1) = Image.open(fig).size, Image.open(one).size
+    assert fig.stat().st_size > 20_000 and h3 == h1 and w3 > 2.5 * w1  # 3 columns, 2 rows
+    assert main(["plot", "sizes", f, f, "-o", str(one)]) == 0  # half and all of the run
+    r = grt("plot", "sizes", f, "-o", str(fig), "--times", "1")
+    assert r.returncode == 2 and "outside the file's" in r.stderr
+    r = grt("plot", "snapshots", f, f, "-o", str(fig))
+    assert r.returncode == 2 and "one fields.nc" in r.stderr
+
+
 def test_profiles_and_spectra_of_a_run(reference, tmp_path):
     prof = tmp_path / "profiles.nc"
     assert main(["profiles", str(reference / "fields.nc"), "-o", str(prof)]) == 0

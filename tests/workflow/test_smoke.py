@@ -23,7 +23,8 @@ def test_the_table_has_a_row_per_group_with_finite_exponents(smoke):
 
 def test_the_figures_exist(smoke):
     figs = list((smoke / "figures").rglob("*.png"))
-    assert len(figs) == 2 + 1 + 6  # master curves of 2 groups, air's size invariance, 6 runs
+    # master curves of 2 groups, air's size invariance and sizes side by side, 6 runs
+    assert len(figs) == 2 + 2 + 6
     assert all(f.stat().st_size > 20_000 for f in figs)
 
 

@@ -73,15 +73,19 @@ def study_of(name):
     return None, name
 
 
-def fields_of(run):
-    """The fields.nc a run's profiles come from: an analysis-only variant reads its base's, a
-    variant that repeats a sweep run reads that run's."""
+def source_run(run):
+    """The run whose fields a run's profiles come from: an analysis-only variant reads its
+    base's, a variant that repeats a sweep run reads that run's, any other run its own."""
     if run in ALIAS:
-        return f"{OUT}/runs/{ALIAS[run]}/fields.nc"
+        return ALIAS[run]
     variant, rest = study_of(run)
     if variant is not None and analysis_only(variant):
-        return f"{OUT}/runs/{'study~base_' if STUDY_SET else ''}{rest}/fields.nc"
-    return f"{OUT}/runs/{run}/fields.nc"
+        return f"{'study~base_' if STUDY_SET else ''}{rest}"
+    return run
+
+
+def fields_of(run):
+    return f"{OUT}/runs/{source_run(run)}/fields.nc"
 
 
 def analysis_value(run, key, default):
@@ -172,7 +176,7 @@ ALIAS = {}
 for _r in RUNS:
     if _r.startswith("study~"):
         _variant, _rest = study_of(_r)
-        _target = fields_of(_r).split("/runs/")[1].rsplit("/", 1)[0]
+        _target = source_run(_r)
         if _target != _r:
             ALIAS[_r] = _target  # analysis-only: the base's runs
             continue

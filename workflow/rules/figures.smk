@@ -35,3 +35,25 @@ rule fingers:
     shell:
         "grt fingers {input} -o {output.data} --figure {output.figure} "
         "--group {wildcards.group} > {log} 2>&1"
+
+
+# the runs of a size group side by side at the same times (seed 0 of each grain size)
+rule size_snapshots:
+    input:
+        lambda wc: [f"{OUT}/runs/{point}_seed~0/fields.nc" for point in GROUPS[wc.group]],
+    output:
+        report(f"{OUT}/figures/sizes_{{group}}.png", category="size invariance"),
+    log:
+        f"{OUT}/logs/size_snapshots/{{group}}.log",
+    params:
+        times=("--times " + " ".join(str(t) for t in AN["size_times"])
+               if AN.get("size_times") else ""),
+    conda:
+        "../envs/granular-rt.yaml"
+    threads: 1
+    resources:
+        mem_mb=res("size_snapshots", "mem_mb", 2000),
+        runtime=res("size_snapshots", "runtime", 10),
+    retries: 1
+    shell:
+        "grt plot sizes {input} -o {output} {params.times} > {log} 2>&1"

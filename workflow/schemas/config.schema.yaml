@@ -57,6 +57,12 @@ properties:
           - {type: "null"}
           - {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
       n_boot: {type: integer, minimum: 0, default: 100}
+      size_times:
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 1
+        description: times [s] of the rows of the figure of all grain sizes side by side
+          (default half and all of the shortest run)
   resources:
     type: object
     description: per-rule threads, mem_mb and runtime [min] (see profiles/slurm)

@@ -16,7 +16,7 @@ import xarray as xr  # noqa: E402
 from ..io import FileError  # noqa: E402
 from .common import save_figure  # noqa: E402
 
-__all__ = ["plot_snapshots", "pick_times"]
+__all__ = ["plot_snapshots", "plot_size_grid", "pick_times"]
 
 
 def pick_times(available: np.ndarray, wanted, n: int = 4) -> list[int]:
@@ -73,4 +73,63 @@ def plot_snapshots(fields: Path, output: Path, times=None, n: int = 4,
         sec.set_ylabel("y [mm]")
         fig.suptitle(f"{ds.attrs.get('fluid', '')}, d = {d * 1e6:.0f} um, seed "
                      f"{ds.attrs.get('seed', '?')}: solid fraction (grains white)")
+    return save_figure(fig, output, dpi)
+
+
+def plot_size_grid(fields: list[Path], output: Path, times=None, dpi: int = 150) -> Path:
+    """Solid-fraction maps of several runs (columns, say the four grain sizes) at the same
+    physical times (rows; default: half of and all of the shortest run's duration), lengths
+    in grain diameters: the paper's figure of the simulation at four grain/system sizes.
+    Written atomically; returns its path."""
+    fields = [Path(f) for f in fields]
+    if not fields:
+        raise FileError("give the runs' fields.nc files")
+    datasets = []
+    try:
+        for f in fields:
+            try:
+                ds = xr.open_dataset(f)
+            except (OSError, ValueError) as exc:
+                raise FileError(f"{f}: not a readable NetCDF file ({exc})") from None
+            datasets.append(ds)
+            if "solid_fraction" not in ds or "grain_diameter" not in ds.attrs:
+                raise FileError(f"{f}: not a granular-rt fields file (no solid_fraction or "
+                                "grain_diameter)")
+        if not times:
+            end = min(float(ds["time"].values[-1]) for ds in datasets)
+            times = [end / 2, end]
+        order = sorted(range(len(datasets)),
+                       key=lambda i: float(datasets[i].attrs["grain_diameter"]))
+        first = datasets[order[0]]
+        d0 = float(first.attrs["grain_diameter"])
+        aspect = (first["y"].size * float(first["y"][1] - first["y"][0])) / \
+            (first["x"].size * float(first["x"][1] - first["x"][0]))
+        panel = 2.6
+        fig, axes = plt.subplots(len(times), len(order), squeeze=False,
+                                 figsize=(panel * len(order) + 0.6,
+                                          panel * aspect * len(times) + 0.9),
+                                 constrained_layout=True)
+        for col, i in enumerate(order):
+            ds = datasets[i]
+            d = float(ds.attrs["grain_diameter"])
+            idx = pick_times(ds["time"].values, times)
+            x, y = ds["x"].values / d, ds["y"].values / d
+            dx, dy = x[1] - x[0], y[1] - y[0]
+            extent = (x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2)
+            for row, k in enumerate(idx):
+                ax = axes[row][col]
+                ax.imshow(np.clip(ds["solid_fraction"].isel(time=k).values, 0.0, 1.0),
+                          origin="lower", extent=extent, cmap="gray", vmin=0.0, vmax=1.0,
+                          interpolation="nearest")
+                if row == 0:
+                    ax.set_title(f"d = {d * 1e6:.0f} um")
+                if col == 0:
+                    ax.set_ylabel(f"t = {1e3 * float(ds['time'][k]):.0f} ms\ny [d]")
+                if row == len(idx) - 1:
+                    ax.set_xlabel("x [d]")
+        fig.suptitle(f"{first.attrs.get('fluid', '')}: the same times at each grain size "
+                     f"(lengths in d; smallest d = {d0 * 1e6:.0f} um)")
+    finally:
+        for ds in datasets:
+            ds.close()
     return save_figure(fig, output, dpi)
