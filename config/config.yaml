@@ -30,6 +30,7 @@ analysis:
   band_d: 10          # band under the detachment front [d]
   threshold: 0.5      # front: fraction of the pack's solid fraction
   k_window: [0.2, 1.0]  # zeta fit window in d k; null = automatic (needs wider cells)
+  t_window: null      # [lo, hi] s: the times the scaling fit uses; null = all
   n_boot: 50          # bootstrap resamples for the errors
   size_times: [0.02, 0.05]  # [s] rows of figures/sizes_air.png (all grain sizes side by side)
 # studies: variants of one point, each a row of tables/sensitivity.* (none here; see

@@ -171,11 +171,12 @@ def cmd_spectra(args) -> int:
 
 
 def cmd_scaling(args) -> int:
-    from .analysis.scaling import fit_group
+    from .analysis.scaling import fit_group, restrict_times
     from .analysis.table import result_row, write_table
     from .io import open_input
 
     spectra = [open_input(Path(p), "a spectra.nc") for p in args.spectra]
+    spectra = restrict_times(spectra, args.t_window, names=[str(p) for p in args.spectra])
     group = args.group or Path(args.spectra[0]).stem
     window = tuple(args.k_window) if args.k_window else None
     res = fit_group(spectra, names=[str(p) for p in args.spectra], n_boot=args.n_boot,
@@ -309,6 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--figure", help="FIG.png: spectra and the master curve")
     p.add_argument("--k-window", type=float, nargs=2, metavar=("DK_LO", "DK_HI"),
                    help="zeta fit window in d k (default: automatic, 3 k_c .. the cut)")
+    p.add_argument("--t-window", type=float, nargs=2, metavar=("T_LO", "T_HI"),
+                   help="use the times T_LO <= t <= T_HI [s] only (default: all)")
     p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
     p.set_defaults(func=cmd_scaling)
     p = sub.add_parser("fingers", help="front rise and finger wavelength in units of d, per "

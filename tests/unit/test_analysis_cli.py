@@ -61,6 +61,24 @@ def test_scaling_writes_the_table_and_figure(spectra_files, tmp_path):
     assert fig.stat().st_size > 30_000
 
 
+def test_scaling_uses_only_the_times_of_its_window(spectra_files, tmp_path):
+    table = tmp_path / "exponents.csv"
+    assert main(["scaling", *map(str, spectra_files), "--group", "late", "--table",
+                 str(table), "--n-boot", "0", "--t-window", "0.03", "0.6"]) == 0
+    row = read_table(table)[0]
+    lo, hi = (float(v) for v in row["t_window"].split("[")[1].split("]")[0].split(","))
+    assert 0.03 <= lo and hi <= 0.6  # the surrogate's times: 0.02 .. 1 s, 10 log-spaced
+    # the surrogate scales at all times: its exponents hold in a window that still spans
+    # 20x in time (within the tolerances of the full set's test above; over 6x, 0.1-0.6 s,
+    # z is poorly constrained: 1.20)
+    assert float(row["zeta"]) == pytest.approx(0.75, abs=0.08)
+    assert float(row["z"]) == pytest.approx(1.0, abs=0.15)
+    r = grt("scaling", str(spectra_files[0]), "--t-window", "2", "3")
+    assert r.returncode == 2 and "fewer than 2 times in the window [2, 3] s" in r.stderr
+    r = grt("scaling", str(spectra_files[0]), "--t-window", "0.5", "0.1")
+    assert r.returncode == 2 and "the start must be below the end" in r.stderr
+
+
 def test_scaling_and_spectra_refuse_bad_input(spectra_files, tmp_path):
     r = grt("scaling", str(tmp_path / "missing.nc"), "--table", str(tmp_path / "t.csv"))
     assert r.returncode == 2 and "no such file" in r.stderr

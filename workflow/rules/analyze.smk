@@ -50,6 +50,8 @@ rule scaling:
         window=("--k-window " + " ".join(str(v) for v in AN["k_window"])
                 if AN.get("k_window") else ""),
         n_boot=AN.get("n_boot", 100),
+        t_window=("--t-window " + " ".join(str(v) for v in AN["t_window"])
+                  if AN.get("t_window") else ""),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -59,7 +61,8 @@ rule scaling:
     retries: 1
     shell:
         "grt scaling {input} --group {wildcards.group} --table {output.table} "
-        "--figure {output.figure} --n-boot {params.n_boot} {params.window} > {log} 2>&1"
+        "--figure {output.figure} --n-boot {params.n_boot} {params.window} {params.t_window} "
+        "> {log} 2>&1"
 
 
 rule exponents:

@@ -56,6 +56,11 @@ properties:
         oneOf:
           - {type: "null"}
           - {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
+      t_window:
+        description: times [s] the scaling fit uses ([lo, hi]; null = all)
+        oneOf:
+          - {type: "null"}
+          - {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
       n_boot: {type: integer, minimum: 0, default: 100}
       size_times:
         type: array

@@ -369,6 +369,26 @@ def _estimate(spectra, replicates=None, k_window=None, bins_per_decade=8, low_fa
             "master_level": level, "beta_variants": beta_variants, "windows": windows}
 
 
+def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.Dataset]:
+    """The spectra at the times t_lo <= t <= t_hi [s] only (t_window None: all), e.g. the
+    paper's t <= 0.23 s, or the span before a run's pack stops having a lower front."""
+    if t_window is None:
+        return list(spectra)
+    lo, hi = (float(v) for v in t_window)
+    if not lo < hi:
+        raise AnalysisError(f"time window [{lo:g}, {hi:g}] s: the start must be below the end")
+    names = names or [f"spectra #{i + 1}" for i in range(len(spectra))]
+    out = []
+    for ds, name in zip(spectra, names, strict=True):
+        t = ds["time"].values
+        keep = (t >= lo - 1e-12) & (t <= hi + 1e-12)
+        if keep.sum() < 2:
+            raise AnalysisError(f"{name}: fewer than 2 times in the window [{lo:g}, {hi:g}] s "
+                                f"(the file has {t[0]:g} .. {t[-1]:g} s)")
+        out.append(ds.isel(time=np.flatnonzero(keep)))
+    return out
+
+
 def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed: int = 0,
               k_window: tuple[float, float] | None = None,
               bins_per_decade: int = 8) -> ScalingResult:
