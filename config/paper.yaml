@@ -17,7 +17,9 @@ air:
   diameters_um: [80, 140, 210, 570]
   grain_density: 1050
   set:
-    run.t_end: 0.25              # the paper analyses t <= 0.23 s
+    run.t_end: 0.12              # (the paper analyses t <= 0.23 s; docs/reproduction.md)
+  t_window: [0.0, 0.1]           # the scaling fit's times: the front exists until the pack
+                                 # slides down the side walls, ~0.11 s
 liquids:
   viscosities_mPa_s: [0.018, 0.073, 0.9]
   diameter_um: 140

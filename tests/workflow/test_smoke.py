@@ -98,7 +98,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     lines = text.splitlines()
     air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
     liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]
-    assert air and all("--set run.t_end=0.25" in line for line in air)
+    assert air and all("--set run.t_end=0.12" in line for line in air)
     assert liq and all("--set contact.impact_speed=0.1" in line for line in liq)
     sweep = [line for line in air + liq if "study~" not in line]
     study = [line for line in air if "study~" in line]

@@ -50,8 +50,7 @@ rule scaling:
         window=("--k-window " + " ".join(str(v) for v in AN["k_window"])
                 if AN.get("k_window") else ""),
         n_boot=AN.get("n_boot", 100),
-        t_window=("--t-window " + " ".join(str(v) for v in AN["t_window"])
-                  if AN.get("t_window") else ""),
+        t_window=lambda wc: group_t_window(wc.group),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1

@@ -185,3 +185,13 @@ for _r in RUNS:
             if _s == _rest and run_settings(_s) == _mine:
                 ALIAS[_r] = _s
 SIMULATED = [r for r in RUNS if r not in ALIAS]
+
+
+def group_t_window(group):
+    """--t-window of a group's scaling fit: its fluid's t_window, else analysis.t_window."""
+    if group.startswith("study_"):
+        fluid = "air" if STUDY["point"]["fluid"] == "air" else "liquids"
+    else:
+        fluid = "liquids" if group.startswith("liquid") else "air"
+    window = (config.get(fluid, {}) or {}).get("t_window") or AN.get("t_window")
+    return ("--t-window " + " ".join(str(v) for v in window)) if window else ""

@@ -29,6 +29,13 @@ properties:
         description: grain diameters [um] of the air runs (polystyrene)
       grain_density: {type: number, exclusiveMinimum: 0, default: 1050}
       set: {type: object, description: overrides for the air runs only}
+      t_window:
+        description: times [s] the scaling fit uses for this fluid's groups ([lo, hi];
+          overrides analysis.t_window)
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 2
+        maxItems: 2
   liquids:
     type: object
     additionalProperties: false
@@ -42,6 +49,13 @@ properties:
       grain_density: {type: number, exclusiveMinimum: 0, default: 2500}
       fluid_density: {type: number, exclusiveMinimum: 0, default: 1000}
       set: {type: object, description: overrides for the liquid runs only}
+      t_window:
+        description: times [s] the scaling fit uses for this fluid's groups ([lo, hi];
+          overrides analysis.t_window)
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 2
+        maxItems: 2
       set_by_viscosity:
         type: object
         description: overrides for one viscosity (keys in mPa s, as in viscosities_mPa_s)
