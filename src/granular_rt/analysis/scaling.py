@@ -399,6 +399,9 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
     for ds, name in zip(spectra, names, strict=True):
         _check(ds, name)
     est = _estimate(spectra, None, k_window, bins_per_decade)
+    # the times the collapse used (t > 0), and the sub-window of beta's fit
+    t_first = min(float(t[t > 0].min()) for t in (ds["time"].values for ds in spectra))
+    t_last = max(float(ds["time"].values.max()) for ds in spectra)
     variants = [est] if k_window is not None else [
         est] + [_estimate(spectra, None, None, bins_per_decade, f) for f in (2.0, 4.0)]
     rng = np.random.default_rng(seed)
@@ -416,7 +419,8 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
     res = ScalingResult(zeta=est["zeta"], z=est["z"], tau=est["tau"], beta=est["beta"],
                         collapse_quality=est["collapse_quality"], zeta_hdc=est["zeta_hdc"],
                         k_window=f"dk in [{est['k_window'][0]:.3g}, {est['k_window'][1]:.3g}]",
-                        t_window=f"t in [{est['t_window'][0]:.4g}, {est['t_window'][1]:.4g}] s",
+                        t_window=(f"t in [{t_first:.4g}, {t_last:.4g}] s (beta: "
+                                  f"[{est['t_window'][0]:.4g}, {est['t_window'][1]:.4g}] s)"),
                         n_runs=int(sum(n_rep)), n_boot=len(boots),
                         extras={"master_level": est["master_level"]})
     for key in ("zeta", "z", "tau", "beta", "zeta_hdc"):
