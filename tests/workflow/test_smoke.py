@@ -106,6 +106,12 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert len(study) == 18
     assert all("domain.width_d=100" in line for line in study if "study~width400" not in line)
     assert sum("fluid.porosity_mapping=hele_shaw" in line for line in study) == 2
+    # the air groups' fits (the sweep's and the studies') use air.t_window, the liquids' not
+    fits = [line for line in lines if "grt scaling" in line]
+    assert len(fits) == 17
+    for line in fits:
+        liquid = "--group liquid" in line
+        assert ("--t-window 0.0 0.1" in line) != liquid, line[:200]
 
 
 def test_the_report_holds_the_figures_and_the_table(smoke):
