@@ -79,6 +79,7 @@ rule exponents:
     resources:
         mem_mb=500,
         runtime=5,
+    retries: 1
     shell:
         "grt table {input} -o {output.csv} > {log} 2>&1"
 
@@ -104,6 +105,7 @@ rule sensitivity:
     resources:
         mem_mb=500,
         runtime=5,
+    retries: 1
     shell:
         "grt table {input} -o {output.csv} --baseline study_base {params.changes} "
         "> {log} 2>&1"
