@@ -118,3 +118,19 @@ def test_one_replicate_is_bootstrapped_over_profile_segments():
     # measured: zeta 0.710 +- 0.024, z 0.974 +- 0.029, beta 0.772 +- 0.023
     for key, truth in (("zeta", 0.75), ("z", 1.0), ("beta", 0.75)):
         assert abs(getattr(r, key) - truth) <= 3 * getattr(r, f"{key}_err"), key
+
+
+def test_the_local_exponent_of_a_power_law_is_its_zeta():
+    """The figure's fourth panel: -(dlnS/dlnk + 1)/2 over 3 bins is zeta exactly for S ~
+    k^-(1+2 zeta), and shows the crossover of a Family-Vicsek spectrum (flat, -1/2, below
+    k_c)."""
+    from granular_rt.plotting.scaling import local_zeta
+
+    dk = np.geomspace(0.01, 1.0, 17)
+    for zeta in (0.5, 0.75):
+        k, z_eff = local_zeta(dk, 3.0 * dk ** -(1 + 2 * zeta))
+        np.testing.assert_allclose(z_eff, zeta, atol=1e-12)
+        assert k.size == dk.size - 2
+    # flat below k_c = 0.1, k^-2.5 above: the local exponent goes from -1/2 to 0.75
+    _, z_eff = local_zeta(dk, 1.0 / (1.0 + (dk / 0.1) ** 2.5))
+    assert abs(z_eff[0] + 0.5) < 0.02 and abs(z_eff[-1] - 0.75) < 0.02
