@@ -40,7 +40,7 @@ def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
         axes[2].loglog(x, c.power[m] / c.d * c.dk[m] ** a, ls, color=colour[c.time], lw=1)
         dk, zeta_eff = local_zeta(c.dk[m], c.power[m])
         axes[3].semilogx(dk, zeta_eff, ls, color=colour[c.time], lw=1)
-    for ax in axes[:2]:
+    for ax in (axes[0], axes[1], axes[3]):
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     axes[0].set_xlabel("k [rad/m]")
     axes[0].set_ylabel("S(k, t) [m]")
