@@ -155,7 +155,8 @@ def cmd_profiles_from_images(args) -> int:
 
     out = profiles_from_images(Path(args.directory), grain_diameter=args.grain_diameter,
                                pixel_size=args.pixel_size, frame_rate=args.frame_rate,
-                               band=args.band, threshold=args.threshold)
+                               band=args.band, threshold=args.threshold,
+                               cell_size=args.cell_size)
     print(write_atomic(out, Path(args.output)))
     return 0
 
@@ -296,6 +297,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--grain-diameter", type=float, required=True, help="d [m]")
     p.add_argument("--pixel-size", type=float, required=True, help="[m]")
     p.add_argument("--frame-rate", type=float, required=True, help="[Hz]")
+    p.add_argument("--cell-size", type=float,
+                   help="average pixels into cells of about this size [m] first (default: "
+                        "the grain diameter, as in the simulations' fields)")
     p.add_argument("-o", "--output", required=True, help="profiles.nc")
     _band_options(p)
     p.set_defaults(func=cmd_profiles_from_images)

@@ -8,6 +8,12 @@ for 16, 1 for floats), is taken as the local density; the frames become a
 centres in metres; t = frame / frame rate) and go through the same front and band as the
 simulations (:func:`granular_rt.analysis.profiles.profiles_from_fields`). The output has the
 schema of profiles.nc.
+
+Before that, blocks of pixels are averaged into cells of about ``cell_size`` (default one
+grain diameter, the simulations' analysis cell; an integer number of pixels per cell, the
+edge pixels that do not fill a cell dropped): a binary image of grains then gives the local
+area fraction, as the simulations' field does, instead of pixel-scale shot noise that would
+add to the profile's variance (and so to sigma(t) and beta).
 """
 
 from __future__ import annotations
@@ -91,14 +97,36 @@ def frames_to_fields(frames: np.ndarray, *, grain_diameter: float, pixel_size: f
         attrs={"grain_diameter": float(grain_diameter), "periodic_x": 0})
 
 
+def bin_frames(frames: np.ndarray, factor: int) -> np.ndarray:
+    """Means over blocks of factor x factor pixels (the edge pixels that fill no block
+    dropped)."""
+    if factor <= 1:
+        return frames
+    n, rows, cols = frames.shape
+    r, c = rows // factor, cols // factor
+    if r < 1 or c < 1:
+        raise AnalysisError(f"frames of {cols} x {rows} pixels hold no cell of {factor} x "
+                            f"{factor} pixels")
+    f = frames[:, :r * factor, :c * factor].reshape(n, r, factor, c, factor)
+    return f.mean(axis=(2, 4))
+
+
 def profiles_from_images(directory: Path, *, grain_diameter: float, pixel_size: float,
                          frame_rate: float, band: float = DEFAULT_BAND,
-                         threshold: float = 0.5) -> xr.Dataset:
+                         threshold: float = 0.5, cell_size: float | None = None
+                         ) -> xr.Dataset:
+    """profiles.nc of an image sequence (module docstring); cell_size [m], default d."""
     frames, names = read_frames(directory)
-    fields = frames_to_fields(frames, grain_diameter=grain_diameter, pixel_size=pixel_size,
-                              frame_rate=frame_rate)
+    cell = grain_diameter if cell_size is None else cell_size
+    if not (np.isfinite(cell) and cell > 0):
+        raise AnalysisError(f"--cell-size {cell:g}: must be a positive number (SI units)")
+    factor = max(1, int(round(cell / pixel_size))) if pixel_size > 0 else 1
+    frames = bin_frames(frames, factor)
+    fields = frames_to_fields(frames, grain_diameter=grain_diameter,
+                              pixel_size=pixel_size * factor, frame_rate=frame_rate)
     out = profiles_from_fields(fields, band=band, threshold=threshold, name=str(directory))
     out.attrs.update({"source": str(directory), "frames": len(names),
                       "pixel_size": float(pixel_size), "frame_rate": float(frame_rate),
+                      "pixels_per_cell": int(factor),
                       "density": "grey value / full scale of the image type"})
     return out
