@@ -63,6 +63,18 @@ def test_sizes_with_the_same_pattern_in_units_of_d_are_invariant():
     assert np.all((spread > 0.35) & (spread < 0.55))
 
 
+def test_runs_whose_records_fall_a_step_apart_share_their_times():
+    """Runs of different d have different time steps: their records at 'the same' time differ
+    by a fraction of a step, and still count as one time."""
+    rng = np.random.default_rng(5)
+    a = spectra_dataset([fingers(rng, 80e-6, 20, times=(0.0, 0.005, 0.01)),
+                         fingers(rng, 80e-6, 20, times=(0.0, 0.005, 0.01))])
+    b = spectra_dataset([fingers(rng, 570e-6, 20, times=(0.0, 0.0050003, 0.0099998)),
+                         fingers(rng, 570e-6, 20, times=(0.0, 0.0050003, 0.0099998))])
+    inv = size_invariance([a, b])
+    assert inv.sizes["time"] == 3
+
+
 def test_spectra_without_a_front_are_refused():
     rng = np.random.default_rng(4)
     ds = fingers(rng, 1e-4, 20).drop_vars("front_height")

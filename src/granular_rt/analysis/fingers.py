@@ -63,11 +63,15 @@ def size_invariance(spectra: list[xr.Dataset], names=None) -> xr.Dataset:
     if not spectra:
         raise AnalysisError("no spectra given")
     names = list(names or [f"spectra #{i + 1}" for i in range(len(spectra))])
+    # records of runs with different time steps fall a fraction of a step apart: times within
+    # a quarter of the smallest record spacing are the same time
+    spacing = min(float(np.min(np.diff(ds["time"].values))) if ds.sizes["time"] > 1
+                  else np.inf for ds in spectra)
+    tol = 0.25 * spacing if np.isfinite(spacing) else 1e-9
     common = spectra[0]["time"].values
     for ds in spectra[1:]:
         t = ds["time"].values
-        common = common[np.isclose(common[:, None], t[None, :], rtol=1e-6,
-                                   atol=1e-9).any(axis=1)]
+        common = common[(np.abs(common[:, None] - t[None, :]) <= tol).any(axis=1)]
     if common.size == 0:
         raise AnalysisError(f"{', '.join(names)} have no time in common")
     rise, lam, d = [], [], []
