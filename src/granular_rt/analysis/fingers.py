@@ -49,8 +49,9 @@ def finger_wavelength(spectra: xr.Dataset) -> xr.DataArray:
 def front_rise(spectra: xr.Dataset, name: str = "spectra") -> xr.DataArray:
     """r(t) = h_f(t) - h_f(t_0) [m], the mean over replicates (module docstring)."""
     if "front_height" not in spectra:
-        raise AnalysisError(f"{name}: no variable front_height (spectra written by grt spectra "
-                            "from profiles.nc files carry it)")
+        raise AnalysisError(f"{name}: no variable front_height (grt spectra writes it from "
+                            "the profiles' front; a file from an older grt spectra lacks it: "
+                            "make it again, in the workflow with snakemake -R spectra)")
     h = spectra["front_height"].values
     return xr.DataArray(h - h[0], coords={"time": spectra["time"]}, dims="time",
                         attrs={"units": "m", "long_name": "front rise above its first height"})
