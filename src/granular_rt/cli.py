@@ -7,10 +7,14 @@ Sub-commands so far:
   grt resume RUN_DIR [-q]                                continue from the last checkpoint
   grt info FILE.nc                                       what a file holds, its provenance
   grt plot snapshots RUN/fields.nc -o FIG.png [--times T ...]   solid-fraction maps
+  grt plot sizes RUN1/fields.nc RUN2/fields.nc ... -o FIG.png [--times T ...]   side by side
   grt profiles RUN/fields.nc -o profiles.nc [--band D] [--threshold S]
   grt profiles-from-images DIR --grain-diameter M --pixel-size M --frame-rate HZ -o P.nc
   grt spectra P1.nc [P2.nc ...] -o spectra.nc             replicates averaged
   grt scaling S1.nc [S2.nc ...] [--group NAME] --table exponents.csv [--figure FIG.png]
+      [--k-window LO HI] [--t-window T0 T1]
+  grt fingers S1.nc [S2.nc ...] -o fingers.nc [--figure FIG.png]   size invariance in d
+  grt table T1.csv [T2.csv ...] -o exponents.csv [--baseline GROUP --change GROUP=TEXT]
 """
 
 from __future__ import annotations
