@@ -34,6 +34,19 @@ def pick_times(available: np.ndarray, wanted, n: int = 4) -> list[int]:
     return out
 
 
+def _extent(ds: xr.Dataset, d: float) -> tuple[float, float, float, float]:
+    """The image extent of a field in grain diameters (cell edges)."""
+    x, y = ds["x"].values / d, ds["y"].values / d
+    dx, dy = x[1] - x[0] if x.size > 1 else 1.0, y[1] - y[0] if y.size > 1 else 1.0
+    return (x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2)
+
+
+def _show(ax, ds: xr.Dataset, k: int, extent) -> None:
+    """Record k's solid fraction, grains white on black."""
+    ax.imshow(np.clip(ds["solid_fraction"].isel(time=k).values, 0.0, 1.0), origin="lower",
+              extent=extent, cmap="gray", vmin=0.0, vmax=1.0, interpolation="nearest")
+
+
 def plot_snapshots(fields: Path, output: Path, times=None, n: int = 4,
                    dpi: int = 150) -> Path:
     """Write the figure to ``output`` (atomically); returns its path."""
@@ -49,19 +62,14 @@ def plot_snapshots(fields: Path, output: Path, times=None, n: int = 4,
         d = float(ds.attrs["grain_diameter"])
         t = ds["time"].values
         idx = pick_times(t, times, n)
-        x = ds["x"].values / d
-        y = ds["y"].values / d
-        dx, dy = x[1] - x[0] if x.size > 1 else 1.0, y[1] - y[0] if y.size > 1 else 1.0
-        extent = (x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2)
+        extent = _extent(ds, d)
         w, h = extent[1] - extent[0], extent[3] - extent[2]
         panel_w = 3.0
         fig, axes = plt.subplots(1, len(idx), figsize=(panel_w * len(idx) + 0.8,
                                                        panel_w * h / w + 1.1),
                                  squeeze=False, constrained_layout=True)
         for ax, k in zip(axes[0], idx, strict=True):
-            sf = ds["solid_fraction"].isel(time=k).values
-            ax.imshow(np.clip(sf, 0.0, 1.0), origin="lower", extent=extent, cmap="gray",
-                      vmin=0.0, vmax=1.0, interpolation="nearest")
+            _show(ax, ds, k, extent)
             ax.set_title(f"t = {1e3 * t[k]:.1f} ms")
             ax.set_xlabel("x [d]")
             mm = ax.secondary_xaxis("top", functions=(lambda v: v * d * 1e3,
@@ -113,14 +121,10 @@ def plot_size_grid(fields: list[Path], output: Path, times=None, dpi: int = 150)
             ds = datasets[i]
             d = float(ds.attrs["grain_diameter"])
             idx = pick_times(ds["time"].values, times)
-            x, y = ds["x"].values / d, ds["y"].values / d
-            dx, dy = x[1] - x[0], y[1] - y[0]
-            extent = (x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2)
+            extent = _extent(ds, d)
             for row, k in enumerate(idx):
                 ax = axes[row][col]
-                ax.imshow(np.clip(ds["solid_fraction"].isel(time=k).values, 0.0, 1.0),
-                          origin="lower", extent=extent, cmap="gray", vmin=0.0, vmax=1.0,
-                          interpolation="nearest")
+                _show(ax, ds, k, extent)
                 if row == 0:
                     ax.set_title(f"d = {d * 1e6:.0f} um")
                 if col == 0:
