@@ -96,6 +96,31 @@ def test_multigrid_matches_a_direct_solve(periodic, shape):
         < 1e-8 * np.linalg.norm(b0)
 
 
+@pytest.mark.parametrize("periodic", [False, True])
+def test_pure_neumann_warm_start_from_the_answer_needs_no_iteration(periodic):
+    """The zero-mean solution returned by a pinned solve is the answer: fed back as the warm
+    start of the same system it must converge at once. (The pinned system's own solution has
+    x[0] = 0; without the gauge shift the warm start left a residual of ~t_mean x0[0] in cell
+    0, several times |b|, and a warm-started solve cost as much as a cold one.)"""
+    rng = np.random.default_rng(7)
+    g = PressureGrid(40, 30, 1.0, 1.0, periodic_x=periodic)
+    t = 10.0 ** rng.uniform(-4, 0, g.face_lo.size)
+    b = rng.normal(size=g.n_cells)
+    b -= b.mean()
+    solver = GeometricMultigrid(g, rtol=1e-8)
+    zero = np.zeros(g.n_cells)
+    x, it_cold, _ = solver.solve(zero, t, b, pin=True)
+    assert it_cold >= 5
+    x_warm, it_warm, rel = solver.solve(zero, t, b, x0=x, pin=True)
+    assert it_warm == 0 and rel <= 1e-8
+    np.testing.assert_allclose(x_warm, x, rtol=0, atol=1e-12 * np.abs(x).max())
+    # a slightly changed right-hand side: far fewer iterations than from zero
+    b2 = b + 1e-3 * rng.normal(size=g.n_cells)
+    b2 -= b2.mean()
+    _, it_near, _ = solver.solve(zero, t, b2, x0=x, pin=True)
+    assert it_near <= it_cold - 3
+
+
 def test_multigrid_reports_non_convergence():
     g = PressureGrid(32, 32, 1.0, 1.0)
     rng = np.random.default_rng(1)

@@ -415,7 +415,16 @@ class GeometricMultigrid:
         lo, hi = self._lo, self._hi
         rhs, x, mx, mb, mr, r, p, q = self._work
         rhs[lo:hi] = b
-        x[lo:hi] = 0.0 if x0 is None else x0
+        if x0 is None:
+            x[lo:hi] = 0.0
+        elif pin:
+            # the pinned system's solution has x[0] = 0 (its rows sum to t_mean x[0] = sum b
+            # = 0): a warm start in the zero-mean gauge would put a residual of t_mean x0[0]
+            # in cell 0, often larger than b itself
+            x[lo:hi] = x0
+            x[lo:hi] -= x[lo]
+        else:
+            x[lo:hi] = x0
         it, rel = _pcg(self.lnx, self.lny, self.loff, self.grid.periodic_x, self._dfull,
                        self._dinv, self._te, self._tn, rhs, x, self.rtol, self.maxiter,
                        self._coarse_inv, self.sweeps, mx, mb, mr, r, p, q)
