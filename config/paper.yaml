@@ -25,8 +25,9 @@ liquids:
   diameter_um: 140
   grain_density: 2500
   fluid_density: 1000
-  # durations scale with the viscosity: the pack permeates at u_D = kappa drho g / mu, and in
-  # the 0.9 mPa s liquid (1.7 d/s) the front starts to rise only after ~0.25 s
+  # durations grow with the viscosity: in the 0.9 mPa s liquid the pack permeates at
+  # u_D = kappa drho g / mu = 1.7 d/s, fingers appear only at ~0.25 s and rain ~60 d into
+  # the gap by 0.37 s (a 100 d probe, docs/reproduction.md), so 1 s covers their crossing
   set_by_viscosity:
     "0.018":
       run.t_end: 0.12
@@ -35,8 +36,8 @@ liquids:
       run.t_end: 0.4
       output.field_interval: 0.01
     "0.9":
-      run.t_end: 3.0
-      output.field_interval: 0.05
+      run.t_end: 1.0
+      output.field_interval: 0.02
       contact.impact_speed: 0.1  # grains stay slow in the viscous liquid (config/paper/)
 # The width study and the sensitivity study (docs/reproduction.md): variants of the 140 um
 # air point, in cells 100 d wide (the width variants test that choice), two seeds each.
