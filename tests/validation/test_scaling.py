@@ -134,3 +134,18 @@ def test_the_local_exponent_of_a_power_law_is_its_zeta():
     # flat below k_c = 0.1, k^-2.5 above: the local exponent goes from -1/2 to 0.75
     _, z_eff = local_zeta(dk, 1.0 / (1.0 + (dk / 0.1) ** 2.5))
     assert abs(z_eff[0] + 0.5) < 0.02 and abs(z_eff[-1] - 0.75) < 0.02
+
+
+def test_time_window_takes_records_a_dem_step_off_their_nominal_time():
+    """Runs record at the DEM step nearest each nominal time (0.10000005 s for 0.1 s): the
+    window [0, 0.1] s must keep that record and drop the next one (0.105 s)."""
+    import xarray as xr
+
+    from granular_rt.analysis.scaling import restrict_times
+
+    t = np.arange(0, 0.1201, 0.005) + 4.7e-8
+    ds = xr.Dataset({"power": (("time", "k"), np.ones((t.size, 3)))},
+                    coords={"time": t, "k": [0.0, 1.0, 2.0]})
+    kept = restrict_times([ds], (0.0, 0.1))[0]["time"].values
+    assert kept.size == 21
+    assert abs(kept[-1] - 0.1) < 1e-6

@@ -381,7 +381,11 @@ def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.D
     out = []
     for ds, name in zip(spectra, names, strict=True):
         t = ds["time"].values
-        keep = (t >= lo - 1e-12) & (t <= hi + 1e-12)
+        # a run records at the DEM step nearest each nominal time, so a record of 0.1 s may
+        # be 0.10000005 s: the window's ends are taken to 1 % of the record spacing
+        spacing = float(np.min(np.diff(t))) if t.size > 1 else 0.0
+        tol = max(0.01 * spacing, 1e-12)
+        keep = (t >= lo - tol) & (t <= hi + tol)
         if keep.sum() < 2:
             raise AnalysisError(f"{name}: fewer than 2 times in the window [{lo:g}, {hi:g}] s "
                                 f"(the file has {t[0]:g} .. {t[-1]:g} s)")
