@@ -63,6 +63,9 @@ def test_surrogate_with_the_papers_exponents_three_sizes_non_periodic(surrogate)
     assert r.tau == pytest.approx(0.01, rel=0.1)  # the crossover normalisation recovers tau
     assert r.n_runs == 18 and r.n_boot == 20
     assert r.zeta_err > 0 and r.z_err > 0 and r.beta_err > 0
+    # the height-difference correlation, fitted for 3 cells <= l <= xi(t) / 4 with
+    # xi = 2 pi / k_c, agrees
+    assert r.zeta_hdc == pytest.approx(0.75, abs=0.08)
 
 
 def test_surrogate_periodic():

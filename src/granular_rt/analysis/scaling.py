@@ -22,7 +22,8 @@ grain diameter d), for example all grain sizes of the air runs. Lengths are meas
    ends at L/8;
    reported with zeta / z for comparison.
 7. zeta again, from the height-difference correlation C(l) = <(rho(x+l) - rho(x))^2> =
-   2 sum S(k) (1 - cos k l) dk, fitted ~ l^(2 zeta) for 3 cells <= l <= xi(t) / 4.
+   2 sum S(k) (1 - cos k l) dk, fitted ~ l^(2 zeta) for 3 cells <= l <= 1 / (4 k_c(t));
+   nan where no time has three such lags (1 / k_c below 12 cells).
 8. Errors: the standard deviation of all estimates over bootstrap resamples of the
    replicates (``n_boot``, default 100), combined in quadrature with a systematic part: half
    the spread of the estimates when the window starts at 2, 3 or 4 k_c (the estimators'
@@ -309,8 +310,11 @@ def _zeta_hdc(spectra, replicates, z, tau):
         for i, t in enumerate(ds["time"].values):
             if t <= 0:
                 continue
-            xi = d * (t / tau) ** (1.0 / z)
-            m = (lags >= 3 * dx) & (lags <= min(xi / 4, length / 8))
+            # lags up to a quarter of 1 / k_c(t) (= xi / (8 pi)): measured on the exact
+            # references, the power law of C(l) holds there (Edwards-Wilkinson 0.50, the
+            # zeta = 0.75 surrogate 0.75), while up to xi / 4 it has bent (0.41, 0.58)
+            inv_kc = d * (t / tau) ** (1.0 / z)
+            m = (lags >= 3 * dx) & (lags <= min(inv_kc / 4, length / 8))
             if m.sum() < 3:
                 continue
             c = 2.0 * (mean[i][None, :] * (1.0 - np.cos(np.outer(lags[m], k)))).sum(axis=1) \
