@@ -33,6 +33,7 @@ analysis:
   t_window: null      # [lo, hi] s: the times the scaling fit uses; null = all
   n_boot: 50          # bootstrap resamples for the errors
   size_times: [0.02, 0.05]  # [s] rows of figures/sizes_air.png (all grain sizes side by side)
+  # reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}  # published values beside ours
 # studies: variants of one point, each a row of tables/sensitivity.* (none here; see
 # config/paper.yaml):
 # studies:

@@ -63,6 +63,7 @@ analysis:
   k_window: null                 # automatic: cells this wide have a scaling range
   n_boot: 100
   size_times: [0.05, 0.1]
+  reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}  # beside ours in tables/exponents.md
 resources:
   simulate: {threads: 1, mem_mb: 4000, runtime: 1440}
   scaling: {mem_mb: 4000, runtime: 60}

@@ -252,7 +252,15 @@ def cmd_table(args) -> int:
         for p in write_sensitivity(Path(args.output), table):
             print(p)
         return 0
-    for p in write_rows(Path(args.output), rows):
+    reference = None
+    if args.reference:
+        from .analysis.table import parse_reference
+
+        try:
+            reference = parse_reference(args.reference)
+        except ValueError as exc:
+            raise FileError(str(exc)) from None
+    for p in write_rows(Path(args.output), rows, reference):
         print(p)
     return 0
 
@@ -337,6 +345,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "from this group's")
     p.add_argument("--change", action="append", metavar="GROUP=TEXT",
                    help="with --baseline: what a group changes (repeatable)")
+    p.add_argument("--reference", metavar="NAME:zeta=V,z=V,beta=V",
+                   help="published values to compare with: a row of them and a column of "
+                        "each group's shift from them in units of its errors (.md, .tex)")
     p.set_defaults(func=cmd_table)
     p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")
     p.add_argument("file", help="FILE.nc")

@@ -121,3 +121,28 @@ def test_table_with_a_baseline_writes_the_shifts(tmp_path, capsys):
     assert main(["table", str(a), "-o", str(out), "--baseline", "study_base", "--change",
                  "oops"]) == 2
     assert "expected GROUP=TEXT" in capsys.readouterr().err
+
+
+def test_table_with_a_reference_sets_the_published_values_beside_ours(tmp_path, capsys):
+    from granular_rt.analysis.table import write_rows
+
+    row = {"group": "air", "zeta": 0.85, "zeta_err": 0.05, "z": 0.8, "z_err": 0.04,
+           "beta": 0.7, "beta_err": float("nan"), "tau": 0.01, "collapse_quality": 1.0,
+           "n_runs": 3, "k_window": "", "t_window": "", "zeta_hdc": 0.7, "zeta_hdc_err": 0.1,
+           "tau_err": 0.001, "zeta_over_z": 0.85 / 0.8, "n_boot": 10}
+    a = tmp_path / "a.csv"
+    write_rows(a, [row])
+    out = tmp_path / "exponents.csv"
+    assert main(["table", str(a), "-o", str(out),
+                 "--reference", "paper:zeta=0.75,z=1,beta=0.75"]) == 0
+    md = out.with_suffix(".md").read_text()
+    assert "| from paper |" in md.splitlines()[0]
+    # (0.85 - 0.75) / 0.05 = +2.0, (0.8 - 1) / 0.04 = -5.0; beta has no error
+    assert "| zeta +2.0 sigma, z -5.0 sigma, beta n/a |" in md
+    assert "| paper | 0.75 | 1 | 0.75 |" in md
+    assert "from paper" in out.with_suffix(".tex").read_text()
+    assert [r["group"] for r in read_table(out)] == ["air"]  # the csv keeps its rows
+    for bad, msg in (("paper", "expected NAME:zeta=V"), ("paper:q=1", "'q=1' is not one of"),
+                     ("paper:zeta=x", "'x' is not a number")):
+        assert main(["table", str(a), "-o", str(out), "--reference", bad]) == 2
+        assert msg in capsys.readouterr().err

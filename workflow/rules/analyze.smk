@@ -73,6 +73,12 @@ rule exponents:
         tex=f"{OUT}/tables/exponents.tex",
     log:
         f"{OUT}/logs/exponents.log",
+    params:
+        reference=(lambda wc: "--reference '{}:{}'".format(
+            AN["reference"]["name"], ",".join(f"{k}={AN['reference'][k]}"
+                                              for k in ("zeta", "z", "beta")
+                                              if k in AN["reference"]))
+            if AN.get("reference") else ""),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -81,7 +87,7 @@ rule exponents:
         runtime=5,
     retries: 1
     shell:
-        "grt table {input} -o {output.csv} > {log} 2>&1"
+        "grt table {input} -o {output.csv} {params.reference} > {log} 2>&1"
 
 
 # the studies: each variant's exponents beside the point's own, and the shifts

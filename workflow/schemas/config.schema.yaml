@@ -76,6 +76,17 @@ properties:
           - {type: "null"}
           - {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
       n_boot: {type: integer, minimum: 0, default: 100}
+      reference:
+        type: object
+        additionalProperties: false
+        required: [name]
+        description: published exponents to set beside ours in tables/exponents.md (a row
+          of them, and each group's shift from them in units of its errors)
+        properties:
+          name: {type: string, pattern: "^[^:,]+$"}
+          zeta: {type: number}
+          z: {type: number}
+          beta: {type: number}
       size_times:
         type: array
         items: {type: number, minimum: 0}

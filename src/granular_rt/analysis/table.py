@@ -11,7 +11,8 @@ from pathlib import Path
 
 from .scaling import ScalingResult
 
-__all__ = ["COLUMNS", "result_row", "write_table", "write_rows", "read_table"]
+__all__ = ["COLUMNS", "result_row", "write_table", "write_rows", "read_table", "parse_reference",
+           "reference_shift"]
 
 COLUMNS = ["group", "zeta", "zeta_err", "z", "z_err", "beta", "beta_err", "tau",
            "collapse_quality", "n_runs", "k_window", "t_window",
@@ -58,8 +59,46 @@ def write_table(path: Path, row: dict) -> list[Path]:
     return write_rows(path, rows + [row])
 
 
-def write_rows(path: Path, rows: list[dict]) -> list[Path]:
-    """Write the table of these rows (one per group) as .csv, .md and .tex."""
+def reference_shift(row: dict, reference: dict) -> str:
+    """How far a row's zeta, z and beta lie from reference values, in units of the row's
+    errors ("zeta +1.2 sigma, z -3.0 sigma, beta +0.4 sigma"; "n/a" where an error is missing)."""
+    parts = []
+    for key in ("zeta", "z", "beta"):
+        if key not in reference:
+            continue
+        v = float(row[key])
+        e = float(row.get(f"{key}_err", "nan") or "nan")
+        shift = (v - float(reference[key])) / e if math.isfinite(e) and e > 0 else math.nan
+        parts.append(f"{key} {shift:+.1f} sigma" if math.isfinite(shift) else f"{key} n/a")
+    return ", ".join(parts)
+
+
+def parse_reference(text: str) -> dict:
+    """``NAME:zeta=0.75,z=1,beta=0.75`` -> {"name": NAME, "zeta": 0.75, ...}."""
+    name, sep, values = text.partition(":")
+    out: dict = {"name": name.strip()}
+    if not sep or not out["name"]:
+        raise ValueError(f"--reference {text!r}: expected NAME:zeta=V,z=V,beta=V")
+    for item in values.split(","):
+        key, eq, v = item.partition("=")
+        key = key.strip()
+        if not eq or key not in ("zeta", "z", "beta"):
+            raise ValueError(f"--reference {text!r}: {item!r} is not one of zeta=V, z=V, "
+                             f"beta=V")
+        try:
+            out[key] = float(v)
+        except ValueError:
+            raise ValueError(f"--reference {text!r}: {v!r} is not a number") from None
+    if len(out) == 1:
+        raise ValueError(f"--reference {text!r}: give at least one of zeta, z, beta")
+    return out
+
+
+def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> list[Path]:
+    """Write the table of these rows (one per group) as .csv, .md and .tex. ``reference``
+    ({"name": ..., "zeta": ..., "z": ..., "beta": ...}, e.g. the paper's values) adds a row
+    with them and, in .md and .tex, a column with each group's shift from them in units of
+    its errors (the .csv keeps its columns)."""
     path = Path(path)
     if path.suffix != ".csv":
         raise ValueError(f"--table {path}: must end in .csv (the .md and .tex go beside it)")
@@ -72,22 +111,34 @@ def write_rows(path: Path, rows: list[dict]) -> list[Path]:
     for r in rows:
         w.writerow({k: r.get(k, "") for k in COLUMNS})
     _atomic(path, buf.getvalue())
+    ref = reference or {}
+    ref_head = f" from {ref['name']} |" if ref else ""
     md = ["| group | zeta | z | beta | zeta / z | tau [s] | collapse quality | runs | k window "
-          "| t window |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    tex = [r"\begin{tabular}{lccccccc}", r"\hline",
-           r"group & $\zeta$ & $z$ & $\beta$ & $\zeta/z$ & $\tau$ [s] & quality & runs \\",
+          "| t window |" + ref_head,
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if ref
+                                                                          else "")]
+    tex = [r"\begin{tabular}{lccccccc" + ("l" if ref else "") + "}", r"\hline",
+           r"group & $\zeta$ & $z$ & $\beta$ & $\zeta/z$ & $\tau$ [s] & quality & runs"
+           + (f" & from {ref['name']}" if ref else "") + r" \\",
            r"\hline"]
     for r in rows:
+        shift = reference_shift(r, ref) if ref else ""
         md.append(f"| {r['group']} | {_pm(r, 'zeta')} | {_pm(r, 'z')} | {_pm(r, 'beta')} | "
                   f"{float(r['zeta_over_z']):.3f} | {float(r['tau']):.4g} | "
                   f"{float(r['collapse_quality']):.3g} | {r['n_runs']} | {r['k_window']} | "
-                  f"{r['t_window']} |")
+                  f"{r['t_window']} |" + (f" {shift} |" if ref else ""))
         pm = {k: _pm(r, k).replace("+-", r"\pm") for k in ("zeta", "z", "beta")}
         name = r["group"].replace("_", "\\_")
         tex.append(f"{name} & ${pm['zeta']}$ & ${pm['z']}$ & "
                    f"${pm['beta']}$ & {float(r['zeta_over_z']):.3f} & "
                    f"{float(r['tau']):.3g} & {float(r['collapse_quality']):.3g} & "
-                   f"{r['n_runs']} \\\\")
+                   f"{r['n_runs']}" + (f" & {shift}" if ref else "") + " \\\\")
+    if ref:
+        vals = {k: (f"{ref[k]:g}" if k in ref else "") for k in ("zeta", "z", "beta")}
+        md.append(f"| {ref['name']} | {vals['zeta']} | {vals['z']} | {vals['beta']} | | | | "
+                  f"| | | |")
+        tex.append(f"{ref['name']} & {vals['zeta']} & {vals['z']} & {vals['beta']} & & & & "
+                   f"& \\\\")
     tex += [r"\hline", r"\end{tabular}"]
     _atomic(path.with_suffix(".md"), "\n".join(md) + "\n")
     _atomic(path.with_suffix(".tex"), "\n".join(tex) + "\n")
