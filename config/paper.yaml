@@ -57,6 +57,8 @@ studies:
     stiff: {contact.overlap_target: 0.002}     # k_n from a 0.2 % d overlap (default 0.5 %)
     friction03: {contact.friction: 0.3}
     poly02: {grains.polydispersity: 0.2}
+    # no side walls: does the pack then stay up past 0.12 s (docs/reproduction.md)?
+    periodic: {domain.periodic_x: true, run.t_end: 0.25}
 analysis:
   band_d: 10
   threshold: 0.5
