@@ -59,10 +59,19 @@ studies:
     poly02: {grains.polydispersity: 0.2}
     # no side walls: does the pack then stay up past 0.12 s (docs/reproduction.md)?
     periodic: {domain.periodic_x: true, run.t_end: 0.25}
+    # the fit window (re-analyses of the base's runs): into the finger-scale peak, into the
+    # grain-scale floor, and only the times once the fingers have formed
+    kwin02: {analysis.k_window: [0.2, 1.05]}
+    kwin15: {analysis.k_window: [0.3, 1.5]}
+    tlate: {analysis.t_window: [0.03, 0.1]}
 analysis:
   band_d: 10
   threshold: 0.5
-  k_window: null                 # automatic: cells this wide have a scaling range
+  # the zeta fit window in d k: from above the spectral peak at the finger scale (d k 0.1-0.4
+  # over 0.03-0.1 s) to the cut at wavelengths of 6 analysis cells (d k = 1.05), the one
+  # window of half a decade there is; the automatic one (from 3 k_c) finds none in these
+  # cells (docs/reproduction.md), and the studies kwin02, kwin15 move it
+  k_window: [0.3, 1.05]
   n_boot: 100
   size_times: [0.05, 0.1]
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}  # beside ours in tables/exponents.md

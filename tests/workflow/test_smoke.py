@@ -37,6 +37,9 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
 @pytest.mark.parametrize("override, message", [
     ("air: {diameters_um: [600]}", "600 is greater than the maximum of 570"),
     ("colour: blue", "Additional properties are not allowed ('colour' was unexpected)"),
+    ("studies: {point: {fluid: air, diameter_um: 140}, variants: {nb: {analysis.n_boot: 5}}}",
+     "studies.variants.nb: analysis.n_boot cannot differ between variants (allowed: "
+     "analysis.band_d, analysis.threshold, analysis.k_window, analysis.t_window)"),
 ])
 def test_a_bad_config_stops_before_any_job(override, message, tmp_path):
     bad = tmp_path / "bad.yaml"
@@ -93,25 +96,33 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     import re
 
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", text, flags=re.M))
-    assert counts["simulate"] == "39"  # 21 of the sweep, 18 of the studies (2 reuse the sweep's)
-    assert counts["scaling"] == "17"  # 5 groups, the study's base and 11 variants
+    assert counts["simulate"] == "41"  # 21 of the sweep, 20 of the studies (2 reuse the sweep's)
+    assert counts["scaling"] == "21"  # 5 groups, the study's base and 15 variants
     lines = text.splitlines()
     air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
     liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]
-    assert air and all("--set run.t_end=0.12" in line for line in air)
+    assert air and all("--set run.t_end=0.12" in line for line in air
+                       if "study~periodic" not in line)
     assert liq and all("--set contact.impact_speed=0.1" in line for line in liq)
     sweep = [line for line in air + liq if "study~" not in line]
     study = [line for line in air if "study~" in line]
     assert len(sweep) == 12 + 3 and all("domain.width_d=200" in line for line in sweep)
-    assert len(study) == 18
+    assert len(study) == 20
     assert all("domain.width_d=100" in line for line in study if "study~width400" not in line)
     assert sum("fluid.porosity_mapping=hele_shaw" in line for line in study) == 2
-    # the air groups' fits (the sweep's and the studies') use air.t_window, the liquids' not
-    fits = [line for line in lines if "grt scaling" in line]
-    assert len(fits) == 17
-    for line in fits:
-        liquid = "--group liquid" in line
-        assert ("--t-window 0.0 0.1" in line) != liquid, line[:200]
+    assert sum("domain.periodic_x=True" in line and "run.t_end=0.25" in line
+               for line in study) == 2
+    # the air groups' fits (the sweep's and the studies') use air.t_window, the liquids' not,
+    # and analysis-only variants their own window
+    fits = {line.split("--group ")[1].split()[0]: line for line in lines
+            if "grt scaling" in line}
+    assert len(fits) == 21
+    for group, line in fits.items():
+        t_window = "0.03 0.1" if group == "study_tlate" else "0.0 0.1"
+        assert (f"--t-window {t_window} " in line) != group.startswith("liquid"), line[:300]
+        k_window = {"study_kwin02": "0.2 1.05", "study_kwin15": "0.3 1.5"}.get(group,
+                                                                             "0.3 1.05")
+        assert f"--k-window {k_window} " in line, (group, line[:300])
 
 
 def test_the_report_holds_the_figures_and_the_table(smoke):

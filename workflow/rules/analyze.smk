@@ -47,8 +47,7 @@ rule scaling:
     log:
         f"{OUT}/logs/scaling/{{group}}.log",
     params:
-        window=("--k-window " + " ".join(str(v) for v in AN["k_window"])
-                if AN.get("k_window") else ""),
+        window=lambda wc: group_k_window(wc.group),
         n_boot=AN.get("n_boot", 100),
         t_window=lambda wc: group_t_window(wc.group),
     conda:

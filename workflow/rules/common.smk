@@ -39,6 +39,12 @@ VARIANTS = dict(STUDY.get("variants", {}) or {})
 STUDY_SET = STUDY.get("set", {}) or {}
 if STUDY_SET:
     VARIANTS = {"base": {}, **VARIANTS}
+VARIANT_ANALYSIS_KEYS = ("band_d", "threshold", "k_window", "t_window")
+for _v, _keys in VARIANTS.items():
+    for _k in _keys:
+        if _k.startswith("analysis.") and _k[9:] not in VARIANT_ANALYSIS_KEYS:
+            raise ValueError(f"studies.variants.{_v}: {_k} cannot differ between variants "
+                             f"(allowed: {', '.join('analysis.' + k for k in VARIANT_ANALYSIS_KEYS)})")
 
 
 def _point_name(spec):
@@ -187,11 +193,27 @@ for _r in RUNS:
 SIMULATED = [r for r in RUNS if r not in ALIAS]
 
 
+def group_variant_value(group, key):
+    """A study group's own analysis.<key> (None: not set by its variant)."""
+    if group.startswith("study_"):
+        return VARIANTS.get(group[6:], {}).get(f"analysis.{key}")
+    return None
+
+
 def group_t_window(group):
-    """--t-window of a group's scaling fit: its fluid's t_window, else analysis.t_window."""
+    """--t-window of a group's scaling fit: its variant's analysis.t_window, else its fluid's
+    t_window, else analysis.t_window."""
     if group.startswith("study_"):
         fluid = "air" if STUDY["point"]["fluid"] == "air" else "liquids"
     else:
         fluid = "liquids" if group.startswith("liquid") else "air"
-    window = (config.get(fluid, {}) or {}).get("t_window") or AN.get("t_window")
+    window = (group_variant_value(group, "t_window")
+              or (config.get(fluid, {}) or {}).get("t_window") or AN.get("t_window"))
     return ("--t-window " + " ".join(str(v) for v in window)) if window else ""
+
+
+def group_k_window(group):
+    """--k-window of a group's scaling fit: its variant's analysis.k_window, else the sweep's
+    (none: automatic)."""
+    window = group_variant_value(group, "k_window") or AN.get("k_window")
+    return ("--k-window " + " ".join(str(v) for v in window)) if window else ""

@@ -123,10 +123,11 @@ properties:
       variants:
         type: object
         description: NAME (letters and digits) -> section.key -> value overrides; keys
-          analysis.band_d and analysis.threshold change the analysis only
+          analysis.band_d, analysis.threshold (profiles), analysis.k_window and
+          analysis.t_window (the scaling fit) change the analysis only
         propertyNames: {pattern: "^[A-Za-z0-9]+$", not: {const: base}}
         additionalProperties:
           type: object
           minProperties: 1
           propertyNames:
-            pattern: "^(analysis\\.(band_d|threshold)|[a-z_]+\\.[a-z_0-9]+)$"
+            pattern: "^(analysis\\.(band_d|threshold|k_window|t_window)|[a-z_]+\\.[a-z_0-9]+)$"
