@@ -57,7 +57,9 @@ studies:
     stiff: {contact.overlap_target: 0.002}     # k_n from a 0.2 % d overlap (default 0.5 %)
     friction03: {contact.friction: 0.3}
     poly02: {grains.polydispersity: 0.2}
-    # no side walls: does the pack then stay up past 0.12 s (docs/reproduction.md)?
+    # past 0.12 s: with side walls the pack slides down them as a plug and collapses
+    # (docs/reproduction.md); without them (periodic in x), does it stay up?
+    long: {run.t_end: 0.25}
     periodic: {domain.periodic_x: true, run.t_end: 0.25}
     # the fit window (re-analyses of the base's runs): into the finger-scale peak, into the
     # grain-scale floor, and only the times once the fingers have formed

@@ -96,18 +96,18 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     import re
 
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", text, flags=re.M))
-    assert counts["simulate"] == "41"  # 21 of the sweep, 20 of the studies (2 reuse the sweep's)
-    assert counts["scaling"] == "21"  # 5 groups, the study's base and 15 variants
+    assert counts["simulate"] == "43"  # 21 of the sweep, 22 of the studies (2 reuse the sweep's)
+    assert counts["scaling"] == "22"  # 5 groups, the study's base and 16 variants
     lines = text.splitlines()
     air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
     liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]
     assert air and all("--set run.t_end=0.12" in line for line in air
-                       if "study~periodic" not in line)
+                       if "study~periodic" not in line and "study~long" not in line)
     assert liq and all("--set contact.impact_speed=0.1" in line for line in liq)
     sweep = [line for line in air + liq if "study~" not in line]
     study = [line for line in air if "study~" in line]
     assert len(sweep) == 12 + 3 and all("domain.width_d=200" in line for line in sweep)
-    assert len(study) == 20
+    assert len(study) == 22
     assert all("domain.width_d=100" in line for line in study if "study~width400" not in line)
     assert sum("fluid.porosity_mapping=hele_shaw" in line for line in study) == 2
     assert sum("domain.periodic_x=True" in line and "run.t_end=0.25" in line
@@ -116,7 +116,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     # and analysis-only variants their own window
     fits = {line.split("--group ")[1].split()[0]: line for line in lines
             if "grt scaling" in line}
-    assert len(fits) == 21
+    assert len(fits) == 22
     for group, line in fits.items():
         t_window = "0.03 0.1" if group == "study_tlate" else "0.0 0.1"
         assert (f"--t-window {t_window} " in line) != group.startswith("liquid"), line[:300]
