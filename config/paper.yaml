@@ -12,6 +12,9 @@ set:
   domain.height_d: 245
   domain.pack_height_d: 125
   output.field_interval: 0.005
+  # the grain-travel bound of the coupling was 0.02 d when this sweep began (the default is
+  # now 0.05 d, docs/fluid.md): all its runs keep 0.02 d
+  numerics.coupling_max_travel: 0.02
 seeds: 3
 air:
   diameters_um: [80, 140, 210, 570]

@@ -144,7 +144,7 @@ class Numerics:
     coupling_interval: int | None = param(None, "1", "DEM steps per fluid solve (null: "
                                           "chosen from the grains' speed and drag time)",
                                           ge=1, le=100000, optional=True)
-    coupling_max_travel: float = param(0.02, "d", "automatic coupling interval: largest "
+    coupling_max_travel: float = param(0.05, "d", "automatic coupling interval: largest "
                                        "grain travel between fluid solves", gt=0.0, le=0.5)
     coupling_max_force_change: float = param(0.01, "1", "automatic coupling interval: "
                                              "largest change of the seepage force between "

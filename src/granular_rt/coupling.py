@@ -136,7 +136,7 @@ class FluidCoupling:
     """
 
     def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
-                 interval: int | None = None, max_travel: float = 0.02,
+                 interval: int | None = None, max_travel: float = 0.05,
                  max_force_change: float = 0.01, max_interval: int = 200,
                  rtol: float = 1e-8):
         box = dem.box

@@ -196,7 +196,9 @@ def test_automatic_interval_is_reported_and_bounded():
     coupling.max_force_change = 1e9  # (not the force change)
     coupling.solve(dem.dt)
     assert coupling.interval_reason == "grain travel"
-    assert coupling.interval * dem.dt * 0.5 <= 0.02 * 1e-4 * (1 + 1e-12)
+    # the fastest grain (0.5 m/s) travels at most max_travel d (d = 1e-4 m) between solves
+    assert coupling.max_travel == 0.05  # the default
+    assert coupling.interval == int(0.05 * 1e-4 / (0.5 * dem.dt))
     coupling.max_force_change = 0.01
     # a steady force field lets the interval double, a changing one shrinks it
     dem.vel[:] = 0.0
