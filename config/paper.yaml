@@ -23,6 +23,9 @@ air:
     run.t_end: 0.12              # (the paper analyses t <= 0.23 s; docs/reproduction.md)
   t_window: [0.0, 0.1]           # the scaling fit's times: the front exists until the pack
                                  # slides down the side walls, ~0.11 s
+  # a second air group without 570 um, whose pack falls as a slab instead of fingering in
+  # our model (docs/reproduction.md): the group air_fingering
+  subgroups: {fingering: [80, 140, 210]}
 liquids:
   viscosities_mPa_s: [0.018, 0.073, 0.9]
   diameter_um: 140

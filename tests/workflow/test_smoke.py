@@ -37,6 +37,8 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
 @pytest.mark.parametrize("override, message", [
     ("air: {diameters_um: [600]}", "600 is greater than the maximum of 570"),
     ("colour: blue", "Additional properties are not allowed ('colour' was unexpected)"),
+    ("air: {diameters_um: [80, 140], subgroups: {x: [210]}}",
+     "air.subgroups.x: [210] um are not among air.diameters_um [80, 140]"),
     ("studies: {point: {fluid: air, diameter_um: 140}, variants: {nb: {analysis.n_boot: 5}}}",
      "studies.variants.nb: analysis.n_boot cannot differ between variants (allowed: "
      "analysis.band_d, analysis.threshold, analysis.k_window, analysis.t_window)"),
@@ -97,7 +99,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
 
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", text, flags=re.M))
     assert counts["simulate"] == "43"  # 21 of the sweep, 22 of the studies (2 reuse the sweep's)
-    assert counts["scaling"] == "22"  # 5 groups, the study's base and 16 variants
+    assert counts["scaling"] == "23"  # 6 groups, the study's base and 16 variants
     lines = text.splitlines()
     air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
     liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]
@@ -116,7 +118,10 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     # and analysis-only variants their own window
     fits = {line.split("--group ")[1].split()[0]: line for line in lines
             if "grt scaling" in line}
-    assert len(fits) == 22
+    assert len(fits) == 23
+    sizes = {int(p.split("diameter~")[1].split("_")[0].split(".")[0])
+             for p in fits["air_fingering"].split("grt scaling ")[1].split(" --group")[0].split()}
+    assert sizes == {80, 140, 210}  # air.subgroups
     for group, line in fits.items():
         t_window = "0.03 0.1" if group == "study_tlate" else "0.0 0.1"
         assert (f"--t-window {t_window} " in line) != group.startswith("liquid"), line[:300]

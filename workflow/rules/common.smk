@@ -111,6 +111,13 @@ GROUPS = {}
 air = [p for p in POINTS if p.startswith("fluid~air")]
 if air:
     GROUPS["air"] = air
+for _name, _sizes in (config["air"].get("subgroups", {}) or {}).items():
+    _missing = sorted(set(_sizes) - set(config["air"]["diameters_um"]))
+    if _missing:
+        raise ValueError(f"air.subgroups.{_name}: {_missing} um are not among "
+                         f"air.diameters_um {config['air']['diameters_um']}")
+    GROUPS[f"air_{_name}"] = [p for p in air
+                              if int(p.split("diameter~")[1]) in set(_sizes)]
 liquid = [p for p in POINTS if p.startswith("fluid~liquid")]
 for p in liquid:
     mu = p.split("viscosity~")[1].split("_")[0]

@@ -36,6 +36,15 @@ properties:
         items: {type: number, minimum: 0}
         minItems: 2
         maxItems: 2
+      subgroups:
+        type: object
+        description: NAME -> diameters [um], each a further group air_NAME of the scaling
+          fit and the table (a subset of diameters_um)
+        propertyNames: {pattern: "^[A-Za-z0-9]+$"}
+        additionalProperties:
+          type: array
+          items: {type: integer}
+          minItems: 1
   liquids:
     type: object
     additionalProperties: false
