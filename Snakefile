@@ -24,3 +24,5 @@ rule all:
         expand("{out}/figures/sizes_{group}.png", out=OUT, group=SIZE_GROUPS),
         expand("{out}/tables/sensitivity.{ext}", out=OUT, ext=["csv", "md", "tex"])
         if STUDY_GROUPS else [],
+        expand("{out}/tables/windows_{group}.md", out=OUT,
+               group=WINDOW_SCAN.get("groups", [])),

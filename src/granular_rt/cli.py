@@ -13,8 +13,11 @@ Sub-commands so far:
   grt spectra P1.nc [P2.nc ...] -o spectra.nc             replicates averaged
   grt scaling S1.nc [S2.nc ...] [--group NAME] --table exponents.csv [--figure FIG.png]
       [--k-window LO HI] [--t-window T0 T1]
+  grt windows S1.nc [S2.nc ...] --table windows.csv --k-window LO HI [--k-window ...]
+      [--t-window T0 T1 ...]                             exponents per fit window
   grt fingers S1.nc [S2.nc ...] -o fingers.nc [--figure FIG.png]   size invariance in d
   grt table T1.csv [T2.csv ...] -o exponents.csv [--baseline GROUP --change GROUP=TEXT]
+      [--reference NAME:zeta=V,z=V,beta=V]
 """
 
 from __future__ import annotations
@@ -201,6 +204,38 @@ def cmd_scaling(args) -> int:
     return 0
 
 
+def cmd_windows(args) -> int:
+    """One table row per (k window, t window): how the exponents move with the fit window."""
+    from .analysis.scaling import ScalingResult, fit_group, restrict_times
+    from .analysis.spectra import AnalysisError
+    from .analysis.table import result_row, write_rows
+    from .io import open_input
+
+    names = [str(p) for p in args.spectra]
+    spectra = [open_input(Path(p), "a spectra.nc") for p in args.spectra]
+    group = args.group or Path(args.spectra[0]).stem
+    rows = []
+    for k_window in args.k_window:
+        for t_window in args.t_window or [None]:
+            label = (f"{group} dk {k_window[0]:g}-{k_window[1]:g}"
+                     + (f" t {t_window[0]:g}-{t_window[1]:g} s" if t_window else ""))
+            try:
+                res = fit_group(restrict_times(spectra, t_window, names=names), names=names,
+                                n_boot=args.n_boot, k_window=tuple(k_window))
+            except AnalysisError as exc:  # a window with no fit is a result too
+                nan = float("nan")
+                res = ScalingResult(zeta=nan, z=nan, tau=nan, beta=nan, collapse_quality=nan,
+                                    zeta_hdc=nan, k_window=f"dk in {list(k_window)}",
+                                    t_window=f"no fit: {exc}")
+            rows.append(result_row(label, res))
+            print(f"{label}: zeta = {res.zeta:.3f} +- {res.zeta_err:.3f}, z = {res.z:.3f} +- "
+                  f"{res.z_err:.3f}, beta = {res.beta:.3f} +- {res.beta_err:.3f}, quality "
+                  f"{res.collapse_quality:.3g}", file=sys.stderr)
+    for p in write_rows(Path(args.table), rows):
+        print(p)
+    return 0
+
+
 def cmd_fingers(args) -> int:
     from .analysis.fingers import invariance_spread, size_invariance
     from .io import open_input, write_atomic
@@ -330,6 +365,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="use the times T_LO <= t <= T_HI [s] only (default: all)")
     p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
     p.set_defaults(func=cmd_scaling)
+    p = sub.add_parser("windows", help="Family-Vicsek exponents of a group over several fit "
+                       "windows (one table row each)")
+    p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
+    p.add_argument("--group", help="the group's name (default: first file)")
+    p.add_argument("--table", required=True, help="windows.csv (.md and .tex beside it)")
+    p.add_argument("--k-window", type=float, nargs=2, action="append", required=True,
+                   metavar=("DK_LO", "DK_HI"), help="a zeta fit window in d k (repeatable)")
+    p.add_argument("--t-window", type=float, nargs=2, action="append",
+                   metavar=("T_LO", "T_HI"), help="a time window [s] (repeatable; default: "
+                   "all times)")
+    p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
+    p.set_defaults(func=cmd_windows)
     p = sub.add_parser("fingers", help="front rise and finger wavelength in units of d, per "
                        "grain size (size invariance)")
     p.add_argument("spectra", nargs="+", help="spectra.nc files, one per grain size")

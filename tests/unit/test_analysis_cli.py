@@ -146,3 +146,29 @@ def test_table_with_a_reference_sets_the_published_values_beside_ours(tmp_path, 
                      ("paper:zeta=x", "'x' is not a number")):
         assert main(["table", str(a), "-o", str(out), "--reference", bad]) == 2
         assert msg in capsys.readouterr().err
+
+
+def test_windows_gives_a_row_per_fit_window_and_says_which_have_no_fit(spectra_files,
+                                                                       tmp_path):
+    table = tmp_path / "windows.csv"
+    assert main(["windows", *map(str, spectra_files), "--group", "fv", "--table", str(table),
+                 "--k-window", "0.3", "3.0", "--k-window", "0.5", "1.0",
+                 "--t-window", "0.02", "1.0", "--t-window", "0.03", "0.6",
+                 "--n-boot", "0"]) == 0
+    rows = {r["group"]: r for r in read_table(table)}
+    assert sorted(rows) == ["fv dk 0.3-3 t 0.02-1 s", "fv dk 0.3-3 t 0.03-0.6 s",
+                            "fv dk 0.5-1 t 0.02-1 s", "fv dk 0.5-1 t 0.03-0.6 s"]
+    # the same exponents as grt scaling with that window (the surrogate: 0.75 and 1)
+    one = tmp_path / "one.csv"
+    assert main(["scaling", *map(str, spectra_files), "--group", "x", "--table", str(one),
+                 "--k-window", "0.3", "3.0", "--t-window", "0.03", "0.6",
+                 "--n-boot", "0"]) == 0
+    ref = read_table(one)[0]
+    for key in ("zeta", "z", "beta"):
+        assert float(rows["fv dk 0.3-3 t 0.03-0.6 s"][key]) == pytest.approx(float(ref[key]),
+                                                                             rel=1e-9)
+    assert float(ref["zeta"]) == pytest.approx(0.75, abs=0.08)
+    # a window of less than half a decade has no fit, and the row says why
+    bad = rows["fv dk 0.5-1 t 0.02-1 s"]
+    assert bad["zeta"] == "nan"
+    assert "no fit: the zeta window d k in [0.5, 1] spans 0.30 decades" in bad["t_window"]

@@ -37,6 +37,8 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
 @pytest.mark.parametrize("override, message", [
     ("air: {diameters_um: [600]}", "600 is greater than the maximum of 570"),
     ("colour: blue", "Additional properties are not allowed ('colour' was unexpected)"),
+    ("analysis: {window_scan: {groups: [water], k_windows: [[0.3, 1]]}}",
+     "analysis.window_scan.groups: 'water' is not a group"),
     ("air: {diameters_um: [80, 140], subgroups: {x: [210]}}",
      "air.subgroups.x: [210] um are not among air.diameters_um [80, 140]"),
     ("studies: {point: {fluid: air, diameter_um: 140}, variants: {nb: {analysis.n_boot: 5}}}",
@@ -100,6 +102,10 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", text, flags=re.M))
     assert counts["simulate"] == "43"  # 21 of the sweep, 22 of the studies (2 reuse the sweep's)
     assert counts["scaling"] == "23"  # 6 groups, the study's base and 16 variants
+    assert counts["windows"] == "2"  # analysis.window_scan: air_fingering and air
+    scan = [line for line in text.splitlines() if "grt windows" in line]
+    assert all(line.count("--k-window") == 3 and line.count("--t-window") == 5
+               for line in scan)
     lines = text.splitlines()
     air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
     liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]

@@ -63,6 +63,33 @@ rule scaling:
         "> {log} 2>&1"
 
 
+# the exponents of a group over several fit windows (analysis.window_scan)
+rule windows:
+    input:
+        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
+    output:
+        csv=report(f"{OUT}/tables/windows_{{group}}.csv", category="exponents"),
+        md=f"{OUT}/tables/windows_{{group}}.md",
+        tex=f"{OUT}/tables/windows_{{group}}.tex",
+    log:
+        f"{OUT}/logs/windows/{{group}}.log",
+    params:
+        windows=lambda wc: " ".join(
+            [f"--k-window {lo} {hi}" for lo, hi in WINDOW_SCAN["k_windows"]]
+            + [f"--t-window {lo} {hi}" for lo, hi in WINDOW_SCAN.get("t_windows", [])]),
+        n_boot=AN.get("n_boot", 100),
+    conda:
+        "../envs/granular-rt.yaml"
+    threads: 1
+    resources:
+        mem_mb=res("scaling", "mem_mb", 2000),
+        runtime=res("scaling", "runtime", 30),
+    retries: 1
+    shell:
+        "grt windows {input} --group {wildcards.group} --table {output.csv} "
+        "--n-boot {params.n_boot} {params.windows} > {log} 2>&1"
+
+
 rule exponents:
     input:
         expand(f"{OUT}/scaling/{{group}}.csv", group=GROUPS),

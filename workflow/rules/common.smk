@@ -135,6 +135,12 @@ if STUDY:
     for _v in VARIANTS:
         STUDY_GROUPS[f"study_{_v}"] = [f"study~{_v}_{STUDY_BASE}"]
 ALL_GROUPS = {**GROUPS, **STUDY_GROUPS}
+# analysis.window_scan: the exponents of some groups over several fit windows
+WINDOW_SCAN = AN.get("window_scan") or {}
+for _g in WINDOW_SCAN.get("groups", []):
+    if _g not in ALL_GROUPS:
+        raise ValueError(f"analysis.window_scan.groups: {_g!r} is not a group (the groups: "
+                         f"{', '.join(sorted(ALL_GROUPS))})")
 
 
 wildcard_constraints:

@@ -85,6 +85,22 @@ properties:
           - {type: "null"}
           - {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
       n_boot: {type: integer, minimum: 0, default: 100}
+      window_scan:
+        type: object
+        additionalProperties: false
+        required: [groups, k_windows]
+        description: tables/windows_GROUP.*, the exponents of these groups for every
+          combination of a zeta window (d k) and a time window [s]
+        properties:
+          groups: {type: array, items: {type: string}, minItems: 1}
+          k_windows:
+            type: array
+            minItems: 1
+            items: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2,
+                    maxItems: 2}
+          t_windows:
+            type: array
+            items: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
       reference:
         type: object
         additionalProperties: false

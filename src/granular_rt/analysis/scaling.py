@@ -358,6 +358,10 @@ def _estimate(spectra, replicates=None, k_window=None, bins_per_decade=8, low_fa
         lo_used, hi_used = min(lo_used, lo), max(hi_used, hi)
         groups.append((np.log(c.dk[m]), np.log(c.power[m]), 1.0 / c.rel_err[m] ** 2))
     if not groups:
+        if k_window is not None:
+            raise AnalysisError(f"the zeta window d k in [{k_window[0]:g}, {k_window[1]:g}] "
+                                f"spans {math.log10(k_window[1] / k_window[0]):.2f} decades "
+                                f"or holds fewer than 3 bins: it needs half a decade")
         raise AnalysisError("no spectrum of the group has a high-k range of half a decade "
                             "between 3 k_c and the grid/grain cut: times too early, or give "
                             "--k-window")
