@@ -146,10 +146,10 @@ class Numerics:
                                           ge=1, le=100000, optional=True)
     coupling_max_travel: float = param(0.05, "d", "automatic coupling interval: largest "
                                        "grain travel between fluid solves", gt=0.0, le=0.5)
-    coupling_max_force_change: float = param(0.01, "1", "automatic coupling interval: "
-                                             "largest change of the seepage force between "
-                                             "fluid solves, in units of the grains' buoyant "
-                                             "weight", gt=0.0, le=1.0)
+    coupling_max_force_change: float | None = param(
+        None, "1", "automatic coupling interval: largest change of the seepage force between "
+        "fluid solves, in units of the grains' buoyant weight (null: 0.01 in a gas, 0.003 in "
+        "a liquid, docs/fluid.md)", gt=0.0, le=1.0, optional=True)
     pressure_tolerance: float = param(1e-8, "1", "relative residual of each pressure solve",
                                       gt=0.0, le=1e-3)
     threads: int | None = param(None, "1", "numba threads (null: all cores); results are "

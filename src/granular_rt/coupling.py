@@ -41,6 +41,12 @@ from .fluid.operators import cell_gradient
 
 __all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
 
+# default bounds of the seepage-force change between solves [buoyant weight]: in a 0.9 mPa s
+# liquid 0.01 slows a creeping pack by 8 +- 2 %, 0.003 by 0.7 +- 1.8 %; in air 0.01 costs
+# 0.8 +- 0.2 % (benchmarks/coupling_interval.py, six seeds; docs/fluid.md)
+DEFAULT_FORCE_CHANGE_GAS = 0.01
+DEFAULT_FORCE_CHANGE_LIQUID = 0.003
+
 
 @njit(cache=True)
 def seepage_force(pos, vel, diameter, nx, ny, dx, dy, periodic_x, force_per_volume,
@@ -132,12 +138,14 @@ class FluidCoupling:
     dem : the grains. model : :class:`FluidModel`. grid : the pressure grid (its box must be
     the DEM's). interval : DEM steps per fluid solve (None: automatic, see the module doc).
     max_travel : automatic interval: largest grain travel between solves [d].
+    max_force_change : automatic interval: largest RMS change of the seepage force density
+    between solves [buoyant weight density] (None: 0.01 in a gas, 0.003 in a liquid).
     max_interval : automatic interval: upper bound [steps]. rtol : linear-solver tolerance.
     """
 
     def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
                  interval: int | None = None, max_travel: float = 0.05,
-                 max_force_change: float = 0.01, max_interval: int = 200,
+                 max_force_change: float | None = None, max_interval: int = 200,
                  rtol: float = 1e-8):
         box = dem.box
         if not (math.isclose(grid.width, box.width, rel_tol=1e-12)
@@ -153,6 +161,9 @@ class FluidCoupling:
         self.grid = grid
         self.fixed_interval = interval
         self.max_travel = float(max_travel)
+        if max_force_change is None:  # measured defaults (docs/fluid.md)
+            max_force_change = (DEFAULT_FORCE_CHANGE_GAS if model.compressible
+                                else DEFAULT_FORCE_CHANGE_LIQUID)
         self.max_force_change = float(max_force_change)
         volume = math.pi * dem.diameter**3 / 6.0
         # buoyant weight per grain volume [N/m3]: the scale of the seepage force per volume

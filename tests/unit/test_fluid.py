@@ -185,6 +185,16 @@ def test_seepage_force_balances_the_grid_force_cell_by_cell():
                                rtol=1e-12)
 
 
+def test_the_force_change_bound_defaults_by_fluid():
+    """0.01 in a gas, 0.003 in a liquid (the measured accuracy, docs/fluid.md), unless set."""
+    grid = PressureGrid(25, 25, 4e-4, 4e-4)
+    for compressible, expected in ((True, 0.01), (False, 0.003)):
+        model = FluidModel(viscosity=1e-3, compressible=compressible, grain_diameter=1e-4)
+        assert FluidCoupling(_dem(50), model, grid).max_force_change == expected
+        assert FluidCoupling(_dem(50), model, grid,
+                             max_force_change=0.02).max_force_change == 0.02
+
+
 def test_automatic_interval_is_reported_and_bounded():
     dem = _dem(200)
     model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
