@@ -72,6 +72,9 @@ studies:
     kwin02: {analysis.k_window: [0.2, 1.05]}
     kwin15: {analysis.k_window: [0.3, 1.5]}
     tlate: {analysis.t_window: [0.03, 0.1]}
+    # analysis cells of 0.5 d: the cut moves from wavelengths of 6 d to 3 d; does the
+    # k^-3.2 above the finger scale continue, or bend toward the paper's k^-2.5?
+    acell05: {output.analysis_cell: 0.5}
 analysis:
   band_d: 10
   threshold: 0.5

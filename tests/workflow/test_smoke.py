@@ -100,8 +100,8 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     import re
 
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", text, flags=re.M))
-    assert counts["simulate"] == "43"  # 21 of the sweep, 22 of the studies (2 reuse the sweep's)
-    assert counts["scaling"] == "23"  # 6 groups, the study's base and 16 variants
+    assert counts["simulate"] == "45"  # 21 of the sweep, 24 of the studies (2 reuse the sweep's)
+    assert counts["scaling"] == "24"  # 6 groups, the study's base and 17 variants
     assert counts["windows"] == "2"  # analysis.window_scan: air_fingering and air
     scan = [line for line in text.splitlines() if "grt windows" in line]
     assert all(line.count("--k-window") == 3 and line.count("--t-window") == 5
@@ -115,7 +115,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     sweep = [line for line in air + liq if "study~" not in line]
     study = [line for line in air if "study~" in line]
     assert len(sweep) == 12 + 3 and all("domain.width_d=200" in line for line in sweep)
-    assert len(study) == 22
+    assert len(study) == 24
     assert all("domain.width_d=100" in line for line in study if "study~width400" not in line)
     assert sum("fluid.porosity_mapping=hele_shaw" in line for line in study) == 2
     assert sum("domain.periodic_x=True" in line and "run.t_end=0.25" in line
@@ -124,7 +124,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     # and analysis-only variants their own window
     fits = {line.split("--group ")[1].split()[0]: line for line in lines
             if "grt scaling" in line}
-    assert len(fits) == 23
+    assert len(fits) == 24
     sizes = {int(p.split("diameter~")[1].split("_")[0].split(".")[0])
              for p in fits["air_fingering"].split("grt scaling ")[1].split(" --group")[0].split()}
     assert sizes == {80, 140, 210}  # air.subgroups
