@@ -4,7 +4,7 @@ Sub-commands so far:
   grt config CONFIG.yaml [--set section.key=value ...]   validate, print the effective config
   grt pack CONFIG.yaml [--set ...] -o PACK.npz           build the t = 0 pack (section 4)
   grt simulate CONFIG.yaml [--set ...] -o RUN_DIR [-q]   run the protocol, write fields.nc
-  grt resume RUN_DIR [-q]                                continue from the last checkpoint
+  grt resume RUN_DIR [-q] [--t-end T]                    continue (or extend) a run
   grt info FILE.nc                                       what a file holds, its provenance
   grt plot snapshots RUN/fields.nc -o FIG.png [--times T ...]   solid-fraction maps
   grt plot sizes RUN1/fields.nc RUN2/fields.nc ... -o FIG.png [--times T ...]   side by side
@@ -91,7 +91,7 @@ def cmd_resume(args) -> int:
     from .simulation import Simulation
 
     _console_log(args.quiet)
-    sim = Simulation.resume(Path(args.run_dir))
+    sim = Simulation.resume(Path(args.run_dir), t_end=args.t_end)
     return _run(sim, args)
 
 
@@ -323,6 +323,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("resume", help="continue a run from its last checkpoint")
     p.add_argument("run_dir", help="run directory")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
+    p.add_argument("--t-end", type=float, metavar="T",
+                   help="a new end time [s], later than the run's present time: extends a "
+                        "finished run, or moves the end of an unfinished one")
     p.set_defaults(func=cmd_resume)
     p = sub.add_parser("plot", help="figures: snapshots of a run, or of runs of several sizes")
     p.add_argument("kind", choices=["snapshots", "sizes"],

@@ -248,6 +248,15 @@ def copy_records(src: Path, dst: Path, n: int) -> None:
     os.replace(tmp, dst)
 
 
+def mark_incomplete(path: Path) -> None:
+    """Mark a file as not finished (a finished run that is being extended)."""
+    with netCDF4.Dataset(path, "a") as ds:
+        ds.complete = 0
+        for name in ("finished", "wall_time_total", "n_fluid_solves", "n_dem_steps"):
+            if name in ds.ncattrs():
+                ds.delncattr(name)
+
+
 def complete(part: Path, final: Path, **attrs) -> None:
     """Mark a finished file complete and move it to its final name (atomically)."""
     with netCDF4.Dataset(part, "a") as ds:

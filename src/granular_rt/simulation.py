@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import os
 import shutil
 import signal
@@ -36,7 +37,7 @@ from .config import Config, ConfigError, config_to_dict, load_config
 from .coupling import FluidCoupling
 from .dem import DEMError
 from .fluid import FluidError, PressureGrid, deposit
-from .io import FieldsFile, FileError, GrainsFile, Grid, complete, copy_records
+from .io import FieldsFile, FileError, GrainsFile, Grid, complete, copy_records, mark_incomplete
 from .packing import contact_law_from_config, dem_from_config, prepare_pack
 from .state import capture, restore
 
@@ -74,6 +75,10 @@ class Simulation:
         self.end_step = int(round(cfg.run.t_end / dem.dt))
         self.n_field_records = 0
         self.n_grain_records = 0
+        # the nominal indices k of the next records (due at step round(k interval / dt)): the
+        # record counts, except after a final record at an end between two nominal times
+        self._next_field = 0
+        self._next_grain = 0
         self.wall_before = 0.0  # wall time of earlier sessions [s]
         self._stop_signal = None
         self._session_start = time.perf_counter()
@@ -111,6 +116,21 @@ class Simulation:
                 "dem_time_step": self.dem.dt}
 
     # -- schedule ------------------------------------------------------------------------
+    def _index_after(self, step: int, interval: float) -> int:
+        """The first nominal record index whose step lies after ``step``."""
+        dt = self.dem.dt
+        k = max(0, int(step * dt / interval) - 1)
+        while int(round(k * interval / dt)) <= step:
+            k += 1
+        return k
+
+    def _schedule_after_checkpoint(self) -> None:
+        """Every record due at or before the checkpoint's step has been written."""
+        step = self.dem.step_count
+        self._next_field = self._index_after(step, self.cfg.output.field_interval)
+        if self.cfg.output.grains_interval is not None:
+            self._next_grain = self._index_after(step, self.cfg.output.grains_interval)
+
     def _field_step(self, k: int) -> int:
         return min(int(round(k * self.cfg.output.field_interval / self.dem.dt)),
                    self.end_step)
@@ -159,12 +179,16 @@ class Simulation:
         return sim
 
     @classmethod
-    def resume(cls, run_dir: Path) -> Simulation:
-        """Rebuild a run from its last checkpoint."""
+    def resume(cls, run_dir: Path, t_end: float | None = None) -> Simulation:
+        """Rebuild a run from its last checkpoint. ``t_end`` [s]: a new end time, later than
+        the checkpoint's (a finished run is then extended: its records go back to
+        fields.nc.part, and fields.nc is removed only once they are there)."""
         run_dir = Path(run_dir)
         if not (run_dir / "config.yaml").exists():
             raise FileError(f"{run_dir}: not a run directory (no config.yaml)")
         cfg = load_config(run_dir / "config.yaml")
+        if t_end is not None:
+            return cls._extend(run_dir, cfg, float(t_end))
         path = run_dir / "checkpoint.npz"
         try:
             with np.load(path, allow_pickle=False) as z:
@@ -188,6 +212,7 @@ class Simulation:
         sim = cls(cfg, run_dir, dem, coupling)
         sim.n_field_records = meta["n_field_records"]
         sim.n_grain_records = meta["n_grain_records"]
+        sim._schedule_after_checkpoint()
         sim.wall_before = meta["wall_time"]
         if sim.fields_final.exists():
             return sim  # complete: run() has nothing to do
@@ -197,6 +222,36 @@ class Simulation:
         log.info("resumed at step %d (t = %.6g s) with %d records", dem.step_count, dem.time,
                  sim.n_field_records)
         return sim
+
+    @classmethod
+    def _extend(cls, run_dir: Path, cfg: Config, t_end: float) -> Simulation:
+        """resume(run_dir, t_end): move the run's end to t_end and rebuild it."""
+        sim = cls.resume(run_dir)
+        now = sim.dem.time
+        if not t_end > now + 0.5 * sim.dem.dt:
+            state = "finished" if sim.fields_final.exists() else "checkpointed"
+            raise ConfigError(f"--t-end {t_end:g} s: the run is {state} at t = {now:.6g} s; "
+                              f"a new end must be later")
+        if math.isclose(t_end, cfg.run.t_end, rel_tol=1e-12):
+            return sim
+        data = config_to_dict(cfg)
+        data["run"]["t_end"] = t_end
+        new = load_config(data)  # the new end checked like any config value
+        if sim.fields_final.exists():
+            # the final records live on in fields.nc.ckpt (a hard link of fields.nc, or its
+            # copy): continue them in fields.nc.part, marked incomplete again
+            copy_records(run_dir / "fields.nc.ckpt", sim.fields_part, sim.n_field_records)
+            mark_incomplete(sim.fields_part)
+            if cfg.output.grains_interval is not None:
+                copy_records(run_dir / "grains.nc.ckpt", sim.grains_part, sim.n_grain_records)
+                mark_incomplete(sim.grains_part)
+        _atomic_write_text(run_dir / "config.yaml",
+                           yaml.safe_dump(config_to_dict(new), sort_keys=False))
+        for name in ("fields.nc", "grains.nc"):
+            (run_dir / name).unlink(missing_ok=True)
+        log.info("end of the run moved from t = %.6g s to %.6g s (at t = %.6g s now)",
+                 cfg.run.t_end, t_end, now)
+        return cls.resume(run_dir)
 
     # -- output --------------------------------------------------------------------------
     def solid_fraction(self) -> np.ndarray:
@@ -217,7 +272,7 @@ class Simulation:
     def _write_due_records(self) -> None:
         dem = self.dem
         step = dem.step_count
-        if self._field_step(self.n_field_records) <= step:
+        if self._field_step(self._next_field) <= step:
             diag = {"kinetic_energy": dem.kinetic_energy(),
                     "max_overlap": dem.max_overlap() / self.cfg.grains.diameter,
                     "fluid_mass": self.coupling.fluid_mass(),
@@ -226,17 +281,19 @@ class Simulation:
                     "coupling_interval": self.coupling.interval}
             self.n_field_records = FieldsFile(self.fields_part).append(
                 dem.time, self.solid_fraction(), self.coupling.pressure, diag)
-        gs = self._grain_step(self.n_grain_records)
+            self._next_field += 1
+        gs = self._grain_step(self._next_grain)
         if gs is not None and gs <= step:
             order = np.argsort(dem.grain_id)
             self.n_grain_records = GrainsFile(self.grains_part).append(
                 dem.time, dem.pos[order], dem.vel[order])
+            self._next_grain += 1
 
     def _next_stop(self) -> int:
         step = self.dem.step_count
         stops = [self.end_step, (step // SEGMENT_STEPS + 1) * SEGMENT_STEPS,
-                 self._field_step(self.n_field_records)]
-        gs = self._grain_step(self.n_grain_records)
+                 self._field_step(self._next_field)]
+        gs = self._grain_step(self._next_grain)
         if gs is not None:
             stops.append(gs)
         return min(s for s in stops if s > step) if any(s > step for s in stops) else step

@@ -404,3 +404,58 @@ def test_a_complete_run_whose_fields_were_removed_is_rebuilt_by_resume(reference
     assert main(["resume", str(run), "-q"]) == 0
     assert all(_same(reference / "fields.nc", run / "fields.nc", FIELDS).values())
     assert (run / "grains.nc").exists()
+
+
+def test_a_finished_run_extended_with_t_end_equals_one_run_to_the_later_end(reference,
+                                                                             tmp_path):
+    """grt resume --t-end: a run to 0.03 s, finished, then extended to 0.06 s, has the same
+    fields and grain records, bit for bit, as the reference run straight to 0.06 s."""
+    import re
+    import shutil
+
+    import yaml
+
+    run = tmp_path / "run"
+    short = [s for s in SMALL if not s.startswith("run.t_end")] + ["run.t_end=0.03"]
+    assert main(["simulate", str(EXAMPLE), *_sets(short), "-o", str(run), "-q"]) == 0
+    with xr.open_dataset(run / "fields.nc") as ds:
+        assert ds.sizes["time"] == 7 and ds.attrs["complete"] == 1
+    kept = tmp_path / "kept.nc"
+    shutil.copyfile(run / "fields.nc", kept)
+    # not later than now: refused, nothing changed
+    r = grt("resume", str(run), "--t-end", "0.02")
+    assert r.returncode == 2
+    assert re.search(r"--t-end 0.02 s: the run is finished at t = 0\.030\d* s; a new end "
+                     r"must be later", r.stderr), r.stderr
+    assert (run / "fields.nc").exists()
+    assert main(["resume", str(run), "--t-end", "0.06", "-q"]) == 0
+    assert yaml.safe_load((run / "config.yaml").read_text())["run"]["t_end"] == 0.06
+    assert _same(run / "fields.nc", reference / "fields.nc", FIELDS) == \
+        dict.fromkeys(FIELDS, True)
+    # grain records every 0.02 s: the first run's last one, at its end (0.03 s), stays
+    with xr.open_dataset(run / "grains.nc") as a, xr.open_dataset(reference / "grains.nc") as b:
+        assert np.allclose(a.time.values, [0, 0.02, 0.03, 0.04, 0.06], atol=1e-5)
+        regular = a.isel(time=[0, 1, 3, 4])
+        for name in ("x", "y", "u", "v"):
+            assert np.array_equal(regular[name].values, b[name].values), name
+    with xr.open_dataset(run / "fields.nc") as ds:
+        assert ds.attrs["complete"] == 1 and ds.sizes["time"] == 13
+    assert "end of the run moved from t = 0.03 s to 0.06 s" in (run / "run.log").read_text()
+    assert not (run / "fields.nc.part").exists()
+
+
+def test_t_end_moves_the_end_of_an_unfinished_run(reference, tmp_path):
+    """A run checkpointed at its start and resumed with --t-end 0.03 s stops there, with the
+    reference's first seven field records."""
+    from granular_rt.config import load_config
+    from granular_rt.simulation import Simulation
+
+    run = tmp_path / "run"
+    cfg = load_config(EXAMPLE, SMALL)
+    Simulation.start(cfg, run)  # records t = 0 and checkpoints; not run
+    assert not (run / "fields.nc").exists()
+    assert main(["resume", str(run), "--t-end", "0.03", "-q"]) == 0
+    with xr.open_dataset(run / "fields.nc") as a, xr.open_dataset(reference / "fields.nc") as b:
+        assert a.sizes["time"] == 7
+        for name in ("solid_fraction", "pressure", "kinetic_energy"):
+            assert np.array_equal(a[name].values, b[name].values[:7]), name
