@@ -186,6 +186,7 @@ class FluidCoupling:
         self._force_per_volume = np.zeros((grid.n_cells, 2))
         self._drag_per_volume = np.zeros(grid.n_cells)
         self.n_solves = 0
+        self._last_dt_fluid = 0.0  # time between the last two solves [s] (0: none yet)
         self.interval = interval if interval is not None else 1
         self._last_interval = 1
         self._steps_since_solve = 0
@@ -301,13 +302,17 @@ class FluidCoupling:
                 self.solver.step(dt_fluid, phi_new, self._conductivity(phi_half),
                                  0.5 * (self.velocity + vel_new))
             else:
-                self.solver.solve(conductivity_new, vel_new)
+                # warm start along the last two solutions' trend, scaled to this interval
+                trend = (min(dt_fluid / self._last_dt_fluid, 2.0)
+                         if self._last_dt_fluid > 0.0 else 0.0)
+                self.solver.solve(conductivity_new, vel_new, extrapolate=trend)
         except (SolveFailed, FluidError) as exc:
             raise FluidError(f"fluid solve at DEM step {self.dem.step_count} (t = "
                              f"{self.dem.time:.6g} s): {exc}") from None
         self.porosity = phi_new
         self._conductivity_now = conductivity_new
         self.velocity[:] = vel_new
+        self._last_dt_fluid = float(dt_fluid)
         self.n_solves += 1
         self._apply_seepage_force()
         self._choose_interval()

@@ -45,18 +45,21 @@ class IncompressibleSolver:
         self.dirichlet = dirichlet
         self.linear = make_linear_solver(grid, method, rtol)
         self.pressure = np.zeros(grid.n_cells)
+        self._previous_pressure = None  # the solve before the last: the warm start's trend
         self._t = np.zeros(grid.face_lo.size)
         self._u_face = np.zeros(grid.face_lo.size)
         self._div = np.zeros(grid.n_cells)
         self._source = np.zeros(grid.n_cells)
 
     def solve(self, conductivity: np.ndarray, velocity: np.ndarray,
-              source: np.ndarray | None = None) -> np.ndarray:
+              source: np.ndarray | None = None, extrapolate: float = 0.0) -> np.ndarray:
         """Solve for P [Pa] given kappa/mu per cell [m2/(Pa s)] and the grain velocity field
         (n_cells, 2) [m/s]; returns (and keeps) the pressure per cell.
 
         ``source`` (tests): a volume source per cell [1/s], div(total flux) = source, i.e.
-        div(kappa/mu grad P) = div u - source.
+        div(kappa/mu grad P) = div u - source. ``extrapolate``: the warm start is
+        P + extrapolate (P - P_before), the last two solutions' trend (the ratio of the
+        time since the last solve to the time between the last two; 0: P itself).
         """
         g = self.grid
         face_transmissibility(conductivity, g.face_lo, g.face_hi, g.face_h, g.face_len,
@@ -72,11 +75,14 @@ class IncompressibleSolver:
             tb = conductivity[self.dirichlet.cells] * self.dirichlet.factor
             np.add.at(diag, self.dirichlet.cells, tb)
             np.add.at(b, self.dirichlet.cells, tb * self.dirichlet.pressure)
-        p, _, _ = self.linear.solve(diag, self._t, b, x0=self.pressure,
-                                    pin=self.dirichlet is None)
+        x0 = self.pressure
+        if extrapolate > 0.0 and self._previous_pressure is not None:
+            x0 = self.pressure + extrapolate * (self.pressure - self._previous_pressure)
+        p, _, _ = self.linear.solve(diag, self._t, b, x0=x0, pin=self.dirichlet is None)
         if not np.all(np.isfinite(p)):
             c = int(np.flatnonzero(~np.isfinite(p))[0])
             raise FluidError(f"non-finite pressure in cell {c} (i={c % g.nx}, j={c // g.nx})")
+        self._previous_pressure = self.pressure
         self.pressure = p
         self._conductivity = conductivity
         return self.pressure
