@@ -225,7 +225,7 @@ class Simulation:
 
     @classmethod
     def _extend(cls, run_dir: Path, cfg: Config, t_end: float) -> Simulation:
-        """resume(run_dir, t_end): move the run's end to t_end and rebuild it."""
+        """resume(run_dir, t_end): move the run's end to t_end (the run rebuilt once)."""
         sim = cls.resume(run_dir)
         now = sim.dem.time
         if not t_end > now + 0.5 * sim.dem.dt:
@@ -251,7 +251,10 @@ class Simulation:
             (run_dir / name).unlink(missing_ok=True)
         log.info("end of the run moved from t = %.6g s to %.6g s (at t = %.6g s now)",
                  cfg.run.t_end, t_end, now)
-        return cls.resume(run_dir)
+        # the state is the same; only the end (and the config that records it) moved
+        sim.cfg = new
+        sim.end_step = int(round(t_end / sim.dem.dt))
+        return sim
 
     # -- output --------------------------------------------------------------------------
     def solid_fraction(self) -> np.ndarray:
