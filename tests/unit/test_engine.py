@@ -37,6 +37,48 @@ def test_verlet_list_matches_brute_force():
     assert dem.n_rebuilds > 1
 
 
+def test_contact_count_and_chunks_weight_the_contacts():
+    """The load balance counts overlapping listed pairs exactly and splits the weighted
+    work (4 per grain + 1 per listed pair + 7 per contact) within one grain's share."""
+    from granular_rt.dem.neighbors import balanced_chunks, contacts_per_grain
+
+    pos, vel, diam, box = _random_gas(n=900, speed=0.0)
+    pos[:450] *= np.array([1.0, 0.5])  # the lower half squeezed: overlaps there only
+    pos[:450, 1] += 0.02 * D  # keep the squeezed grains off the floor
+    dem = make_dem(pos, vel, law=make_law(k_n=1e3), dt=_dt(), box=box, diameter=diam)
+    count = contacts_per_grain(dem.pos, dem.radius, dem.nbr_start, dem.nbr_j, box.width,
+                               False)
+    owner = np.repeat(np.arange(dem.n_grains), np.diff(dem.nbr_start))
+    gap = np.hypot(*(dem.pos[dem.nbr_j] - dem.pos[owner]).T) - (
+        dem.radius[owner] + dem.radius[dem.nbr_j])
+    expected = np.bincount(owner[gap < 0], minlength=dem.n_grains)
+    np.testing.assert_array_equal(count, expected)
+    assert count.sum() > 100
+    work = 4 + np.diff(dem.nbr_start) + 7 * count
+    for n_chunks in (2, 3):
+        lo = balanced_chunks(dem.nbr_start, n_chunks, count)
+        shares = [work[a:b].sum() for a, b in zip(lo[:-1], lo[1:], strict=True)]
+        assert max(shares) - min(shares) <= 2 * work.max()
+        plain = balanced_chunks(dem.nbr_start, n_chunks)
+        assert not np.array_equal(plain, lo)  # the contacts move the split
+
+
+def test_one_pass_list_and_its_overflow_fallback_agree(monkeypatch):
+    """A partner table too narrow for some grain falls back to the two-scan build."""
+    from granular_rt.dem import neighbors
+
+    pos, vel, diam, box = _random_gas(width=22 * D)  # spacing 1.1 d: ~4 partners
+    dem = make_dem(pos, vel, law=make_law(k_n=1e3), dt=_dt(), box=box, diameter=diam)
+    args = (dem.pos, dem.radius, dem.skin, box.width, False, dem.grid, dem._cell_start,
+            dem._cell_grains)
+    start, nbr_j, counts = neighbors.build_neighbour_list(*args)
+    assert 1 < counts.max() <= neighbors._TABLE_CAPACITY
+    monkeypatch.setattr(neighbors, "_TABLE_CAPACITY", 1)
+    start1, nbr_j1, counts1 = neighbors.build_neighbour_list(*args)
+    np.testing.assert_array_equal(start1, start)
+    np.testing.assert_array_equal(nbr_j1, nbr_j)
+
+
 def test_contact_history_survives_rebuild():
     """A sticking contact keeps its tangential spring when the list is rebuilt."""
     law = make_law(e=0.5, mu=1.0, k_n=1e3)

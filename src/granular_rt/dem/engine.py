@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .forces import compute_forces, elastic_energy
+from .forces import compute_forces, elastic_energy, pair_damping
 from .integrate import BAD_NONFINITE, BAD_OUTSIDE, kick, kick_drift
 from .neighbors import (
     CellGrid,
@@ -26,6 +26,7 @@ from .neighbors import (
     balanced_chunks,
     bin_grains,
     build_neighbour_list,
+    contacts_per_grain,
     crossing_entries,
     locality_order,
     transfer_history,
@@ -163,63 +164,79 @@ class DEM:
         transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist,
                          old_index)
         self.nbr_start, self.nbr_j, self.hist = nbr_start, nbr_j, hist
-        owner = np.repeat(np.arange(n, dtype=np.int64), counts)
+        owner = np.repeat(np.arange(n, dtype=np.int32), counts)
+        self.nbr_owner = owner
+        self._active = np.empty(nbr_j.size, dtype=np.uint32)
+        self._pair_damp = np.empty((nbr_j.size, 2))
+        pair_damping(owner, nbr_j, self.inv_mass, self.law.damp, self.dt, self._pair_damp)
         self.lag = int(np.max(nbr_j - owner)) if nbr_j.size else 0
         if self._lag_sorted is None or resort:
             self._lag_sorted = self.lag  # the reference: right after the first build or sort
+        contacts = (contacts_per_grain(self.pos, self.radius, nbr_start, nbr_j,
+                                       self.box.width, self.box.periodic_x)
+                    if self.n_chunks > 1 else None)
+        self.chunk_lo = balanced_chunks(nbr_start, self.n_chunks, contacts)
         self._flag_near_wall()
-        self.chunk_lo = balanced_chunks(nbr_start, self.n_chunks)
         self._cross_k = crossing_entries(owner, nbr_j, self.chunk_lo)
         self._spill = np.zeros((nbr_j.size if self.n_chunks > 1 else 0, 3))
         self.pos_build = self.pos.copy()
         self.n_rebuilds += 1
 
     def _flag_near_wall(self) -> None:
-        """Flag grains within a skin of a wall (only they can touch one before the next
-        rebuild, since no grain moves more than skin / 2 in between) and clear the wall
-        history of the others."""
+        """Flag grains within a skin of a wall (only they can touch it before the next
+        rebuild, since no grain moves more than skin / 2 in between), one bit per wall,
+        and clear the wall history of the others."""
         x, y, r, s = self.pos[:, 0], self.pos[:, 1], self.radius, self.skin
-        near = (y - r < s) | (y + r > self.box.height - s)
+        near = np.zeros((self.n_grains, 4), dtype=bool)  # bottom, top, left, right
+        near[:, 0] = y - r < s
+        near[:, 1] = y + r > self.box.height - s
         if not self.box.periodic_x:
-            near |= (x - r < s) | (x + r > self.box.width - s)
-        self.near_wall = near.astype(np.uint8)
+            near[:, 2] = x - r < s
+            near[:, 3] = x + r > self.box.width - s
         self.wall_hist[~near] = 0.0
+        mask = (near[:, 0] | (near[:, 1] << 1) | (near[:, 2] << 2)
+                | (near[:, 3] << 3)).astype(np.uint8)
+        self.wall_grains = np.flatnonzero(mask).astype(np.int64)
+        self._wall_mask = mask[self.wall_grains].astype(np.uint8)
+        self._wall_lo = np.searchsorted(self.wall_grains, self.chunk_lo).astype(np.int64)
 
     # -- stepping ------------------------------------------------------------------------
-    def _kick_drift(self, dt: float, kick_factor: float) -> None:
-        kick_drift(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred, self.force,
-                   self.torque, self.inv_mass,
-                   self.inv_inertia, self.mass, self.inertia, self.buoyant_mass,
-                   self.external_force, self.external_drag, self.has_external_force,
-                   self.gravity[0],
-                   self.gravity[1], self.drag_rate,
-                   dt, kick_factor, self.chunk_lo, self.pos_build, 0.5 * self.skin,
-                   self.box.width, self.box.height, self.box.periodic_x,
-                   self._chunk_rebuild, self._chunk_bad_grain, self._chunk_bad_kind,
-                   self._chunk_speed2)
+    def _kick_drift(self, dt: float, kick_factor: float) -> tuple[bool, bool, float]:
+        """Kick, drift and body forces; returns (a grain is bad, rebuild due, max speed^2)."""
+        return kick_drift(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred,
+                          self.force, self.torque, self.inv_mass, self.inv_inertia, self.mass,
+                          self.inertia, self.buoyant_mass, self.external_force,
+                          self.external_drag, self.has_external_force, self.gravity[0],
+                          self.gravity[1], self.drag_rate, dt, kick_factor, self.chunk_lo,
+                          self.pos_build, 0.5 * self.skin, self.box.width, self.box.height,
+                          self.box.periodic_x, self._chunk_rebuild, self._chunk_bad_grain,
+                          self._chunk_bad_kind, self._chunk_speed2)
 
-    def _contact_forces(self, spring_dt: float) -> None:
-        """Contact and wall forces; tangential springs advance by v_t * spring_dt."""
+    def _contact_forces(self, spring_dt: float, speed2: float) -> float:
+        """Contact and wall forces; tangential springs advance by v_t * spring_dt;
+        speed2 [m2/s2] bounds the grains' squared speed. Returns the largest overlap [m]."""
         law = self.law
         # |v_n| dt / 2 <= (|v_i| + |v_j|) dt / 2 <= max |v| dt: pairs this close may feel
         # the impulse-weighted dashpot
-        reach = math.sqrt(self._chunk_speed2.max()) * self.dt
-        compute_forces(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred,
-                       self.radius, self.inv_mass, self.force, self.torque, self.nbr_start,
-                       self.nbr_j, self.hist, self.wall_hist, self.near_wall, self.chunk_lo,
-                       self._spill, self.box.width, self.box.height, self.box.periodic_x,
-                       reach, law.k_n, law.k_t, law.damp, law.tangential_damping_ratio,
-                       law.friction, law.k_n_wall, law.k_t_wall, law.damp_wall,
-                       law.friction_wall, self.dt, spring_dt,
-                       self._chunk_overlap, self._chunk_overlap_grain, self._chunk_wall_force)
+        reach = math.sqrt(speed2) * self.dt
+        max_overlap = compute_forces(
+            self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred, self.radius,
+            self.inv_mass, self.force, self.torque, self.nbr_start, self.nbr_owner,
+            self.nbr_j, self.hist, self._pair_damp, self._active, self.wall_hist,
+            self.wall_grains, self._wall_mask, self._wall_lo, self.chunk_lo, self._spill,
+            self.box.width, self.box.height, self.box.periodic_x, reach, law.k_n, law.k_t,
+            law.tangential_damping_ratio, law.friction, law.k_n_wall,
+            law.k_t_wall, law.damp_wall, law.friction_wall, self.dt, spring_dt,
+            self._chunk_overlap, self._chunk_overlap_grain, self._chunk_wall_force)
         if self._cross_k.size:
             add_spills(self._cross_k, self.nbr_j, self._spill, self.force, self.torque)
+        return max_overlap
 
     def _evaluate_forces(self) -> None:
         """Forces and torques at the current state, without advancing time or springs
         (after a change of gravity, external force or state from outside)."""
-        self._kick_drift(0.0, 0.0)
-        self._contact_forces(0.0)
+        speed2 = self._kick_drift(0.0, 0.0)[2]
+        self._contact_forces(0.0, speed2)
 
     def set_gravity(self, gravity) -> None:
         """Change gravity (e.g. turn the cell over) and re-evaluate the forces."""
@@ -232,15 +249,14 @@ class DEM:
             return
         numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
         for s in range(n_steps):
-            self._kick_drift(self.dt, 0.5 if s == 0 else 1.0)
+            bad, rebuild, speed2 = self._kick_drift(self.dt, 0.5 if s == 0 else 1.0)
             self.step_count += 1
             self.time += self.dt
-            if self._chunk_bad_grain.max() >= 0:
+            if bad:
                 self._raise_bad_state()
-            if self._chunk_rebuild.any():
+            if rebuild:
                 self.rebuild()
-            self._contact_forces(self.dt)
-            if self._chunk_overlap.max() > self.max_overlap_allowed:
+            if self._contact_forces(self.dt, speed2) > self.max_overlap_allowed:
                 self._raise_overlap()
         kick(self.vel, self.omega, self.force, self.torque, self.inv_mass, self.inv_inertia,
              0.5 * self.dt, self.chunk_lo)

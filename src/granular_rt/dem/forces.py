@@ -88,19 +88,28 @@ def contact_law(delta, p_n, p_t, v_t, xi, f_old, inv_m_eff, gamma_n, inv_den, k_
 
 @njit(parallel=True, cache=True)
 def compute_forces(pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, force, torque,
-                   nbr_start, nbr_j, hist, wall_hist, near_wall, chunk_lo, spill,
-                   box_w, box_h, periodic, reach,
-                   k_n, k_t, damp, gt_ratio, mu,
-                   k_n_w, k_t_w, damp_w, mu_w, dt, spring_dt,
+                   nbr_start, nbr_owner, nbr_j, hist, pair_damp, active, wall_hist,
+                   wall_grains, wall_mask, wall_lo, chunk_lo, spill, box_w, box_h, periodic,
+                   reach,
+                   k_n, k_t, gt_ratio, mu, k_n_w, k_t_w, damp_w, mu_w, dt, spring_dt,
                    chunk_overlap, chunk_overlap_grain, chunk_wall_force):
     """Add contact and wall forces and torques to ``force`` and ``torque``.
 
-    ``hist[k] = (xi, f_n)`` holds each listed pair's tangential spring [m] and last normal
-    force [N]; ``wall_hist[i, wall]`` the same for walls, which are looked at only for the
-    grains flagged in ``near_wall`` (within a skin of a wall when the list was built).
-    ``damp`` = 2 zeta sqrt(k_n): a pair's damping coefficient is damp sqrt(m_eff).
-    ``reach`` [m] bounds |v_n| dt / 2
-    over all pairs (pairs closer than that may feel the impulse-weighted dashpot).
+    The half Verlet list is flat: entry k pairs ``nbr_owner[k]`` with ``nbr_j[k]`` (owners
+    ascending, ``nbr_start`` their CSR offsets). ``hist[k] = (xi, f_n)`` holds each listed
+    pair's tangential spring [m] and last normal force [N]; ``wall_hist[i, wall]`` the same
+    for walls, which are looked at only for the grains ``wall_grains`` (ascending; within a
+    skin of a wall when the list was built; chunk c owns ``wall_grains[wall_lo[c]:
+    wall_lo[c+1]]``) and only for the walls set in their bit mask ``wall_mask`` (bit w).
+    ``pair_damp[k] = (gamma_n, 1 / (1 + dt gamma_n / (2 m_eff)))`` are the listed pairs'
+    damping constants (:func:`pair_damping`). ``reach`` [m] bounds |v_n| dt / 2 over all
+    pairs (pairs closer than that may feel the impulse-weighted dashpot). ``active`` is
+    scratch of the list's size.
+
+    Each chunk first sweeps its list entries without branches, keeping the numbers of the
+    pairs within reach in ``active`` and clearing the history of the others, then
+    evaluates the contact law for the kept pairs only: in a flat loop the in-or-out test
+    costs no branch mispredictions and no short inner loops (see docs/dem.md).
 
     Grains are processed in the contiguous chunks [chunk_lo[t], chunk_lo[t+1]), one per
     thread. A chunk writes forces only on its own grains; a pair whose partner j lies in a
@@ -110,7 +119,7 @@ def compute_forces(pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, forc
     Springs advance with the half-step velocities ``vel``, ``omega``; dashpots use the
     predicted full-step velocities ``vel_pred``, ``omega_pred``. Per chunk it records the
     largest overlap [m] and its grain, and the force the grains exert on each wall,
-    ``chunk_wall_force[t, wall, xy]`` [N].
+    ``chunk_wall_force[t, wall, xy]`` [N]; returns the largest overlap [m].
     """
     n_chunks = chunk_lo.size - 1
     # flat views: the kernel indexes 1D arrays with unsigned indices (no wrap-around code)
@@ -119,16 +128,35 @@ def compute_forces(pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, forc
     vp = vel_pred.reshape(vel_pred.size)
     f = force.reshape(force.size)
     h = hist.reshape(hist.size)
+    pd = pair_damp.reshape(pair_damp.size)
     wh = wall_hist.reshape(wall_hist.size)
     sp = spill.reshape(spill.size)
     for c in prange(n_chunks):
-        _forces_chunk(c, np.uint64(chunk_lo[c]), np.uint64(chunk_lo[c + 1]), x, v, omega,
-                      vp, omega_pred, radius, inv_mass, f, torque, nbr_start, nbr_j, h, wh,
-                      near_wall, sp, box_w, box_h, periodic, reach, k_n, k_t, damp,
-                      gt_ratio, mu, k_n_w, k_t_w, damp_w, mu_w, dt, spring_dt,
-                      chunk_overlap, chunk_overlap_grain, chunk_wall_force)
+        hi = np.uint64(chunk_lo[c + 1])
+        k_lo = np.uint64(nbr_start[chunk_lo[c]])
+        k_hi = np.uint64(nbr_start[hi])
+        n_kept = _pairs_within_reach(k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active,
+                                     box_w, periodic, reach)
+        max_ov, max_ov_i = _pair_forces(k_lo, k_lo + n_kept, hi, x, v, omega, vp,
+                                        omega_pred, radius, inv_mass, f, torque, nbr_owner,
+                                        nbr_j, h, pd, active, sp, box_w, periodic, reach,
+                                        k_n, k_t, gt_ratio, mu, dt, spring_dt)
+        for w in range(4):
+            chunk_wall_force[c, w, 0] = 0.0
+            chunk_wall_force[c, w, 1] = 0.0
+        w_ov, w_ov_i = _wall_forces(c, wall_lo[c], wall_lo[c + 1], wall_grains, wall_mask,
+                                    x, v, omega, vp, omega_pred, radius, inv_mass, f, torque,
+                                    wh, box_w, box_h, periodic, reach, k_n_w, k_t_w, damp_w,
+                                    gt_ratio, mu_w, dt, spring_dt, chunk_wall_force)
+        if w_ov > max_ov:
+            max_ov = w_ov
+            max_ov_i = w_ov_i
+        chunk_overlap[c] = max_ov
+        chunk_overlap_grain[c] = max_ov_i
+    return chunk_overlap.max()
 
 
+_0 = np.uint64(0)
 _1 = np.uint64(1)
 _2 = np.uint64(2)
 _3 = np.uint64(3)
@@ -136,21 +164,119 @@ _8 = np.uint64(8)
 
 
 @njit(cache=True, error_model="numpy")
-def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, torque,
-                  nbr_start, nbr_j, h, wh, near_wall, sp, box_w, box_h, periodic, reach,
-                  k_n, k_t, damp, gt_ratio, mu, k_n_w, k_t_w, damp_w, mu_w, dt, spring_dt,
-                  chunk_overlap, chunk_overlap_grain, chunk_wall_force):
-    """Forces of the grains lo..hi-1 (chunk c) on flat arrays; see :func:`compute_forces`."""
+def _pairs_within_reach(k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active, box_w,
+                        periodic, reach):
+    """Keep (in ``active[k_lo:]``) the list entries k_lo..k_hi-1 whose centres are closer
+    than r_i + r_j + reach, clear the others' history; returns how many were kept.
+    Branch-free: the keep flag is added to the count and multiplies the history."""
+    half_w = 0.5 * box_w if periodic else np.inf
+    m = k_lo
+    for k in range(k_lo, k_hi):
+        i = np.uint64(nbr_owner[k])
+        j = np.uint64(nbr_j[k])
+        dx = min_image(x[_2 * j] - x[_2 * i], box_w, half_w)
+        dy = x[_2 * j + _1] - x[_2 * i + _1]
+        rr = radius[i] + radius[j] + reach
+        keep = dx * dx + dy * dy < rr * rr
+        active[m] = k
+        m += _1 if keep else _0
+        scale = 1.0 if keep else 0.0
+        h[_2 * k] *= scale
+        h[_2 * k + _1] *= scale
+    return m - k_lo
+
+
+@njit(cache=True, error_model="numpy")
+def _pair_forces(q_lo, q_hi, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, torque,
+                 nbr_owner, nbr_j, h, pair_damp, active, sp, box_w, periodic, reach, k_n,
+                 k_t, gt_ratio, mu, dt, spring_dt):
+    """Contact law for the kept pairs ``active[q_lo:q_hi]`` of a chunk whose grains end
+    before ``hi``; returns the largest overlap [m] and its grain."""
     max_ov = 0.0
     max_ov_i = -1
     quarter_dt2 = 0.25 * dt * dt
-    half_dt = 0.5 * dt
     half_w = 0.5 * box_w if periodic else np.inf
     inv_k_t = 1.0 / k_t
-    for w in range(4):
-        chunk_wall_force[c, w, 0] = 0.0
-        chunk_wall_force[c, w, 1] = 0.0
-    for i in range(lo, hi):
+    for q in range(q_lo, q_hi):
+        k = np.uint64(active[q])
+        i = np.uint64(nbr_owner[k])
+        j = np.uint64(nbr_j[k])
+        ix = _2 * i
+        iy = ix + _1
+        jx = _2 * j
+        jy = jx + _1
+        k0 = _2 * k
+        k1 = k0 + _1
+        dx = min_image(x[jx] - x[ix], box_w, half_w)
+        dy = x[jy] - x[iy]
+        ri = radius[i]
+        rj = radius[j]
+        rs = ri + rj
+        r2 = dx * dx + dy * dy
+        dpx = vp[ix] - vp[jx]
+        dpy = vp[iy] - vp[jy]
+        rs2 = rs * rs
+        if r2 > rs2:
+            # apart by gap = dist - rs: the dashpot's weighting needs gap < |v_n| dt/2
+            # <= |dp| dt/2. Tested without a square root, as gap (dist + rs) = r2 - rs^2
+            # and dist + rs < 2 rs + reach: most near pairs leave here.
+            g2 = r2 - rs2
+            e = 2.0 * rs + reach
+            if g2 * g2 >= (dpx * dpx + dpy * dpy) * quarter_dt2 * e * e:
+                h[k0] = 0.0
+                h[k1] = 0.0
+                continue
+        dist = math.sqrt(r2)
+        delta = rs - dist
+        inv_dist = 1.0 / dist
+        nx = dx * inv_dist
+        ny = dy * inv_dist
+        dvx = v[ix] - v[jx]
+        dvy = v[iy] - v[jy]
+        v_t = -dvx * ny + dvy * nx + omega[i] * ri + omega[j] * rj
+        p_n = dpx * nx + dpy * ny
+        p_t = -dpx * ny + dpy * nx + omega_pred[i] * ri + omega_pred[j] * rj
+        inv_m_eff = inv_mass[i] + inv_mass[j]
+        gamma_n = pair_damp[k0]
+        inv_den = pair_damp[k1]
+        f_n, f_t, xi = contact_law(delta, p_n, p_t, v_t, h[k0], h[k1], inv_m_eff,
+                                   gamma_n, inv_den, k_n, k_t, inv_k_t, gt_ratio, mu, dt,
+                                   spring_dt)
+        h[k0] = xi
+        h[k1] = f_n
+        fx = -f_n * nx - f_t * ny
+        fy = -f_n * ny + f_t * nx
+        f[ix] += fx
+        f[iy] += fy
+        torque[i] += ri * f_t
+        if j < hi:
+            f[jx] -= fx
+            f[jy] -= fy
+            torque[j] += rj * f_t
+        else:
+            c0 = _3 * k
+            sp[c0] = -fx
+            sp[c0 + _1] = -fy
+            sp[c0 + _2] = rj * f_t
+        if delta > max_ov:
+            max_ov = delta
+            max_ov_i = np.int64(i)
+    return max_ov, max_ov_i
+
+
+@njit(cache=True, error_model="numpy")
+def _wall_forces(c, w_lo, w_hi, wall_grains, wall_mask, x, v, omega, vp, omega_pred, radius,
+                 inv_mass,
+                 f, torque, wh, box_w, box_h, periodic, reach, k_n_w, k_t_w, damp_w,
+                 gt_ratio, mu_w, dt, spring_dt, chunk_wall_force):
+    """Wall forces on the grains ``wall_grains[w_lo:w_hi]`` (chunk c): the partner is at
+    rest with infinite mass, the normal n points from the grain to the wall. Returns the
+    largest wall overlap [m] and its grain."""
+    max_ov = 0.0
+    max_ov_i = -1
+    inv_k_t_w = 1.0 / k_t_w
+    for q in range(w_lo, w_hi):
+        i = np.uint64(wall_grains[q])
         ix = _2 * i
         iy = ix + _1
         xi_ = x[ix]
@@ -160,88 +286,19 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
         pxi = vp[ix]
         pyi = vp[iy]
         ri = radius[i]
-        im_i = inv_mass[i]
         wri = omega[i] * ri
         pwri = omega_pred[i] * ri
         fxi = 0.0
         fyi = 0.0
         ti = 0.0
-        for k in range(np.uint64(nbr_start[i]), np.uint64(nbr_start[i + _1])):
-            j = np.uint64(nbr_j[k])
-            jx = _2 * j
-            jy = jx + _1
-            dx = min_image(x[jx] - xi_, box_w, half_w)
-            dy = x[jy] - yi
-            rj = radius[j]
-            rs = ri + rj
-            r2 = dx * dx + dy * dy
-            rr = rs + reach
-            k0 = _2 * k
-            k1 = k0 + _1
-            if r2 >= rr * rr:
-                h[k0] = 0.0
-                h[k1] = 0.0
-                continue
-            dpx = pxi - vp[jx]
-            dpy = pyi - vp[jy]
-            rs2 = rs * rs
-            if r2 > rs2:
-                # apart by gap = dist - rs: the dashpot's weighting needs gap < |v_n| dt/2
-                # <= |dp| dt/2. Tested without a square root, as gap (dist + rs) = r2 - rs^2
-                # and dist + rs < 2 rs + reach: most near pairs leave here.
-                g2 = r2 - rs2
-                e = 2.0 * rs + reach
-                if g2 * g2 >= (dpx * dpx + dpy * dpy) * quarter_dt2 * e * e:
-                    h[k0] = 0.0
-                    h[k1] = 0.0
-                    continue
-            dist = math.sqrt(r2)
-            delta = rs - dist
-            inv_dist = 1.0 / dist
-            nx = dx * inv_dist
-            ny = dy * inv_dist
-            dvx = vxi - v[jx]
-            dvy = vyi - v[jy]
-            v_t = -dvx * ny + dvy * nx + wri + omega[j] * rj
-            p_n = dpx * nx + dpy * ny
-            p_t = -dpx * ny + dpy * nx + pwri + omega_pred[j] * rj
-            inv_m_eff = im_i + inv_mass[j]
-            gamma_n = damp / math.sqrt(inv_m_eff)
-            inv_den = 1.0 / (1.0 + half_dt * gamma_n * inv_m_eff)
-            f_n, f_t, xi = contact_law(delta, p_n, p_t, v_t, h[k0], h[k1], inv_m_eff,
-                                       gamma_n, inv_den, k_n, k_t, inv_k_t, gt_ratio, mu, dt,
-                                       spring_dt)
-            h[k0] = xi
-            h[k1] = f_n
-            fx = -f_n * nx - f_t * ny
-            fy = -f_n * ny + f_t * nx
-            fxi += fx
-            fyi += fy
-            ti += ri * f_t
-            if j < hi:
-                f[jx] -= fx
-                f[jy] -= fy
-                torque[j] += rj * f_t
-            else:
-                c0 = _3 * k
-                sp[c0] = -fx
-                sp[c0 + _1] = -fy
-                sp[c0 + _2] = rj * f_t
-            if delta > max_ov:
-                max_ov = delta
-                max_ov_i = np.int64(i)
-        # walls: partner at rest with infinite mass; normal n from grain to wall. Only
-        # grains flagged at the last list build (within a skin of a wall) can reach one.
-        if not near_wall[i]:
-            f[ix] += fxi
-            f[iy] += fyi
-            torque[i] += ti
-            continue
         w0 = _8 * i
         inv_mi = inv_mass[i]
         gamma_w = damp_w / math.sqrt(inv_mi)
         inv_den_w = 1.0 / (1.0 + 0.5 * dt * gamma_w * inv_mi)
+        mask = wall_mask[q]
         for w in range(4):
+            if not (mask >> w) & 1:
+                continue
             if w == 0:
                 delta = ri - yi
                 nx = 0.0
@@ -251,14 +308,10 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
                 nx = 0.0
                 ny = 1.0
             elif w == 2:
-                if periodic:
-                    continue
                 delta = ri - xi_
                 nx = -1.0
                 ny = 0.0
             else:
-                if periodic:
-                    continue
                 delta = xi_ + ri - box_w
                 nx = 1.0
                 ny = 0.0
@@ -271,9 +324,8 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
             p_n = pxi * nx + pyi * ny
             p_t = -pxi * ny + pyi * nx + pwri
             f_n, f_t, xi = contact_law(delta, p_n, p_t, v_t, wh[q0], wh[q0 + _1], inv_mi,
-                                       gamma_w, inv_den_w, k_n_w, k_t_w, 1.0 / k_t_w, gt_ratio,
-                                       mu_w, dt,
-                                       spring_dt)
+                                       gamma_w, inv_den_w, k_n_w, k_t_w, inv_k_t_w,
+                                       gt_ratio, mu_w, dt, spring_dt)
             wh[q0] = xi
             wh[q0 + _1] = f_n
             fx = -f_n * nx - f_t * ny
@@ -289,8 +341,7 @@ def _forces_chunk(c, lo, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, t
         f[ix] += fxi
         f[iy] += fyi
         torque[i] += ti
-    chunk_overlap[c] = max_ov
-    chunk_overlap_grain[c] = max_ov_i
+    return max_ov, max_ov_i
 
 
 @njit(cache=True)
@@ -316,3 +367,15 @@ def elastic_energy(pos, radius, nbr_start, nbr_j, hist, wall_hist, box_w, box_h,
             if deltas[w] > 0.0:
                 e += 0.5 * k_n_w * deltas[w] ** 2 + 0.5 * k_t_w * wall_hist[i, w, 0] ** 2
     return e
+
+
+@njit(cache=True)
+def pair_damping(nbr_owner, nbr_j, inv_mass, damp, dt, out):
+    """Each listed pair's damping constants, ``out[k] = (gamma_n [kg/s], 1 / (1 + dt
+    gamma_n / (2 m_eff)) [1])`` with gamma_n = damp sqrt(m_eff): fixed for a pair, so
+    computed once per list build instead of a square root and a division per step."""
+    for k in range(nbr_j.size):
+        ime = inv_mass[nbr_owner[k]] + inv_mass[nbr_j[k]]
+        g = damp / math.sqrt(ime)
+        out[k, 0] = g
+        out[k, 1] = 1.0 / (1.0 + 0.5 * dt * g * ime)

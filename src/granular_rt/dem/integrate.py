@@ -44,7 +44,8 @@ def kick_drift(pos, vel, omega, vel_pred, omega_pred, force, torque, inv_mass, i
 
     Also records, per chunk, whether a grain moved more than half the skin since the list
     was built, the first grain with a non-finite state or outside the box, and the largest
-    squared predicted speed [m2/s2].
+    squared predicted speed [m2/s2]; returns ``(bad, rebuild, speed2)`` over all chunks
+    (the caller then needs no array reductions of its own per step).
     """
     n_chunks = chunk_lo.size - 1
     x = pos.reshape(pos.size)
@@ -60,6 +61,7 @@ def kick_drift(pos, vel, omega, vel_pred, omega_pred, force, torque, inv_mass, i
                           kick_factor, xb,
                           half_skin, box_w, box_h, periodic, chunk_rebuild, chunk_bad_grain,
                           chunk_bad_kind, chunk_speed2)
+    return chunk_bad_grain.max() >= 0, chunk_rebuild.max() > 0, chunk_speed2.max()
 
 
 _1 = np.uint64(1)

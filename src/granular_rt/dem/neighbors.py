@@ -20,6 +20,7 @@ __all__ = [
     "transfer_history",
     "locality_order",
     "balanced_chunks",
+    "contacts_per_grain",
     "crossing_entries",
     "add_spills",
 ]
@@ -70,17 +71,24 @@ def _cell_of(x, y, ncx, ncy, cw, ch):
 
 @njit(parallel=True, cache=True)
 def _scan_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch, cell_start,
-                     cell_grains, fill, counts, nbr_start, nbr_j):
+                     cell_grains, out, out_start, counts):
     """Visit, for every grain i, the grains j > i within r_i + r_j + skin in the 3 x 3
-    cells around it: count them into ``counts[i]`` or, with ``fill``, store them in
-    ``nbr_j[nbr_start[i]:]`` (both passes visit in the same order)."""
+    cells around it and count them into ``counts[i]``. With ``out_start`` of size N + 1
+    they are stored in ``out[out_start[i]:]`` (the CSR fill); with ``out_start`` empty,
+    ``out`` is an (N, capacity) table, filled up to its capacity (the one-pass build: a
+    count above the capacity means the table is incomplete)."""
     n = pos.shape[0]
     half_w = 0.5 * box_w if periodic else np.inf
+    csr = out_start.size > 0
+    flat = out.reshape(out.size)
+    cap = out.size if csr else (out.shape[1] if out.ndim == 2 else 0)
     for i in prange(n):
         xi = pos[i, 0]
         yi = pos[i, 1]
         cx, cy = _cell_of(xi, yi, ncx, ncy, cw, ch)
-        k = nbr_start[i] if fill else 0
+        base = out_start[i] if csr else i * cap
+        end = out_start[i + 1] if csr else base + cap
+        k = 0
         for oy in range(-1, 2):
             ky = cy + oy
             if ky < 0 or ky >= ncy:
@@ -100,24 +108,46 @@ def _scan_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch, cell_
                     dy = pos[j, 1] - yi
                     rc = radius[i] + radius[j] + skin
                     if dx * dx + dy * dy < rc * rc:
-                        if fill:
-                            nbr_j[k] = j
+                        if base + k < end:
+                            flat[base + k] = j
                         k += 1
-        if not fill:
-            counts[i] = k
+        counts[i] = k
+
+
+@njit(parallel=True, cache=True)
+def _compact(table, counts, nbr_start, nbr_j):
+    """Copy the rows of the one-pass table into the CSR list."""
+    for i in prange(counts.size):
+        start = nbr_start[i]
+        for q in range(counts[i]):
+            nbr_j[start + q] = table[i, q]
+
+
+# partners j > i a grain may have in the one-pass table; a dense 2D pack lists ~3 with the
+# default skin, so an overflow (which falls back to a second scan) is rare
+_TABLE_CAPACITY = 12
 
 
 def build_neighbour_list(pos, radius, skin, box_w, periodic, grid, cell_start, cell_grains):
-    """The half Verlet list in CSR form: (nbr_start (N+1,), nbr_j (M,) int32, counts)."""
+    """The half Verlet list in CSR form: (nbr_start (N+1,), nbr_j (M,) int32, counts).
+
+    One scan fills a fixed-width table of partners and the list is compacted from it; only
+    if a grain has more partners than the table holds is the scan repeated into the list.
+    """
     n = pos.shape[0]
     args = (pos, radius, skin, box_w, periodic, grid.ncx, grid.ncy, grid.cw, grid.ch,
             cell_start, cell_grains)
     counts = np.zeros(n, dtype=np.int64)
     nbr_start = np.zeros(n + 1, dtype=np.int64)
-    _scan_neighbours(*args, False, counts, nbr_start, np.zeros(0, dtype=np.int32))
+    table = np.empty((n, _TABLE_CAPACITY), dtype=np.int32)
+    no_start = np.zeros(0, dtype=np.int64)
+    _scan_neighbours(*args, table, no_start, counts)
     np.cumsum(counts, out=nbr_start[1:])
     nbr_j = np.empty(nbr_start[-1], dtype=np.int32)
-    _scan_neighbours(*args, True, counts, nbr_start, nbr_j)
+    if n and counts.max() > _TABLE_CAPACITY:
+        _scan_neighbours(*args, nbr_j, nbr_start, counts)
+    else:
+        _compact(table, counts, nbr_start, nbr_j)
     return nbr_start, nbr_j, counts
 
 
@@ -154,13 +184,40 @@ def locality_order(pos, ncx, ncy, cw, ch):
     return np.argsort(key, kind="mergesort")
 
 
-def balanced_chunks(nbr_start: np.ndarray, n_chunks: int) -> np.ndarray:
-    """Split grains 0..N-1 into contiguous chunks of about equal work (grains + pairs)."""
-    n = nbr_start.size - 1
-    work = np.arange(n + 1, dtype=np.float64) + 2.0 * nbr_start
+@njit(cache=True)
+def contacts_per_grain(pos, radius, nbr_start, nbr_j, box_w, periodic):
+    """Number of listed partners j > i that overlap grain i (a load-balance weight)."""
+    n = radius.size
+    half_w = 0.5 * box_w if periodic else np.inf
+    count = np.zeros(n)
+    for i in range(n):
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_j[k]
+            dx = min_image(pos[j, 0] - pos[i, 0], box_w, half_w)
+            dy = pos[j, 1] - pos[i, 1]
+            rs = radius[i] + radius[j]
+            if dx * dx + dy * dy < rs * rs:
+                count[i] += 1.0
+    return count
+
+
+def balanced_chunks(nbr_start: np.ndarray, n_chunks: int,
+                    contacts: np.ndarray | None = None) -> np.ndarray:
+    """Split grains 0..N-1 into contiguous chunks of about equal work.
+
+    The work model follows the measured costs of a step (docs/dem.md): ~8 ns per grain
+    (integration), ~2 ns per listed pair (the in-reach sweep) and ~15 ns per pair in
+    contact (the contact law), i.e. weights 4 : 1 : 7. ``contacts`` [per grain] counts
+    the pairs in contact at the build (:func:`contacts_per_grain`); they change slowly
+    between builds, and a pack pressed against a wall holds most of them at one end.
+    """
+    per_grain = 4.0 + np.diff(nbr_start).astype(np.float64)
+    if contacts is not None:
+        per_grain += 7.0 * contacts
+    work = np.concatenate(([0.0], np.cumsum(per_grain)))
     targets = work[-1] * np.arange(n_chunks + 1) / n_chunks
     lo = np.searchsorted(work, targets).astype(np.int64)
-    lo[0], lo[-1] = 0, n
+    lo[0], lo[-1] = 0, len(per_grain)
     return np.maximum.accumulate(lo)
 
 
