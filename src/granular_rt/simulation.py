@@ -206,6 +206,7 @@ class Simulation:
         dem = dem_from_config(cfg, arrays["dem/pos"], arrays["dem/diameter"])
         coupling = FluidCoupling.from_config(cfg, dem)  # (it sets the DEM's external force)
         restore(dem, "dem", arrays, meta["scalars"])
+        dem.derive_list_arrays()
         restore(coupling, "coupling", arrays, meta["scalars"])
         restore(coupling.solver, "solver", arrays, meta["scalars"])
         restore(coupling.deposit, "deposit", arrays, meta["scalars"])

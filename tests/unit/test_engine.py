@@ -181,3 +181,32 @@ def test_resorting_keeps_the_physics_and_the_history():
     back = np.empty_like(mixed.pos)
     back[mixed.grain_id] = mixed.pos
     assert np.allclose(back, plain.pos, rtol=0, atol=1e-9 * D)
+
+
+@pytest.mark.parametrize("old_format", [False, True])
+def test_a_restored_state_steps_bit_for_bit(old_format):
+    """A DEM restored from a captured state continues exactly as the original, also when
+    the state predates the list-derived arrays (owners, pair damping, wall flags): they
+    are derived again from the restored list."""
+    from granular_rt.state import capture, restore
+
+    pos, vel, diam, box = _random_gas(seed=3, speed=0.5)
+    pos[:, 1] = np.clip(pos[:, 1], 0.6 * D, None)  # some grains on the floor
+    law = make_law(e=0.5, mu=0.5, k_n=1e3)
+    original = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam)
+    original.step(600)
+    assert original.n_rebuilds > 1  # the list differs from the one built at t = 0
+    arrays, scalars = {}, {}
+    capture(original, "dem", arrays, scalars)
+    if old_format:
+        for name in ("nbr_owner", "_active", "_pair_damp", "wall_grains", "_wall_mask",
+                     "_wall_lo"):
+            del arrays[f"dem/{name}"]
+    copy = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam)  # list of t = 0
+    restore(copy, "dem", arrays, scalars)
+    copy.derive_list_arrays()
+    assert original.wall_grains.size > 0
+    original.step(100)
+    copy.step(100)
+    np.testing.assert_array_equal(copy.pos, original.pos)
+    np.testing.assert_array_equal(copy.hist, original.hist)

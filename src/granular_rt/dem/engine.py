@@ -164,41 +164,47 @@ class DEM:
         transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist,
                          old_index)
         self.nbr_start, self.nbr_j, self.hist = nbr_start, nbr_j, hist
-        owner = np.repeat(np.arange(n, dtype=np.int32), counts)
-        self.nbr_owner = owner
-        self._active = np.empty(nbr_j.size, dtype=np.uint32)
-        self._pair_damp = np.empty((nbr_j.size, 2))
-        pair_damping(owner, nbr_j, self.inv_mass, self.law.damp, self.dt, self._pair_damp)
-        self.lag = int(np.max(nbr_j - owner)) if nbr_j.size else 0
-        if self._lag_sorted is None or resort:
-            self._lag_sorted = self.lag  # the reference: right after the first build or sort
+        self.pos_build = self.pos.copy()
         contacts = (contacts_per_grain(self.pos, self.radius, nbr_start, nbr_j,
                                        self.box.width, self.box.periodic_x)
                     if self.n_chunks > 1 else None)
         self.chunk_lo = balanced_chunks(nbr_start, self.n_chunks, contacts)
-        self._flag_near_wall()
-        self._cross_k = crossing_entries(owner, nbr_j, self.chunk_lo)
+        near_wall = self.derive_list_arrays()
+        self.wall_hist[~near_wall] = 0.0
+        self.lag = int(np.max(nbr_j - self.nbr_owner)) if nbr_j.size else 0
+        if self._lag_sorted is None or resort:
+            self._lag_sorted = self.lag  # the reference: right after the first build or sort
+        self._cross_k = crossing_entries(self.nbr_owner, nbr_j, self.chunk_lo)
         self._spill = np.zeros((nbr_j.size if self.n_chunks > 1 else 0, 3))
-        self.pos_build = self.pos.copy()
         self.n_rebuilds += 1
 
-    def _flag_near_wall(self) -> None:
-        """Flag grains within a skin of a wall (only they can touch it before the next
-        rebuild, since no grain moves more than skin / 2 in between), one bit per wall,
-        and clear the wall history of the others."""
-        x, y, r, s = self.pos[:, 0], self.pos[:, 1], self.radius, self.skin
+    def derive_list_arrays(self) -> np.ndarray:
+        """The arrays that follow from the list, its build positions and the chunks: each
+        entry's owner, the pairs' damping constants and the wall flags. Called by
+        :meth:`rebuild`, and after a state is restored (a checkpoint written before these
+        arrays existed holds the list without them). Returns the flags (N, 4), True where
+        a grain was within a skin of the bottom, top, left or right wall at the build."""
+        owner = np.repeat(np.arange(self.n_grains, dtype=np.int32), np.diff(self.nbr_start))
+        self.nbr_owner = owner
+        self._active = np.empty(self.nbr_j.size, dtype=np.uint32)
+        self._pair_damp = np.empty((self.nbr_j.size, 2))
+        pair_damping(owner, self.nbr_j, self.inv_mass, self.law.damp, self.dt,
+                     self._pair_damp)
+        # grains within a skin of a wall at the build: only they can touch it before the
+        # next build (no grain moves more than skin / 2 in between); one bit per wall
+        x, y, r, s = self.pos_build[:, 0], self.pos_build[:, 1], self.radius, self.skin
         near = np.zeros((self.n_grains, 4), dtype=bool)  # bottom, top, left, right
         near[:, 0] = y - r < s
         near[:, 1] = y + r > self.box.height - s
         if not self.box.periodic_x:
             near[:, 2] = x - r < s
             near[:, 3] = x + r > self.box.width - s
-        self.wall_hist[~near] = 0.0
         mask = (near[:, 0] | (near[:, 1] << 1) | (near[:, 2] << 2)
                 | (near[:, 3] << 3)).astype(np.uint8)
         self.wall_grains = np.flatnonzero(mask).astype(np.int64)
-        self._wall_mask = mask[self.wall_grains].astype(np.uint8)
+        self._wall_mask = mask[self.wall_grains]
         self._wall_lo = np.searchsorted(self.wall_grains, self.chunk_lo).astype(np.int64)
+        return near
 
     # -- stepping ------------------------------------------------------------------------
     def _kick_drift(self, dt: float, kick_factor: float) -> tuple[bool, bool, float]:
