@@ -31,7 +31,8 @@ from dem_throughput import WIDTH_D, build_pack, standard_config  # noqa: E402
 
 
 def run_case(fluid: str, n_grains: int, steps: int, threads: int, cache, warmup: int,
-             start_time: float = 0.0):
+             start_time: float = 0.0, predictor: str | None = None,
+             force_change: float | None = None):
     from granular_rt.config import load_config
     from granular_rt.coupling import FluidCoupling
     from granular_rt.packing import dem_from_config
@@ -48,6 +49,10 @@ def run_case(fluid: str, n_grains: int, steps: int, threads: int, cache, warmup:
     data = config_to_dict(base)
     for section, values in overrides.items():
         data[section].update(values)
+    if predictor is not None:
+        data["numerics"]["coupling_predictor"] = predictor
+    if force_change is not None:
+        data["numerics"]["coupling_max_force_change"] = force_change
     cfg = load_config(data)
     dem = dem_from_config(cfg, pos, diam)
     coupling = FluidCoupling.from_config(cfg, dem)
@@ -61,6 +66,7 @@ def run_case(fluid: str, n_grains: int, steps: int, threads: int, cache, warmup:
     solves = coupling.n_solves - solves0
     g = coupling.grid
     return {"fluid": fluid, "grains": dem.n_grains, "steps": steps,
+            "predictor": coupling.predictor, "max_force_change": coupling.max_force_change,
             "start_time": round(dem.time - steps * dem.dt, 6), "dt": dem.dt,
             "max_speed": round(float(np.abs(dem.vel).max()), 4),
             "pressure_cells": g.n_cells, "grid": f"{g.nx}x{g.ny}",
@@ -81,14 +87,22 @@ def main(argv=None) -> dict:
     ap.add_argument("--cache", type=Path, default=None, help="folder to keep built packs in")
     ap.add_argument("--start-time", type=float, default=0.0,
                     help="simulated time [s] after the release at which timing starts")
+    ap.add_argument("--fluids", nargs="+", default=["air", "liquid"],
+                    choices=["air", "liquid"])
+    ap.add_argument("--predictor", choices=["hold", "trend"], default=None,
+                    help="numerics.coupling_predictor (default: the config's)")
+    ap.add_argument("--force-change", type=float, default=None,
+                    help="numerics.coupling_max_force_change (default: by fluid)")
     args = ap.parse_args(argv)
     import numba
 
     numba.set_num_threads(args.threads)
     rows = [run_case(f, args.grains, args.steps, args.threads, args.cache, args.warmup,
-                     args.start_time) for f in ("air", "liquid")]
+                     args.start_time, args.predictor, args.force_change)
+            for f in args.fluids]
     for r in rows:
-        print(f"{r['fluid']:7s} {r['grains']} grains, grid {r['grid']}, from t = "
+        print(f"{r['fluid']:7s} ({r['predictor']}, eps {r['max_force_change']:g}) "
+              f"{r['grains']} grains, grid {r['grid']}, from t = "
               f"{r['start_time']:.4f} s (max speed {r['max_speed']} m/s): fluid share "
               f"{100 * r['fluid_share']:.1f} % ({r['solves']} solves, mean interval "
               f"{r['mean_interval']}, {r['ms_per_solve']} ms each)", file=sys.stderr)

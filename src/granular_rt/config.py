@@ -150,6 +150,9 @@ class Numerics:
         None, "1", "automatic coupling interval: largest change of the seepage force between "
         "fluid solves, in units of the grains' buoyant weight (null: 0.01 in a gas, 0.003 in "
         "a liquid, docs/fluid.md)", gt=0.0, le=1.0, optional=True)
+    coupling_predictor: str = param(
+        "hold", "-", "seepage force between fluid solves: 'hold' it, or follow its 'trend' "
+        "(per-grain rate over the last interval; docs/fluid.md)", choices=("hold", "trend"))
     pressure_tolerance: float = param(1e-8, "1", "relative residual of each pressure solve",
                                       gt=0.0, le=1e-3)
     threads: int | None = param(None, "1", "numba threads (null: all cores); results are "

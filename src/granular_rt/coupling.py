@@ -48,15 +48,18 @@ DEFAULT_FORCE_CHANGE_GAS = 0.01
 DEFAULT_FORCE_CHANGE_LIQUID = 0.003
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def seepage_force(pos, vel, diameter, nx, ny, dx, dy, periodic_x, force_per_volume,
-                  drag_per_volume, out, out_drag):
-    """Seepage force and its linearised self-drag per grain.
+                  drag_per_volume, rate_per_volume, out, out_drag, out_rate):
+    """Seepage force and its linearised self-drag per grain (and the force's trend).
 
     out_i = -V_i sum_c w_ic g_c + beta_i v_i and out_drag_i = beta_i = V_i sum_c w_ic b_c,
     with g_c = grad(P)_c / (1 - Phi_c) [Pa/m] ((n_cells, 2)) and b_c = mu Phi_c / (kappa_c
     (1 - Phi_c)) [Pa s/m2]: the DEM then applies out_i - beta_i v_i, which equals the seepage
-    force at the solve and follows the grain's own velocity changes until the next one."""
+    force at the solve and follows the grain's own velocity changes until the next one.
+    With ``rate_per_volume`` (n_cells, 2) [Pa/m/s] not empty, also out_rate_i = -V_i sum_c
+    w_ic r_c [N/s], the trend of the pressure part at the grain."""
+    with_rate = rate_per_volume.shape[0] > 0
     for i in range(pos.shape[0]):
         d = diameter[i]
         v = math.pi * d * d * d / 6.0
@@ -71,6 +74,15 @@ def seepage_force(pos, vel, diameter, nx, ny, dx, dy, periodic_x, force_per_volu
         out[i, 0] = -v * gx + beta * vel[i, 0]
         out[i, 1] = -v * gy + beta * vel[i, 1]
         out_drag[i] = beta
+        if with_rate:
+            out_rate[i, 0] = -v * (w00 * rate_per_volume[c00, 0]
+                                   + w10 * rate_per_volume[c10, 0]
+                                   + w01 * rate_per_volume[c01, 0]
+                                   + w11 * rate_per_volume[c11, 0])
+            out_rate[i, 1] = -v * (w00 * rate_per_volume[c00, 1]
+                                   + w10 * rate_per_volume[c10, 1]
+                                   + w01 * rate_per_volume[c01, 1]
+                                   + w11 * rate_per_volume[c11, 1])
 
 
 @njit(cache=True)
@@ -141,12 +153,15 @@ class FluidCoupling:
     max_force_change : automatic interval: largest RMS change of the seepage force density
     between solves [buoyant weight density] (None: 0.01 in a gas, 0.003 in a liquid).
     max_interval : automatic interval: upper bound [steps]. rtol : linear-solver tolerance.
+    predictor : between solves, "hold" the seepage force (plus the linearised self-drag)
+    or follow its "trend", the per-grain rate of change over the last interval; with the
+    trend the force-change bound measures the departure from the predicted force.
     """
 
     def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
                  interval: int | None = None, max_travel: float = 0.05,
                  max_force_change: float | None = None, max_interval: int = 200,
-                 rtol: float = 1e-8):
+                 rtol: float = 1e-8, predictor: str = "hold"):
         box = dem.box
         if not (math.isclose(grid.width, box.width, rel_tol=1e-12)
                 and math.isclose(grid.height, box.height, rel_tol=1e-12)
@@ -154,6 +169,9 @@ class FluidCoupling:
             raise ValueError(f"pressure grid {grid.width} x {grid.height} m (periodic "
                              f"{grid.periodic_x}) does not cover the DEM box {box.width} x "
                              f"{box.height} m (periodic {box.periodic_x})")
+        if predictor not in ("hold", "trend"):
+            raise ValueError(f"coupling predictor {predictor!r}: must be 'hold' or 'trend'")
+        self.predictor = predictor
         if interval is not None and interval < 1:
             raise ValueError(f"coupling interval {interval}: must be >= 1 DEM step")
         self.dem = dem
@@ -170,6 +188,7 @@ class FluidCoupling:
         self._weight_density = (float(np.sum(dem.buoyant_mass)) / float(np.sum(volume))
                                 * float(np.hypot(*dem.gravity))) if dem.n_grains else 1.0
         self._previous_force_density = None
+        self._force_density_rate = None  # per cell [N/m3/s] (trend predictor)
         self.force_change = 0.0
         self.max_interval = int(max_interval)
         self.deposit = GrainDeposit(grid)
@@ -184,6 +203,8 @@ class FluidCoupling:
             self.solver.solve(self._conductivity_now, self.velocity)
         self._gradient = np.zeros((grid.n_cells, 2))
         self._force_per_volume = np.zeros((grid.n_cells, 2))
+        self._trend_previous = np.zeros((grid.n_cells, 2))  # the last solve's field
+        self._no_rate = np.zeros((0, 2))
         self._drag_per_volume = np.zeros(grid.n_cells)
         self.n_solves = 0
         self._last_dt_fluid = 0.0  # time between the last two solves [s] (0: none yet)
@@ -203,7 +224,8 @@ class FluidCoupling:
                                     n.pressure_cell * cfg.grains.diameter, dem.box.periodic_x)
         return cls(dem, FluidModel.from_config(cfg), grid, interval=n.coupling_interval,
                    max_travel=n.coupling_max_travel,
-                   max_force_change=n.coupling_max_force_change, rtol=n.pressure_tolerance)
+                   max_force_change=n.coupling_max_force_change, rtol=n.pressure_tolerance,
+                   predictor=n.coupling_predictor)
 
     # -- grid <-> grains ---------------------------------------------------------------
     def _update_deposit(self) -> None:
@@ -226,7 +248,9 @@ class FluidCoupling:
                       self._gradient)
         return self._gradient
 
-    def _apply_seepage_force(self) -> None:
+    def _apply_seepage_force(self, dt_fluid: float = 0.0) -> None:
+        """Seepage force and self-drag per grain from the last solve; with the trend
+        predictor also their rate of change since the solve before (dt_fluid [s] ago)."""
         g = self.grid
         grad = self.pressure_gradient()
         solid = 1.0 - self.porosity
@@ -237,9 +261,19 @@ class FluidCoupling:
         held = self.porosity if self.model.compressible else 1.0
         np.divide(held / self._conductivity_now, solid, out=self._drag_per_volume)
         d = self.dem
+        trend = self.predictor == "trend" and dt_fluid > 0.0
+        if trend:
+            # the pressure part's trend at each grain, -V_i sum_c w_ic (g_c - g_c,before) /
+            # dt_fluid (not the self-drag's: that follows the grain's own velocity already)
+            rate = (self._force_per_volume - self._trend_previous) / dt_fluid
+        else:
+            rate = self._no_rate
+            d.external_force_rate[:] = 0.0
         seepage_force(d.pos, d.vel, d.diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
-                      self._force_per_volume, self._drag_per_volume, d.external_force,
-                      d.external_drag)
+                      self._force_per_volume, self._drag_per_volume, rate, d.external_force,
+                      d.external_drag, d.external_force_rate)
+        self._trend_previous[:] = self._force_per_volume
+        d.external_time = d.time
         d.has_external_force = True
         rate = float(np.max(d.external_drag * d.inv_mass, initial=0.0))
         if rate * d.dt > 0.5:
@@ -276,10 +310,18 @@ class FluidCoupling:
         if self._previous_force_density is None:
             by_force = math.inf
             self._previous_force_density = g.copy()
+            self._force_density_rate = np.zeros_like(g)
         else:
-            change = _rms_change(g, self._previous_force_density, self.deposit.grain_volume)
+            previous = self._previous_force_density
+            if self.predictor == "trend":  # the departure from the predicted change
+                expected = previous + self._force_density_rate * self._last_dt_fluid
+                change = _rms_change(g, expected, self.deposit.grain_volume)
+                np.subtract(g, previous, out=self._force_density_rate)
+                self._force_density_rate /= self._last_dt_fluid
+            else:
+                change = _rms_change(g, previous, self.deposit.grain_volume)
             self.force_change = change / self._weight_density
-            self._previous_force_density[:] = g
+            previous[:] = g
             ratio = self.max_force_change / self.force_change if self.force_change > 0 \
                 else 2.0
             by_force = self._last_interval * min(2.0, ratio)
@@ -314,7 +356,7 @@ class FluidCoupling:
         self.velocity[:] = vel_new
         self._last_dt_fluid = float(dt_fluid)
         self.n_solves += 1
-        self._apply_seepage_force()
+        self._apply_seepage_force(float(dt_fluid))
         self._choose_interval()
         self.solver_time += time.perf_counter() - t0
 

@@ -461,12 +461,14 @@ def test_t_end_moves_the_end_of_an_unfinished_run(reference, tmp_path):
             assert np.array_equal(a[name].values, b[name].values[:7]), name
 
 
-def test_a_liquid_run_extended_is_bit_identical_to_one_run(tmp_path):
-    """The incompressible solver's warm start follows the trend of its last two solutions:
-    that state is checkpointed, so a liquid run extended from its end (0.01 -> 0.02 s) equals
-    one run to 0.02 s bit for bit."""
+@pytest.mark.parametrize("predictor", ["hold", "trend"])
+def test_a_liquid_run_extended_is_bit_identical_to_one_run(tmp_path, predictor):
+    """The incompressible solver's warm start follows the trend of its last two solutions,
+    and the trend predictor the seepage force's: that state is checkpointed, so a liquid
+    run extended from its end (0.01 -> 0.02 s) equals one run to 0.02 s bit for bit."""
     liquid = ["fluid.name=water", "fluid.compressible=false", "fluid.viscosity_mPa_s=0.9",
-              "fluid.density=1000", "grains.density=2500", "output.grains_interval=null"]
+              "fluid.density=1000", "grains.density=2500", "output.grains_interval=null",
+              f"numerics.coupling_predictor={predictor}"]
     base = [s for s in SMALL if not s.startswith(("run.t_end", "output.grains_interval"))]
     one, two = tmp_path / "one", tmp_path / "two"
     assert main(["simulate", str(EXAMPLE), *_sets(base + liquid + ["run.t_end=0.02"]),

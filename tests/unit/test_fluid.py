@@ -247,3 +247,45 @@ def test_a_failed_solve_in_a_coupled_run_names_step_residual_and_cell():
                                          r"convergence after 1 iterations: relative residual "
                                          r"\S+ > 1e-08 \(largest in cell \d+\)"):
         coupling.advance(3)
+
+
+def test_the_trend_predictor_follows_the_seepage_force_between_solves():
+    """With ``predictor="trend"`` the pressure part of each grain's seepage force (the force
+    at the solve less its self-drag, -V_i sum w g_c) moves on at the rate it changed over
+    the last interval, P(t) = P_n + (P_n - P_n-1) (t - t_n) / (t_n - t_n-1); "hold" keeps
+    it. (The grains stay put here, so the field's trend at a grain is the grain's.)"""
+    model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
+    rng = np.random.default_rng(2)
+    for predictor in ("hold", "trend"):
+        dem = _dem(200)
+        dem.vel[:] = rng.normal(0, 0.01, dem.vel.shape)
+        coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), interval=5,
+                                 predictor=predictor)
+        first = dem.external_force - dem.external_drag[:, None] * dem.vel
+        dem.vel[:] = rng.normal(0, 0.01, dem.vel.shape)  # the flow changes
+        dem.time += 5 * dem.dt
+        coupling.solve(5 * dem.dt)
+        second = dem.external_force - dem.external_drag[:, None] * dem.vel
+        assert np.abs(second - first).max() > 1e-3 * np.abs(first).max()
+        expected_rate = (second - first) / (5 * dem.dt) if predictor == "trend" else 0.0
+        np.testing.assert_allclose(dem.external_force_rate, expected_rate, rtol=1e-9,
+                                   atol=1e-9 * np.abs(second - first).max() / dem.dt)
+        assert dem.external_time == dem.time
+        # the DEM applies it: the force evaluated 3 steps after the solve has moved on by
+        # 3 dt times the rate (positions and velocities unchanged, so contacts cancel)
+        dem._evaluate_forces()
+        at_solve = dem.force.copy()
+        dem.time += 3 * dem.dt
+        dem._evaluate_forces()
+        moved = dem.force - at_solve
+        np.testing.assert_allclose(moved, np.broadcast_to(3 * dem.dt * expected_rate,
+                                                          moved.shape),
+                                   rtol=1e-6, atol=1e-12 * np.abs(at_solve).max())
+
+
+def test_an_unknown_predictor_is_refused():
+    model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
+    with pytest.raises(ValueError, match="coupling predictor 'linear'"):
+        FluidCoupling(_dem(50), model, PressureGrid(25, 25, 4e-4, 4e-4), predictor="linear")
+    with pytest.raises(ConfigError, match="numerics.coupling_predictor = 'linear'"):
+        load_config({"numerics": {"coupling_predictor": "linear"}})

@@ -89,6 +89,10 @@ class DEM:
         self.external_force = np.zeros((n, 2))
         # velocity coefficient of the external force [kg/s]: F_ext - external_drag * v
         self.external_drag = np.zeros(n)
+        # its rate of change [N/s]: the force applied at time t is external_force +
+        # external_force_rate (t - external_time) (a coupling's trend between solves)
+        self.external_force_rate = np.zeros((n, 2))
+        self.external_time = 0.0
         # set True once external_force is filled (e.g. by the fluid coupling)
         self.has_external_force = False
         self.vel_pred = self.vel.copy()
@@ -135,8 +139,8 @@ class DEM:
     # per-grain arrays, renumbered together when grains are re-sorted for locality
     _PER_GRAIN = ("pos", "vel", "omega", "vel_pred", "omega_pred", "diameter", "radius",
                   "mass", "inertia", "inv_mass", "inv_inertia", "buoyant_mass",
-                  "external_force", "external_drag", "force", "torque", "wall_hist",
-                  "grain_id")
+                  "external_force", "external_drag", "external_force_rate", "force", "torque",
+                  "wall_hist", "grain_id")
 
     def rebuild(self) -> None:
         """Rebuild the Verlet list, carrying each pair's tangential spring over.
@@ -212,7 +216,9 @@ class DEM:
         return kick_drift(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred,
                           self.force, self.torque, self.inv_mass, self.inv_inertia, self.mass,
                           self.inertia, self.buoyant_mass, self.external_force,
-                          self.external_drag, self.has_external_force, self.gravity[0],
+                          self.external_drag, self.external_force_rate,
+                          self.time + dt - self.external_time, self.has_external_force,
+                          self.gravity[0],
                           self.gravity[1], self.drag_rate, dt, kick_factor, self.chunk_lo,
                           self.pos_build, 0.5 * self.skin, self.box.width, self.box.height,
                           self.box.periodic_x, self._chunk_rebuild, self._chunk_bad_grain,

@@ -27,7 +27,8 @@ BAD_OUTSIDE = 2
 
 @njit(parallel=True, cache=True)
 def kick_drift(pos, vel, omega, vel_pred, omega_pred, force, torque, inv_mass, inv_inertia,
-               mass, inertia, buoyant_mass, ext_force, ext_drag, has_external, gx, gy,
+               mass, inertia, buoyant_mass, ext_force, ext_drag, ext_rate, ext_elapsed,
+               has_external, gx, gy,
                drag_rate, dt,
                kick_factor,
                chunk_lo, pos_build, half_skin, box_w, box_h, periodic,
@@ -36,11 +37,12 @@ def kick_drift(pos, vel, omega, vel_pred, omega_pred, force, torque, inv_mass, i
     full-step velocity v* = v_{n+1/2} + dt/2 F_n/m (used by the dashpots, which makes the
     damping second-order accurate), then reset the forces to the body forces:
 
-        F_i = (rho_g - rho_f) V_i g + F_ext,i - beta_i v*_i - drag_rate m_i v*_i,
+        F_i = (rho_g - rho_f) V_i g + F_ext,i + R_i t_e - beta_i v*_i - drag_rate m_i v*_i,
         tau_i = -drag_rate I_i w*_i
 
-    with the external force F_ext and its velocity coefficient beta [kg/s] (the fluid
-    coupling's linearised drag; ``has_external`` False skips reading both arrays).
+    with the external force F_ext, its rate R [N/s] times the time t_e = ``ext_elapsed``
+    [s] since it was set, and its velocity coefficient beta [kg/s] (the fluid coupling's
+    trend and linearised drag; ``has_external`` False skips reading the three arrays).
 
     Also records, per chunk, whether a grain moved more than half the skin since the list
     was built, the first grain with a non-finite state or outside the box, and the largest
@@ -53,11 +55,13 @@ def kick_drift(pos, vel, omega, vel_pred, omega_pred, force, torque, inv_mass, i
     vp = vel_pred.reshape(vel_pred.size)
     f = force.reshape(force.size)
     fe = ext_force.reshape(ext_force.size)
+    fr = ext_rate.reshape(ext_rate.size)
     xb = pos_build.reshape(pos_build.size)
     for c in prange(n_chunks):
         _kick_drift_chunk(c, np.uint64(chunk_lo[c]), np.uint64(chunk_lo[c + 1]), x, v, omega,
                           vp, omega_pred, f, torque, inv_mass, inv_inertia, mass, inertia,
-                          buoyant_mass, fe, ext_drag, has_external, gx, gy, drag_rate, dt,
+                          buoyant_mass, fe, ext_drag, fr, ext_elapsed, has_external, gx, gy,
+                          drag_rate, dt,
                           kick_factor, xb,
                           half_skin, box_w, box_h, periodic, chunk_rebuild, chunk_bad_grain,
                           chunk_bad_kind, chunk_speed2)
@@ -70,8 +74,8 @@ _2 = np.uint64(2)
 
 @njit(cache=True, error_model="numpy")
 def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mass,
-                      inv_inertia, mass, inertia, buoyant_mass, fe, ext_drag, has_external,
-                      gx, gy, drag_rate, dt,
+                      inv_inertia, mass, inertia, buoyant_mass, fe, ext_drag, fr, ext_elapsed,
+                      has_external, gx, gy, drag_rate, dt,
                       kick_factor, xb, half_skin, box_w, box_h, periodic, chunk_rebuild,
                       chunk_bad_grain, chunk_bad_kind, chunk_speed2):
     """:func:`kick_drift` for the grains lo..hi-1 on flat arrays."""
@@ -116,8 +120,8 @@ def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mas
         tq = 0.0
         if has_external:
             beta = ext_drag[i]
-            fx += fe[ix] - beta * vpx
-            fy += fe[iy] - beta * vpy
+            fx += fe[ix] + ext_elapsed * fr[ix] - beta * vpx
+            fy += fe[iy] + ext_elapsed * fr[iy] - beta * vpy
         if drag_rate != 0.0:
             fx -= drag_rate * mass[i] * vpx
             fy -= drag_rate * mass[i] * vpy

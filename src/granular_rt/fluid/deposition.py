@@ -20,16 +20,21 @@ from .grid import PressureGrid
 __all__ = ["cic_stencil", "deposit_grains", "GrainDeposit", "deposit", "interpolate"]
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True, error_model="numpy")
 def _axis_stencil(x, h, n, periodic):
-    """Lower and upper cell index along one axis and the weight of the upper one."""
-    f = x / h - 0.5
+    """Lower and upper cell index along one axis and the weight of the upper one.
+
+    Written with compares, not ``%`` or a second division: an ``if periodic:`` branch is
+    if-converted by LLVM, so an integer modulo there costs every grain, periodic or not
+    (the lesson of dem/geometry.py). x lies in [0, n h] (periodic: [0, n h))."""
+    f = x * (1.0 / h) - 0.5
     i0 = int(math.floor(f))
     t = f - i0
     if periodic:
-        i0 = i0 % n
         i1 = i0 + 1
-        if i1 == n:
+        if i0 < 0:
+            i0 = n - 1
+        if i1 >= n:
             i1 = 0
         return i0, i1, t
     if i0 < 0:
@@ -39,7 +44,7 @@ def _axis_stencil(x, h, n, periodic):
     return i0, i0 + 1, t
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True, error_model="numpy")
 def cic_stencil(x, y, nx, ny, dx, dy, periodic_x):
     """The four (cell, weight) pairs of a point: cells c00, c10, c01, c11 and weights."""
     i0, i1, tx = _axis_stencil(x, dx, nx, periodic_x)
@@ -61,7 +66,7 @@ def _finish(area, volume, momentum, cell_area, area_fraction, velocity):
             velocity[c, 1] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, area, volume, momentum):
     """Accumulate per cell the disk area [m2], the sphere volume [m3] and the volume-weighted
     velocity sum_i w V_i v_i [m4/s] (arrays of n_cells and (n_cells, 2), zeroed here)."""
