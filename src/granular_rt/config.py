@@ -151,7 +151,7 @@ class Numerics:
         "fluid solves, in units of the grains' buoyant weight (null: 0.01 in a gas, 0.003 in "
         "a liquid, docs/fluid.md)", gt=0.0, le=1.0, optional=True)
     coupling_predictor: str = param(
-        "hold", "-", "seepage force between fluid solves: 'hold' it, or follow its 'trend' "
+        "trend", "-", "seepage force between fluid solves: 'hold' it, or follow its 'trend' "
         "(per-grain rate over the last interval; docs/fluid.md)", choices=("hold", "trend"))
     pressure_tolerance: float = param(1e-8, "1", "relative residual of each pressure solve",
                                       gt=0.0, le=1e-3)
@@ -345,6 +345,31 @@ def _apply_overrides(data: dict, overrides: Iterable[str]) -> dict:
             raise ConfigError(f"{section}: must be a mapping, cannot set {key}")
         sec[key] = value
     return data
+
+
+# Keys added after runs were made, with the behaviour those runs had: a run directory's
+# config.yaml (a complete dump) written before a key existed resumes with its old value,
+# not with the key's present default.
+KEYS_ADDED_LATER = {("numerics", "coupling_predictor"): "hold"}
+
+
+def load_run_config(path: str | Path) -> Config:
+    """A run directory's stored config, keys added since it was written set to the
+    behaviour it was run with (:data:`KEYS_ADDED_LATER`)."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read config file ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML ({exc})") from None
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{path}: the top level must be a mapping of sections")
+    data = {k: dict(v) if isinstance(v, Mapping) else v for k, v in data.items()}
+    for (section, key), old in KEYS_ADDED_LATER.items():
+        if isinstance(data.get(section), dict) and key not in data[section]:
+            data[section][key] = old
+    return load_config(data)
 
 
 def load_config(source: str | Path | Mapping | None = None,

@@ -33,7 +33,7 @@ import numpy as np
 import yaml
 
 from . import __version__
-from .config import Config, ConfigError, config_to_dict, load_config
+from .config import Config, ConfigError, config_to_dict, load_config, load_run_config
 from .coupling import FluidCoupling
 from .dem import DEMError
 from .fluid import FluidError, PressureGrid, deposit
@@ -186,7 +186,7 @@ class Simulation:
         run_dir = Path(run_dir)
         if not (run_dir / "config.yaml").exists():
             raise FileError(f"{run_dir}: not a run directory (no config.yaml)")
-        cfg = load_config(run_dir / "config.yaml")
+        cfg = load_run_config(run_dir / "config.yaml")
         if t_end is not None:
             return cls._extend(run_dir, cfg, float(t_end))
         path = run_dir / "checkpoint.npz"

@@ -123,3 +123,25 @@ def test_shipped_configs_load_and_derive_a_time_step(path):
     cfg = load_config(path)
     law, dt, t_c = contact_law_from_config(cfg)
     assert 0 < dt <= t_c / cfg.numerics.steps_per_contact
+
+
+def test_a_run_config_written_before_a_key_existed_keeps_its_old_behaviour(tmp_path):
+    """A run directory's config.yaml is a complete dump; one without coupling_predictor
+    (written before it existed) resumes with 'hold', what those runs did, while a new
+    config gets the present default 'trend'."""
+    import yaml
+
+    from granular_rt.config import config_to_dict, load_run_config
+
+    assert load_config({}).numerics.coupling_predictor == "trend"
+    dump = config_to_dict(load_config({}))
+    del dump["numerics"]["coupling_predictor"]
+    old = tmp_path / "old.yaml"
+    old.write_text(yaml.safe_dump(dump))
+    assert load_run_config(old).numerics.coupling_predictor == "hold"
+    dump["numerics"]["coupling_predictor"] = "trend"
+    old.write_text(yaml.safe_dump(dump))
+    assert load_run_config(old).numerics.coupling_predictor == "trend"
+    old.write_text("numerics: [1, 2]\n")
+    with pytest.raises(ConfigError, match="numerics"):
+        load_run_config(old)
