@@ -148,8 +148,9 @@ class Numerics:
                                        "grain travel between fluid solves", gt=0.0, le=0.5)
     coupling_max_force_change: float | None = param(
         None, "1", "automatic coupling interval: largest change of the seepage force between "
-        "fluid solves, in units of the grains' buoyant weight (null: 0.01 in a gas, 0.003 in "
-        "a liquid, docs/fluid.md)", gt=0.0, le=1.0, optional=True)
+        "fluid solves (with the trend predictor: departure from its trend), in units of the "
+        "grains' buoyant weight (null: 0.03 in a gas, 0.003 in a liquid with the trend; "
+        "0.01 and 0.003 holding the force; docs/fluid.md)", gt=0.0, le=1.0, optional=True)
     coupling_predictor: str = param(
         "trend", "-", "seepage force between fluid solves: 'hold' it, or follow its 'trend' "
         "(per-grain rate over the last interval; docs/fluid.md)", choices=("hold", "trend"))

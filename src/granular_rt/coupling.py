@@ -41,11 +41,13 @@ from .fluid.operators import cell_gradient
 
 __all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
 
-# default bounds of the seepage-force change between solves [buoyant weight]: in a 0.9 mPa s
-# liquid 0.01 slows a creeping pack by 8 +- 2 %, 0.003 by 0.7 +- 1.8 %; in air 0.01 costs
-# 0.8 +- 0.2 % (benchmarks/coupling_interval.py, six seeds; docs/fluid.md)
-DEFAULT_FORCE_CHANGE_GAS = 0.01
-DEFAULT_FORCE_CHANGE_LIQUID = 0.003
+# default bounds of the seepage-force change between solves [buoyant weight], by predictor
+# and fluid, measured against a solve at every step (benchmarks/coupling_interval.py, six
+# seeds; docs/fluid.md). Holding the force: in a 0.9 mPa s liquid 0.01 slows a creeping
+# pack by 8 +- 2 %, 0.003 by 0.7 +- 1.8 %; in air 0.01 costs 0.8 +- 0.2 %. Following its
+# trend, the bound applies to the departure from the trend: see docs/fluid.md.
+DEFAULT_FORCE_CHANGE = {("hold", "gas"): 0.01, ("hold", "liquid"): 0.003,
+                        ("trend", "gas"): 0.03, ("trend", "liquid"): 0.003}
 
 
 @njit(cache=True, error_model="numpy")
@@ -151,7 +153,8 @@ class FluidCoupling:
     the DEM's). interval : DEM steps per fluid solve (None: automatic, see the module doc).
     max_travel : automatic interval: largest grain travel between solves [d].
     max_force_change : automatic interval: largest RMS change of the seepage force density
-    between solves [buoyant weight density] (None: 0.01 in a gas, 0.003 in a liquid).
+    between solves (with the trend predictor: departure from the trend) [buoyant weight
+    density] (None: by predictor and fluid, :data:`DEFAULT_FORCE_CHANGE`).
     max_interval : automatic interval: upper bound [steps]. rtol : linear-solver tolerance.
     predictor : between solves, "hold" the seepage force (plus the linearised self-drag)
     or follow its "trend", the per-grain rate of change over the last interval; with the
@@ -161,7 +164,7 @@ class FluidCoupling:
     def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
                  interval: int | None = None, max_travel: float = 0.05,
                  max_force_change: float | None = None, max_interval: int = 200,
-                 rtol: float = 1e-8, predictor: str = "hold"):
+                 rtol: float = 1e-8, predictor: str = "trend"):
         box = dem.box
         if not (math.isclose(grid.width, box.width, rel_tol=1e-12)
                 and math.isclose(grid.height, box.height, rel_tol=1e-12)
@@ -180,8 +183,8 @@ class FluidCoupling:
         self.fixed_interval = interval
         self.max_travel = float(max_travel)
         if max_force_change is None:  # measured defaults (docs/fluid.md)
-            max_force_change = (DEFAULT_FORCE_CHANGE_GAS if model.compressible
-                                else DEFAULT_FORCE_CHANGE_LIQUID)
+            fluid = "gas" if model.compressible else "liquid"
+            max_force_change = DEFAULT_FORCE_CHANGE[predictor, fluid]
         self.max_force_change = float(max_force_change)
         volume = math.pi * dem.diameter**3 / 6.0
         # buoyant weight per grain volume [N/m3]: the scale of the seepage force per volume

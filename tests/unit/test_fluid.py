@@ -185,20 +185,25 @@ def test_seepage_force_balances_the_grid_force_cell_by_cell():
                                rtol=1e-12)
 
 
-def test_the_force_change_bound_defaults_by_fluid():
-    """0.01 in a gas, 0.003 in a liquid (the measured accuracy, docs/fluid.md), unless set."""
+def test_the_force_change_bound_defaults_by_predictor_and_fluid():
+    """The measured accuracy (docs/fluid.md): following the trend, 0.03 in a gas and 0.003
+    in a liquid; holding the force, 0.01 and 0.003; a value set is kept."""
     grid = PressureGrid(25, 25, 4e-4, 4e-4)
-    for compressible, expected in ((True, 0.01), (False, 0.003)):
+    for predictor, compressible, expected in (("trend", True, 0.03), ("trend", False, 0.003),
+                                              ("hold", True, 0.01), ("hold", False, 0.003)):
         model = FluidModel(viscosity=1e-3, compressible=compressible, grain_diameter=1e-4)
-        assert FluidCoupling(_dem(50), model, grid).max_force_change == expected
-        assert FluidCoupling(_dem(50), model, grid,
+        coupling = FluidCoupling(_dem(50), model, grid, predictor=predictor)
+        assert coupling.max_force_change == expected
+        assert FluidCoupling(_dem(50), model, grid, predictor=predictor,
                              max_force_change=0.02).max_force_change == 0.02
+    assert FluidCoupling(_dem(50), model, grid).predictor == "trend"
 
 
 def test_automatic_interval_is_reported_and_bounded():
     dem = _dem(200)
     model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
-    coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), max_interval=50)
+    coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), max_interval=50,
+                             predictor="hold")
     assert coupling.interval_reason == "maximum"  # grains at rest, no history yet
     assert coupling.interval == 50
     dem.vel[:, 1] = -0.5  # fast grains: the travel bound holds
@@ -281,6 +286,24 @@ def test_the_trend_predictor_follows_the_seepage_force_between_solves():
         np.testing.assert_allclose(moved, np.broadcast_to(3 * dem.dt * expected_rate,
                                                           moved.shape),
                                    rtol=1e-6, atol=1e-12 * np.abs(at_solve).max())
+
+
+def test_with_the_trend_a_steadily_changing_force_counts_as_no_change():
+    """The trend predictor's force-change bound measures the departure from the trend: grain
+    velocities growing linearly in time (the grains held in place) change the pressure
+    linearly, which the trend predicts exactly; holding the force sees the full change."""
+    model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
+    change = {}
+    for predictor in ("hold", "trend"):
+        dem = _dem(200)
+        coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), interval=None,
+                                 predictor=predictor, max_interval=50)
+        for step in (1, 2, 3):
+            dem.vel[:, 1] = -0.01 * step
+            coupling.solve(10 * dem.dt)
+        change[predictor] = coupling.force_change
+    assert change["hold"] > 1e-3
+    assert change["trend"] < 1e-6 * change["hold"]
 
 
 def test_an_unknown_predictor_is_refused():
