@@ -12,9 +12,13 @@ set:
   domain.height_d: 245
   domain.pack_height_d: 125
   output.field_interval: 0.005
-  # the grain-travel bound of the coupling was 0.02 d when this sweep began (the default is
-  # now 0.05 d, docs/fluid.md): all its runs keep 0.02 d
+  # the coupling as it was when this sweep began (docs/fluid.md; the defaults are now a
+  # grain-travel bound of 0.05 d and the trend predictor): all its air runs keep a travel
+  # bound of 0.02 d and hold the seepage force between solves, with the force-change bound
+  # of 0.01 of that predictor
   numerics.coupling_max_travel: 0.02
+  numerics.coupling_predictor: hold
+  numerics.coupling_max_force_change: 0.01
 seeds: 3
 air:
   diameters_um: [80, 140, 210, 570]
@@ -31,6 +35,12 @@ liquids:
   diameter_um: 140
   grain_density: 2500
   fluid_density: 1000
+  # the liquids follow the seepage force's trend between solves, with the force-change bound
+  # that keeps them within error of a solve at every step (docs/fluid.md): 3x fewer solves
+  # than holding it at the same accuracy
+  set:
+    numerics.coupling_predictor: trend
+    numerics.coupling_max_force_change: 0.003
   # durations grow with the viscosity: in the 0.9 mPa s liquid the pack permeates at
   # u_D = kappa drho g / mu = 1.7 d/s, fingers appear only at ~0.25 s and rain ~60 d into
   # the gap by 0.37 s (a 100 d probe, docs/reproduction.md), so 1 s covers their crossing
