@@ -112,7 +112,10 @@ class Simulation:
                              f"{c.fixed_interval} DEM steps" if c.fixed_interval else
                              f"adaptive: grain travel <= {c.max_travel:g} d, seepage-force "
                              f"change <= {c.max_force_change:g} of the buoyant weight "
-                             "between solves"),
+                             "between solves") + (
+                                 "; the seepage force follows its trend between solves"
+                                 if c.predictor == "trend" else
+                                 "; the seepage force is held between solves"),
                 "dem_time_step": self.dem.dt}
 
     # -- schedule ------------------------------------------------------------------------
