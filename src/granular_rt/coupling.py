@@ -41,6 +41,8 @@ from .fluid.operators import cell_gradient
 
 __all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
 
+_NO_RATE = np.zeros((0, 2))  # seepage_force without the trend
+
 # default bounds of the seepage-force change between solves [buoyant weight], by predictor
 # and fluid, measured against a solve at every step (benchmarks/coupling_interval.py, six
 # seeds; docs/fluid.md). Holding the force: in a 0.9 mPa s liquid 0.01 slows a creeping
@@ -190,8 +192,10 @@ class FluidCoupling:
         # buoyant weight per grain volume [N/m3]: the scale of the seepage force per volume
         self._weight_density = (float(np.sum(dem.buoyant_mass)) / float(np.sum(volume))
                                 * float(np.hypot(*dem.gravity))) if dem.n_grains else 1.0
+        # the seepage force density g at the last solve and its rate over the last interval
+        # (n_cells, 2) [N/m3], [N/m3/s]: the force-change bound and the trend predictor
         self._previous_force_density = None
-        self._force_density_rate = None  # per cell [N/m3/s] (trend predictor)
+        self._force_density_rate = None
         self.force_change = 0.0
         self.max_interval = int(max_interval)
         self.deposit = GrainDeposit(grid)
@@ -206,8 +210,6 @@ class FluidCoupling:
             self.solver.solve(self._conductivity_now, self.velocity)
         self._gradient = np.zeros((grid.n_cells, 2))
         self._force_per_volume = np.zeros((grid.n_cells, 2))
-        self._trend_previous = np.zeros((grid.n_cells, 2))  # the last solve's field
-        self._no_rate = np.zeros((0, 2))
         self._drag_per_volume = np.zeros(grid.n_cells)
         self.n_solves = 0
         self._last_dt_fluid = 0.0  # time between the last two solves [s] (0: none yet)
@@ -264,18 +266,33 @@ class FluidCoupling:
         held = self.porosity if self.model.compressible else 1.0
         np.divide(held / self._conductivity_now, solid, out=self._drag_per_volume)
         d = self.dem
-        trend = self.predictor == "trend" and dt_fluid > 0.0
+        new = self._force_per_volume
+        previous = self._previous_force_density
+        after_a_solve = previous is not None and dt_fluid > 0.0
+        trend = after_a_solve and self.predictor == "trend"
+        if after_a_solve and self.fixed_interval is None:
+            # the change since the last solve (with the trend predictor: the departure
+            # from the trend it predicted), for the force-change bound
+            expected = previous + self._force_density_rate * dt_fluid if trend else previous
+            self.force_change = (_rms_change(new, expected, self.deposit.grain_volume)
+                                 / self._weight_density)
         if trend:
             # the pressure part's trend at each grain, -V_i sum_c w_ic (g_c - g_c,before) /
             # dt_fluid (not the self-drag's: that follows the grain's own velocity already)
-            rate = (self._force_per_volume - self._trend_previous) / dt_fluid
+            np.subtract(new, previous, out=self._force_density_rate)
+            self._force_density_rate /= dt_fluid
+            rate = self._force_density_rate
         else:
-            rate = self._no_rate
+            rate = _NO_RATE
             d.external_force_rate[:] = 0.0
         seepage_force(d.pos, d.vel, d.diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
-                      self._force_per_volume, self._drag_per_volume, rate, d.external_force,
-                      d.external_drag, d.external_force_rate)
-        self._trend_previous[:] = self._force_per_volume
+                      new, self._drag_per_volume, rate, d.external_force, d.external_drag,
+                      d.external_force_rate)
+        if previous is None:
+            self._previous_force_density = new.copy()
+            self._force_density_rate = np.zeros_like(new)
+        else:
+            previous[:] = new
         d.external_time = d.time
         d.has_external_force = True
         rate = float(np.max(d.external_drag * d.inv_mass, initial=0.0))
@@ -309,22 +326,9 @@ class FluidCoupling:
         dt = d.dt
         speed = math.sqrt(float(_max_speed2(d.vel)))
         by_travel = (self.max_travel * d.d_ref / (speed * dt)) if speed > 0 else math.inf
-        g = self._force_per_volume
-        if self._previous_force_density is None:
+        if self.n_solves == 0:  # no change measured yet
             by_force = math.inf
-            self._previous_force_density = g.copy()
-            self._force_density_rate = np.zeros_like(g)
-        else:
-            previous = self._previous_force_density
-            if self.predictor == "trend":  # the departure from the predicted change
-                expected = previous + self._force_density_rate * self._last_dt_fluid
-                change = _rms_change(g, expected, self.deposit.grain_volume)
-                np.subtract(g, previous, out=self._force_density_rate)
-                self._force_density_rate /= self._last_dt_fluid
-            else:
-                change = _rms_change(g, previous, self.deposit.grain_volume)
-            self.force_change = change / self._weight_density
-            previous[:] = g
+        else:  # self.force_change, measured by _apply_seepage_force
             ratio = self.max_force_change / self.force_change if self.force_change > 0 \
                 else 2.0
             by_force = self._last_interval * min(2.0, ratio)
