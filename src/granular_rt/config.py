@@ -348,6 +348,21 @@ def _apply_overrides(data: dict, overrides: Iterable[str]) -> dict:
     return data
 
 
+def _read_yaml(path: Path) -> Mapping:
+    """A config file's top-level mapping; unreadable files and bad YAML are ConfigErrors."""
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read config file ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text) or {}
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML ({exc})") from None
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{path}: the top level must be a mapping of sections")
+    return data
+
+
 # Keys added after runs were made, with the behaviour those runs had: a run directory's
 # config.yaml (a complete dump) written before a key existed resumes with its old value,
 # not with the key's present default.
@@ -357,16 +372,8 @@ KEYS_ADDED_LATER = {("numerics", "coupling_predictor"): "hold"}
 def load_run_config(path: str | Path) -> Config:
     """A run directory's stored config, keys added since it was written set to the
     behaviour it was run with (:data:`KEYS_ADDED_LATER`)."""
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read config file ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML ({exc})") from None
-    if not isinstance(data, Mapping):
-        raise ConfigError(f"{path}: the top level must be a mapping of sections")
-    data = {k: dict(v) if isinstance(v, Mapping) else v for k, v in data.items()}
+    data = {k: dict(v) if isinstance(v, Mapping) else v
+            for k, v in _read_yaml(Path(path)).items()}
     for (section, key), old in KEYS_ADDED_LATER.items():
         if isinstance(data.get(section), dict) and key not in data[section]:
             data[section][key] = old
@@ -387,17 +394,7 @@ def load_config(source: str | Path | Mapping | None = None,
     elif isinstance(source, Mapping):
         data = dict(source)
     else:
-        path = Path(source)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ConfigError(f"{path}: cannot read config file ({exc.strerror})") from None
-        try:
-            data = yaml.safe_load(text) or {}
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"{path}: not valid YAML ({exc})") from None
-        if not isinstance(data, Mapping):
-            raise ConfigError(f"{path}: the top level must be a mapping of sections")
+        data = _read_yaml(Path(source))
     data = _apply_overrides(dict(data), overrides)
     sections = {f.name: f.default_factory for f in dataclasses.fields(Config)}
     for name in data:

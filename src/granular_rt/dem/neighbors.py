@@ -81,7 +81,7 @@ def _scan_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch, cell_
     half_w = 0.5 * box_w if periodic else np.inf
     csr = out_start.size > 0
     flat = out.reshape(out.size)
-    cap = out.size if csr else (out.shape[1] if out.ndim == 2 else 0)
+    cap = out.shape[1] if out.ndim == 2 else 0  # the table's width (unused for the CSR)
     for i in prange(n):
         xi = pos[i, 0]
         yi = pos[i, 1]
