@@ -160,6 +160,12 @@ class Simulation:
         log.info("granular-rt %s: new run in %s", __version__, run_dir)
         _atomic_write_text(run_dir / "config.yaml",
                            yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
+        return cls._begin(cfg, run_dir)
+
+    @classmethod
+    def _begin(cls, cfg: Config, run_dir: Path) -> Simulation:
+        """Build the pack and write the run's first records and checkpoint (t = 0); the run
+        directory holds its config.yaml already."""
         t0 = time.perf_counter()
         dem, info = prepare_pack(cfg)
         log.info("pack: %d grains, 2D solid fraction %.3f, k_n = %.4g N/m, dt = %.4g s, "
@@ -185,7 +191,8 @@ class Simulation:
     def resume(cls, run_dir: Path, t_end: float | None = None) -> Simulation:
         """Rebuild a run from its last checkpoint. ``t_end`` [s]: a new end time, later than
         the checkpoint's (a finished run is then extended: its records go back to
-        fields.nc.part, and fields.nc is removed only once they are there)."""
+        fields.nc.part, and fields.nc is removed only once they are there). A run stopped before
+        its first checkpoint (while its pack was built) is started again from its config."""
         run_dir = Path(run_dir)
         if not (run_dir / "config.yaml").exists():
             raise FileError(f"{run_dir}: not a run directory (no config.yaml)")
@@ -197,7 +204,14 @@ class Simulation:
             with np.load(path, allow_pickle=False) as z:
                 arrays = {k: z[k] for k in z.files}
         except FileNotFoundError:
-            raise FileError(f"{path}: no checkpoint to resume from") from None
+            if (run_dir / "fields.nc").exists():
+                raise FileError(f"{path}: no checkpoint to resume from") from None
+            # stopped before its first checkpoint (while its pack was built): nothing was
+            # computed that a new start from the stored config would not give again
+            _setup_log(run_dir)
+            log.info("no checkpoint: the run stopped before its first one; starting it again "
+                     "from its config.yaml")
+            return cls._begin(cfg, run_dir)
         except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
             raise FileError(f"{path}: not a readable checkpoint ({exc})") from None
         try:

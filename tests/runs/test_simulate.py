@@ -195,6 +195,24 @@ def test_resume_of_a_broken_checkpoint_is_a_clear_error(reference, tmp_path):
     assert r.returncode == 2 and "not a run directory" in r.stderr
 
 
+def test_a_run_stopped_while_its_pack_was_built_is_started_again_by_resume(reference,
+                                                                          tmp_path):
+    """Killed between writing config.yaml and the first checkpoint (the pack's settling
+    takes seconds to minutes): resume starts the run from its stored config, and the result
+    is the uninterrupted run's, bit for bit, whatever a stale partial file held."""
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.yaml").write_text((reference / "config.yaml").read_text())
+    (run / "fields.nc.part").write_bytes(b"half a file from the killed start")
+    assert main(["resume", str(run), "-q"]) == 0
+    assert all(_same(reference / "fields.nc", run / "fields.nc", FIELDS).values())
+    assert "starting it again" in (run / "run.log").read_text()
+    # a finished run whose checkpoint is gone is not run again
+    (run / "checkpoint.npz").unlink()
+    r = grt("resume", str(run))
+    assert r.returncode == 2 and "no checkpoint" in r.stderr
+
+
 def test_resume_with_truncated_records_is_a_clear_error(tmp_path):
     run = tmp_path / "run"
     args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
