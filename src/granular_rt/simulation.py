@@ -398,6 +398,7 @@ class Simulation:
                 bar = None
             self.checkpoint()
             complete(self.fields_part, self.fields_final, wall_time_total=self.wall_time(),
+                     fluid_wall_time=self.coupling.solver_time,
                      n_fluid_solves=self.coupling.n_solves, n_dem_steps=dem.step_count)
             if self.cfg.output.grains_interval is not None:
                 complete(self.grains_part, self.run_dir / "grains.nc")
@@ -409,8 +410,10 @@ class Simulation:
                 finals.append(("grains.nc", "grains.nc.ckpt"))
             for final, ckpt in finals:
                 _link_or_copy(self.run_dir / final, self.run_dir / ckpt)
-            log.info("complete: t = %.6g s in %d steps and %d fluid solves, %.1f s wall -> %s",
-                     dem.time, dem.step_count, self.coupling.n_solves, self.wall_time(),
+            log.info("complete: t = %.6g s in %d steps and %d fluid solves, %.1f s wall (the "
+                     "fluid %.1f s, %.0f %%) -> %s", dem.time, dem.step_count,
+                     self.coupling.n_solves, self.wall_time(), self.coupling.solver_time,
+                     100 * self.coupling.solver_time / max(self.wall_time(), 1e-9),
                      self.fields_final)
             return 0
         finally:

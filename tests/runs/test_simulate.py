@@ -90,6 +90,14 @@ def test_info_describes_a_run_and_refuses_bad_files(reference, tmp_path, capsys)
     out = capsys.readouterr().out
     assert "state: complete" in out and "solid_fraction(time, y, x) [1]" in out
     assert "permeability_closure: carman_kozeny_stokes" in out
+    # what the run cost, the fluid's part of it included
+    import re
+
+    m = re.search(r"cost: ([\d.]+) s wall, (\d+) DEM steps, (\d+) fluid solves taking "
+                  r"([\d.]+) s", out)
+    assert m, out
+    wall, steps, solves, fluid = float(m[1]), int(m[2]), int(m[3]), float(m[4])
+    assert 0 < solves <= steps and 0.0 < fluid < wall
     # truncated
     bad = tmp_path / "truncated.nc"
     data = (reference / "fields.nc").read_bytes()
