@@ -44,6 +44,10 @@ liquids:
   # durations grow with the viscosity: in the 0.9 mPa s liquid the pack permeates at
   # u_D = kappa drho g / mu = 1.7 d/s, fingers appear only at ~0.25 s and rain ~60 d into
   # the gap by 0.37 s (a 100 d probe, docs/reproduction.md), so 1 s covers their crossing
+  # the scaling fit's times per viscosity: in the 0.018 mPa s liquid the pack, like the air
+  # runs', channels along the side walls from ~0.1 s (docs/reproduction.md)
+  t_window_by_viscosity:
+    "0.018": [0.0, 0.1]
   set_by_viscosity:
     "0.018":
       run.t_end: 0.12

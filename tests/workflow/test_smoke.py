@@ -41,6 +41,9 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
      "analysis.window_scan.groups: 'water' is not a group"),
     ("air: {diameters_um: [80, 140], subgroups: {x: [210]}}",
      "air.subgroups.x: [210] um are not among air.diameters_um [80, 140]"),
+    ("liquids: {viscosities_mPa_s: [0.018], diameter_um: 140, "
+     "t_window_by_viscosity: {'0.9': [0, 1]}}",
+     "liquids.t_window_by_viscosity: 0.9 mPa s is not among liquids.viscosities_mPa_s [0.018]"),
     ("studies: {point: {fluid: air, diameter_um: 140}, variants: {nb: {analysis.n_boot: 5}}}",
      "studies.variants.nb: analysis.n_boot cannot differ between variants (allowed: "
      "analysis.band_d, analysis.threshold, analysis.k_window, analysis.t_window)"),
@@ -120,8 +123,9 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert sum("fluid.porosity_mapping=hele_shaw" in line for line in study) == 2
     assert sum("domain.periodic_x=True" in line and "run.t_end=0.25" in line
                for line in study) == 2
-    # the air groups' fits (the sweep's and the studies') use air.t_window, the liquids' not,
-    # and analysis-only variants their own window
+    # the air groups' fits (the sweep's and the studies') use air.t_window, analysis-only
+    # variants their own window, the 0.018 mPa s liquid its liquids.t_window_by_viscosity and
+    # the other liquids none
     fits = {line.split("--group ")[1].split()[0]: line for line in lines
             if "grt scaling" in line}
     assert len(fits) == 24
@@ -130,7 +134,10 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert sizes == {80, 140, 210}  # air.subgroups
     for group, line in fits.items():
         t_window = "0.03 0.1" if group == "study_tlate" else "0.0 0.1"
-        assert (f"--t-window {t_window} " in line) != group.startswith("liquid"), line[:300]
+        if group.startswith("liquid") and group != "liquid_18uPas":
+            assert "--t-window" not in line, line[:300]
+        else:
+            assert f"--t-window {t_window} " in line, line[:300]
         k_window = {"study_kwin02": "0.2 1.05", "study_kwin15": "0.3 1.5"}.get(group,
                                                                              "0.3 1.05")
         assert f"--k-window {k_window} " in line, (group, line[:300])

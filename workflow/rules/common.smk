@@ -124,6 +124,14 @@ for p in liquid:
     GROUPS[f"liquid_{mu}uPas"] = [p]
 if len(liquid) > 1:
     GROUPS["liquids"] = liquid
+# liquids.t_window_by_viscosity: the fit's times of one viscosity's group
+LIQUID_T_WINDOWS = {}
+for _key, _window in ((config["liquids"].get("t_window_by_viscosity") or {}).items()):
+    _mu = int(round(float(_key) * 1000))
+    if _mu not in {int(round(m * 1000)) for m in config["liquids"]["viscosities_mPa_s"]}:
+        raise ValueError(f"liquids.t_window_by_viscosity: {_key} mPa s is not among "
+                         f"liquids.viscosities_mPa_s {config['liquids']['viscosities_mPa_s']}")
+    LIQUID_T_WINDOWS[f"liquid_{_mu}uPas"] = list(_window)
 # groups whose points differ in grain size: the size-invariance figure (front rise and finger
 # wavelength in units of d)
 SIZE_GROUPS = [g for g in ("air",) if len(GROUPS.get(g, [])) > 1]
@@ -220,8 +228,10 @@ def group_t_window(group):
         fluid = "air" if STUDY["point"]["fluid"] == "air" else "liquids"
     else:
         fluid = "liquids" if group.startswith("liquid") else "air"
-    window = (group_variant_value(group, "t_window")
-              or (config.get(fluid, {}) or {}).get("t_window") or AN.get("t_window"))
+    window = group_variant_value(group, "t_window")
+    if window is None and group in LIQUID_T_WINDOWS:
+        window = LIQUID_T_WINDOWS[group]
+    window = window or (config.get(fluid, {}) or {}).get("t_window") or AN.get("t_window")
     return ("--t-window " + " ".join(str(v) for v in window)) if window else ""
 
 

@@ -68,6 +68,15 @@ properties:
       set_by_viscosity:
         type: object
         description: overrides for one viscosity (keys in mPa s, as in viscosities_mPa_s)
+      t_window_by_viscosity:
+        type: object
+        description: the scaling fit's times [s] for one viscosity's group ([lo, hi]; keys
+          in mPa s, as in viscosities_mPa_s; overrides t_window)
+        additionalProperties:
+          type: array
+          items: {type: number, minimum: 0}
+          minItems: 2
+          maxItems: 2
   analysis:
     type: object
     additionalProperties: false
