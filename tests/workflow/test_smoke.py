@@ -105,7 +105,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", text, flags=re.M))
     assert counts["simulate"] == "45"  # 21 of the sweep, 24 of the studies (2 reuse the sweep's)
     assert counts["scaling"] == "24"  # 6 groups, the study's base and 17 variants
-    assert counts["windows"] == "2"  # analysis.window_scan: air_fingering and air
+    assert counts["windows"] == "3"  # analysis.window_scan: air_fingering, air, liquid_18uPas
     scan = [line for line in text.splitlines() if "grt windows" in line]
     assert all(line.count("--k-window") == 3 and line.count("--t-window") == 5
                for line in scan)
