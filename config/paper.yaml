@@ -101,8 +101,8 @@ analysis:
   size_times: [0.05, 0.1]
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}  # beside ours in tables/exponents.md
   # how the exponents move with the fit window (air, and the least viscous liquid): its start
-  # in time (the first fingers
-  # detach at ~0.03 s, the front rises from ~0.04 s) and its range in d k
+  # in time (the first fingers detach at ~0.03 s, the front rises from ~0.04 s) and its range
+  # in d k
   window_scan:
     groups: [air_fingering, air, liquid_18uPas]
     k_windows: [[0.3, 1.05], [0.2, 1.05], [0.3, 1.5]]
