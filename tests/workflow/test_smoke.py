@@ -143,6 +143,21 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
         assert f"--k-window {k_window} " in line, (group, line[:300])
 
 
+def test_the_periodic_air_sweep_builds_its_jobs(tmp_path):
+    """config/paper_periodic.yaml (a dry run): 4 air sizes x 3 seeds without side walls to
+    0.25 s, no liquids, fitted over t in [0.03, 0.23] s."""
+    r = subprocess.run([*SNAKEMAKE, "-n", "-p", "--configfile", "config/paper_periodic.yaml",
+                        "--config", f"output={tmp_path}"], capture_output=True, text=True,
+                       cwd=ROOT)
+    assert r.returncode == 0, r.stderr[-2000:]
+    lines = (r.stdout + r.stderr).splitlines()
+    sims = [s for s in lines if "grt simulate" in s]
+    assert len(sims) == 12 and all("fluid.name=air" in s and "domain.periodic_x=True" in s
+                                   and "run.t_end=0.25" in s for s in sims)
+    fits = [s for s in lines if "grt scaling" in s]
+    assert len(fits) == 2 and all("--t-window 0.03 0.23 " in s for s in fits)
+
+
 def test_the_report_holds_the_figures_and_the_table(smoke):
     report = smoke / "report.html"
     r = smk("--report", str(report), out=smoke)

@@ -1,0 +1,43 @@
+# The paper's air sweep without side walls (issue 7, docs/reproduction.md: "What would decide
+# it"): the four grain sizes, three seeds, periodic in x, to 0.25 s. With side walls our pack
+# slides down them as a plug from ~0.11 s, which cuts the fit at 0.1 s; a 100 d periodic
+# cell keeps its front to ~0.16-0.18 s, so 200 d cells should reach the paper's t <= 0.23 s
+# and give z and beta the factor of time they need. ~8 h of one core for the twelve runs.
+#   snakemake --cores 2 --configfile config/paper_periodic.yaml
+# Keys: config/config.yaml. The coupling is today's default (the trend predictor: within
+# 1.0 +- 0.3 % of a solve at every step, docs/fluid.md), not the walled sweep's.
+base_config: config/example.yaml
+output: results/paper_periodic
+set:
+  domain.width_d: 200
+  domain.height_d: 245
+  domain.pack_height_d: 125
+  domain.periodic_x: true
+  output.field_interval: 0.005
+seeds: 3
+air:
+  diameters_um: [80, 140, 210, 570]
+  grain_density: 1050
+  set:
+    run.t_end: 0.25
+  # from the fingers' detachment to where the 100 d periodic probe kept its front (docs/
+  # reproduction.md); the window scan below moves both ends
+  t_window: [0.03, 0.23]
+  subgroups: {fingering: [80, 140, 210]}
+liquids:
+  viscosities_mPa_s: []
+  diameter_um: 140
+analysis:
+  band_d: 10
+  threshold: 0.5
+  k_window: [0.3, 1.05]   # the walled sweep's (config/paper.yaml)
+  n_boot: 100
+  size_times: [0.1, 0.2]
+  reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
+  window_scan:
+    groups: [air_fingering]
+    k_windows: [[0.3, 1.05], [0.3, 1.5]]
+    t_windows: [[0.03, 0.1], [0.03, 0.16], [0.03, 0.23], [0.05, 0.23]]
+resources:
+  simulate: {threads: 1, mem_mb: 4000, runtime: 1440}
+  scaling: {mem_mb: 4000, runtime: 60}
