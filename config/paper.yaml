@@ -53,7 +53,9 @@ liquids:
       run.t_end: 0.12
       output.field_interval: 0.005
     "0.073":
-      run.t_end: 0.4
+      # its fingers cross the gap by 0.13 s and the pack has fallen by ~0.27 s (seed 1, run
+      # to 0.4 s first; the spectra use the times all seeds have)
+      run.t_end: 0.2
       output.field_interval: 0.01
     "0.9":
       run.t_end: 1.0
