@@ -45,9 +45,11 @@ liquids:
   # u_D = kappa drho g / mu = 1.7 d/s, fingers appear only at ~0.25 s and rain ~60 d into
   # the gap by 0.37 s (a 100 d probe, docs/reproduction.md), so 1 s covers their crossing
   # the scaling fit's times per viscosity: in the 0.018 mPa s liquid the pack, like the air
-  # runs', channels along the side walls from ~0.1 s (docs/reproduction.md)
+  # runs', channels along the side walls from ~0.1 s; in the 0.073 mPa s one its front rises
+  # steadily to 0.13 s and then jumps as the pack slides (seed 1; docs/reproduction.md)
   t_window_by_viscosity:
     "0.018": [0.0, 0.1]
+    "0.073": [0.0, 0.13]
   set_by_viscosity:
     "0.018":
       run.t_end: 0.12
