@@ -98,16 +98,46 @@ def _max_speed2(vel):
 
 
 @njit(cache=True)
-def _rms_change(new, old, grain_volume):
-    """RMS over occupied cells of |new - old| ((n_cells, 2) fields)."""
+def _max_product(a, b):
+    """max_i a_i b_i (0 for none)."""
+    m = 0.0
+    for i in range(a.size):
+        m = max(m, a[i] * b[i])
+    return m
+
+
+@njit(cache=True)
+def _force_densities(grad, porosity, conductivity, held_is_porosity, new, drag, previous,
+                     rate, dt_fluid, grain_volume, measure, trend):
+    """One pass over the cells after a solve: the seepage force density g = grad P / (1 -
+    Phi) (``new``) and the self-drag density (held / K) / (1 - Phi) (``drag``; held: Phi for
+    a gas, 1 for a liquid); with ``measure`` the RMS over occupied cells of g minus what the
+    predictor expected (``previous``, plus ``rate`` dt_fluid with ``trend``); with ``trend``
+    the new rate (g - previous) / dt_fluid. ``previous`` becomes g. Returns the RMS."""
     s = 0.0
     n = 0
-    for c in range(grain_volume.size):
-        if grain_volume[c] > 0.0:
-            a = new[c, 0] - old[c, 0]
-            b = new[c, 1] - old[c, 1]
+    for c in range(porosity.size):
+        solid = 1.0 - porosity[c]
+        gx = grad[c, 0] / solid
+        gy = grad[c, 1] / solid
+        new[c, 0] = gx
+        new[c, 1] = gy
+        held = porosity[c] if held_is_porosity else 1.0
+        drag[c] = (held / conductivity[c]) / solid
+        px = previous[c, 0]
+        py = previous[c, 1]
+        if measure and grain_volume[c] > 0.0:
+            ex = px + rate[c, 0] * dt_fluid if trend else px
+            ey = py + rate[c, 1] * dt_fluid if trend else py
+            a = gx - ex
+            b = gy - ey
             s += a * a + b * b
             n += 1
+        if trend:
+            rate[c, 0] = (gx - px) / dt_fluid
+            rate[c, 1] = (gy - py) / dt_fluid
+        previous[c, 0] = gx
+        previous[c, 1] = gy
     return math.sqrt(s / n) if n else 0.0
 
 
@@ -257,30 +287,31 @@ class FluidCoupling:
         """Seepage force and self-drag per grain from the last solve; with the trend
         predictor also their rate of change since the solve before (dt_fluid [s] ago)."""
         g = self.grid
-        grad = self.pressure_gradient()
-        solid = 1.0 - self.porosity
-        np.divide(grad, solid[:, None], out=self._force_per_volume)
-        # held between solves: the gas velocity (a gas's pressure answers a change of the
-        # grains' motion by diffusion, slower than a step beyond the cell scale) or the
-        # liquid's total volume flux (incompressible: the constraint answers at once)
-        held = self.porosity if self.model.compressible else 1.0
-        np.divide(held / self._conductivity_now, solid, out=self._drag_per_volume)
         d = self.dem
+        grad = self.pressure_gradient()
         new = self._force_per_volume
         previous = self._previous_force_density
-        after_a_solve = previous is not None and dt_fluid > 0.0
+        first = previous is None
+        if first:
+            previous = self._previous_force_density = np.zeros_like(new)
+            self._force_density_rate = np.zeros_like(new)
+        after_a_solve = not first and dt_fluid > 0.0
         trend = after_a_solve and self.predictor == "trend"
-        if after_a_solve and self.fixed_interval is None:
-            # the change since the last solve (with the trend predictor: the departure
-            # from the trend it predicted), for the force-change bound
-            expected = previous + self._force_density_rate * dt_fluid if trend else previous
-            self.force_change = (_rms_change(new, expected, self.deposit.grain_volume)
-                                 / self._weight_density)
+        measure = after_a_solve and self.fixed_interval is None
+        # held between solves (the drag): the gas velocity (a gas's pressure answers a change
+        # of the grains' motion by diffusion, slower than a step beyond the cell scale) or
+        # the liquid's total volume flux (incompressible: the constraint answers at once).
+        # The force-change bound measures the change since the last solve (with the trend
+        # predictor: the departure from the trend it predicted); the trend is the pressure
+        # part's, -V_i sum_c w_ic (g_c - g_c,before) / dt_fluid at each grain (not the
+        # self-drag's: that follows the grain's own velocity already)
+        change = _force_densities(grad, self.porosity, self._conductivity_now,
+                                  self.model.compressible, new, self._drag_per_volume,
+                                  previous, self._force_density_rate, float(dt_fluid),
+                                  self.deposit.grain_volume, measure, trend)
+        if measure:
+            self.force_change = change / self._weight_density
         if trend:
-            # the pressure part's trend at each grain, -V_i sum_c w_ic (g_c - g_c,before) /
-            # dt_fluid (not the self-drag's: that follows the grain's own velocity already)
-            np.subtract(new, previous, out=self._force_density_rate)
-            self._force_density_rate /= dt_fluid
             rate = self._force_density_rate
         else:
             rate = _NO_RATE
@@ -288,14 +319,9 @@ class FluidCoupling:
         seepage_force(d.pos, d.vel, d.diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
                       new, self._drag_per_volume, rate, d.external_force, d.external_drag,
                       d.external_force_rate)
-        if previous is None:
-            self._previous_force_density = new.copy()
-            self._force_density_rate = np.zeros_like(new)
-        else:
-            previous[:] = new
         d.external_time = d.time
         d.has_external_force = True
-        rate = float(np.max(d.external_drag * d.inv_mass, initial=0.0))
+        rate = _max_product(d.external_drag, d.inv_mass)
         if rate * d.dt > 0.5:
             raise FluidError(f"fluid drag at DEM step {d.step_count} (t = {d.time:.6g} s): "
                              f"relaxation time {1 / rate:.3g} s is shorter than 2 DEM steps "
