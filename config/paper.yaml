@@ -43,13 +43,15 @@ liquids:
     numerics.coupling_max_force_change: 0.003
   # durations grow with the viscosity: in the 0.9 mPa s liquid the pack permeates at
   # u_D = kappa drho g / mu = 1.7 d/s, fingers appear only at ~0.25 s and rain ~60 d into
-  # the gap by 0.37 s (a 100 d probe, docs/reproduction.md), so 1 s covers their crossing
+  # the gap by 0.37 s (a 100 d probe, docs/reproduction.md)
   # the scaling fit's times per viscosity: in the 0.018 mPa s liquid the pack, like the air
   # runs', channels along the side walls from ~0.1 s; in the 0.073 mPa s one its front rises
-  # steadily to 0.13 s and then jumps as the pack slides (seed 1; docs/reproduction.md)
+  # steadily to 0.13 s and then jumps as the pack slides (seed 1); in the 0.9 mPa s one the
+  # pack collapses from ~0.44 s (docs/reproduction.md)
   t_window_by_viscosity:
     "0.018": [0.0, 0.1]
     "0.073": [0.0, 0.13]
+    "0.9": [0.0, 0.44]
   set_by_viscosity:
     "0.018":
       run.t_end: 0.12
@@ -60,7 +62,10 @@ liquids:
       run.t_end: 0.2
       output.field_interval: 0.01
     "0.9":
-      run.t_end: 1.0
+      # fingers rain into the gap from ~0.3 s and the pack collapses from ~0.44 s, when its
+      # falling grains outrun the soft contacts (seed 1 stopped at 0.482 s on a 5 % d
+      # overlap); seed 2 was extended to 0.52 s (docs/reproduction.md)
+      run.t_end: 0.48
       output.field_interval: 0.02
       contact.impact_speed: 0.1  # grains stay slow in the viscous liquid (config/paper/)
 # The width study and the sensitivity study (docs/reproduction.md): variants of the 140 um
