@@ -124,8 +124,8 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert sum("domain.periodic_x=True" in line and "run.t_end=0.25" in line
                for line in study) == 2
     # the air groups' fits (the sweep's and the studies') use air.t_window, analysis-only
-    # variants their own window, the 0.018 and 0.073 mPa s liquids their
-    # liquids.t_window_by_viscosity, the others none
+    # variants their own window, each liquid its liquids.t_window_by_viscosity, the group of
+    # all liquids none
     fits = {line.split("--group ")[1].split()[0]: line for line in lines
             if "grt scaling" in line}
     assert len(fits) == 24
@@ -133,9 +133,9 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
              for p in fits["air_fingering"].split("grt scaling ")[1].split(" --group")[0].split()}
     assert sizes == {80, 140, 210}  # air.subgroups
     for group, line in fits.items():
-        t_window = {"study_tlate": "0.03 0.1", "liquid_73uPas": "0.0 0.13"}.get(group,
-                                                                            "0.0 0.1")
-        if group in ("liquid_900uPas", "liquids"):
+        t_window = {"study_tlate": "0.03 0.1", "liquid_73uPas": "0.0 0.13",
+                    "liquid_900uPas": "0.0 0.44"}.get(group, "0.0 0.1")
+        if group == "liquids":
             assert "--t-window" not in line, line[:300]
         else:
             assert f"--t-window {t_window} " in line, line[:300]
