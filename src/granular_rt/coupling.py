@@ -321,11 +321,11 @@ class FluidCoupling:
                       d.external_force_rate)
         d.external_time = d.time
         d.has_external_force = True
-        rate = _max_product(d.external_drag, d.inv_mass)
-        if rate * d.dt > 0.5:
+        relaxation_rate = _max_product(d.external_drag, d.inv_mass)  # [1/s]
+        if relaxation_rate * d.dt > 0.5:
             raise FluidError(f"fluid drag at DEM step {d.step_count} (t = {d.time:.6g} s): "
-                             f"relaxation time {1 / rate:.3g} s is shorter than 2 DEM steps "
-                             f"(dt = {d.dt:.3g} s); lower numerics.dt")
+                             f"relaxation time {1 / relaxation_rate:.3g} s is shorter than 2 "
+                             f"DEM steps (dt = {d.dt:.3g} s); lower numerics.dt")
 
     def fluid_velocity(self) -> np.ndarray:
         """Interstitial fluid velocity per cell from Darcy, v = u - kappa grad P / (mu Phi)

@@ -11,6 +11,13 @@ AN = config.get("analysis", {}) or {}
 RES = config.get("resources", {}) or {}
 
 
+
+def upas(mpa_s):
+    """A viscosity in mPa s (a number or a config key) as the integer uPa s of the run and
+    group names."""
+    return int(round(float(mpa_s) * 1000))
+
+
 def _rows():
     rows = []
     for d in config["air"]["diameters_um"]:
@@ -19,7 +26,7 @@ def _rows():
     liq = config["liquids"]
     for mu in liq["viscosities_mPa_s"]:
         for s in range(config["seeds"]):
-            rows.append(dict(fluid="liquid", viscosity=int(round(mu * 1000)),
+            rows.append(dict(fluid="liquid", viscosity=upas(mu),
                              diameter=int(liq["diameter_um"]), seed=s))
     return pd.DataFrame(rows, columns=["fluid", "viscosity", "diameter", "seed"])
 
@@ -50,7 +57,7 @@ for _v, _keys in VARIANTS.items():
 def _point_name(spec):
     if spec["fluid"] == "air":
         return f"fluid~air_viscosity~18_diameter~{int(spec['diameter_um'])}"
-    mu = int(round(spec["viscosity_mPa_s"] * 1000))
+    mu = upas(spec["viscosity_mPa_s"])
     return f"fluid~liquid_viscosity~{mu}_diameter~{int(spec['diameter_um'])}"
 
 
@@ -127,8 +134,8 @@ if len(liquid) > 1:
 # liquids.t_window_by_viscosity: the fit's times of one viscosity's group
 LIQUID_T_WINDOWS = {}
 for _key, _window in ((config["liquids"].get("t_window_by_viscosity") or {}).items()):
-    _mu = int(round(float(_key) * 1000))
-    if _mu not in {int(round(m * 1000)) for m in config["liquids"]["viscosities_mPa_s"]}:
+    _mu = upas(_key)
+    if _mu not in {upas(m) for m in config["liquids"]["viscosities_mPa_s"]}:
         raise ValueError(f"liquids.t_window_by_viscosity: {_key} mPa s is not among "
                          f"liquids.viscosities_mPa_s {config['liquids']['viscosities_mPa_s']}")
     LIQUID_T_WINDOWS[f"liquid_{_mu}uPas"] = list(_window)
@@ -183,7 +190,7 @@ def run_settings(name):
                      "grains.density": liq.get("grain_density", 2500)})
         base.update(liq.get("set", {}) or {})
         for key, extra in (liq.get("set_by_viscosity", {}) or {}).items():
-            if round(float(key) * 1000) == int(mu):
+            if upas(key) == int(mu):
                 base.update(extra or {})
     if variant is not None:
         base.update(STUDY_SET)
