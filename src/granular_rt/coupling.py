@@ -35,9 +35,10 @@ from .fluid import (
     permeability,
     porosity_from_area_fraction,
 )
+from .fluid.closures import CLOSURES, MAPPINGS, porosity_and_conductivity
 from .fluid.deposition import GrainDeposit, cic_stencil
 from .fluid.linear import SolveFailed
-from .fluid.operators import cell_gradient
+from .fluid.operators import cell_gradient, gradient_at
 
 __all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
 
@@ -53,9 +54,10 @@ DEFAULT_FORCE_CHANGE = {("hold", "gas"): 0.01, ("hold", "liquid"): 0.003,
 
 
 @njit(cache=True, error_model="numpy")
-def seepage_force(pos, vel, diameter, nx, ny, dx, dy, periodic_x, force_per_volume,
-                  drag_per_volume, rate_per_volume, out, out_drag, out_rate):
-    """Seepage force and its linearised self-drag per grain (and the force's trend).
+def seepage_force(pos, vel, diameter, inv_mass, nx, ny, dx, dy, periodic_x,
+                  force_per_volume, drag_per_volume, rate_per_volume, out, out_drag, out_rate):
+    """Seepage force and its linearised self-drag per grain (and the force's trend);
+    returns the fastest drag relaxation rate max_i beta_i / m_i [1/s] (``inv_mass``: 1/m_i).
 
     out_i = -V_i sum_c w_ic g_c + beta_i v_i and out_drag_i = beta_i = V_i sum_c w_ic b_c,
     with g_c = grad(P)_c / (1 - Phi_c) [Pa/m] ((n_cells, 2)) and b_c = mu Phi_c / (kappa_c
@@ -64,6 +66,7 @@ def seepage_force(pos, vel, diameter, nx, ny, dx, dy, periodic_x, force_per_volu
     With ``rate_per_volume`` (n_cells, 2) [Pa/m/s] not empty, also out_rate_i = -V_i sum_c
     w_ic r_c [N/s], the trend of the pressure part at the grain."""
     with_rate = rate_per_volume.shape[0] > 0
+    fastest = 0.0
     for i in range(pos.shape[0]):
         d = diameter[i]
         v = math.pi * d * d * d / 6.0
@@ -78,6 +81,7 @@ def seepage_force(pos, vel, diameter, nx, ny, dx, dy, periodic_x, force_per_volu
         out[i, 0] = -v * gx + beta * vel[i, 0]
         out[i, 1] = -v * gy + beta * vel[i, 1]
         out_drag[i] = beta
+        fastest = max(fastest, beta * inv_mass[i])
         if with_rate:
             out_rate[i, 0] = -v * (w00 * rate_per_volume[c00, 0]
                                    + w10 * rate_per_volume[c10, 0]
@@ -87,6 +91,7 @@ def seepage_force(pos, vel, diameter, nx, ny, dx, dy, periodic_x, force_per_volu
                                    + w10 * rate_per_volume[c10, 1]
                                    + w01 * rate_per_volume[c01, 1]
                                    + w11 * rate_per_volume[c11, 1])
+    return fastest
 
 
 @njit(cache=True)
@@ -98,46 +103,42 @@ def _max_speed2(vel):
 
 
 @njit(cache=True)
-def _max_product(a, b):
-    """max_i a_i b_i (0 for none)."""
-    m = 0.0
-    for i in range(a.size):
-        m = max(m, a[i] * b[i])
-    return m
-
-
-@njit(cache=True)
-def _force_densities(grad, porosity, conductivity, held_is_porosity, new, drag, previous,
-                     rate, dt_fluid, grain_volume, measure, trend):
+def _force_densities(pressure, nx, ny, dx, dy, periodic_x, porosity, conductivity,
+                     held_is_porosity, new, drag, previous, rate, dt_fluid, grain_volume,
+                     measure, trend):
     """One pass over the cells after a solve: the seepage force density g = grad P / (1 -
-    Phi) (``new``) and the self-drag density (held / K) / (1 - Phi) (``drag``; held: Phi for
-    a gas, 1 for a liquid); with ``measure`` the RMS over occupied cells of g minus what the
-    predictor expected (``previous``, plus ``rate`` dt_fluid with ``trend``); with ``trend``
-    the new rate (g - previous) / dt_fluid. ``previous`` becomes g. Returns the RMS."""
+    Phi) (``new``; grad P cell-centred, :func:`~granular_rt.fluid.operators.gradient_at`)
+    and the self-drag density (held / K) / (1 - Phi) (``drag``; held: Phi for a gas, 1 for a
+    liquid); with ``measure`` the RMS over occupied cells of g minus what the predictor
+    expected (``previous``, plus ``rate`` dt_fluid with ``trend``); with ``trend`` the new
+    rate (g - previous) / dt_fluid. ``previous`` becomes g. Returns the RMS."""
     s = 0.0
     n = 0
-    for c in range(porosity.size):
-        solid = 1.0 - porosity[c]
-        gx = grad[c, 0] / solid
-        gy = grad[c, 1] / solid
-        new[c, 0] = gx
-        new[c, 1] = gy
-        held = porosity[c] if held_is_porosity else 1.0
-        drag[c] = (held / conductivity[c]) / solid
-        px = previous[c, 0]
-        py = previous[c, 1]
-        if measure and grain_volume[c] > 0.0:
-            ex = px + rate[c, 0] * dt_fluid if trend else px
-            ey = py + rate[c, 1] * dt_fluid if trend else py
-            a = gx - ex
-            b = gy - ey
-            s += a * a + b * b
-            n += 1
-        if trend:
-            rate[c, 0] = (gx - px) / dt_fluid
-            rate[c, 1] = (gy - py) / dt_fluid
-        previous[c, 0] = gx
-        previous[c, 1] = gy
+    for j in range(ny):
+        for i in range(nx):
+            c = j * nx + i
+            solid = 1.0 - porosity[c]
+            grad_x, grad_y = gradient_at(pressure, i, j, nx, ny, dx, dy, periodic_x)
+            gx = grad_x / solid
+            gy = grad_y / solid
+            new[c, 0] = gx
+            new[c, 1] = gy
+            held = porosity[c] if held_is_porosity else 1.0
+            drag[c] = (held / conductivity[c]) / solid
+            px = previous[c, 0]
+            py = previous[c, 1]
+            if measure and grain_volume[c] > 0.0:
+                ex = px + rate[c, 0] * dt_fluid if trend else px
+                ey = py + rate[c, 1] * dt_fluid if trend else py
+                a = gx - ex
+                b = gy - ey
+                s += a * a + b * b
+                n += 1
+            if trend:
+                rate[c, 0] = (gx - px) / dt_fluid
+                rate[c, 1] = (gy - py) / dt_fluid
+            previous[c, 0] = gx
+            previous[c, 1] = gy
     return math.sqrt(s / n) if n else 0.0
 
 
@@ -171,6 +172,17 @@ class FluidModel:
 
     def porosity(self, area_fraction):
         return porosity_from_area_fraction(area_fraction, self.mapping, self.phi_max)
+
+    def porosity_and_conductivity(self, area_fraction):
+        """Phi and kappa / mu [m2/(Pa s)] per cell in one compiled pass (what
+        :meth:`porosity` and :meth:`permeability` / viscosity give)."""
+        s2 = np.ascontiguousarray(area_fraction, dtype=np.float64)
+        phi = np.empty_like(s2)
+        conductivity = np.empty_like(s2)
+        porosity_and_conductivity(s2, MAPPINGS[self.mapping], self.phi_max,
+                                  self.grain_diameter, CLOSURES[self.closure],
+                                  self.viscosity, phi, conductivity)
+        return phi, conductivity
 
     def permeability(self, porosity):
         return permeability(porosity, self.grain_diameter, self.closure)
@@ -230,8 +242,8 @@ class FluidCoupling:
         self.max_interval = int(max_interval)
         self.deposit = GrainDeposit(grid)
         self._update_deposit()
-        self.porosity = model.porosity(self.deposit.area_fraction)
-        self._conductivity_now = self._conductivity(self.porosity)
+        self.porosity, self._conductivity_now = model.porosity_and_conductivity(
+            self.deposit.area_fraction)
         self.velocity = self.deposit.velocity.copy()
         if model.compressible:
             self.solver = CompressibleSolver(grid, self.porosity, model.p_initial, rtol=rtol)
@@ -279,7 +291,7 @@ class FluidCoupling:
     def pressure_gradient(self) -> np.ndarray:
         """Cell-centred pressure gradient (n_cells, 2) [Pa/m]."""
         g = self.grid
-        cell_gradient(self.solver.pressure, g.face_lo, g.face_hi, g.face_axis, g.face_h,
+        cell_gradient(self.solver.pressure, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
                       self._gradient)
         return self._gradient
 
@@ -288,7 +300,6 @@ class FluidCoupling:
         predictor also their rate of change since the solve before (dt_fluid [s] ago)."""
         g = self.grid
         d = self.dem
-        grad = self.pressure_gradient()
         new = self._force_per_volume
         previous = self._previous_force_density
         first = previous is None
@@ -305,7 +316,8 @@ class FluidCoupling:
         # predictor: the departure from the trend it predicted); the trend is the pressure
         # part's, -V_i sum_c w_ic (g_c - g_c,before) / dt_fluid at each grain (not the
         # self-drag's: that follows the grain's own velocity already)
-        change = _force_densities(grad, self.porosity, self._conductivity_now,
+        change = _force_densities(self.solver.pressure, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
+                                  self.porosity, self._conductivity_now,
                                   self.model.compressible, new, self._drag_per_volume,
                                   previous, self._force_density_rate, float(dt_fluid),
                                   self.deposit.grain_volume, measure, trend)
@@ -316,12 +328,12 @@ class FluidCoupling:
         else:
             rate = _NO_RATE
             d.external_force_rate[:] = 0.0
-        seepage_force(d.pos, d.vel, d.diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
-                      new, self._drag_per_volume, rate, d.external_force, d.external_drag,
-                      d.external_force_rate)
+        relaxation_rate = seepage_force(  # [1/s]
+            d.pos, d.vel, d.diameter, d.inv_mass, g.nx, g.ny, g.dx, g.dy, g.periodic_x, new,
+            self._drag_per_volume, rate, d.external_force, d.external_drag,
+            d.external_force_rate)
         d.external_time = d.time
         d.has_external_force = True
-        relaxation_rate = _max_product(d.external_drag, d.inv_mass)  # [1/s]
         if relaxation_rate * d.dt > 0.5:
             raise FluidError(f"fluid drag at DEM step {d.step_count} (t = {d.time:.6g} s): "
                              f"relaxation time {1 / relaxation_rate:.3g} s is shorter than 2 "
@@ -368,9 +380,9 @@ class FluidCoupling:
         the last solve), then update the seepage forces."""
         t0 = time.perf_counter()
         self._update_deposit()
-        phi_new = self.model.porosity(self.deposit.area_fraction)
+        phi_new, conductivity_new = self.model.porosity_and_conductivity(
+            self.deposit.area_fraction)
         vel_new = self.deposit.velocity
-        conductivity_new = self._conductivity(phi_new)
         try:
             if self.model.compressible:
                 phi_half = 0.5 * (self.porosity + phi_new)

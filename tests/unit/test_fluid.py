@@ -73,6 +73,55 @@ def test_mappings_and_closures_values():
         permeability(0.5, 1.0, "ergun")
 
 
+@pytest.mark.parametrize("mapping", ["equivalent_3d", "hele_shaw"])
+@pytest.mark.parametrize("closure", ["carman_kozeny_stokes", "carman_kozeny"])
+def test_compiled_closures_equal_their_closed_forms(mapping, closure):
+    """The compiled rules against the formulas written out in numpy, over s2 from below 0
+    (a rounding-negative deposit) to past close packing, and the coupling's one-pass Phi and
+    kappa / mu against the two public functions (exactly: the same operations)."""
+    s2 = np.linspace(-0.01, 1.2, 1211).reshape(7, 173)
+    s2c = np.maximum(s2, 0.0)
+    s3 = 0.8574 * s2c * np.sqrt(s2c) if mapping == "equivalent_3d" else 2.0 / 3.0 * s2c
+    phi_ref = np.clip(1.0 - s3, 0.05, 0.97)
+    phi = porosity_from_area_fraction(s2, mapping, phi_max=0.97)
+    assert phi.shape == s2.shape
+    np.testing.assert_allclose(phi, phi_ref, rtol=1e-15, atol=0)
+    ck = D**2 * phi_ref**3 / (180 * (1 - phi_ref) ** 2)
+    stokes = D**2 * phi_ref / (18 * (1 - phi_ref))
+    kappa_ref = np.minimum(ck, stokes) if closure == "carman_kozeny_stokes" else ck
+    np.testing.assert_allclose(permeability(phi, D, closure), kappa_ref, rtol=1e-14)
+    mu = 0.9e-3
+    model = FluidModel(viscosity=mu, compressible=False, grain_diameter=D, mapping=mapping,
+                       closure=closure, phi_max=0.97)
+    phi_one, cond_one = model.porosity_and_conductivity(s2.ravel())
+    np.testing.assert_array_equal(phi_one, model.porosity(s2.ravel()))
+    np.testing.assert_array_equal(cond_one, model.permeability(phi_one) / mu)
+    assert np.ndim(porosity_from_area_fraction(0.5)) == 0  # scalars stay scalars
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_cell_gradient_is_exact_for_linear_and_periodic_fields(periodic):
+    """The cell-centred gradient: exact for a linear field in the interior, half the face
+    gradient on a wall cell (the wall face carries zero gradient), and exact for a periodic
+    field's wrap (a sine sampled on the grid: the centred difference sin(k h) / h)."""
+    from granular_rt.fluid.operators import cell_gradient
+
+    g = PressureGrid(12, 9, 2 * D, 3 * D, periodic_x=periodic)
+    x, y = np.meshgrid(g.x, g.y)
+    k = 2 * np.pi / g.width
+    p = (np.sin(k * x) if periodic else 5.0 * x) + 7.0 * y
+    out = np.zeros((g.n_cells, 2))
+    cell_gradient(p.ravel(), g.nx, g.ny, g.dx, g.dy, g.periodic_x, out)
+    gx, gy = out[:, 0].reshape(g.ny, g.nx), out[:, 1].reshape(g.ny, g.nx)
+    np.testing.assert_allclose(gy[1:-1], 7.0, rtol=1e-12)
+    np.testing.assert_allclose(gy[[0, -1]], 3.5, rtol=1e-12)
+    if periodic:
+        np.testing.assert_allclose(gx, np.cos(k * x) * np.sin(k * g.dx) / g.dx, atol=1e-9 * k)
+    else:
+        np.testing.assert_allclose(gx[:, 1:-1], 5.0, rtol=1e-12)
+        np.testing.assert_allclose(gx[:, [0, -1]], 2.5, rtol=1e-12)
+
+
 @pytest.mark.parametrize("periodic", [False, True])
 @pytest.mark.parametrize("shape", [(17, 11), (64, 48), (5, 3)])
 def test_multigrid_matches_a_direct_solve(periodic, shape):

@@ -2,73 +2,131 @@
 
 The 2D area fraction s2 of the disks is mapped to a 3D solid fraction s3, the porosity is
 Phi = 1 - s3, clipped to [PHI_MIN, phi_max], and the permeability kappa(Phi) [m2] follows from
-a closure. All functions act elementwise on numpy arrays.
+a closure. Each rule is written once, as a scalar numba function; the public functions act
+elementwise on numpy arrays, and :func:`porosity_and_conductivity` applies mapping and
+closure to a whole grid in one compiled pass (the coupling calls it at every solve).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 __all__ = ["MAPPINGS", "CLOSURES", "PHI_MIN", "porosity_from_area_fraction", "permeability",
-           "carman_kozeny", "stokes_permeability"]
+           "carman_kozeny", "stokes_permeability", "porosity_and_conductivity"]
 
 #: the smallest porosity the mapping may return (a 2D fraction above ~1.1, reachable only
 #: by overlapping deposits, would give a non-physical Phi <= 0)
 PHI_MIN = 0.05
 
-
-def _equivalent_3d(s2):
-    """s3 = 0.8574 s2^1.5: maps the 2D hexagonal packing (0.9069) onto 3D fcc (0.7405)."""
-    s2 = np.maximum(s2, 0.0)
-    return 0.8574 * s2 * np.sqrt(s2)
-
-
-def _hele_shaw(s2):
-    """s3 = (2/3) s2: a monolayer of spheres between plates one diameter apart."""
-    return (2.0 / 3.0) * np.maximum(s2, 0.0)
+#: mapping name -> code of the compiled rule (see :func:`_solid_fraction_3d`):
+#: equivalent_3d: s3 = 0.8574 s2^1.5, which maps the 2D hexagonal packing (0.9069) onto 3D
+#: fcc (0.7405); hele_shaw: s3 = (2/3) s2, a monolayer of spheres between plates one
+#: diameter apart
+MAPPINGS = {"equivalent_3d": 0, "hele_shaw": 1}
+#: closure name -> code (see :func:`_permeability`)
+CLOSURES = {"carman_kozeny_stokes": 0, "carman_kozeny": 1}
 
 
-MAPPINGS = {"equivalent_3d": _equivalent_3d, "hele_shaw": _hele_shaw}
+@njit(inline="always", cache=True)
+def _solid_fraction_3d(s2, mapping):
+    s2 = max(s2, 0.0)
+    if mapping == 0:
+        return 0.8574 * s2 * math.sqrt(s2)
+    return (2.0 / 3.0) * s2
+
+
+@njit(inline="always", cache=True)
+def _porosity(s2, mapping, phi_max):
+    return min(max(1.0 - _solid_fraction_3d(s2, mapping), PHI_MIN), phi_max)
+
+
+@njit(inline="always", cache=True)
+def _carman_kozeny(phi, d):
+    solid = 1.0 - phi
+    return (d * d / 180.0) * (phi * phi * phi) / (solid * solid)
+
+
+@njit(inline="always", cache=True)
+def _stokes(phi, d):
+    return d * d * phi / (18.0 * (1.0 - phi))
+
+
+@njit(inline="always", cache=True)
+def _permeability(phi, d, closure):
+    """carman_kozeny_stokes: min(Carman-Kozeny, Stokes), Carman-Kozeny in packs and the
+    single-grain Stokes drag when dilute (where Carman-Kozeny would make the drag per grain
+    vanish); carman_kozeny: Carman-Kozeny alone."""
+    ck = _carman_kozeny(phi, d)
+    if closure == 0:
+        return min(ck, _stokes(phi, d))
+    return ck
+
+
+@njit(cache=True)
+def _porosity_array(s2, mapping, phi_max, out):
+    for c in range(s2.size):
+        out[c] = _porosity(s2[c], mapping, phi_max)
+
+
+@njit(cache=True)
+def _permeability_array(phi, d, closure, out):
+    for c in range(phi.size):
+        out[c] = _permeability(phi[c], d, closure)
+
+
+@njit(cache=True)
+def _stokes_array(phi, d, out):
+    for c in range(phi.size):
+        out[c] = _stokes(phi[c], d)
+
+
+@njit(cache=True)
+def porosity_and_conductivity(s2, mapping, phi_max, d, closure, viscosity, phi, conductivity):
+    """One pass over the cells: Phi from s2 (``mapping`` code, cap phi_max) and kappa(Phi) /
+    mu [m2/(Pa s)] (``closure`` code, grains of diameter d [m], viscosity [Pa s]), written
+    into ``phi`` and ``conductivity``."""
+    for c in range(s2.size):
+        p = _porosity(s2[c], mapping, phi_max)
+        phi[c] = p
+        conductivity[c] = _permeability(p, d, closure) / viscosity
+
+
+def _code(table, name, what):
+    try:
+        return table[name]
+    except KeyError:
+        raise ValueError(f"{what} {name!r}: must be one of {list(table)}") from None
+
+
+def _elementwise(kernel, x, *args):
+    """kernel(flat x, *args, flat out) over an array or scalar, keeping x's shape."""
+    a = np.asarray(x, dtype=np.float64)
+    out = np.empty(a.shape)
+    kernel(np.ascontiguousarray(a).reshape(-1), *args, out.reshape(-1))
+    return out[()] if out.ndim == 0 else out
 
 
 def porosity_from_area_fraction(s2, mapping: str = "equivalent_3d", phi_max: float = 0.99):
     """Porosity Phi = 1 - s3(s2), clipped to [PHI_MIN, phi_max]."""
-    try:
-        rule = MAPPINGS[mapping]
-    except KeyError:
-        raise ValueError(f"porosity mapping {mapping!r}: must be one of {list(MAPPINGS)}") \
-            from None
-    return np.clip(1.0 - rule(np.asarray(s2, dtype=np.float64)), PHI_MIN, phi_max)
+    code = _code(MAPPINGS, mapping, "porosity mapping")
+    return _elementwise(_porosity_array, s2, code, float(phi_max))
 
 
 def carman_kozeny(phi, d):
     """Carman-Kozeny permeability d^2 Phi^3 / (180 (1 - Phi)^2) [m2]."""
-    phi = np.asarray(phi, dtype=np.float64)
-    solid = 1.0 - phi
-    return (d * d / 180.0) * (phi * phi * phi) / (solid * solid)
+    return _elementwise(_permeability_array, phi, float(d), CLOSURES["carman_kozeny"])
 
 
 def stokes_permeability(phi, d):
     """d^2 Phi / (18 (1 - Phi)) [m2]: the seepage force -V grad P / (1 - Phi) of a grain
     then equals the Stokes drag 3 pi mu d (u - v) on its velocity u relative to the fluid's v."""
-    phi = np.asarray(phi, dtype=np.float64)
-    return d * d * phi / (18.0 * (1.0 - phi))
-
-
-def _carman_kozeny_stokes(phi, d):
-    """min(Carman-Kozeny, Stokes): Carman-Kozeny in packs, single-grain Stokes drag when
-    dilute (where Carman-Kozeny would make the drag per grain vanish)."""
-    return np.minimum(carman_kozeny(phi, d), stokes_permeability(phi, d))
-
-
-CLOSURES = {"carman_kozeny_stokes": _carman_kozeny_stokes, "carman_kozeny": carman_kozeny}
+    return _elementwise(_stokes_array, phi, float(d))
 
 
 def permeability(phi, d, closure: str = "carman_kozeny_stokes"):
     """Permeability kappa(Phi) [m2] for grains of diameter d [m] by the named closure."""
-    try:
-        rule = CLOSURES[closure]
-    except KeyError:
-        raise ValueError(f"permeability closure {closure!r}: must be one of "
-                         f"{list(CLOSURES)}") from None
-    return rule(phi, d)
+    code = _code(CLOSURES, closure, "permeability closure")
+    return _elementwise(_permeability_array, phi, float(d), code)

@@ -54,25 +54,36 @@ def cic_stencil(x, y, nx, ny, dx, dy, periodic_x):
 
 
 @njit(cache=True)
-def _finish(area, volume, momentum, cell_area, area_fraction, velocity):
-    for c in range(area.size):
-        area_fraction[c] = area[c] / cell_area
-        v = volume[c]
+def _finish(sums, cell_area, grain_area, grain_volume, area_fraction, velocity):
+    """Split the per-cell sums (area, volume, momentum x, y) into the deposit's fields."""
+    for c in range(grain_area.size):
+        a = sums[c, 0]
+        v = sums[c, 1]
+        grain_area[c] = a
+        grain_volume[c] = v
+        area_fraction[c] = a / cell_area
         if v > 0.0:
-            velocity[c, 0] = momentum[c, 0] / v
-            velocity[c, 1] = momentum[c, 1] / v
+            velocity[c, 0] = sums[c, 2] / v
+            velocity[c, 1] = sums[c, 3] / v
         else:
             velocity[c, 0] = 0.0
             velocity[c, 1] = 0.0
 
 
+@njit(inline="always", cache=True)
+def _add(sums, c, w, a, v, vx, vy):
+    sums[c, 0] += w * a
+    sums[c, 1] += w * v
+    sums[c, 2] += w * vx
+    sums[c, 3] += w * vy
+
+
 @njit(cache=True, error_model="numpy")
-def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, area, volume, momentum):
-    """Accumulate per cell the disk area [m2], the sphere volume [m3] and the volume-weighted
-    velocity sum_i w V_i v_i [m4/s] (arrays of n_cells and (n_cells, 2), zeroed here)."""
-    area[:] = 0.0
-    volume[:] = 0.0
-    momentum[:] = 0.0
+def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, sums):
+    """Accumulate per cell (rows of ``sums``, (n_cells, 4), zeroed here) the disk area [m2],
+    the sphere volume [m3] and the volume-weighted velocity sum_i w V_i v_i [m4/s]. One row
+    per cell: a grain's four cells touch four cache lines, not sixteen."""
+    sums[:] = 0.0
     for g in range(pos.shape[0]):
         d = diameter[g]
         a = 0.25 * math.pi * d * d
@@ -81,22 +92,10 @@ def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, area, volume,
             pos[g, 0], pos[g, 1], nx, ny, dx, dy, periodic_x)
         vx = v * vel[g, 0]
         vy = v * vel[g, 1]
-        area[c00] += w00 * a
-        area[c10] += w10 * a
-        area[c01] += w01 * a
-        area[c11] += w11 * a
-        volume[c00] += w00 * v
-        volume[c10] += w10 * v
-        volume[c01] += w01 * v
-        volume[c11] += w11 * v
-        momentum[c00, 0] += w00 * vx
-        momentum[c10, 0] += w10 * vx
-        momentum[c01, 0] += w01 * vx
-        momentum[c11, 0] += w11 * vx
-        momentum[c00, 1] += w00 * vy
-        momentum[c10, 1] += w10 * vy
-        momentum[c01, 1] += w01 * vy
-        momentum[c11, 1] += w11 * vy
+        _add(sums, c00, w00, a, v, vx, vy)
+        _add(sums, c10, w10, a, v, vx, vy)
+        _add(sums, c01, w01, a, v, vx, vy)
+        _add(sums, c11, w11, a, v, vx, vy)
 
 
 class GrainDeposit:
@@ -112,15 +111,14 @@ class GrainDeposit:
         n = grid.n_cells
         self.grain_area = np.zeros(n)
         self.grain_volume = np.zeros(n)
-        self._momentum = np.zeros((n, 2))
+        self._sums = np.zeros((n, 4))
         self.area_fraction = np.zeros(n)
         self.velocity = np.zeros((n, 2))
 
     def update(self, pos, vel, diameter) -> GrainDeposit:
         g = self.grid
-        deposit_grains(pos, vel, diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
-                       self.grain_area, self.grain_volume, self._momentum)
-        _finish(self.grain_area, self.grain_volume, self._momentum, g.cell_area,
+        deposit_grains(pos, vel, diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x, self._sums)
+        _finish(self._sums, g.cell_area, self.grain_area, self.grain_volume,
                 self.area_fraction, self.velocity)
         return self
 

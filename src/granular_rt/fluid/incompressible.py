@@ -18,12 +18,7 @@ import numpy as np
 from .errors import FluidError
 from .grid import PressureGrid
 from .linear import make_linear_solver
-from .operators import (
-    DirichletFaces,
-    divergence,
-    face_normal_velocity,
-    face_transmissibility,
-)
+from .operators import DirichletFaces, darcy_faces, divergence
 
 __all__ = ["IncompressibleSolver"]
 
@@ -62,10 +57,8 @@ class IncompressibleSolver:
         time since the last solve to the time between the last two; 0: P itself).
         """
         g = self.grid
-        face_transmissibility(conductivity, g.face_lo, g.face_hi, g.face_h, g.face_len,
-                              self._t)
-        face_normal_velocity(velocity, g.face_lo, g.face_hi, g.face_axis, self._u_face)
-        divergence(self._u_face * g.face_len, g.face_lo, g.face_hi, self._div)
+        darcy_faces(conductivity, velocity, g.face_lo, g.face_hi, g.face_axis, g.face_h,
+                    g.face_len, self._t, self._u_face, self._div)
         b = -self._div
         if source is not None:
             b = b + np.asarray(source, dtype=np.float64) * g.cell_area

@@ -18,7 +18,7 @@ from numba import njit
 from .grid import PressureGrid
 
 __all__ = ["DirichletFaces", "FaceMatrix", "face_transmissibility", "face_normal_velocity",
-           "divergence", "cell_gradient"]
+           "divergence", "darcy_faces", "gradient_at", "cell_gradient"]
 
 
 @dataclass(frozen=True)
@@ -82,17 +82,56 @@ def divergence(face_flux_values, face_lo, face_hi, out):
 
 
 @njit(cache=True)
-def cell_gradient(p, face_lo, face_hi, face_axis, face_h, out):
-    """Cell-centred gradient [Pa/m]: the mean of the face gradients on either side of a cell
-    along each axis; a wall face (no face) counts as zero gradient (zero normal flux)."""
-    out[:] = 0.0
+def darcy_faces(coef, vel, face_lo, face_hi, face_axis, face_h, face_len, t, u_face, div):
+    """One pass over the faces: the transmissibilities t (:func:`face_transmissibility`),
+    the normal grain velocities u_face (:func:`face_normal_velocity`) and the divergence div
+    of the grain volume flux u_face L_f (:func:`divergence`)."""
+    div[:] = 0.0
     for f in range(face_lo.size):
         lo = face_lo[f]
         hi = face_hi[f]
-        g = 0.5 * (p[hi] - p[lo]) / face_h[f]
-        a = face_axis[f]
-        out[lo, a] += g
-        out[hi, a] += g
+        a = coef[lo]
+        b = coef[hi]
+        s = a + b
+        t[f] = (2.0 * a * b / s if s > 0.0 else 0.0) * face_len[f] / face_h[f]
+        ax = face_axis[f]
+        u = 0.5 * (vel[lo, ax] + vel[hi, ax])
+        u_face[f] = u
+        q = u * face_len[f]
+        div[lo] += q
+        div[hi] -= q
+
+
+@njit(inline="always", cache=True)
+def gradient_at(p, i, j, nx, ny, dx, dy, periodic_x):
+    """Cell-centred gradient of cell (i, j) [Pa/m]: the mean of the face gradients on either
+    side along each axis; a wall (no face) counts as zero gradient (zero normal flux)."""
+    c = j * nx + i
+    gx = 0.0
+    gy = 0.0
+    if i > 0:
+        gx += 0.5 * (p[c] - p[c - 1]) / dx
+    elif periodic_x:
+        gx += 0.5 * (p[c] - p[c + nx - 1]) / dx
+    if i + 1 < nx:
+        gx += 0.5 * (p[c + 1] - p[c]) / dx
+    elif periodic_x:
+        gx += 0.5 * (p[c + 1 - nx] - p[c]) / dx
+    if j > 0:
+        gy += 0.5 * (p[c] - p[c - nx]) / dy
+    if j + 1 < ny:
+        gy += 0.5 * (p[c + nx] - p[c]) / dy
+    return gx, gy
+
+
+@njit(cache=True)
+def cell_gradient(p, nx, ny, dx, dy, periodic_x, out):
+    """The cell-centred gradient (:func:`gradient_at`) of every cell into out (n_cells, 2)."""
+    for j in range(ny):
+        for i in range(nx):
+            gx, gy = gradient_at(p, i, j, nx, ny, dx, dy, periodic_x)
+            out[j * nx + i, 0] = gx
+            out[j * nx + i, 1] = gy
 
 
 @njit(cache=True)
