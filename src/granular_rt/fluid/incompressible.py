@@ -13,7 +13,10 @@ Dirichlet faces impose a pressure on a wall instead.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from .errors import FluidError
 from .grid import PressureGrid
@@ -21,6 +24,24 @@ from .linear import make_linear_solver
 from .operators import DirichletFaces, darcy_faces, divergence
 
 __all__ = ["IncompressibleSolver"]
+
+
+@njit(cache=True)
+def _extrapolate(p, p_before, factor):
+    """p + factor (p - p_before): the warm start along the last two solutions' trend."""
+    out = np.empty_like(p)
+    for c in range(p.size):
+        out[c] = p[c] + factor * (p[c] - p_before[c])
+    return out
+
+
+@njit(cache=True)
+def _first_non_finite(x):
+    """Index of the first non-finite entry (-1: none)."""
+    for c in range(x.size):
+        if not math.isfinite(x[c]):
+            return c
+    return -1
 
 
 class IncompressibleSolver:
@@ -44,7 +65,9 @@ class IncompressibleSolver:
         self._t = np.zeros(grid.face_lo.size)
         self._u_face = np.zeros(grid.face_lo.size)
         self._div = np.zeros(grid.n_cells)
-        self._source = np.zeros(grid.n_cells)
+        self._b = np.zeros(grid.n_cells)
+        self._no_diagonal = np.zeros(grid.n_cells)
+        self._source = None  # the volume source of the last solve per cell [m2/s] (None: 0)
 
     def solve(self, conductivity: np.ndarray, velocity: np.ndarray,
               source: np.ndarray | None = None, extrapolate: float = 0.0) -> np.ndarray:
@@ -59,22 +82,26 @@ class IncompressibleSolver:
         g = self.grid
         darcy_faces(conductivity, velocity, g.face_lo, g.face_hi, g.face_axis, g.face_h,
                     g.face_len, self._t, self._u_face, self._div)
-        b = -self._div
+        b = np.negative(self._div, out=self._b)
         if source is not None:
             b = b + np.asarray(source, dtype=np.float64) * g.cell_area
-        self._source = b + self._div
-        diag = np.zeros(g.n_cells)
+            self._source = b + self._div
+        else:
+            self._source = None  # zero
+        diag = self._no_diagonal
         if self.dirichlet is not None:
+            diag = np.zeros(g.n_cells)
             tb = conductivity[self.dirichlet.cells] * self.dirichlet.factor
             np.add.at(diag, self.dirichlet.cells, tb)
             np.add.at(b, self.dirichlet.cells, tb * self.dirichlet.pressure)
         x0 = self.pressure
         if extrapolate > 0.0 and self._previous_pressure is not None:
-            x0 = self.pressure + extrapolate * (self.pressure - self._previous_pressure)
+            x0 = _extrapolate(self.pressure, self._previous_pressure, float(extrapolate))
         p, _, _ = self.linear.solve(diag, self._t, b, x0=x0, pin=self.dirichlet is None)
-        if not np.all(np.isfinite(p)):
-            c = int(np.flatnonzero(~np.isfinite(p))[0])
-            raise FluidError(f"non-finite pressure in cell {c} (i={c % g.nx}, j={c // g.nx})")
+        bad = _first_non_finite(p)
+        if bad >= 0:
+            raise FluidError(f"non-finite pressure in cell {bad} (i={bad % g.nx}, "
+                             f"j={bad // g.nx})")
         self._previous_pressure = self.pressure
         self.pressure = p
         self._conductivity = conductivity
@@ -103,7 +130,7 @@ class IncompressibleSolver:
         divergence(self.face_flux(), g.face_lo, g.face_hi, out)
         if self.dirichlet is not None:
             np.add.at(out, self.dirichlet.cells, self.boundary_outflow())
-        return out - self._source
+        return out if self._source is None else out - self._source
 
     def residual_scale(self) -> float:
         """The norm the relative residual refers to (of the right-hand side)."""

@@ -34,6 +34,7 @@ from .linear import SolveFailed
 __all__ = ["GeometricMultigrid"]
 
 COARSEST = 16
+_NO_START = np.zeros(0)  # solve without a warm start
 _U1 = np.uint64(1)
 _U2 = np.uint64(2)
 # coarse face coefficient = COARSE_FACE_SCALE x the sum of the fine faces it covers
@@ -239,6 +240,44 @@ def _dense(nx, ny, per, o, dfull, te, tn):
 
 
 @njit(cache=True)
+def _load_levels(lnx, lny, loff, per, d, t, pin_add, dlev, te, tn, dfull, dinv):
+    """Copy the diagonal term d (plus ``pin_add`` in cell 0) and the face coefficients t
+    (the grid's face order: x faces row by row, then y faces) into level 0, build the
+    coarser levels and every level's full diagonal and its inverse."""
+    nx, ny, o = lnx[0], lny[0], loff[0]
+    nfx = ny * nx if per else ny * (nx - 1)
+    for j in range(ny):
+        for i in range(nx):
+            c = j * nx + i
+            dlev[o + c] = d[c]
+            if per:
+                te[o + c] = t[c]
+            else:
+                te[o + c] = t[j * (nx - 1) + i] if i + 1 < nx else 0.0
+            tn[o + c] = t[nfx + c] if j + 1 < ny else 0.0
+    dlev[o] += pin_add
+    for lv in range(lnx.size - 1):
+        _coarsen(lnx[lv], lny[lv], per, loff[lv], dlev, te, tn, lnx[lv + 1], lny[lv + 1],
+                 loff[lv + 1])
+    for lv in range(lnx.size):
+        _full_diagonal(lnx[lv], lny[lv], per and lnx[lv] > 1, loff[lv], dlev, te, tn, dfull,
+                       dinv)
+
+
+@njit(cache=True)
+def _start(b, b_mean, x0, x0_shift, lo, rhs, x):
+    """Level-0 right-hand side b - b_mean and start x0 - x0_shift (x0 empty: zero)."""
+    for c in range(b.size):
+        rhs[lo + c] = b[c] - b_mean
+    if x0.size == 0:
+        for c in range(b.size):
+            x[lo + c] = 0.0
+    else:
+        for c in range(b.size):
+            x[lo + c] = x0[c] - x0_shift
+
+
+@njit(cache=True)
 def _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, x, b, r, coarse_inv, sweeps):
     """x = M^-1 b on level 0 (x, and b, r below level 0, are overwritten)."""
     nl = lnx.size
@@ -369,32 +408,14 @@ class GeometricMultigrid:
         self.residual = 0.0
         self._loaded = False
 
-    def _load(self, d, t):
-        g = self.grid
-        nx, ny = g.nx, g.ny
-        lo, hi = self._lo, self._hi
-        self._d[lo:hi] = d
-        te = self._te[lo:hi].reshape(ny, nx)
-        tn = self._tn[lo:hi].reshape(ny, nx)
-        te[:] = 0.0
-        tn[:] = 0.0
-        tx = t[: self._nfx]
-        if g.periodic_x:
-            te[:] = tx.reshape(ny, nx)
-        else:
-            te[:, : nx - 1] = tx.reshape(ny, nx - 1)
-        tn[: ny - 1] = t[self._nfx:].reshape(ny - 1, nx)
-        per = g.periodic_x
-        for lv in range(self.lnx.size - 1):
-            _coarsen(self.lnx[lv], self.lny[lv], per, self.loff[lv], self._d, self._te,
-                     self._tn, self.lnx[lv + 1], self.lny[lv + 1], self.loff[lv + 1])
-        for lv in range(self.lnx.size):
-            _full_diagonal(self.lnx[lv], self.lny[lv], per and self.lnx[lv] > 1,
-                           self.loff[lv], self._d, self._te, self._tn, self._dfull,
-                           self._dinv)
+    def _load(self, d, t, pin_add=0.0):
+        _load_levels(self.lnx, self.lny, self.loff, self.grid.periodic_x,
+                     np.ascontiguousarray(d, dtype=np.float64),
+                     np.ascontiguousarray(t, dtype=np.float64), float(pin_add), self._d,
+                     self._te, self._tn, self._dfull, self._dinv)
         lc = self.lnx.size - 1
         cx, cy, o = int(self.lnx[lc]), int(self.lny[lc]), int(self.loff[lc])
-        dense = _dense(cx, cy, per, o, self._dfull, self._te, self._tn)
+        dense = _dense(cx, cy, self.grid.periodic_x, o, self._dfull, self._te, self._tn)
         try:
             self._coarse_inv = np.linalg.inv(dense)
         except np.linalg.LinAlgError:  # singular without a pin: the pseudo-inverse
@@ -403,28 +424,19 @@ class GeometricMultigrid:
     def solve(self, d, t, b, x0=None, pin: bool = False, same_matrix: bool = False):
         """Return (x, iterations, relative residual). ``same_matrix``: d and t are those of
         the previous call (the levels are not rebuilt)."""
-        b = np.asarray(b, dtype=np.float64)
-        if pin:
-            b = b - b.mean()
+        b = np.ascontiguousarray(b, dtype=np.float64)
         if not (same_matrix and self._loaded):
-            d = np.array(d, dtype=np.float64)
-            if pin:
-                d[0] += float(t.mean()) if t.size else 1.0
-            self._load(d, t)
+            # a pin in cell 0 fixes the free constant of a pure-Neumann system
+            self._load(d, t, (float(t.mean()) if t.size else 1.0) if pin else 0.0)
             self._loaded = True
         lo, hi = self._lo, self._hi
         rhs, x, mx, mb, mr, r, p, q = self._work
-        rhs[lo:hi] = b
-        if x0 is None:
-            x[lo:hi] = 0.0
-        elif pin:
-            # the pinned system's solution has x[0] = 0 (its rows sum to t_mean x[0] = sum b
-            # = 0): a warm start in the zero-mean gauge would put a residual of t_mean x0[0]
-            # in cell 0, often larger than b itself
-            x[lo:hi] = x0
-            x[lo:hi] -= x[lo]
-        else:
-            x[lo:hi] = x0
+        # the pinned system's solution has x[0] = 0 (its rows sum to t_mean x[0] = sum b = 0):
+        # a warm start in the zero-mean gauge would put a residual of t_mean x0[0] in cell 0,
+        # often larger than b itself, so the start is shifted by x0[0]
+        start = _NO_START if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
+        _start(b, float(b.mean()) if pin else 0.0, start,
+               float(start[0]) if (pin and start.size) else 0.0, lo, rhs, x)
         it, rel = _pcg(self.lnx, self.lny, self.loff, self.grid.periodic_x, self._dfull,
                        self._dinv, self._te, self._tn, rhs, x, self.rtol, self.maxiter,
                        self._coarse_inv, self.sweeps, mx, mb, mr, r, p, q)
