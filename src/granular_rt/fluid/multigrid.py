@@ -311,7 +311,7 @@ def _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, x, b, r, coarse_inv, swee
 
 @njit(cache=True)
 def _pcg(lnx, lny, loff, per, dfull, dinv, te, tn, rhs, x, rtol, maxiter, coarse_inv,
-         sweeps, mx, mb, mr, r, p, q):
+         sweeps, mx, mr, r, p, q):
     """Preconditioned CG on level 0 (all vectors padded like the levels); returns
     (iterations, relative residual of the true residual b - A x). When the recurrence's
     residual has converged but the true one has not (rounding, near the precision limit),
@@ -337,9 +337,9 @@ def _pcg(lnx, lny, loff, per, dfull, dinv, te, tn, rhs, x, rtol, maxiter, coarse
         rel = math.sqrt(rr) / norm_b
         if rel <= rtol or it >= maxiter or restart == 3:
             break
-        for c in range(lo, hi):
-            mb[c] = r[c]
-        _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, mx, mb, mr, coarse_inv, sweeps)
+        # r itself is the V-cycle's level-0 right-hand side (read only there; the levels
+        # below it are the V-cycle's scratch, which CG never reads)
+        _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, mx, r, mr, coarse_inv, sweeps)
         rz = 0.0
         for c in range(lo, hi):
             p[c] = mx[c]
@@ -360,10 +360,7 @@ def _pcg(lnx, lny, loff, per, dfull, dinv, te, tn, rhs, x, rtol, maxiter, coarse
                 rr += r[c] * r[c]
             if math.sqrt(rr) <= rtol * norm_b:
                 break
-            for c in range(lo, hi):
-                mb[c] = r[c]
-            _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, mx, mb, mr, coarse_inv,
-                     sweeps)
+            _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, mx, r, mr, coarse_inv, sweeps)
             rz_new = 0.0
             for c in range(lo, hi):
                 rz_new += r[c] * mx[c]
@@ -402,7 +399,7 @@ class GeometricMultigrid:
         self._lo, self._hi = pad, pad + grid.n_cells
         self._d, self._dfull, self._dinv, self._te, self._tn = (np.zeros(total)
                                                                 for _ in range(5))
-        self._work = [np.zeros(total) for _ in range(8)]
+        self._work = [np.zeros(total) for _ in range(7)]
         self._nfx = ny * nx if grid.periodic_x else ny * (nx - 1)
         self.iterations = 0
         self.residual = 0.0
@@ -430,7 +427,7 @@ class GeometricMultigrid:
             self._load(d, t, (float(t.mean()) if t.size else 1.0) if pin else 0.0)
             self._loaded = True
         lo, hi = self._lo, self._hi
-        rhs, x, mx, mb, mr, r, p, q = self._work
+        rhs, x, mx, mr, r, p, q = self._work
         # the pinned system's solution has x[0] = 0 (its rows sum to t_mean x[0] = sum b = 0):
         # a warm start in the zero-mean gauge would put a residual of t_mean x0[0] in cell 0,
         # often larger than b itself, so the start is shifted by x0[0]
@@ -439,7 +436,7 @@ class GeometricMultigrid:
                float(start[0]) if (pin and start.size) else 0.0, lo, rhs, x)
         it, rel = _pcg(self.lnx, self.lny, self.loff, self.grid.periodic_x, self._dfull,
                        self._dinv, self._te, self._tn, rhs, x, self.rtol, self.maxiter,
-                       self._coarse_inv, self.sweeps, mx, mb, mr, r, p, q)
+                       self._coarse_inv, self.sweeps, mx, mr, r, p, q)
         self.iterations, self.residual = it, rel
         if not rel <= self.rtol * 1.0001:
             res = np.abs(r[lo:hi])
