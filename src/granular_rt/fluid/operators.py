@@ -53,22 +53,31 @@ class DirichletFaces:
                    np.concatenate(factor))
 
 
+@njit(inline="always", cache=True)
+def _transmissibility(a, b, length, h):
+    """Harmonic mean of two cell coefficients times face length / distance."""
+    s = a + b
+    return (2.0 * a * b / s if s > 0.0 else 0.0) * length / h
+
+
+@njit(inline="always", cache=True)
+def _normal_velocity(vel, lo, hi, axis):
+    """The mean of the two cells' velocity component normal to their face."""
+    return 0.5 * (vel[lo, axis] + vel[hi, axis])
+
+
 @njit(cache=True)
 def face_transmissibility(coef, face_lo, face_hi, face_h, face_len, out):
     """t_f = harmonic mean of the cell coefficients times face length / distance."""
     for f in range(face_lo.size):
-        a = coef[face_lo[f]]
-        b = coef[face_hi[f]]
-        s = a + b
-        out[f] = (2.0 * a * b / s if s > 0.0 else 0.0) * face_len[f] / face_h[f]
+        out[f] = _transmissibility(coef[face_lo[f]], coef[face_hi[f]], face_len[f], face_h[f])
 
 
 @njit(cache=True)
 def face_normal_velocity(vel, face_lo, face_hi, face_axis, out):
     """Normal component of a cell velocity field on faces: the mean of the two cells."""
     for f in range(face_lo.size):
-        a = face_axis[f]
-        out[f] = 0.5 * (vel[face_lo[f], a] + vel[face_hi[f], a])
+        out[f] = _normal_velocity(vel, face_lo[f], face_hi[f], face_axis[f])
 
 
 @njit(cache=True)
@@ -90,12 +99,8 @@ def darcy_faces(coef, vel, face_lo, face_hi, face_axis, face_h, face_len, t, u_f
     for f in range(face_lo.size):
         lo = face_lo[f]
         hi = face_hi[f]
-        a = coef[lo]
-        b = coef[hi]
-        s = a + b
-        t[f] = (2.0 * a * b / s if s > 0.0 else 0.0) * face_len[f] / face_h[f]
-        ax = face_axis[f]
-        u = 0.5 * (vel[lo, ax] + vel[hi, ax])
+        t[f] = _transmissibility(coef[lo], coef[hi], face_len[f], face_h[f])
+        u = _normal_velocity(vel, lo, hi, face_axis[f])
         u_face[f] = u
         q = u * face_len[f]
         div[lo] += q
