@@ -35,7 +35,7 @@ from .fluid import (
     permeability,
     porosity_from_area_fraction,
 )
-from .fluid.closures import CLOSURES, MAPPINGS, porosity_and_conductivity
+from .fluid.closures import porosity_and_conductivity, rule_codes
 from .fluid.deposition import GrainDeposit, cic_stencil
 from .fluid.linear import SolveFailed
 from .fluid.operators import cell_gradient, gradient_at
@@ -179,8 +179,8 @@ class FluidModel:
         s2 = np.ascontiguousarray(area_fraction, dtype=np.float64)
         phi = np.empty_like(s2)
         conductivity = np.empty_like(s2)
-        porosity_and_conductivity(s2, MAPPINGS[self.mapping], self.phi_max,
-                                  self.grain_diameter, CLOSURES[self.closure],
+        mapping, closure = rule_codes(self.mapping, self.closure)
+        porosity_and_conductivity(s2, mapping, self.phi_max, self.grain_diameter, closure,
                                   self.viscosity, phi, conductivity)
         return phi, conductivity
 

@@ -97,6 +97,9 @@ def test_compiled_closures_equal_their_closed_forms(mapping, closure):
     np.testing.assert_array_equal(phi_one, model.porosity(s2.ravel()))
     np.testing.assert_array_equal(cond_one, model.permeability(phi_one) / mu)
     assert np.ndim(porosity_from_area_fraction(0.5)) == 0  # scalars stay scalars
+    bad = FluidModel(viscosity=mu, compressible=False, grain_diameter=D, mapping="cubic")
+    with pytest.raises(ValueError, match="porosity mapping 'cubic': must be one of"):
+        bad.porosity_and_conductivity(s2.ravel())
 
 
 @pytest.mark.parametrize("periodic", [False, True])

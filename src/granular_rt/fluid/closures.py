@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["MAPPINGS", "CLOSURES", "PHI_MIN", "porosity_from_area_fraction", "permeability",
-           "carman_kozeny", "stokes_permeability", "porosity_and_conductivity"]
+           "carman_kozeny", "stokes_permeability", "porosity_and_conductivity", "rule_codes"]
 
 #: the smallest porosity the mapping may return (a 2D fraction above ~1.1, reachable only
 #: by overlapping deposits, would give a non-physical Phi <= 0)
@@ -99,6 +99,12 @@ def _code(table, name, what):
         return table[name]
     except KeyError:
         raise ValueError(f"{what} {name!r}: must be one of {list(table)}") from None
+
+
+def rule_codes(mapping: str, closure: str) -> tuple[int, int]:
+    """The compiled codes of a mapping and a closure name (ValueError naming the choices)."""
+    return (_code(MAPPINGS, mapping, "porosity mapping"),
+            _code(CLOSURES, closure, "permeability closure"))
 
 
 def _elementwise(kernel, x, *args):
