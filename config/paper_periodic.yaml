@@ -32,7 +32,7 @@ analysis:
   threshold: 0.5
   k_window: [0.3, 1.05]   # the walled sweep's (config/paper.yaml)
   n_boot: 100
-  size_times: [0.1, 0.2]
+  size_times: [0.05, 0.1, 0.15, 0.2]
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
   window_scan:
     groups: [air_fingering]
