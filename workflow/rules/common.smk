@@ -11,7 +11,6 @@ AN = config.get("analysis", {}) or {}
 RES = config.get("resources", {}) or {}
 
 
-
 def upas(mpa_s):
     """A viscosity in mPa s (a number or a config key) as the integer uPa s of the run and
     group names."""
