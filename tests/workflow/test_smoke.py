@@ -75,9 +75,21 @@ def test_an_interrupted_sweep_completes_without_redoing_finished_runs(tmp_path):
             break
         time.sleep(0.2)
     assert proc.poll() is None, "the sweep ended before it could be interrupted"
-    os_killpg = __import__("os").killpg
-    os_killpg(proc.pid, signal.SIGTERM)  # snakemake and the jobs it runs
-    proc.wait(timeout=60)
+    # SIGTERM to snakemake and the jobs it runs. Snakemake takes it as "finish the running
+    # jobs, start no new one": a job it was launching at that instant (the kill comes just as
+    # a run completes, when the next one starts) missed the signal and would run to its end,
+    # so the group is signalled again until everything has stopped, as a batch system does
+    # until its job is gone.
+    import os
+
+    for _ in range(24):
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=5)
+            break
+        except subprocess.TimeoutExpired:
+            continue
+    assert proc.poll() is not None, "snakemake did not stop within 2 minutes of SIGTERM"
     # (snakemake removes the outputs of the jobs it stopped, even one that had just appeared)
     done = {p: p.stat().st_mtime_ns for p in sorted((out / "runs").glob("*/fields.nc"))}
     assert 1 <= len(done) < 6
