@@ -6,7 +6,10 @@ from snakemake.utils import min_version
 min_version("9.0")
 
 
-configfile: "config/config.yaml"
+DEFAULT_CONFIGFILE = "config/config.yaml"  # under every --configfile (snakemake merges them)
+
+
+configfile: DEFAULT_CONFIGFILE
 
 
 include: "workflow/rules/common.smk"
@@ -26,3 +29,20 @@ rule all:
         if STUDY_GROUPS else [],
         expand("{out}/tables/windows_{group}.md", out=OUT,
                group=WINDOW_SCAN.get("groups", [])),
+        expand("{out}/figures/stages/{name}.png", out=OUT, name=STAGES),
+        # (the companion's targets, once its module below has defined them)
+        *([lambda wc: list(rules.companion_all.input)] if COMPANION else []),
+
+
+# companion: a second sweep of its own config (config/paper.yaml's periodic cells), with all
+# its rules (named companion_*) and outputs in <output>_<name>; `snakemake` with this
+# config makes both sweeps' tables and figures
+if COMPANION:
+
+    module companion:
+        snakefile:
+            "Snakefile"
+        config:
+            COMPANION_CONFIG
+
+    use rule * from companion as companion_*

@@ -116,6 +116,30 @@ analysis:
     groups: [air_fingering, air, liquid_18uPas]
     k_windows: [[0.3, 1.05], [0.2, 1.05], [0.3, 1.5]]
     t_windows: [[0.0, 0.1], [0.02, 0.1], [0.03, 0.1], [0.04, 0.1], [0.05, 0.1]]
+# Runs at chosen times (docs/reproduction.md; figures/stages/NAME.png): the stages of the
+# longer study runs, seed 0, with side walls (the variant long) and periodic in x
+# (periodic), and those of the two more viscous liquids
+stages:
+  walled_early:
+    run: study~long_fluid~air_viscosity~18_diameter~140_seed~0
+    times: [0.03, 0.05, 0.075, 0.1]
+  walled_late:
+    run: study~long_fluid~air_viscosity~18_diameter~140_seed~0
+    times: [0.1, 0.13, 0.16, 0.19, 0.22, 0.25]
+  periodic:
+    run: study~periodic_fluid~air_viscosity~18_diameter~140_seed~0
+    times: [0.05, 0.1, 0.13, 0.16, 0.19, 0.21]
+  # the 0.073 mPa s liquid, seed 1: fingers cross the gap, then the pack slides from 0.13 s
+  liquid_73uPas:
+    run: fluid~liquid_viscosity~73_diameter~140_seed~1
+    times: [0.05, 0.1, 0.13, 0.16, 0.2]
+  # the 0.9 mPa s liquid, seed 1: the front still, then dilute clouds, then the collapse
+  liquid_900uPas:
+    run: fluid~liquid_viscosity~900_diameter~140_seed~1
+    times: [0.2, 0.3, 0.38, 0.46]
+# The paper's air sweep without side walls (config/paper_periodic.yaml), made by the same
+# command: its tables and figures in results/paper_periodic/
+companion: {name: periodic, configfile: config/paper_periodic.yaml}
 resources:
   simulate: {threads: 1, mem_mb: 4000, runtime: 1440}
   scaling: {mem_mb: 4000, runtime: 60}

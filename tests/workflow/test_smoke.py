@@ -23,9 +23,12 @@ def test_the_table_has_a_row_per_group_with_finite_exponents(smoke):
 
 def test_the_figures_exist(smoke):
     figs = list((smoke / "figures").rglob("*.png"))
-    # master curves of 2 groups, air's size invariance and sizes side by side, 6 runs
-    assert len(figs) == 2 + 2 + 6
+    # master curves of 2 groups, air's size invariance and sizes side by side, 6 runs, and
+    # the stages figure of one run
+    assert len(figs) == 2 + 2 + 6 + 1
     assert all(f.stat().st_size > 20_000 for f in figs)
+    log = (smoke / "logs" / "stages" / "early.log").read_text()
+    assert (smoke / "figures" / "stages" / "early.png").exists(), log
 
 
 def test_a_second_invocation_has_nothing_to_do(smoke):
@@ -47,6 +50,10 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
     ("studies: {point: {fluid: air, diameter_um: 140}, variants: {nb: {analysis.n_boot: 5}}}",
      "studies.variants.nb: analysis.n_boot cannot differ between variants (allowed: "
      "analysis.band_d, analysis.threshold, analysis.k_window, analysis.t_window)"),
+    ("stages: {late: {run: fluid~air_viscosity~18_diameter~80_seed~0, times: [0.1]}}",
+     "stages.late.run: 'fluid~air_viscosity~18_diameter~80_seed~0' is not a run of this sweep"),
+    ("companion: {name: wide, configfile: config/nowhere.yaml}",
+     "companion.configfile: cannot read 'config/nowhere.yaml' (No such file or directory"),
 ])
 def test_a_bad_config_stops_before_any_job(override, message, tmp_path):
     bad = tmp_path / "bad.yaml"
@@ -118,10 +125,19 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert counts["simulate"] == "45"  # 21 of the sweep, 24 of the studies (2 reuse the sweep's)
     assert counts["scaling"] == "24"  # 6 groups, the study's base and 17 variants
     assert counts["windows"] == "3"  # analysis.window_scan: air_fingering, air, liquid_18uPas
-    scan = [line for line in text.splitlines() if "grt windows" in line]
-    assert all(line.count("--k-window") == 3 and line.count("--t-window") == 5
-               for line in scan)
-    lines = text.splitlines()
+    assert counts["stages"] == "5"  # walled_early, walled_late, periodic, two liquids
+    assert counts["companion_simulate"] == "12"  # the periodic sweep (next test)
+    # the companion's jobs write under OUTPUT_periodic; the rest of this test is the sweep's
+    lines = [line for line in text.splitlines() if f"{tmp_path}_periodic/" not in line]
+    scan = [line for line in lines if "grt windows" in line]
+    assert len(scan) == 3 and all(line.count("--k-window") == 3
+                                  and line.count("--t-window") == 5 for line in scan)
+    stages = [line for line in lines if "grt plot snapshots" in line and "--times" in line]
+    assert sorted(line.split("--times ")[1].split(" -o")[0] for line in stages) == [
+        "0.03 0.05 0.075 0.1", "0.05 0.1 0.13 0.16 0.19 0.21", "0.05 0.1 0.13 0.16 0.2",
+        "0.1 0.13 0.16 0.19 0.22 0.25", "0.2 0.3 0.38 0.46"]
+    assert sum("runs/study~periodic_fluid~air_viscosity~18_diameter~140_seed~0/fields.nc"
+               in line for line in stages) == 1
     air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
     liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]
     assert air and all("--set run.t_end=0.12" in line for line in air
@@ -158,17 +174,27 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
 
 def test_the_periodic_air_sweep_builds_its_jobs(tmp_path):
     """config/paper_periodic.yaml (a dry run): 4 air sizes x 3 seeds without side walls to
-    0.25 s, no liquids, fitted over t in [0.03, 0.23] s."""
-    r = subprocess.run([*SNAKEMAKE, "-n", "-p", "--configfile", "config/paper_periodic.yaml",
-                        "--config", f"output={tmp_path}"], capture_output=True, text=True,
-                       cwd=ROOT)
-    assert r.returncode == 0, r.stderr[-2000:]
-    lines = (r.stdout + r.stderr).splitlines()
-    sims = [s for s in lines if "grt simulate" in s]
+    0.25 s, no liquids, fitted over t in [0.03, 0.23] s; config/paper.yaml's companion makes
+    the same jobs, in OUTPUT_periodic."""
+    def commands(configfile, out):
+        r = subprocess.run([*SNAKEMAKE, "-n", "-p", "--configfile", configfile, "--config",
+                            f"output={out}"], capture_output=True, text=True, cwd=ROOT)
+        assert r.returncode == 0, r.stderr[-2000:]
+        return sorted(line.strip() for line in (r.stdout + r.stderr).splitlines()
+                      if "grt " in line and f"{out}_periodic/" in line
+                      or "grt " in line and f"{out}/" in line and configfile == alone_config)
+
+    alone_config = "config/paper_periodic.yaml"
+
+    alone = commands(alone_config, tmp_path / "alone")
+    sims = [s for s in alone if "grt simulate" in s]
     assert len(sims) == 12 and all("fluid.name=air" in s and "domain.periodic_x=True" in s
                                    and "run.t_end=0.25" in s for s in sims)
-    fits = [s for s in lines if "grt scaling" in s]
+    fits = [s for s in alone if "grt scaling" in s]
     assert len(fits) == 2 and all("--t-window 0.03 0.23 " in s for s in fits)
+    companion = commands("config/paper.yaml", tmp_path / "paper")
+    assert companion == sorted(s.replace(f"{tmp_path}/alone/", f"{tmp_path}/paper_periodic/")
+                               for s in alone)
 
 
 def test_the_report_holds_the_figures_and_the_table(smoke):
@@ -233,3 +259,33 @@ def test_a_study_adds_its_variants_and_the_sensitivity_table(smoke, tmp_path):
         (f"runs/study~base_{point}_seed~0/fields.nc", 8.0)
     assert _source(profiles / f"study~w48_{point}_seed~0.nc") == \
         (f"runs/{point}_seed~0/fields.nc", 5.0)
+
+
+def test_a_companion_sweep_is_made_by_the_same_command(tmp_path):
+    """companion: a second config's sweep (here the smoke's 140 um air point, periodic in x)
+    runs beside the first, its outputs in OUTPUT_NAME, its runs with its own settings."""
+    import yaml
+
+    smoke = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    smoke.update(air={"diameters_um": [140]}, liquids={"viscosities_mPa_s": [],
+                                                       "diameter_um": 140})
+    periodic = {**smoke, "set": {**smoke["set"], "domain.periodic_x": True}}
+    periodic.pop("stages")
+    (tmp_path / "periodic.yaml").write_text(yaml.safe_dump(periodic))
+    main = {**smoke, "companion": {"name": "periodic",
+                                   "configfile": str(tmp_path / "periodic.yaml")}}
+    (tmp_path / "main.yaml").write_text(yaml.safe_dump(main))
+    out = tmp_path / "results"
+    r = subprocess.run([*SNAKEMAKE, "--cores", "2", "--configfile", tmp_path / "main.yaml",
+                        "--config", f"output={out}"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr[-3000:]
+    for folder, walls in ((out, True), (tmp_path / "results_periodic", False)):
+        with open(folder / "tables" / "exponents.csv") as f:
+            rows = list(csv.DictReader(f))
+        assert [row["group"] for row in rows] == ["air"] and rows[0]["n_runs"] == "2"
+        assert math.isfinite(float(rows[0]["zeta"]))
+        runs = sorted((folder / "runs").glob("*/config.yaml"))
+        assert len(runs) == 2
+        for run in runs:
+            assert yaml.safe_load(run.read_text())["domain"]["periodic_x"] is not walls
+    assert (out / "figures" / "stages" / "early.png").exists()

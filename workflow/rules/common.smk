@@ -161,6 +161,7 @@ wildcard_constraints:
     run=r"(study~[A-Za-z0-9]+_)?fluid~[a-z]+_viscosity~\d+_diameter~\d+_seed~\d+",
     point=r"(study~[A-Za-z0-9]+_)?fluid~[a-z]+_viscosity~\d+_diameter~\d+",
     group=r"[A-Za-z0-9_]+",
+    name=r"[A-Za-z0-9_]+",
 
 
 def sets(wc):
@@ -246,3 +247,47 @@ def group_k_window(group):
     (none: automatic)."""
     window = group_variant_value(group, "k_window") or AN.get("k_window")
     return ("--k-window " + " ".join(str(v) for v in window)) if window else ""
+
+
+# stages: figures of one run at chosen times (figures/stages/NAME.png), e.g. the stages of a
+# study's longer run; the run is any of the sweep's or the studies' runs
+STAGES = dict(config.get("stages", {}) or {})
+for _name, _stage in STAGES.items():
+    if _stage["run"] not in RUNS:
+        raise ValueError(f"stages.{_name}.run: {_stage['run']!r} is not a run of this sweep "
+                         f"(its runs: {', '.join(RUNS[:3])}, ...; a study's runs are "
+                         f"study~VARIANT_<point>_seed~S)")
+
+
+# companion: a second sweep (its own config file) made by the same command, its rules named
+# companion_* and its outputs in <output>_<name> (config/paper.yaml: the periodic cells)
+COMPANION = config.get("companion")
+COMPANION_CONFIG = None
+if COMPANION:
+    import yaml
+
+    from snakemake.utils import update_config
+
+    try:
+        with open(COMPANION["configfile"]) as _f:
+            _companion = yaml.safe_load(_f)
+    except OSError as exc:
+        raise ValueError(f"companion.configfile: cannot read {COMPANION['configfile']!r} "
+                         f"({exc.strerror}; the path is relative to the working "
+                         f"directory)") from None
+    if not isinstance(_companion, dict):
+        raise ValueError(f"companion.configfile: {COMPANION['configfile']} is not a "
+                         f"mapping of sweep keys (config/config.yaml)")
+    if "companion" in _companion:
+        raise ValueError(f"companion.configfile: {COMPANION['configfile']} has a companion "
+                         f"of its own (one level only)")
+    # as `snakemake --configfile` reads it: the file, the workflow's default config merged
+    # in, and the file again over that (the same keys in the same order, so the companion's
+    # jobs are exactly those of the file alone)
+    import copy
+
+    COMPANION_CONFIG = copy.deepcopy(_companion)
+    with open(DEFAULT_CONFIGFILE) as _f:
+        update_config(COMPANION_CONFIG, yaml.safe_load(_f))
+    update_config(COMPANION_CONFIG, _companion)
+    COMPANION_CONFIG["output"] = f"{OUT}_{COMPANION['name']}"

@@ -57,3 +57,23 @@ rule size_snapshots:
     retries: 1
     shell:
         "grt plot sizes {input} -o {output} {params.times} > {log} 2>&1"
+
+
+rule stages:
+    input:
+        lambda wc: fields_of(STAGES[wc.name]["run"]),
+    output:
+        report(f"{OUT}/figures/stages/{{name}}.png", category="snapshots"),
+    log:
+        f"{OUT}/logs/stages/{{name}}.log",
+    params:
+        times=lambda wc: " ".join(str(t) for t in STAGES[wc.name]["times"]),
+    conda:
+        "../envs/granular-rt.yaml"
+    threads: 1
+    resources:
+        mem_mb=res("snapshots", "mem_mb", 1000),
+        runtime=res("snapshots", "runtime", 10),
+    retries: 1
+    shell:
+        "grt plot snapshots {input} --times {params.times} -o {output} > {log} 2>&1"

@@ -127,6 +127,34 @@ properties:
         minItems: 1
         description: times [s] of the rows of the figure of all grain sizes side by side
           (default half and all of the shortest run)
+  stages:
+    type: object
+    description: NAME -> one run at chosen times, figures/stages/NAME.png
+    propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [run, times]
+      properties:
+        run:
+          type: string
+          description: a run of the sweep or of a study (its name under runs/)
+        times:
+          type: array
+          items: {type: number, minimum: 0}
+          minItems: 1
+          description: times [s] of the panels
+  companion:
+    type: object
+    additionalProperties: false
+    required: [name, configfile]
+    description: a second sweep made by the same command, from its own config file, its
+      outputs in OUTPUT_NAME (its own output key is replaced)
+    properties:
+      name: {type: string, pattern: "^[A-Za-z0-9]+$"}
+      configfile:
+        type: string
+        description: the companion sweep's config (relative to the working directory)
   resources:
     type: object
     description: per-rule threads, mem_mb and runtime [min] (see profiles/slurm)
