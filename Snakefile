@@ -27,8 +27,7 @@ rule all:
         expand("{out}/figures/sizes_{group}.png", out=OUT, group=SIZE_GROUPS),
         expand("{out}/tables/sensitivity.{ext}", out=OUT, ext=["csv", "md", "tex"])
         if STUDY_GROUPS else [],
-        expand("{out}/tables/windows_{group}.md", out=OUT,
-               group=WINDOW_SCAN.get("groups", [])),
+        expand("{out}/tables/windows_{group}.md", out=OUT, group=WINDOW_SCAN_GROUPS),
         expand("{out}/figures/stages/{name}.png", out=OUT, name=STAGES),
         # (the companion's targets, once its module below has defined them)
         *([lambda wc: list(rules.companion_all.input)] if COMPANION else []),

@@ -116,6 +116,12 @@ analysis:
     groups: [air_fingering, air, liquid_18uPas]
     k_windows: [[0.3, 1.05], [0.2, 1.05], [0.3, 1.5]]
     t_windows: [[0.0, 0.1], [0.02, 0.1], [0.03, 0.1], [0.04, 0.1], [0.05, 0.1]]
+    # windows of their own: the liquids' times without their early stage, and the 0.5 d
+    # analysis cells' range past d k = 1.05 (docs/reproduction.md)
+    by_group:
+      liquid_73uPas: {t_windows: [[0.0, 0.13], [0.04, 0.13], [0.06, 0.13]]}
+      liquid_900uPas: {t_windows: [[0.0, 0.44], [0.2, 0.44], [0.3, 0.44]]}
+      study_acell05: {k_windows: [[0.3, 1.05], [0.6, 2.1]], t_windows: [[0.005, 0.1]]}
 # Runs at chosen times (docs/reproduction.md; figures/stages/NAME.png): the stages of the
 # longer study runs, seed 0, with side walls (the variant long) and periodic in x
 # (periodic), and those of the two more viscous liquids

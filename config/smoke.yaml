@@ -19,6 +19,11 @@ analysis:
   k_window: [0.2, 1.0]   # too small a cell for the automatic window
   n_boot: 10
   size_times: [0.015, 0.03]
+  window_scan:  # tables/windows_GROUP.*: the exponents over several fit windows
+    groups: [air]
+    k_windows: [[0.2, 1.0]]
+    t_windows: [[0.0, 0.03], [0.01, 0.03]]
+    by_group: {liquid_900uPas: {t_windows: [[0.01, 0.03]]}}
 # one run at chosen times (figures/stages/NAME.png)
 stages:
   early: {run: fluid~air_viscosity~18_diameter~140_seed~0, times: [0.01, 0.02, 0.03]}

@@ -31,6 +31,16 @@ def test_the_figures_exist(smoke):
     assert (smoke / "figures" / "stages" / "early.png").exists(), log
 
 
+def test_the_window_scan_has_a_row_per_window(smoke):
+    """analysis.window_scan: each group's rows, by_group with windows of its own."""
+    rows = {}
+    for group in ("air", "liquid_900uPas"):
+        with open(smoke / "tables" / f"windows_{group}.csv") as f:
+            rows[group] = [r["group"] for r in csv.DictReader(f)]
+    assert rows == {"air": ["air dk 0.2-1 t 0-0.03 s", "air dk 0.2-1 t 0.01-0.03 s"],
+                    "liquid_900uPas": ["liquid_900uPas dk 0.2-1 t 0.01-0.03 s"]}
+
+
 def test_a_second_invocation_has_nothing_to_do(smoke):
     r = smk("-n", out=smoke)
     assert r.returncode == 0
@@ -42,6 +52,9 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
     ("colour: blue", "Additional properties are not allowed ('colour' was unexpected)"),
     ("analysis: {window_scan: {groups: [water], k_windows: [[0.3, 1]]}}",
      "analysis.window_scan.groups: 'water' is not a group"),
+    ("analysis: {window_scan: {groups: [air], k_windows: [[0.3, 1]], "
+     "by_group: {liquid_9uPas: {t_windows: [[0, 1]]}}}}",
+     "analysis.window_scan.by_group: 'liquid_9uPas' is not a group"),
     ("air: {diameters_um: [80, 140], subgroups: {x: [210]}}",
      "air.subgroups.x: [210] um are not among air.diameters_um [80, 140]"),
     ("liquids: {viscosities_mPa_s: [0.018], diameter_um: 140, "
@@ -124,14 +137,23 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", text, flags=re.M))
     assert counts["simulate"] == "45"  # 21 of the sweep, 24 of the studies (2 reuse the sweep's)
     assert counts["scaling"] == "24"  # 6 groups, the study's base and 17 variants
-    assert counts["windows"] == "3"  # analysis.window_scan: air_fingering, air, liquid_18uPas
+    # analysis.window_scan: air_fingering, air, liquid_18uPas, and by_group two liquids and
+    # the 0.5 d analysis cells
+    assert counts["windows"] == "6"
     assert counts["stages"] == "5"  # walled_early, walled_late, periodic, two liquids
     assert counts["companion_simulate"] == "12"  # the periodic sweep (next test)
     # the companion's jobs write under OUTPUT_periodic; the rest of this test is the sweep's
     lines = [line for line in text.splitlines() if f"{tmp_path}_periodic/" not in line]
-    scan = [line for line in lines if "grt windows" in line]
-    assert len(scan) == 3 and all(line.count("--k-window") == 3
-                                  and line.count("--t-window") == 5 for line in scan)
+    scan = {line.split("--group ")[1].split()[0]: line for line in lines
+            if "grt windows" in line}
+    assert sorted(scan) == ["air", "air_fingering", "liquid_18uPas", "liquid_73uPas",
+                            "liquid_900uPas", "study_acell05"]
+    assert all(scan[g].count("--k-window") == 3 and scan[g].count("--t-window") == 5
+               for g in ("air", "air_fingering", "liquid_18uPas"))
+    assert "--k-window 0.3 1.05 --k-window 0.2 1.05 --k-window 0.3 1.5 --t-window 0.0 0.44 " \
+        "--t-window 0.2 0.44 --t-window 0.3 0.44 " in scan["liquid_900uPas"]
+    assert "--k-window 0.3 1.05 --k-window 0.6 2.1 --t-window 0.005 0.1 " \
+        in scan["study_acell05"]
     stages = [line for line in lines if "grt plot snapshots" in line and "--times" in line]
     assert sorted(line.split("--times ")[1].split(" -o")[0] for line in stages) == [
         "0.03 0.05 0.075 0.1", "0.05 0.1 0.13 0.16 0.19 0.21", "0.05 0.1 0.13 0.16 0.2",

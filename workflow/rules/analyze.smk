@@ -74,9 +74,7 @@ rule windows:
     log:
         f"{OUT}/logs/windows/{{group}}.log",
     params:
-        windows=lambda wc: " ".join(
-            [f"--k-window {lo} {hi}" for lo, hi in WINDOW_SCAN["k_windows"]]
-            + [f"--t-window {lo} {hi}" for lo, hi in WINDOW_SCAN.get("t_windows", [])]),
+        windows=lambda wc: scan_windows(wc.group),
         n_boot=AN.get("n_boot", 100),
     conda:
         "../envs/granular-rt.yaml"

@@ -150,11 +150,26 @@ if STUDY:
         STUDY_GROUPS[f"study_{_v}"] = [f"study~{_v}_{STUDY_BASE}"]
 ALL_GROUPS = {**GROUPS, **STUDY_GROUPS}
 # analysis.window_scan: the exponents of some groups over several fit windows
+# (window_scan.by_group: further groups, each with windows of its own where it sets them)
 WINDOW_SCAN = AN.get("window_scan") or {}
-for _g in WINDOW_SCAN.get("groups", []):
-    if _g not in ALL_GROUPS:
-        raise ValueError(f"analysis.window_scan.groups: {_g!r} is not a group (the groups: "
-                         f"{', '.join(sorted(ALL_GROUPS))})")
+WINDOW_SCAN_BY_GROUP = dict(WINDOW_SCAN.get("by_group", {}) or {})
+WINDOW_SCAN_GROUPS = list(WINDOW_SCAN.get("groups", []))
+WINDOW_SCAN_GROUPS += [g for g in WINDOW_SCAN_BY_GROUP if g not in WINDOW_SCAN_GROUPS]
+for _key, _groups in (("groups", WINDOW_SCAN.get("groups", [])),
+                      ("by_group", WINDOW_SCAN_BY_GROUP)):
+    for _g in _groups:
+        if _g not in ALL_GROUPS:
+            raise ValueError(f"analysis.window_scan.{_key}: {_g!r} is not a group (the "
+                             f"groups: {', '.join(sorted(ALL_GROUPS))})")
+
+
+def scan_windows(group):
+    """grt windows' --k-window and --t-window options for a group of the window scan."""
+    own = WINDOW_SCAN_BY_GROUP.get(group, {}) or {}
+    k_windows = own.get("k_windows", WINDOW_SCAN.get("k_windows", []))
+    t_windows = own.get("t_windows", WINDOW_SCAN.get("t_windows", []))
+    return " ".join([f"--k-window {lo} {hi}" for lo, hi in k_windows]
+                    + [f"--t-window {lo} {hi}" for lo, hi in t_windows])
 
 
 wildcard_constraints:

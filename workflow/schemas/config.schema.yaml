@@ -110,6 +110,23 @@ properties:
           t_windows:
             type: array
             items: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
+          by_group:
+            type: object
+            description: GROUP -> {k_windows, t_windows}, further groups of the scan with
+              windows of their own (a key left out is the scan's)
+            additionalProperties:
+              type: object
+              additionalProperties: false
+              properties:
+                k_windows:
+                  type: array
+                  minItems: 1
+                  items: {type: array, items: {type: number, exclusiveMinimum: 0},
+                          minItems: 2, maxItems: 2}
+                t_windows:
+                  type: array
+                  items: {type: array, items: {type: number, minimum: 0}, minItems: 2,
+                          maxItems: 2}
       reference:
         type: object
         additionalProperties: false
