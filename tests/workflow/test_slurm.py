@@ -71,7 +71,8 @@ RESOURCES = ("resources:\n  simulate: {threads: 1, mem_mb: 1500, runtime: 30}\n"
 ASKED = [("simulate", 6, "1500M", "00:30:00"), ("profiles", 6, "1000M", "00:10:00"),
          ("snapshots", 6, "1000M", "00:10:00"), ("spectra", 3, "1000M", "00:10:00"),
          ("scaling", 2, "1800M", "00:20:00"), ("exponents", 1, "500M", "00:05:00"),
-         ("fingers", 1, "1000M", "00:10:00"), ("size_snapshots", 1, "2000M", "00:10:00")]
+         ("fingers", 1, "1000M", "00:10:00"), ("size_snapshots", 1, "2000M", "00:10:00"),
+         ("stages", 1, "1000M", "00:10:00"), ("windows", 2, "1800M", "00:20:00")]
 
 
 @pytest.fixture(scope="module")
@@ -152,4 +153,4 @@ def test_the_fields_equal_the_local_runs(slurm_smoke, smoke):
 def test_the_figures_exist(slurm_smoke):
     out, _ = slurm_smoke
     figs = list((out / "figures").rglob("*.png"))
-    assert len(figs) == 10 and all(f.stat().st_size > 20_000 for f in figs)
+    assert len(figs) == 11 and all(f.stat().st_size > 20_000 for f in figs)

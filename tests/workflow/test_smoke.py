@@ -291,6 +291,7 @@ def test_a_companion_sweep_is_made_by_the_same_command(tmp_path):
     smoke = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
     smoke.update(air={"diameters_um": [140]}, liquids={"viscosities_mPa_s": [],
                                                        "diameter_um": 140})
+    smoke["analysis"].pop("window_scan")  # (its groups include the liquid's)
     periodic = {**smoke, "set": {**smoke["set"], "domain.periodic_x": True}}
     periodic.pop("stages")
     (tmp_path / "periodic.yaml").write_text(yaml.safe_dump(periodic))
