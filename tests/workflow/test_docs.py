@@ -1,0 +1,45 @@
+"""docs/reproduction.md shows only workflow outputs of config/paper.yaml (issue 7)."""
+
+import re
+import subprocess
+
+import yaml
+
+from .conftest import ROOT, SNAKEMAKE
+
+DOC = ROOT / "docs" / "reproduction.md"
+IMG = ROOT / "docs" / "img" / "reproduction"
+
+
+def _paper_outputs(tmp_path):
+    """Every output file of config/paper.yaml's jobs (a dry run into an empty folder)."""
+    out = tmp_path / "paper"
+    r = subprocess.run([*SNAKEMAKE, "-n", "--configfile", "config/paper.yaml", "--config",
+                        f"output={out}"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr[-2000:]
+    outputs = set()
+    for line in (r.stdout + r.stderr).splitlines():
+        if line.strip().startswith("output:"):
+            outputs.update(p.strip() for p in line.split("output:", 1)[1].split(","))
+    return out, outputs
+
+
+def test_every_figure_of_the_reproduction_is_a_workflow_output(tmp_path):
+    shown = set(re.findall(r"img/reproduction/([A-Za-z0-9_.~-]+\.png)", DOC.read_text()))
+    sources = yaml.safe_load((IMG / "sources.yaml").read_text())
+    kept = {p.name for p in IMG.glob("*.png")}
+    assert shown == set(sources) == kept
+    out, outputs = _paper_outputs(tmp_path)
+    for name, source in sources.items():
+        path = (source.replace("results/paper_periodic/", f"{out}_periodic/")
+                .replace("results/paper/", f"{out}/"))
+        assert path in outputs, f"{name}: {source} is not made by config/paper.yaml"
+
+
+def test_every_table_the_reproduction_cites_is_a_workflow_output(tmp_path):
+    cited = set(re.findall(r"tables/([A-Za-z0-9_]+\.md)", DOC.read_text()))
+    assert {"exponents.md", "sensitivity.md", "windows_liquid_73uPas.md"} <= cited
+    out, outputs = _paper_outputs(tmp_path)
+    for table in cited:
+        assert f"{out}/tables/{table}" in outputs or f"{out}_periodic/tables/{table}" \
+            in outputs, table
