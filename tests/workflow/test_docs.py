@@ -43,3 +43,27 @@ def test_every_table_the_reproduction_cites_is_a_workflow_output(tmp_path):
     for table in cited:
         assert f"{out}/tables/{table}" in outputs or f"{out}_periodic/tables/{table}" \
             in outputs, table
+
+
+def test_the_refresh_copies_what_it_finds_and_reports_the_rest(tmp_path):
+    import importlib.util
+
+    import numpy as np
+    from PIL import Image
+
+    spec = importlib.util.spec_from_file_location("refresh", IMG / "refresh.py")
+    refresh = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(refresh)
+    src = tmp_path / "results" / "paper" / "figures" / "stages" / "periodic.png"
+    src.parent.mkdir(parents=True)
+    grey = np.tile(np.linspace(0, 255, 300, dtype=np.uint8), (40, 1))
+    Image.fromarray(grey).convert("RGB").save(src)
+    dest = tmp_path / "docs"
+    dest.mkdir()
+    code = refresh.refresh(tmp_path, only=["stages_periodic.png", "master_air.png"], dest=dest)
+    assert code == 1  # master_air.png's source is missing
+    assert sorted(p.name for p in dest.iterdir()) == ["stages_periodic.png"]
+    copy = Image.open(dest / "stages_periodic.png")
+    assert copy.mode == "P" and copy.size == (300, 40)
+    back = np.asarray(copy.convert("L"), dtype=float)
+    assert np.abs(back - grey).max() <= 255 / 64  # 64 levels of grey

@@ -21,7 +21,9 @@ from PIL import Image
 HERE = Path(__file__).resolve().parent
 
 
-def refresh(root: Path, only: list[str] | None = None) -> int:
+def refresh(root: Path, only: list[str] | None = None, dest: Path = HERE) -> int:
+    """Copy the figures of sources.yaml from under ``root`` into ``dest``; 1 if any source
+    was missing (the others are copied), else 0."""
     sources = yaml.safe_load((HERE / "sources.yaml").read_text())
     missing = 0
     for name, source in sources.items():
@@ -34,9 +36,9 @@ def refresh(root: Path, only: list[str] | None = None) -> int:
             continue
         colours = 64 if ("snapshots" in source or "stages" in source or "sizes_" in source) \
             else 128
-        tmp = HERE / f".{name}.tmp.png"
+        tmp = dest / f".{name}.tmp.png"
         Image.open(src).convert("RGB").quantize(colors=colours).save(tmp, optimize=True)
-        os.replace(tmp, HERE / name)
+        os.replace(tmp, dest / name)
         print(f"{name} <- {source}")
     return 1 if missing else 0
 
