@@ -65,6 +65,8 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
      "analysis.band_d, analysis.threshold, analysis.k_window, analysis.t_window)"),
     ("stages: {late: {run: fluid~air_viscosity~18_diameter~80_seed~0, times: [0.1]}}",
      "stages.late.run: 'fluid~air_viscosity~18_diameter~80_seed~0' is not a run of this sweep"),
+    ("stages: {late: {run: fluid~air_viscosity~18_diameter~140_seed~0, times: [0.01, 0.05]}}",
+     "stages.late.times: 0.05 s is after the end of its run (0.03 s)"),
     ("companion: {name: wide, configfile: config/nowhere.yaml}",
      "companion.configfile: cannot read 'config/nowhere.yaml' (No such file or directory"),
 ])

@@ -272,6 +272,10 @@ for _name, _stage in STAGES.items():
         raise ValueError(f"stages.{_name}.run: {_stage['run']!r} is not a run of this sweep "
                          f"(its runs: {', '.join(RUNS[:3])}, ...; a study's runs are "
                          f"study~VARIANT_<point>_seed~S)")
+    _t_end = run_settings(_stage["run"]).get("run.t_end")  # (None: the base config's)
+    if _t_end is not None and max(_stage["times"]) > float(_t_end):
+        raise ValueError(f"stages.{_name}.times: {max(_stage['times']):g} s is after the "
+                         f"end of its run ({float(_t_end):g} s)")
 
 
 # companion: a second sweep (its own config file) made by the same command, its rules named
@@ -305,4 +309,4 @@ if COMPANION:
     with open(DEFAULT_CONFIGFILE) as _f:
         update_config(COMPANION_CONFIG, yaml.safe_load(_f))
     update_config(COMPANION_CONFIG, _companion)
-    COMPANION_CONFIG["output"] = f"{OUT}_{COMPANION['name']}"
+    COMPANION_CONFIG["output"] = f"{OUT.rstrip('/')}_{COMPANION['name']}"
