@@ -3,6 +3,7 @@
 import re
 import subprocess
 
+import pytest
 import yaml
 
 from .conftest import ROOT, SNAKEMAKE
@@ -11,9 +12,10 @@ DOC = ROOT / "docs" / "reproduction.md"
 IMG = ROOT / "docs" / "img" / "reproduction"
 
 
-def _paper_outputs(tmp_path):
+@pytest.fixture(scope="module")
+def paper_outputs(tmp_path_factory):
     """Every output file of config/paper.yaml's jobs (a dry run into an empty folder)."""
-    out = tmp_path / "paper"
+    out = tmp_path_factory.mktemp("docs") / "paper"
     r = subprocess.run([*SNAKEMAKE, "-n", "--configfile", "config/paper.yaml", "--config",
                         f"output={out}"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr[-2000:]
@@ -24,22 +26,22 @@ def _paper_outputs(tmp_path):
     return out, outputs
 
 
-def test_every_figure_of_the_reproduction_is_a_workflow_output(tmp_path):
+def test_every_figure_of_the_reproduction_is_a_workflow_output(paper_outputs):
     shown = set(re.findall(r"img/reproduction/([A-Za-z0-9_.~-]+\.png)", DOC.read_text()))
     sources = yaml.safe_load((IMG / "sources.yaml").read_text())
     kept = {p.name for p in IMG.glob("*.png")}
     assert shown == set(sources) == kept
-    out, outputs = _paper_outputs(tmp_path)
+    out, outputs = paper_outputs
     for name, source in sources.items():
         path = (source.replace("results/paper_periodic/", f"{out}_periodic/")
                 .replace("results/paper/", f"{out}/"))
         assert path in outputs, f"{name}: {source} is not made by config/paper.yaml"
 
 
-def test_every_table_the_reproduction_cites_is_a_workflow_output(tmp_path):
+def test_every_table_the_reproduction_cites_is_a_workflow_output(paper_outputs):
     cited = set(re.findall(r"tables/([A-Za-z0-9_]+\.md)", DOC.read_text()))
     assert {"exponents.md", "sensitivity.md", "windows_liquid_73uPas.md"} <= cited
-    out, outputs = _paper_outputs(tmp_path)
+    out, outputs = paper_outputs
     for table in cited:
         assert f"{out}/tables/{table}" in outputs or f"{out}_periodic/tables/{table}" \
             in outputs, table

@@ -200,23 +200,21 @@ def test_the_periodic_air_sweep_builds_its_jobs(tmp_path):
     """config/paper_periodic.yaml (a dry run): 4 air sizes x 3 seeds without side walls to
     0.25 s, no liquids, fitted over t in [0.03, 0.23] s; config/paper.yaml's companion makes
     the same jobs, in OUTPUT_periodic."""
-    def commands(configfile, out):
+    def commands(configfile, out, folder):
+        """The grt commands of a dry run that write under ``folder``."""
         r = subprocess.run([*SNAKEMAKE, "-n", "-p", "--configfile", configfile, "--config",
                             f"output={out}"], capture_output=True, text=True, cwd=ROOT)
         assert r.returncode == 0, r.stderr[-2000:]
         return sorted(line.strip() for line in (r.stdout + r.stderr).splitlines()
-                      if "grt " in line and f"{out}_periodic/" in line
-                      or "grt " in line and f"{out}/" in line and configfile == alone_config)
+                      if "grt " in line and f"{folder}/" in line)
 
-    alone_config = "config/paper_periodic.yaml"
-
-    alone = commands(alone_config, tmp_path / "alone")
+    alone = commands("config/paper_periodic.yaml", tmp_path / "alone", tmp_path / "alone")
     sims = [s for s in alone if "grt simulate" in s]
     assert len(sims) == 12 and all("fluid.name=air" in s and "domain.periodic_x=True" in s
                                    and "run.t_end=0.25" in s for s in sims)
     fits = [s for s in alone if "grt scaling" in s]
     assert len(fits) == 2 and all("--t-window 0.03 0.23 " in s for s in fits)
-    companion = commands("config/paper.yaml", tmp_path / "paper")
+    companion = commands("config/paper.yaml", tmp_path / "paper", tmp_path / "paper_periodic")
     assert companion == sorted(s.replace(f"{tmp_path}/alone/", f"{tmp_path}/paper_periodic/")
                                for s in alone)
 
