@@ -37,6 +37,109 @@ def test_verlet_list_matches_brute_force():
     assert dem.n_rebuilds > 1
 
 
+@pytest.mark.parametrize("cells", [3, 4, 9])
+def test_periodic_verlet_list_matches_brute_force(cells):
+    """Across the seam too, for periodic rows of 3 cells (each row's run wraps at both
+    ends) and wider ones: the list holds exactly the pairs within r_i + r_j + skin under
+    the minimum image, once each (j > i)."""
+    cutoff = 1.1 * D + 0.3 * D  # 2 r_max + skin: the neighbour cell's side
+    width = cells * cutoff * 1.05
+    pos, vel, diam, box = _random_gas(n=cells * 40, seed=cells, width=width, speed=0.5)
+    row, col = np.divmod(np.arange(len(pos)), cells)
+    pos[:, 0] = (col + 0.5 * (row % 2) + 0.25) * (width / cells)
+    pos[:, 1] = (row + 0.5) * 1.15 * D
+    box = Box(width, pos[:, 1].max() + D, periodic_x=True)
+    dem = make_dem(pos, vel, law=make_law(k_n=1e3), dt=_dt(), box=box, diameter=diam)
+    assert dem.grid.ncx == cells
+    dem.step(300)
+    i = np.repeat(np.arange(dem.n_grains), np.diff(dem.nbr_start))
+    assert np.all(dem.nbr_j > i)
+    listed = list(zip(i.tolist(), dem.nbr_j.tolist(), strict=True))
+    assert len(set(listed)) == len(listed)
+    d = dem.pos_build[None, :, :] - dem.pos_build[:, None, :]
+    d[..., 0] -= width * np.rint(d[..., 0] / width)
+    dist = np.hypot(d[..., 0], d[..., 1])
+    reach = 0.5 * (diam[:, None] + diam[None, :]) + dem.skin
+    a, b = np.nonzero(np.triu(dist < reach, k=1))
+    assert set(listed) == set(zip(a.tolist(), b.tolist(), strict=True))
+    seam = np.abs(dem.pos_build[dem.nbr_j, 0] - dem.pos_build[i, 0]) > 0.5 * width
+    assert seam.any()
+
+
+def test_list_companions_match_their_definitions():
+    """Owners, pair damping and wall flags as their definitions give them, walled and
+    periodic; the wall springs of grains that moved away from a wall are cleared."""
+    from granular_rt.dem.neighbors import clear_far_wall_history
+
+    for periodic in (False, True):
+        pos, vel, diam, box = _random_gas(seed=7, speed=0.3)
+        pos -= 0.45 * D  # the first row and column within a skin of the walls
+        box = Box(box.width, box.height, periodic_x=periodic)
+        law = make_law(e=0.5, mu=0.5, k_n=1e3)
+        dem = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam)
+        dem.step(50)
+        mask = dem.derive_list_arrays()
+        owner = np.repeat(np.arange(dem.n_grains), np.diff(dem.nbr_start))
+        np.testing.assert_array_equal(dem.nbr_owner, owner)
+        inv_m_eff = dem.inv_mass[owner] + dem.inv_mass[dem.nbr_j]
+        gamma = law.damp / np.sqrt(inv_m_eff)
+        np.testing.assert_allclose(dem._pair_damp[:, 0], gamma, rtol=1e-14)
+        np.testing.assert_allclose(dem._pair_damp[:, 1],
+                                   1 / (1 + 0.5 * dem.dt * gamma * inv_m_eff), rtol=1e-14)
+        x, y, r, s = dem.pos_build[:, 0], dem.pos_build[:, 1], dem.radius, dem.skin
+        near = np.c_[y - r < s, y + r > box.height - s,
+                     (x - r < s) & (not periodic), (x + r > box.width - s) & (not periodic)]
+        np.testing.assert_array_equal(mask, near @ (1 << np.arange(4)))
+        assert near[:, 0].any() and near[:, 2].any() != periodic
+        np.testing.assert_array_equal(dem.wall_grains, np.flatnonzero(near.any(axis=1)))
+        hist = np.ones((dem.n_grains, 4, 2))
+        clear_far_wall_history(mask, hist)
+        np.testing.assert_array_equal(hist[..., 0], near)
+        np.testing.assert_array_equal(hist[..., 1], near)
+
+
+def test_compiled_step_loop_equals_the_kernels_step_by_step():
+    """DEM.step runs its steps in compiled code: the same kernels, called one step at a
+    time from Python with the rebuilds in between, give the same numbers bit for bit
+    (two chunks, a periodic box, an external force with its trend and drag, damping)."""
+    pos, vel, diam, box = _random_gas(seed=8, speed=0.5)
+    box = Box(box.width, box.height, periodic_x=True)
+    law = make_law(e=0.5, mu=0.5, k_n=1e3)
+    rng = np.random.default_rng(8)
+    dems = []
+    for _ in range(2):
+        dem = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam, threads=2,
+                       gravity=(0.0, -9.81))
+        dem.drag_rate = 5.0
+        dem.external_force[:] = rng.normal(0, 1e-7, (dem.n_grains, 2))
+        dem.external_force_rate[:] = rng.normal(0, 1e-4, (dem.n_grains, 2))
+        dem.external_drag[:] = 1e-6
+        dem.external_time = 1e-5
+        dem.has_external_force = True
+        rng = np.random.default_rng(8)
+        dems.append(dem)
+    compiled, by_hand = dems
+    n = 700
+    compiled.step(n)
+    for s in range(n):
+        bad, rebuild, speed2 = by_hand._kick_drift(by_hand.dt, 0.5 if s == 0 else 1.0)
+        by_hand.step_count += 1
+        by_hand.time += by_hand.dt
+        assert not bad
+        if rebuild:
+            by_hand.rebuild()
+        by_hand._contact_forces(by_hand.dt, speed2)
+    from granular_rt.dem.integrate import kick
+
+    kick(by_hand.vel, by_hand.omega, by_hand.force, by_hand.torque, by_hand.inv_mass,
+         by_hand.inv_inertia, 0.5 * by_hand.dt, by_hand.chunk_lo)
+    assert compiled.n_rebuilds == by_hand.n_rebuilds > 3
+    assert compiled.step_count == by_hand.step_count == n and compiled.time == by_hand.time
+    for name in ("pos", "vel", "omega", "force", "torque", "hist", "wall_hist"):
+        np.testing.assert_array_equal(getattr(compiled, name), getattr(by_hand, name),
+                                      err_msg=name)
+
+
 def test_contact_count_and_chunks_weight_the_contacts():
     """The load balance counts overlapping listed pairs exactly and splits the weighted
     work (4 per grain + 1 per listed pair + 7 per contact) within one grain's share."""
@@ -143,8 +246,13 @@ def test_guard_overlap_names_grain_and_value():
     pos = [[4.5e-3, 5e-3], [5.5e-3 + 1e-6, 5e-3]]
     dem = make_dem(pos, [[5.0, 0.0], [-5.0, 0.0]], law=law, dt=_dt(), max_overlap=0.05 * D)
     with pytest.raises(DEMError, match=r"grain \d has an overlap of 0\.\d+ d, above the "
-                                       r"allowed 0\.05 d \(numerics\.max_overlap\)"):
+                                       r"allowed 0\.05 d \(numerics\.max_overlap\)") as err:
         dem.step(200)
+    # it stopped at the first step above the guard, and says which
+    assert f"step {dem.step_count} " in str(err.value) and dem.step_count < 200
+    assert dem.max_overlap() > 0.05 * D
+    gap = np.hypot(*(dem.pos[1] - dem.pos[0])) - D
+    assert -gap == pytest.approx(dem.max_overlap(), rel=1e-9)
 
 
 def test_wall_forces_balance_a_resting_grain():

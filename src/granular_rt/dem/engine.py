@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .forces import compute_forces, elastic_energy, pair_damping
+from .forces import compute_forces, elastic_energy
 from .integrate import BAD_NONFINITE, BAD_OUTSIDE, kick, kick_drift
 from .neighbors import (
     CellGrid,
@@ -26,12 +26,15 @@ from .neighbors import (
     balanced_chunks,
     bin_grains,
     build_neighbour_list,
+    clear_far_wall_history,
     contacts_per_grain,
     crossing_entries,
+    list_companions,
     locality_order,
     transfer_history,
 )
 from .parameters import ContactLaw
+from .stepping import STOP_BAD_STATE, STOP_OVERLAP, STOP_REBUILD, advance
 
 __all__ = ["Box", "DEM", "DEMError", "sphere_mass", "sphere_inertia"]
 
@@ -173,8 +176,7 @@ class DEM:
                                        self.box.width, self.box.periodic_x)
                     if self.n_chunks > 1 else None)
         self.chunk_lo = balanced_chunks(nbr_start, self.n_chunks, contacts)
-        near_wall = self.derive_list_arrays()
-        self.wall_hist[~near_wall] = 0.0
+        clear_far_wall_history(self.derive_list_arrays(), self.wall_hist)
         self.lag = int(np.max(nbr_j - self.nbr_owner)) if nbr_j.size else 0
         if self._lag_sorted is None or resort:
             self._lag_sorted = self.lag  # the reference: right after the first build or sort
@@ -186,29 +188,22 @@ class DEM:
         """The arrays that follow from the list, its build positions and the chunks: each
         entry's owner, the pairs' damping constants and the wall flags. Called by
         :meth:`rebuild`, and after a state is restored (a checkpoint written before these
-        arrays existed holds the list without them). Returns the flags (N, 4), True where
-        a grain was within a skin of the bottom, top, left or right wall at the build."""
-        owner = np.repeat(np.arange(self.n_grains, dtype=np.int32), np.diff(self.nbr_start))
-        self.nbr_owner = owner
-        self._active = np.empty(self.nbr_j.size, dtype=np.uint32)
-        self._pair_damp = np.empty((self.nbr_j.size, 2))
-        pair_damping(owner, self.nbr_j, self.inv_mass, self.law.damp, self.dt,
-                     self._pair_damp)
-        # grains within a skin of a wall at the build: only they can touch it before the
-        # next build (no grain moves more than skin / 2 in between); one bit per wall
-        x, y, r, s = self.pos_build[:, 0], self.pos_build[:, 1], self.radius, self.skin
-        near = np.zeros((self.n_grains, 4), dtype=bool)  # bottom, top, left, right
-        near[:, 0] = y - r < s
-        near[:, 1] = y + r > self.box.height - s
-        if not self.box.periodic_x:
-            near[:, 2] = x - r < s
-            near[:, 3] = x + r > self.box.width - s
-        mask = (near[:, 0] | (near[:, 1] << 1) | (near[:, 2] << 2)
-                | (near[:, 3] << 3)).astype(np.uint8)
-        self.wall_grains = np.flatnonzero(mask).astype(np.int64)
+        arrays existed holds the list without them). Returns the flags (N,) uint8, bit w
+        set where a grain was within a skin of wall w (bottom, top, left, right) at the
+        build (:func:`neighbors.list_companions`)."""
+        m = self.nbr_j.size
+        self.nbr_owner = np.empty(m, dtype=np.int32)
+        self._active = np.empty(m, dtype=np.uint32)
+        self._pair_damp = np.empty((m, 2))
+        mask = np.empty(self.n_grains, dtype=np.uint8)
+        list_companions(self.nbr_start, self.nbr_j, self.inv_mass, self.law.damp, self.dt,
+                        self.pos_build, self.radius, self.skin, self.box.width,
+                        self.box.height, self.box.periodic_x, self.nbr_owner,
+                        self._pair_damp, mask)
+        self.wall_grains = np.flatnonzero(mask)
         self._wall_mask = mask[self.wall_grains]
-        self._wall_lo = np.searchsorted(self.wall_grains, self.chunk_lo).astype(np.int64)
-        return near
+        self._wall_lo = np.searchsorted(self.wall_grains, self.chunk_lo)
+        return mask
 
     # -- stepping ------------------------------------------------------------------------
     def _kick_drift(self, dt: float, kick_factor: float) -> tuple[bool, bool, float]:
@@ -244,6 +239,25 @@ class DEM:
             add_spills(self._cross_k, self.nbr_j, self._spill, self.force, self.torque)
         return max_overlap
 
+    def _advance(self, n_steps: int, kick_factor: float) -> tuple[int, float, int, float]:
+        """Up to n_steps steps in compiled code (:func:`stepping.advance`)."""
+        law = self.law
+        return advance(
+            n_steps, kick_factor, self.time, self.external_time, self.dt,
+            self.max_overlap_allowed, self.pos, self.vel, self.omega, self.vel_pred,
+            self.omega_pred, self.force, self.torque, self.radius, self.inv_mass,
+            self.inv_inertia, self.mass, self.inertia, self.buoyant_mass, self.external_force,
+            self.external_drag, self.external_force_rate, self.has_external_force,
+            self.gravity[0], self.gravity[1], self.drag_rate, self.pos_build, 0.5 * self.skin,
+            self.nbr_start, self.nbr_owner, self.nbr_j, self.hist, self._pair_damp,
+            self._active, self.wall_hist, self.wall_grains, self._wall_mask, self._wall_lo,
+            self.chunk_lo, self._spill, self._cross_k, self.box.width, self.box.height,
+            self.box.periodic_x, law.k_n, law.k_t, law.tangential_damping_ratio,
+            law.friction, law.k_n_wall, law.k_t_wall, law.damp_wall, law.friction_wall,
+            self._chunk_rebuild, self._chunk_bad_grain, self._chunk_bad_kind,
+            self._chunk_speed2, self._chunk_overlap, self._chunk_overlap_grain,
+            self._chunk_wall_force)
+
     def _evaluate_forces(self) -> None:
         """Forces and torques at the current state, without advancing time or springs
         (after a change of gravity, external force or state from outside)."""
@@ -260,15 +274,20 @@ class DEM:
         if n_steps <= 0:
             return
         numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
-        for s in range(n_steps):
-            bad, rebuild, speed2 = self._kick_drift(self.dt, 0.5 if s == 0 else 1.0)
-            self.step_count += 1
-            self.time += self.dt
-            if bad:
+        done = 0
+        kick_factor = 0.5  # the opening half kick; later steps fuse two half kicks
+        while done < n_steps:
+            steps, self.time, stop, speed2 = self._advance(n_steps - done, kick_factor)
+            self.step_count += steps
+            done += steps
+            kick_factor = 1.0
+            if stop == STOP_BAD_STATE:
                 self._raise_bad_state()
-            if rebuild:
+            if stop == STOP_REBUILD:  # the step is drifted: rebuild, then its forces
                 self.rebuild()
-            if self._contact_forces(self.dt, speed2) > self.max_overlap_allowed:
+                if self._contact_forces(self.dt, speed2) > self.max_overlap_allowed:
+                    stop = STOP_OVERLAP
+            if stop == STOP_OVERLAP:
                 self._raise_overlap()
         kick(self.vel, self.omega, self.force, self.torque, self.inv_mass, self.inv_inertia,
              0.5 * self.dt, self.chunk_lo)

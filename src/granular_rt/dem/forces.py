@@ -102,9 +102,9 @@ def compute_forces(pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, forc
     skin of a wall when the list was built; chunk c owns ``wall_grains[wall_lo[c]:
     wall_lo[c+1]]``) and only for the walls set in their bit mask ``wall_mask`` (bit w).
     ``pair_damp[k] = (gamma_n, 1 / (1 + dt gamma_n / (2 m_eff)))`` are the listed pairs'
-    damping constants (:func:`pair_damping`). ``reach`` [m] bounds |v_n| dt / 2 over all
-    pairs (pairs closer than that may feel the impulse-weighted dashpot). ``active`` is
-    scratch of the list's size.
+    damping constants (:func:`granular_rt.dem.neighbors.list_companions`). ``reach`` [m]
+    bounds |v_n| dt / 2 over all pairs (pairs closer than that may feel the
+    impulse-weighted dashpot). ``active`` is scratch of the list's size.
 
     Each chunk first sweeps its list entries without branches, keeping the numbers of the
     pairs within reach in ``active`` and clearing the history of the others, then
@@ -367,15 +367,3 @@ def elastic_energy(pos, radius, nbr_start, nbr_j, hist, wall_hist, box_w, box_h,
             if deltas[w] > 0.0:
                 e += 0.5 * k_n_w * deltas[w] ** 2 + 0.5 * k_t_w * wall_hist[i, w, 0] ** 2
     return e
-
-
-@njit(cache=True)
-def pair_damping(nbr_owner, nbr_j, inv_mass, damp, dt, out):
-    """Each listed pair's damping constants, ``out[k] = (gamma_n [kg/s], 1 / (1 + dt
-    gamma_n / (2 m_eff)) [1])`` with gamma_n = damp sqrt(m_eff): fixed for a pair, so
-    computed once per list build instead of a square root and a division per step."""
-    for k in range(nbr_j.size):
-        ime = inv_mass[nbr_owner[k]] + inv_mass[nbr_j[k]]
-        g = damp / math.sqrt(ime)
-        out[k, 0] = g
-        out[k, 1] = 1.0 / (1.0 + 0.5 * dt * g * ime)

@@ -8,6 +8,8 @@ every rebuild, so contact history survives rebuilds.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -23,6 +25,8 @@ __all__ = [
     "contacts_per_grain",
     "crossing_entries",
     "add_spills",
+    "list_companions",
+    "clear_far_wall_history",
 ]
 
 
@@ -69,48 +73,63 @@ def _cell_of(x, y, ncx, ncy, cw, ch):
     return cx, cy
 
 
+@njit(inline="always", cache=True)
+def _row_segments(cx, ncx, periodic):
+    """The cells cx-1..cx+1 of a row as two runs of consecutive cells (lo_a, hi_a, lo_b,
+    hi_b), in the order -1, 0, +1 (the second run is empty unless the row wraps)."""
+    if periodic and cx == 0:
+        return ncx - 1, ncx - 1, 0, 1
+    if periodic and cx == ncx - 1:
+        return ncx - 2, ncx - 1, 0, 0
+    return max(cx - 1, 0), min(cx + 1, ncx - 1), 1, 0
+
+
 @njit(parallel=True, cache=True)
 def _scan_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch, cell_start,
                      cell_grains, out, out_start, counts):
     """Visit, for every grain i, the grains j > i within r_i + r_j + skin in the 3 x 3
     cells around it and count them into ``counts[i]``. With ``out_start`` of size N + 1
     they are stored in ``out[out_start[i]:]`` (the CSR fill); with ``out_start`` empty,
-    ``out`` is an (N, capacity) table, filled up to its capacity (the one-pass build: a
-    count above the capacity means the table is incomplete)."""
+    ``out`` is an (N, capacity + 1) table, filled up to its capacity (the one-pass build:
+    a count above the capacity means the table is incomplete).
+
+    Grains are binned cell by cell, so the three cells of a row are one run of
+    ``cell_grains`` (two where a periodic row wraps). The table is filled without a
+    branch: every candidate is written at the row's next free slot, which only a partner
+    keeps (the last column takes the writes past the capacity)."""
     n = pos.shape[0]
     half_w = 0.5 * box_w if periodic else np.inf
     csr = out_start.size > 0
     flat = out.reshape(out.size)
-    cap = out.shape[1] if out.ndim == 2 else 0  # the table's width (unused for the CSR)
+    width = out.shape[1] if out.ndim == 2 else 0  # the table's width (unused for the CSR)
+    cap = width - 1
     for i in prange(n):
         xi = pos[i, 0]
         yi = pos[i, 1]
+        ri = radius[i]
         cx, cy = _cell_of(xi, yi, ncx, ncy, cw, ch)
-        base = out_start[i] if csr else i * cap
-        end = out_start[i + 1] if csr else base + cap
+        lo_a, hi_a, lo_b, hi_b = _row_segments(cx, ncx, periodic)
+        base = out_start[i] if csr else i * width
         k = 0
-        for oy in range(-1, 2):
-            ky = cy + oy
-            if ky < 0 or ky >= ncy:
-                continue
-            for ox in range(-1, 2):
-                kx = cx + ox
-                if periodic:
-                    kx = kx % ncx
-                elif kx < 0 or kx >= ncx:
-                    continue
-                c = ky * ncx + kx
-                for s in range(cell_start[c], cell_start[c + 1]):
+        for ky in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            row = ky * ncx
+            for seg in range(2):
+                lo = lo_a if seg == 0 else lo_b
+                hi = hi_a if seg == 0 else hi_b
+                for s in range(cell_start[row + lo], cell_start[row + hi + 1]):
                     j = cell_grains[s]
                     if j <= i:
                         continue
                     dx = min_image(pos[j, 0] - xi, box_w, half_w)
                     dy = pos[j, 1] - yi
-                    rc = radius[i] + radius[j] + skin
-                    if dx * dx + dy * dy < rc * rc:
-                        if base + k < end:
+                    rc = ri + radius[j] + skin
+                    partner = dx * dx + dy * dy < rc * rc
+                    if csr:
+                        if partner:
                             flat[base + k] = j
-                        k += 1
+                    else:
+                        flat[base + min(k, cap)] = j
+                    k += 1 if partner else 0
         counts[i] = k
 
 
@@ -139,7 +158,7 @@ def build_neighbour_list(pos, radius, skin, box_w, periodic, grid, cell_start, c
             cell_start, cell_grains)
     counts = np.zeros(n, dtype=np.int64)
     nbr_start = np.zeros(n + 1, dtype=np.int64)
-    table = np.empty((n, _TABLE_CAPACITY), dtype=np.int32)
+    table = np.empty((n, _TABLE_CAPACITY + 1), dtype=np.int32)
     no_start = np.zeros(0, dtype=np.int64)
     _scan_neighbours(*args, table, no_start, counts)
     np.cumsum(counts, out=nbr_start[1:])
@@ -240,3 +259,52 @@ def add_spills(cross_k, nbr_j, spill, force, torque):
         spill[k, 0] = 0.0
         spill[k, 1] = 0.0
         spill[k, 2] = 0.0
+
+
+@njit(cache=True)
+def list_companions(nbr_start, nbr_j, inv_mass, damp, dt, pos_build, radius, skin, box_w,
+                    box_h, periodic, owner, pair_damp, wall_mask):
+    """Fill the arrays that follow from a list and its build positions, in one pass:
+
+    - ``owner[k]``: the grain i of entry k (int32);
+    - ``pair_damp[k] = (gamma_n [kg/s], 1 / (1 + dt gamma_n / (2 m_eff)) [1])`` with
+      gamma_n = damp sqrt(m_eff): fixed for a pair, so computed once per build instead of
+      a square root and a division per step;
+    - ``wall_mask[i]``: bit w set where grain i was within a skin of wall w (0 bottom,
+      1 top, 2 left, 3 right; no side walls if periodic) at the build: only those grains
+      can touch that wall before the next build (no grain moves more than skin / 2).
+    """
+    n = radius.size
+    for i in range(n):
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            owner[k] = i
+            ime = inv_mass[i] + inv_mass[nbr_j[k]]
+            g = damp / math.sqrt(ime)
+            pair_damp[k, 0] = g
+            pair_damp[k, 1] = 1.0 / (1.0 + 0.5 * dt * g * ime)
+    for i in range(n):
+        x = pos_build[i, 0]
+        y = pos_build[i, 1]
+        r = radius[i]
+        m = 0
+        if y - r < skin:
+            m |= 1
+        if y + r > box_h - skin:
+            m |= 2
+        if not periodic:
+            if x - r < skin:
+                m |= 4
+            if x + r > box_w - skin:
+                m |= 8
+        wall_mask[i] = m
+
+
+@njit(cache=True)
+def clear_far_wall_history(wall_mask, wall_hist):
+    """Zero the wall springs of the walls a grain is not near (``wall_mask`` bit unset):
+    a grain the wall kernel skips must meet that wall afresh when it comes near again."""
+    for i in range(wall_mask.size):
+        for w in range(4):
+            if not (wall_mask[i] >> w) & 1:
+                wall_hist[i, w, 0] = 0.0
+                wall_hist[i, w, 1] = 0.0
