@@ -6,10 +6,14 @@ neighbour skin; LAMMPS runs pair gran/hooke/history + fix wall/gran + fix enforc
 (`benchmarks/lammps_dem.in`, Debian package `lammps`). Throughput is particle-steps per
 second of the stepping loop alone (LAMMPS's "Loop time"; our loop, JIT excluded).
 
-    python benchmarks/compare_lammps.py --grains 40000 --steps 2000 [--threads 1]
+    python benchmarks/compare_lammps.py --grains 40000 --steps 2000 [--threads 1] [--pairs 5]
 
-Cost: a few minutes at 40,000 grains (pack building is cached in benchmarks/out/).
-Prints a JSON line last.
+With ``--pairs P`` the two codes run P times in turn (ours, LAMMPS, ours, ...), and the
+medians and ranges are reported: the machine's speed drifts by ~10 % from run to run, for
+both codes alike, so a single pair can mislead.
+
+Cost: a few minutes at 40,000 grains (pack building is cached in benchmarks/out/), ~15 s
+per pair after that. Prints a JSON line last.
 """
 
 from __future__ import annotations
@@ -99,20 +103,29 @@ def main(argv=None) -> dict:
     ap.add_argument("--grains", type=int, default=40000)
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--pairs", type=int, default=1, help="side-by-side runs, interleaved")
     ap.add_argument("--cache", type=Path, default=HERE / "out")
     ap.add_argument("--skin", type=float, default=None, help="Verlet skin [d], both codes")
     args = ap.parse_args(argv)
+    if args.pairs < 1:
+        ap.error(f"--pairs {args.pairs}: at least 1")
     skin = ["--skin", str(args.skin)] if args.skin else []
-    mine = ours.main(["--grains", str(args.grains), "--steps", str(args.steps), "--threads",
-                      str(args.threads), "--cache", str(args.cache), *skin])
-    theirs = run_lammps(args.grains, args.steps, args.threads, args.cache, args.skin)
+    ours_ps, theirs_ps, ratios = [], [], []
+    for _ in range(args.pairs):
+        mine = ours.main(["--grains", str(args.grains), "--steps", str(args.steps),
+                          "--threads", str(args.threads), "--cache", str(args.cache), *skin])
+        theirs = run_lammps(args.grains, args.steps, args.threads, args.cache, args.skin)
+        ours_ps.append(mine["particle_steps_per_second"])
+        theirs_ps.append(theirs["particle_steps_per_second"])
+        ratios.append(ours_ps[-1] / theirs_ps[-1])
     result = {
         "grains": mine["grains"], "steps": args.steps, "threads": args.threads,
-        "granular_rt_particle_steps_per_second": mine["particle_steps_per_second"],
-        "lammps_particle_steps_per_second": theirs["particle_steps_per_second"],
-        "speedup": round(mine["particle_steps_per_second"]
-                         / theirs["particle_steps_per_second"], 2),
-        "granular_rt_seconds": mine["seconds"], "lammps_seconds": theirs["seconds"],
+        "pairs": args.pairs,
+        "granular_rt_particle_steps_per_second": round(float(np.median(ours_ps))),
+        "lammps_particle_steps_per_second": round(float(np.median(theirs_ps))),
+        "speedup": round(float(np.median(ratios)), 2),
+        "speedup_range": [round(min(ratios), 2), round(max(ratios), 2)],
+        "granular_rt_all": ours_ps, "lammps_all": theirs_ps,
         "mass_check": round(theirs["total_mass"] / theirs["our_total_mass"], 6),
         "skin_d": mine["skin_d"],
     }

@@ -1,0 +1,65 @@
+"""Two threads against one on the DEM's standard case (issue 2: >= 1.8x at N = 40,000).
+
+Runs ``benchmarks/dem_throughput.py`` with one thread and with ``--threads T`` in turn,
+each in a fresh process as a run would start, ``--pairs P`` times, and reports the median
+throughputs and the median and range of the per-pair ratio (the machine's speed drifts
+from run to run; a pair measured back to back shares the drift).
+
+    python benchmarks/dem_threads.py --grains 40000 --steps 2000 --threads 2 --pairs 5
+
+Cost: ~10 s per pair at 40,000 grains once the pack is built (cached in benchmarks/out/).
+Prints a JSON line last.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+
+
+def throughput(grains: int, steps: int, threads: int, cache: Path) -> float:
+    """Particle-steps per second of one dem_throughput run in its own process."""
+    out = subprocess.run(
+        [sys.executable, str(HERE / "dem_throughput.py"), "--grains", str(grains), "--steps",
+         str(steps), "--threads", str(threads), "--cache", str(cache)],
+        capture_output=True, text=True, check=True).stdout
+    return float(json.loads(out.strip().splitlines()[-1])["particle_steps_per_second"])
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--grains", type=int, default=40000)
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--pairs", type=int, default=5)
+    ap.add_argument("--cache", type=Path, default=HERE / "out")
+    args = ap.parse_args(argv)
+    if args.pairs < 1 or args.threads < 2:
+        ap.error("--pairs must be >= 1 and --threads >= 2")
+    one, many = [], []
+    for _ in range(args.pairs):
+        one.append(throughput(args.grains, args.steps, 1, args.cache))
+        many.append(throughput(args.grains, args.steps, args.threads, args.cache))
+    ratios = [b / a for a, b in zip(one, many, strict=True)]
+    result = {
+        "grains": args.grains, "steps": args.steps, "threads": args.threads,
+        "pairs": args.pairs,
+        "one_thread_particle_steps_per_second": round(float(np.median(one))),
+        "threads_particle_steps_per_second": round(float(np.median(many))),
+        "speedup": round(float(np.median(ratios)), 2),
+        "speedup_range": [round(min(ratios), 2), round(max(ratios), 2)],
+        "one_thread_all": [round(x) for x in one], "threads_all": [round(x) for x in many],
+    }
+    print(json.dumps(result))
+    return result
+
+
+if __name__ == "__main__":
+    main()
