@@ -49,7 +49,7 @@ def run(n_grains: int, steps: int, threads: int) -> dict:
         wall = time.perf_counter() - t0
         sim_t = dem.time - sim_t0
         t0 = time.perf_counter()
-        sim.n_field_records = 0  # force a record now
+        sim._next_field = 0  # force a record now (record 0 is due at step 0)
         sim._write_records()
         record_s = time.perf_counter() - t0
         sim.checkpoint()

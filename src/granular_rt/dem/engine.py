@@ -1,8 +1,9 @@
 """The DEM model: grain state, neighbour list and the step loop with its guards.
 
 ``DEM.step(n)`` advances n velocity-Verlet steps. Everything heavy happens in the numba
-kernels of :mod:`forces`, :mod:`neighbors` and :mod:`integrate`; this class owns the arrays,
-decides when to rebuild the Verlet list and turns kernel flags into :class:`DEMError`.
+kernels of :mod:`forces`, :mod:`neighbors` and :mod:`integrate`, run step after step by
+:func:`stepping.advance`; this class owns the arrays, rebuilds the Verlet list when the
+kernels ask for it and turns their flags into :class:`DEMError`.
 
 Grains are split into ``n_chunks`` contiguous chunks (one per thread). For a fixed chunk
 count the arithmetic is identical whatever the scheduling, so runs are bit-reproducible;
