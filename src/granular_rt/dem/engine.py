@@ -13,17 +13,15 @@ differences that chaotic granular dynamics amplify).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
-from .forces import compute_forces, elastic_energy
+from .forces import elastic_energy
 from .integrate import BAD_NONFINITE, BAD_OUTSIDE, kick, kick_drift
 from .neighbors import (
     CellGrid,
-    add_spills,
     balanced_chunks,
     bin_grains,
     build_neighbour_list,
@@ -35,7 +33,7 @@ from .neighbors import (
     transfer_history,
 )
 from .parameters import ContactLaw
-from .stepping import STOP_BAD_STATE, STOP_OVERLAP, STOP_REBUILD, advance
+from .stepping import STOP_BAD_STATE, STOP_OVERLAP, STOP_REBUILD, advance, step_forces
 
 __all__ = ["Box", "DEM", "DEMError", "sphere_mass", "sphere_inertia"]
 
@@ -221,24 +219,19 @@ class DEM:
                           self._chunk_bad_kind, self._chunk_speed2)
 
     def _contact_forces(self, spring_dt: float, speed2: float) -> float:
-        """Contact and wall forces; tangential springs advance by v_t * spring_dt;
-        speed2 [m2/s2] bounds the grains' squared speed. Returns the largest overlap [m]."""
+        """Contact and wall forces (:func:`stepping.step_forces`); tangential springs
+        advance by v_t * spring_dt; speed2 [m2/s2] bounds the grains' squared speed.
+        Returns the largest overlap [m]."""
         law = self.law
-        # |v_n| dt / 2 <= (|v_i| + |v_j|) dt / 2 <= max |v| dt: pairs this close may feel
-        # the impulse-weighted dashpot
-        reach = math.sqrt(speed2) * self.dt
-        max_overlap = compute_forces(
-            self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred, self.radius,
-            self.inv_mass, self.force, self.torque, self.nbr_start, self.nbr_owner,
-            self.nbr_j, self.hist, self._pair_damp, self._active, self.wall_hist,
-            self.wall_grains, self._wall_mask, self._wall_lo, self.chunk_lo, self._spill,
-            self.box.width, self.box.height, self.box.periodic_x, reach, law.k_n, law.k_t,
-            law.tangential_damping_ratio, law.friction, law.k_n_wall,
-            law.k_t_wall, law.damp_wall, law.friction_wall, self.dt, spring_dt,
+        return step_forces(
+            speed2, self.dt, spring_dt, self.pos, self.vel, self.omega, self.vel_pred,
+            self.omega_pred, self.radius, self.inv_mass, self.force, self.torque,
+            self.nbr_start, self.nbr_owner, self.nbr_j, self.hist, self._pair_damp,
+            self._active, self.wall_hist, self.wall_grains, self._wall_mask, self._wall_lo,
+            self.chunk_lo, self._spill, self._cross_k, self.box.width, self.box.height,
+            self.box.periodic_x, law.k_n, law.k_t, law.tangential_damping_ratio,
+            law.friction, law.k_n_wall, law.k_t_wall, law.damp_wall, law.friction_wall,
             self._chunk_overlap, self._chunk_overlap_grain, self._chunk_wall_force)
-        if self._cross_k.size:
-            add_spills(self._cross_k, self.nbr_j, self._spill, self.force, self.torque)
-        return max_overlap
 
     def _advance(self, n_steps: int, kick_factor: float) -> tuple[int, float, int, float]:
         """Up to n_steps steps in compiled code (:func:`stepping.advance`)."""

@@ -18,12 +18,34 @@ from .forces import compute_forces
 from .integrate import kick_drift
 from .neighbors import add_spills
 
-__all__ = ["advance", "STOP_DONE", "STOP_BAD_STATE", "STOP_REBUILD", "STOP_OVERLAP"]
+__all__ = ["advance", "step_forces", "STOP_DONE", "STOP_BAD_STATE", "STOP_REBUILD", "STOP_OVERLAP"]
 
 STOP_DONE = 0  # all steps taken
 STOP_BAD_STATE = 1  # a grain is non-finite or outside the box (after the drift)
 STOP_REBUILD = 2  # the list needs a rebuild (after the drift, before the forces)
 STOP_OVERLAP = 3  # an overlap above the guard (after the forces)
+
+
+@njit(cache=True)
+def step_forces(speed2, dt, spring_dt, pos, vel, omega, vel_pred, omega_pred, radius,
+                inv_mass, force, torque, nbr_start, nbr_owner, nbr_j, hist, pair_damp, active,
+                wall_hist, wall_grains, wall_mask, wall_lo, chunk_lo, spill, cross_k, box_w,
+                box_h, periodic, k_n, k_t, gt_ratio, mu, k_n_w, k_t_w, damp_w, mu_w,
+                chunk_overlap, chunk_overlap_grain, chunk_wall_force):
+    """The contact and wall forces of a step (:func:`granular_rt.dem.forces.compute_forces`)
+    with the reactions of chunk-crossing pairs added; springs advance by v_t spring_dt [s].
+    ``speed2`` [m2/s2] bounds the grains' squared predicted speed: |v_n| dt / 2 <=
+    (|v_i| + |v_j|) dt / 2 <= max |v| dt, so pairs that close may feel the step-weighted
+    dashpot. Returns the largest overlap [m]."""
+    max_ov = compute_forces(
+        pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, force, torque, nbr_start,
+        nbr_owner, nbr_j, hist, pair_damp, active, wall_hist, wall_grains, wall_mask, wall_lo,
+        chunk_lo, spill, box_w, box_h, periodic, math.sqrt(speed2) * dt, k_n, k_t, gt_ratio,
+        mu, k_n_w, k_t_w, damp_w, mu_w, dt, spring_dt, chunk_overlap, chunk_overlap_grain,
+        chunk_wall_force)
+    if cross_k.size:
+        add_spills(cross_k, nbr_j, spill, force, torque)
+    return max_ov
 
 
 @njit(cache=True)
@@ -63,14 +85,12 @@ def advance(n_steps, kick_factor, time, ext_time, dt, max_overlap_allowed,
             return s + 1, time, STOP_BAD_STATE, speed2
         if rebuild:
             return s + 1, time, STOP_REBUILD, speed2
-        max_ov = compute_forces(
-            pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, force, torque,
-            nbr_start, nbr_owner, nbr_j, hist, pair_damp, active, wall_hist, wall_grains,
-            wall_mask, wall_lo, chunk_lo, spill, box_w, box_h, periodic,
-            math.sqrt(speed2) * dt, k_n, k_t, gt_ratio, mu, k_n_w, k_t_w, damp_w, mu_w, dt,
-            dt, chunk_overlap, chunk_overlap_grain, chunk_wall_force)
-        if cross_k.size:
-            add_spills(cross_k, nbr_j, spill, force, torque)
+        max_ov = step_forces(
+            speed2, dt, dt, pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, force,
+            torque, nbr_start, nbr_owner, nbr_j, hist, pair_damp, active, wall_hist,
+            wall_grains, wall_mask, wall_lo, chunk_lo, spill, cross_k, box_w, box_h,
+            periodic, k_n, k_t, gt_ratio, mu, k_n_w, k_t_w, damp_w, mu_w, chunk_overlap,
+            chunk_overlap_grain, chunk_wall_force)
         if max_ov > max_overlap_allowed:
             return s + 1, time, STOP_OVERLAP, speed2
     return n_steps, time, STOP_DONE, speed2
