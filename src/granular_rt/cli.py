@@ -10,9 +10,10 @@ Sub-commands so far:
   grt plot sizes RUN1/fields.nc RUN2/fields.nc ... -o FIG.png [--times T ...]   side by side
   grt profiles RUN/fields.nc -o profiles.nc [--band D] [--threshold S]
   grt profiles-from-images DIR --grain-diameter M --pixel-size M --frame-rate HZ -o P.nc
-  grt spectra P1.nc [P2.nc ...] -o spectra.nc             replicates averaged
+  grt spectra P1.nc [P2.nc ...] -o spectra.nc [--periodic | --no-periodic]   replicates
   grt scaling S1.nc [S2.nc ...] [--group NAME] --table exponents.csv [--figure FIG.png]
-      [--k-window LO HI] [--t-window T0 T1]
+      [--k-window LO HI] [--t-window T0 T1] [--systematic CHOICE S1' S2' ...]
+      [--test-exponents ZETA Z [BETA] --test-name NAME]
   grt windows S1.nc [S2.nc ...] --table windows.csv --k-window LO HI [--k-window ...]
       [--t-window T0 T1 ...]                             exponents per fit window
   grt fingers S1.nc [S2.nc ...] -o fingers.nc [--figure FIG.png]   size invariance in d
@@ -173,22 +174,77 @@ def cmd_spectra(args) -> int:
     from .io import open_input, write_atomic
 
     profiles = [open_input(Path(p), "a profiles.nc") for p in args.profiles]
-    out = spectra_dataset(profiles, names=[str(p) for p in args.profiles])
+    out = spectra_dataset(profiles, names=[str(p) for p in args.profiles],
+                          periodic=args.periodic)
     print(write_atomic(out, Path(args.output)))
     return 0
 
 
-def cmd_scaling(args) -> int:
-    from .analysis.scaling import fit_group, restrict_times
-    from .analysis.table import result_row, write_table
+def _open_group(paths, t_window):
+    from .analysis.scaling import restrict_times
     from .io import open_input
 
-    spectra = [open_input(Path(p), "a spectra.nc") for p in args.spectra]
-    spectra = restrict_times(spectra, args.t_window, names=[str(p) for p in args.spectra])
+    spectra = [open_input(Path(p), "a spectra.nc") for p in paths]
+    return restrict_times(spectra, t_window, names=[str(p) for p in paths])
+
+
+def _alternatives(args, n_files, t_window) -> dict:
+    """--systematic CHOICE FILE ...: the same runs analysed otherwise, by choice."""
+    out: dict = {}
+    for item in args.systematic or []:
+        choice, files = item[0], item[1:]
+        if len(files) != n_files:
+            raise FileError(f"--systematic {choice}: {len(files)} files for a group of "
+                            f"{n_files} (one per file of the group, in its order)")
+        out.setdefault(choice, []).append(_open_group(files, t_window))
+    return out
+
+
+def _references(args) -> dict:
+    if not args.test_exponents:
+        return {}
+    v = args.test_exponents
+    if len(v) not in (2, 3):
+        raise FileError(f"--test-exponents: ZETA Z [BETA], got {len(v)} numbers")
+    return {args.test_name: (v[0], v[1], v[2] if len(v) == 3 else v[0] / v[1])}
+
+
+def _summary(group, res) -> str:
+    lines = [f"{group}: " + "; ".join(f"{k} = {res.exponent(k).text()}"
+                                      for k in ("zeta", "z", "beta", "tau"))]
+    lines.append(f"  collapse quality {res.collapse_quality:.3g} (coverage "
+                 f"{res.coverage:.2f}); zeta_slope = {res.zeta_slope.text()}; zeta_hdc = "
+                 f"{res.zeta_hdc.text()}")
+    p = res.plateau
+    lines.append(f"  plateau: {p.value:.3f} over {p.decades:.2g} decade (X in "
+                 f"[{p.x_lo:.3g}, {p.x_hi:.3g}])" if p.found else f"  plateau: {p.reason}")
+    for key in ("zeta", "z", "beta"):
+        e = res.exponent(key)
+        if e.sys_parts:
+            lines.append(f"  {key} systematic parts: " + ", ".join(
+                f"{c} {v:.3g}" for c, v in e.sys_parts.items()))
+    for t in res.tests.values():
+        lines.append(f"  test {t.name} (zeta {t.zeta:g}, z {t.z:g}, beta {t.beta:.3g}): "
+                     f"quality {t.quality:.3g} against {t.quality_best:.3g} at the best; "
+                     f"collapse p = {t.p_collapse:.3g}, rejected by {t.rejected:.0%} of the "
+                     f"resamples; with total errors {t.verdict}")
+    for n in res.notes:
+        lines.append(f"  note: {n}")
+    return "\n".join(lines)
+
+
+def cmd_scaling(args) -> int:
+    from .analysis.scaling import fit_group
+    from .analysis.table import result_row, write_table
+
+    if args.n_boot < 0:
+        raise FileError(f"--n-boot {args.n_boot}: must be >= 0")
+    spectra = _open_group(args.spectra, args.t_window)
     group = args.group or Path(args.spectra[0]).stem
     window = tuple(args.k_window) if args.k_window else None
     res = fit_group(spectra, names=[str(p) for p in args.spectra], n_boot=args.n_boot,
-                    k_window=window)
+                    k_window=window, references=_references(args),
+                    alternatives=_alternatives(args, len(spectra), args.t_window))
     if args.table:
         for p in write_table(Path(args.table), result_row(group, res)):
             print(p)
@@ -196,23 +252,19 @@ def cmd_scaling(args) -> int:
         from .plotting.scaling import plot_scaling
 
         print(plot_scaling(spectra, res, Path(args.figure), group=group))
-    print(f"{group}: zeta = {res.zeta:.3f} +- {res.zeta_err:.3f}, z = {res.z:.3f} +- "
-          f"{res.z_err:.3f}, beta = {res.beta:.3f} +- {res.beta_err:.3f} (zeta/z = "
-          f"{res.zeta / res.z:.3f}), tau = {res.tau:.4g} s, collapse quality "
-          f"{res.collapse_quality:.3g}; zeta from C(l) = {res.zeta_hdc:.3f} +- "
-          f"{res.zeta_hdc_err:.3f}; {res.k_window}, {res.t_window}", file=sys.stderr)
+    print(_summary(group, res), file=sys.stderr)
     return 0
 
 
 def cmd_windows(args) -> int:
     """One table row per (k window, t window): how the exponents move with the fit window."""
-    from .analysis.scaling import ScalingResult, fit_group, restrict_times
+    from .analysis.scaling import fit_group
     from .analysis.spectra import AnalysisError
     from .analysis.table import result_row, write_rows
-    from .io import open_input
 
+    if args.n_boot < 0:
+        raise FileError(f"--n-boot {args.n_boot}: must be >= 0")
     names = [str(p) for p in args.spectra]
-    spectra = [open_input(Path(p), "a spectra.nc") for p in args.spectra]
     group = args.group or Path(args.spectra[0]).stem
     rows = []
     for k_window in args.k_window:
@@ -220,17 +272,14 @@ def cmd_windows(args) -> int:
             label = (f"{group} dk {k_window[0]:g}-{k_window[1]:g}"
                      + (f" t {t_window[0]:g}-{t_window[1]:g} s" if t_window else ""))
             try:
-                res = fit_group(restrict_times(spectra, t_window, names=names), names=names,
+                res = fit_group(_open_group(args.spectra, t_window), names=names,
                                 n_boot=args.n_boot, k_window=tuple(k_window))
             except AnalysisError as exc:  # a window with no fit is a result too
-                nan = float("nan")
-                res = ScalingResult(zeta=nan, z=nan, tau=nan, beta=nan, collapse_quality=nan,
-                                    zeta_hdc=nan, k_window=f"dk in {list(k_window)}",
-                                    t_window=f"no fit: {exc}")
+                rows.append({"group": label, "status": "failed", "reasons": f"no fit: {exc}"})
+                print(f"{label}: no fit: {exc}", file=sys.stderr)
+                continue
             rows.append(result_row(label, res))
-            print(f"{label}: zeta = {res.zeta:.3f} +- {res.zeta_err:.3f}, z = {res.z:.3f} +- "
-                  f"{res.z_err:.3f}, beta = {res.beta:.3f} +- {res.beta_err:.3f}, quality "
-                  f"{res.collapse_quality:.3g}", file=sys.stderr)
+            print(_summary(label, res), file=sys.stderr)
     for p in write_rows(Path(args.table), rows):
         print(p)
     return 0
@@ -356,6 +405,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("spectra", help="power spectra of profiles, averaged over replicates")
     p.add_argument("profiles", nargs="+", help="profiles.nc files (replicates)")
     p.add_argument("-o", "--output", required=True, help="spectra.nc")
+    p.add_argument("--periodic", action=argparse.BooleanOptionalAction, default=None,
+                   help="the profiles are periodic in x (no window) or not (Hann window); "
+                        "default: the files' periodic attribute")
     p.set_defaults(func=cmd_spectra)
     p = sub.add_parser("scaling", help="Family-Vicsek exponents of a group of spectra")
     p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
@@ -367,6 +419,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--t-window", type=float, nargs=2, metavar=("T_LO", "T_HI"),
                    help="use the times T_LO <= t <= T_HI [s] only (default: all)")
     p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
+    p.add_argument("--systematic", nargs="+", action="append", metavar=("CHOICE", "FILE"),
+                   help="the same runs analysed otherwise (say the band under the front): "
+                        "CHOICE then one spectra.nc per file of the group, in its order; "
+                        "repeatable; each choice's largest shift enters the systematic error")
+    p.add_argument("--test-exponents", type=float, nargs="+", metavar="V",
+                   help="ZETA Z [BETA, default ZETA / Z]: are these exponents consistent with "
+                        "the group? (collapse test and verdict in the table)")
+    p.add_argument("--test-name", default="test", help="the tested exponents' name (e.g. "
+                   "paper)")
     p.set_defaults(func=cmd_scaling)
     p = sub.add_parser("windows", help="Family-Vicsek exponents of a group over several fit "
                        "windows (one table row each)")

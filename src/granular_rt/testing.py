@@ -14,7 +14,10 @@ grain diameter and one time unit per second unless told otherwise.
   Davies-Harte), not periodic.
 - :func:`family_vicsek_surrogate`: Gaussian profiles whose spectrum is
   S(k, t) = C (dk)^-(1+2 zeta) g(dk (t/tau)^(1/z)) for given grain sizes in metres and times in
-  seconds (beta = zeta / z): the end-to-end test for the paper's exponents.
+  seconds (beta = zeta / z): the end-to-end test for the paper's exponents. The scaling
+  function g is monotonic (a flat spectrum below the crossover, as the paper's) or, with
+  ``low_k_exponent`` m > 0, peaked: S ~ k^m below the crossover, as in spectra whose long
+  wavelengths are suppressed (our fingers' spectra peak at the finger scale).
 """
 
 from __future__ import annotations
@@ -46,21 +49,24 @@ def profile_dataset(profiles: np.ndarray, times, dx: float, grain_diameter: floa
 # -- Edwards-Wilkinson ------------------------------------------------------------------------
 
 def edwards_wilkinson(rng: np.random.Generator, length: int, times, *, n_replicates: int = 1,
-                      nu: float = 1.0, noise: float = 1.0,
-                      grain_diameter: float = 1.0) -> list[xr.Dataset]:
+                      nu: float = 1.0, noise: float = 1.0, grain_diameter: float = 1.0,
+                      lattice: bool = True) -> list[xr.Dataset]:
     """dh/dt = nu lap(h) + eta on a periodic lattice of ``length`` sites, from h = 0 at t = 0.
 
     <eta(x,t) eta(x',t')> = noise delta delta; the lattice Laplacian's modes decay at
-    lambda_m = nu (2 - 2 cos(2 pi m / L)), and each is advanced over the gaps between the
-    requested times by its exact Ornstein-Uhlenbeck transition (no time step error).
-    Saturated width: w^2 = noise (L^2 - 1) / (24 nu L) per the continuum; for the lattice see
-    the tests.
+    lambda_m = nu (2 - 2 cos(2 pi m / L)) (``lattice``; else at the continuum's nu k_m^2, an
+    exact Family-Vicsek interface up to the Nyquist wavenumber: the lattice's slower decay
+    at short wavelengths, 9 % at 6 sites, bends its spectra there), and each is advanced over
+    the gaps between the requested times by its exact Ornstein-Uhlenbeck transition (no time
+    step error). Saturated width: w^2 = noise (L^2 - 1) / (24 nu L) per the continuum; for the
+    lattice see the tests.
     """
     times = np.asarray(times, dtype=np.float64)
     if np.any(np.diff(times) <= 0) or times[0] < 0:
         raise ValueError("times must be increasing and >= 0")
     m = np.arange(length // 2 + 1)
-    lam = nu * (2.0 - 2.0 * np.cos(2.0 * np.pi * m / length))
+    k = 2.0 * np.pi * m / length
+    lam = nu * (2.0 - 2.0 * np.cos(k)) if lattice else nu * k * k
     real_only = (m == 0) | ((length % 2 == 0) & (m == length // 2))
     out = []
     for _ in range(n_replicates):
@@ -157,23 +163,27 @@ def fractional_brownian(rng: np.random.Generator, length: int, hurst: float, *,
 
 # -- Family-Vicsek surrogate ---------------------------------------------------------------
 
-def fv_spectrum(k, t, d, *, zeta, z, tau, amplitude=1e-6):
-    """S(k, t) = C (dk)^-(1+2 zeta) g(u), g(u) = u^(1+2 zeta) / (1 + u^(1+2 zeta)),
-    u = d k (t / tau)^(1/z): flat below k_c ~ (t/tau)^(-1/z) / d, k^-(1+2 zeta) above."""
+def fv_spectrum(k, t, d, *, zeta, z, tau, amplitude=1e-6, low_k_exponent=0.0):
+    """S(k, t) = C (dk)^-(1+2 zeta) g(u), u = d k (t / tau)^(1/z), with
+    g(u) = u^(a+m) / (1 + u^(a+m)), a = 1 + 2 zeta, m = ``low_k_exponent``: above the crossover
+    (u >> 1) S ~ k^-(1+2 zeta); below it S is flat (m = 0) or rises as k^m (m > 0, a peak at
+    u = (m / a)^(1 / (a + m)))."""
     a = 1.0 + 2.0 * zeta
+    b = a + low_k_exponent
     u = d * np.asarray(k) * (np.asarray(t) / tau) ** (1.0 / z)
     dk = d * np.asarray(k)
-    return amplitude * d * dk ** (-a) * u**a / (1.0 + u**a)
+    return amplitude * d * dk ** (-a) * u**b / (1.0 + u**b)
 
 
 def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_points: int = 512,
                             zeta: float = 0.75, z: float = 1.0, tau: float = 0.01,
                             n_replicates: int = 4, periodic: bool = False,
-                            amplitude: float = 1e-6) -> list[xr.Dataset]:
+                            amplitude: float = 1e-6, low_k_exponent: float = 0.0
+                            ) -> list[xr.Dataset]:
     """Gaussian profiles with the Family-Vicsek spectrum of :func:`fv_spectrum`, ``n_points``
     cells of one grain diameter, for each grain size [m] (several sizes collapse in units of d:
     the same tau for all), independent at each time [s]. Not periodic (the default) means cut
-    from a profile four times longer."""
+    from a profile four times longer. ``low_k_exponent``: see :func:`fv_spectrum`."""
     times = np.asarray(times, dtype=np.float64)
     out = []
     for d in np.atleast_1d(diameters):
@@ -184,7 +194,8 @@ def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_poi
             rows = []
             for t in times:
                 s = np.zeros(k.size)
-                s[1:] = fv_spectrum(k[1:], t, d, zeta=zeta, z=z, tau=tau, amplitude=amplitude)
+                s[1:] = fv_spectrum(k[1:], t, d, zeta=zeta, z=z, tau=tau, amplitude=amplitude,
+                                    low_k_exponent=low_k_exponent)
                 # one-sided S with sum S dk = variance: |F_m|^2 = S 2 pi N / (c_m dx)
                 c = np.full(k.size, 2.0)
                 c[0] = 1.0
@@ -200,5 +211,5 @@ def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_poi
                 rows.append(prof[:n_points] if not periodic else prof)
             out.append(profile_dataset(np.array(rows) + 0.5, times, d, d, periodic,
                                        model="family_vicsek_surrogate", zeta=zeta, z=z,
-                                       tau=tau))
+                                       tau=tau, low_k_exponent=low_k_exponent))
     return out

@@ -28,7 +28,7 @@ def spectra_files(tmp_path_factory):
     rng = np.random.default_rng(21)
     out = []
     for d in (80e-6, 210e-6, 570e-6):
-        runs = testing.family_vicsek_surrogate(rng, [d], np.geomspace(0.02, 1.0, 10),
+        runs = testing.family_vicsek_surrogate(rng, [d], np.geomspace(0.02, 1.0, 20),
                                                n_points=512, n_replicates=3)
         paths = [write_atomic(ds, root / f"p_{int(d * 1e6)}_{i}.nc")
                  for i, ds in enumerate(runs)]
@@ -42,7 +42,8 @@ def test_scaling_writes_the_table_and_figure(spectra_files, tmp_path):
     table = tmp_path / "tables" / "exponents.csv"
     fig = tmp_path / "master.png"
     args = ["scaling", *map(str, spectra_files), "--group", "air", "--table", str(table),
-            "--figure", str(fig), "--n-boot", "10"]
+            "--figure", str(fig), "--n-boot", "10", "--test-exponents", "0.75", "1",
+            "--test-name", "paper"]
     assert main(args) == 0
     assert main(["scaling", str(spectra_files[0]), "--group", "one_size", "--table",
                  str(table), "--n-boot", "0"]) == 0
@@ -50,13 +51,18 @@ def test_scaling_writes_the_table_and_figure(spectra_files, tmp_path):
     rows = read_table(table)
     assert [r["group"] for r in rows] == ["air", "one_size"]
     air = rows[0]
-    for col in ("zeta", "zeta_err", "z", "z_err", "beta", "beta_err", "tau",
-                "collapse_quality", "n_runs", "k_window", "t_window"):
+    for col in ("zeta", "zeta_stat", "zeta_sys", "z", "z_stat", "z_sys", "beta", "tau",
+                "collapse_quality", "n_runs", "k_range_lo", "t_window_lo", "status",
+                "reasons", "verdict", "test_p_collapse"):
         assert col in air
     assert float(air["zeta"]) == pytest.approx(0.75, abs=0.08)
     assert float(air["z"]) == pytest.approx(1.0, abs=0.15)
-    assert air["n_runs"] == "9" and air["k_window"].startswith("dk in [")
-    assert "| air |" in table.with_suffix(".md").read_text()
+    assert float(air["zeta_stat"]) > 0 and float(air["zeta_sys"]) > 0
+    assert air["n_runs"] == "9" and float(air["t_window_lo"]) == pytest.approx(0.02)
+    assert air["test_name"] == "paper" and air["verdict"].startswith("consistent")
+    assert rows[1]["zeta_stat"] == "nan" or float(rows[1]["zeta_stat"]) > 0
+    md = table.with_suffix(".md").read_text()
+    assert "| air |" in md and "| test of paper |" in md and "+- 0.000" not in md
     assert r"\begin{tabular}" in table.with_suffix(".tex").read_text()
     assert fig.stat().st_size > 30_000
 
@@ -66,17 +72,41 @@ def test_scaling_uses_only_the_times_of_its_window(spectra_files, tmp_path):
     assert main(["scaling", *map(str, spectra_files), "--group", "late", "--table",
                  str(table), "--n-boot", "0", "--t-window", "0.03", "0.6"]) == 0
     row = read_table(table)[0]
-    lo, hi = (float(v) for v in row["t_window"].split("[")[1].split("]")[0].split(","))
-    assert 0.03 <= lo and hi <= 0.6  # the surrogate's times: 0.02 .. 1 s, 10 log-spaced
-    # the surrogate scales at all times: its exponents hold in a window that still spans
-    # 20x in time (within the tolerances of the full set's test above; over 6x, 0.1-0.6 s,
-    # z is poorly constrained: 1.20)
+    lo, hi = float(row["t_window_lo"]), float(row["t_window_hi"])
+    assert 0.03 <= lo and hi <= 0.6  # the surrogate's times: 0.02 .. 1 s, 20 log-spaced
     assert float(row["zeta"]) == pytest.approx(0.75, abs=0.08)
     assert float(row["z"]) == pytest.approx(1.0, abs=0.15)
     r = grt("scaling", str(spectra_files[0]), "--t-window", "2", "3")
     assert r.returncode == 2 and "fewer than 2 times in the window [2, 3] s" in r.stderr
     r = grt("scaling", str(spectra_files[0]), "--t-window", "0.5", "0.1")
     assert r.returncode == 2 and "the start must be below the end" in r.stderr
+
+
+def test_scaling_takes_alternative_analyses_for_the_systematic_error(spectra_files,
+                                                                     tmp_path, capsys):
+    table = tmp_path / "exponents.csv"
+    files = list(map(str, spectra_files))
+    assert main(["scaling", *files, "--table", str(table), "--n-boot", "0",
+                 "--systematic", "band", *files]) == 0
+    assert "zeta systematic parts: k range" in capsys.readouterr().err
+    assert main(["scaling", *files, "--systematic", "band", files[0]]) == 2
+    assert "--systematic band: 1 files for a group of 3" in capsys.readouterr().err
+    assert main(["scaling", *files, "--n-boot", "-5"]) == 2
+    assert "--n-boot -5: must be >= 0" in capsys.readouterr().err
+    assert main(["scaling", *files, "--test-exponents", "0.75"]) == 2
+    assert "ZETA Z [BETA], got 1 numbers" in capsys.readouterr().err
+
+
+def test_spectra_periodic_overrides_the_attribute(spectra_files, tmp_path):
+    p = sorted(spectra_files[0].parent.glob("p_80_*.nc"))
+    for flag, want in (("--periodic", 1), ("--no-periodic", 0)):
+        out = tmp_path / f"s{want}.nc"
+        assert main(["spectra", *map(str, p), "-o", str(out), flag]) == 0
+        with xr.open_dataset(out) as ds:
+            assert ds.attrs["periodic"] == want
+            assert ds.attrs["periodic_from"].startswith("given")
+    with xr.open_dataset(tmp_path / "s1.nc") as a, xr.open_dataset(tmp_path / "s0.nc") as b:
+        assert not np.allclose(a.power.values, b.power.values)  # one windowed, one not
 
 
 def test_scaling_and_spectra_refuse_bad_input(spectra_files, tmp_path):
@@ -95,14 +125,17 @@ def test_scaling_and_spectra_refuse_bad_input(spectra_files, tmp_path):
     assert r.returncode == 2 and "replicates must share d" in r.stderr
 
 
+def _row(group, zeta, **extra):
+    return {"group": group, "status": "ok", "zeta": zeta, "zeta_stat": 0.03,
+            "zeta_sys": 0.04, "z": 1.0, "z_stat": 0.04, "z_sys": 0.03, "beta": 0.7,
+            "beta_stat": 0.05, "beta_sys": float("nan"), "tau": 0.01,
+            "collapse_quality": 1.0, "n_runs": 3, "n_boot": 10, **extra}
+
+
 def test_table_with_a_baseline_writes_the_shifts(tmp_path, capsys):
     from granular_rt.analysis.table import write_rows
 
-    rows = [{"group": g, "zeta": zeta, "zeta_err": 0.03, "z": 1.0, "z_err": 0.04, "beta": 0.7,
-             "beta_err": 0.05, "tau": 0.01, "collapse_quality": 1.0, "n_runs": 3,
-             "k_window": "", "t_window": "", "zeta_hdc": 0.7, "zeta_hdc_err": 0.1,
-             "tau_err": 0.001, "zeta_over_z": zeta, "n_boot": 10}
-            for g, zeta in (("study_base", 0.75), ("study_hs", 0.70))]
+    rows = [_row("study_base", 0.75), _row("study_hs", 0.70)]
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
     write_rows(a, rows[:1])
     write_rows(b, rows[1:])
@@ -112,9 +145,12 @@ def test_table_with_a_baseline_writes_the_shifts(tmp_path, capsys):
     got = read_table(out)
     assert [r["group"] for r in got] == ["study_base", "study_hs"]  # the baseline first
     assert float(got[1]["d_zeta"]) == pytest.approx(-0.05)
+    # other runs, analysed alike: the shift's error is statistical (0.03 each) ...
     assert float(got[1]["d_zeta_err"]) == pytest.approx(np.hypot(0.03, 0.03))
+    # ... the row's own error total (0.03 and 0.04)
+    assert float(got[1]["zeta_err"]) == pytest.approx(0.05)
     assert float(got[0]["d_z"]) == 0.0
-    assert "| study_hs | fluid.porosity_mapping = hele_shaw | 0.700 +- 0.030 | -0.050 +- " \
+    assert "| study_hs | fluid.porosity_mapping = hele_shaw | 0.700 +- 0.050 | -0.050 +- " \
            "0.042 |" in out.with_suffix(".md").read_text()
     assert main(["table", str(a), "-o", str(out), "--baseline", "nope"]) == 2
     assert "--baseline nope: no such group among ['study_base']" in capsys.readouterr().err
@@ -126,22 +162,25 @@ def test_table_with_a_baseline_writes_the_shifts(tmp_path, capsys):
 def test_table_with_a_reference_sets_the_published_values_beside_ours(tmp_path, capsys):
     from granular_rt.analysis.table import write_rows
 
-    row = {"group": "air", "zeta": 0.85, "zeta_err": 0.05, "z": 0.8, "z_err": 0.04,
-           "beta": 0.7, "beta_err": float("nan"), "tau": 0.01, "collapse_quality": 1.0,
-           "n_runs": 3, "k_window": "", "t_window": "", "zeta_hdc": 0.7, "zeta_hdc_err": 0.1,
-           "tau_err": 0.001, "zeta_over_z": 0.85 / 0.8, "n_boot": 10}
+    row = _row("air", 0.85, z=0.8, beta_stat=float("nan"))
+    row["zeta_stat"], row["zeta_sys"] = 0.03, 0.04  # total 0.05
+    row["z_stat"], row["z_sys"] = 0.04, float("nan")
+    undetermined = _row("slab", float("nan"), reasons="zeta: the best collapse lies on the "
+                        "search bound zeta = 0")
     a = tmp_path / "a.csv"
-    write_rows(a, [row])
+    write_rows(a, [row, undetermined])
     out = tmp_path / "exponents.csv"
     assert main(["table", str(a), "-o", str(out),
                  "--reference", "paper:zeta=0.75,z=1,beta=0.75"]) == 0
     md = out.with_suffix(".md").read_text()
-    assert "| from paper |" in md.splitlines()[0]
+    assert "| from paper |" in md
     # (0.85 - 0.75) / 0.05 = +2.0, (0.8 - 1) / 0.04 = -5.0; beta has no error
     assert "| zeta +2.0 sigma, z -5.0 sigma, beta n/a |" in md
+    assert "| 0.850 +- 0.030 +- 0.040 | 0.800 +- 0.040 +- n/a |" in md
+    assert "| slab | undetermined |" in md and "search bound zeta = 0 |" in md
     assert "| paper | 0.75 | 1 | 0.75 |" in md
     assert "from paper" in out.with_suffix(".tex").read_text()
-    assert [r["group"] for r in read_table(out)] == ["air"]  # the csv keeps its rows
+    assert [r["group"] for r in read_table(out)] == ["air", "slab"]  # the csv keeps its rows
     for bad, msg in (("paper", "expected NAME:zeta=V"), ("paper:q=1", "'q=1' is not one of"),
                      ("paper:zeta=x", "'x' is not a number")):
         assert main(["table", str(a), "-o", str(out), "--reference", bad]) == 2
@@ -164,11 +203,13 @@ def test_windows_gives_a_row_per_fit_window_and_says_which_have_no_fit(spectra_f
                  "--k-window", "0.3", "3.0", "--t-window", "0.03", "0.6",
                  "--n-boot", "0"]) == 0
     ref = read_table(one)[0]
-    for key in ("zeta", "z", "beta"):
+    for key in ("zeta", "z", "beta", "zeta_slope"):
         assert float(rows["fv dk 0.3-3 t 0.03-0.6 s"][key]) == pytest.approx(float(ref[key]),
                                                                              rel=1e-9)
-    assert float(ref["zeta"]) == pytest.approx(0.75, abs=0.08)
-    # a window of less than half a decade has no fit, and the row says why
+    assert float(ref["zeta_slope"]) == pytest.approx(0.75, abs=0.08)
+    # a slope window of less than half a decade below the cut: no slope, and the row says
+    # why; the collapse does not use the window
     bad = rows["fv dk 0.5-1 t 0.02-1 s"]
-    assert bad["zeta"] == "nan"
-    assert "no fit: the zeta window d k in [0.5, 1] spans 0.30 decades" in bad["t_window"]
+    assert bad["zeta_slope"] == "nan" and float(bad["zeta"]) == pytest.approx(0.75, abs=0.08)
+    assert "zeta_slope: no curve has half a decade of the k window below the cut" in \
+        bad["reasons"]

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .scaling import _cut as _cut_dk
+from .binning import high_k_cut as _cut_dk
 from .spectra import AnalysisError
 
 __all__ = ["finger_wavelength", "front_rise", "size_invariance", "invariance_spread"]

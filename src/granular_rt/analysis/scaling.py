@@ -1,33 +1,49 @@
-"""Family-Vicsek exponents of a group of spectra (DESIGN section 7, step 4).
+"""Family-Vicsek exponents of a group of spectra, each with a statistical and a systematic
+error, or undetermined with the reason (docs/analysis.md has the method and its tests).
 
-A group is a list of spectra datasets (``grt spectra`` output: replicate spectra, variance,
-grain diameter d), for example all grain sizes of the air runs. Lengths are measured in d.
+A group is a list of spectra datasets (``grt spectra`` output), for example all grain sizes of
+the air runs; lengths are in units of the grain diameter d, curves are those of
+:mod:`.binning`.
 
-1. Log-binning: every spectrum is averaged in bins of d k (``bins_per_decade``, default 8)
-   over the replicates; the relative error of a bin mean of n exponentially distributed
-   periodogram ordinates is 1/sqrt(n), used as the error of log S.
-2. High-k cut: wavelengths of at least 6 cells and 3 d (PHYSICS_NOTES: grid and grain scales).
-3. Crossover k_c(t) per time: a fit of S = A / (1 + (k/k_c)^a) to the binned spectrum.
-4. zeta from the high-k slope S ~ k^-(1+2 zeta): one slope fitted, with an intercept per
-   spectrum, to all bins with 3 k_c(t) <= k <= the cut (automatic window, overridable).
-5. z from the best collapse of Y = S (dk)^(1+2 zeta) / d against X = dk t^(1/z) over all
-   times (t > 0) and spectra of the group: the collapse quality is the reduced chi^2 of every
-   binned point against every other curve that covers its X, in log-log, with the bins'
-   errors (a pairwise Houdayer-Hartmann statistic: ~1 when the curves agree within their
-   errors); z minimises it. tau then puts the master curve's crossover at X = 1:
-   X = dk (t / tau)^(1/z).
-6. beta from sigma(t) ~ t^beta (one slope, an intercept per spectrum) over the times at which
-   the correlation length 2 pi d (t/tau)^(1/z) lies between 2 cells and L/4 (before
-   saturation); its systematic error includes the spread when the window starts at 8 cells or
-   ends at L/8;
-   reported with zeta / z for comparison.
-7. zeta again, from the height-difference correlation C(l) = <(rho(x+l) - rho(x))^2> =
-   2 sum S(k) (1 - cos k l) dk, fitted ~ l^(2 zeta) for 3 cells <= l <= 1 / (4 k_c(t));
-   nan where no time has three such lags (1 / k_c below 12 cells).
-8. Errors: the standard deviation of all estimates over bootstrap resamples of the
-   replicates (``n_boot``, default 100), combined in quadrature with a systematic part: half
-   the spread of the estimates when the window starts at 2, 3 or 4 k_c (the estimators'
-   bias near the crossover, which the bootstrap cannot see).
+Estimators:
+
+1. zeta and z, jointly: the best collapse of the curves (:mod:`.collapse`: a quality that
+   assumes nothing about the scaling function's shape, minimised over (zeta, z)).
+2. tau: the master curve's crossover put at X = d k (t / tau)^(1/z) = 1 (a fit of
+   Y = C X^s / (1 + (X / X*)^s) with a free low-X slope s, so a peaked master curve is
+   placed at its peak's flank, not at a bound).
+3. beta: sigma(t) ~ t^beta (one slope, an intercept per file) over the times at which the
+   correlation length 2 pi d (t / tau)^(1/z) lies between 8 cells and L/4 (before
+   saturation); all times where z or tau are undetermined.
+4. zeta_slope: S ~ k^-(1+2 zeta) fitted to the unbinned modes by the Whittle likelihood (an
+   amplitude per curve; unbiased for the exponentially distributed periodogram, no binning),
+   in the window from 3 k_c(t) to the cut, or a given d k window.
+5. The local exponent's plateau (:mod:`.local_exponent`): whether the spectra have a power-law
+   range at all, and zeta there.
+6. zeta_hdc: the height-difference correlation C(l) ~ l^(2 zeta), 3 cells <= l <= 1/(4 k_c).
+
+Errors:
+
+- statistical: the standard deviation over ``n_boot`` bootstrap resamples of the replicates of
+  every file (the windows held at those chosen on all the data). A resample draws n - 1 of a
+  file's n replicates (with replacement): for a mean that has the variance of the n-replicate
+  mean, where drawing n underestimates it by a factor (n - 1) / n, a third for three seeds;
+- systematic: paired re-analyses of the same runs, one "choice" at a time: the k range (the cut
+  at 8 cells and 4 d instead of 6 and 3; the slope window's start x/ 2^(1/2)), the time window
+  (its start x 1.5, its end / 1.5, beta's window ending at L/8), and any alternative spectra of
+  the same runs the caller gives (``alternatives``: the band under the front, the analysis
+  cell). Per choice the largest shift from the nominal value; the choices in quadrature.
+
+The consistent region of (zeta, z) at ``LEVEL`` (95 %) is calibrated by the bootstrap: with
+Delta(theta) = Q(theta) - Q_min the quality's excess over its minimum, the region is
+{Delta <= c}, c the 95th percentile of Delta_b(theta_hat) over the resamples b (the excess at
+the full data's best point, each resample's landscape against its own minimum). A reference
+point theta_0 has the p-value P_b[Delta_b(theta_hat) >= Delta(theta_0)]; a resample rejects
+it when Delta_b(theta_0) > c.
+
+An exponent is undetermined (nan, with its reason) when the best collapse lies on the search
+box's bound, when the consistent region reaches that bound (the data do not constrain it),
+or when an estimator has too little data; never a number at a bound.
 """
 
 from __future__ import annotations
@@ -37,143 +53,149 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import xarray as xr
-from numba import njit
 from scipy.optimize import least_squares, minimize_scalar
+from scipy.stats import chi2 as chi2_dist
 
+from . import collapse as col
+from .binning import Curve, binned_group, check_spectra, grid_spacing
+from .local_exponent import Plateau, plateau
 from .spectra import AnalysisError
 
-__all__ = ["ScalingResult", "fit_group", "collapse_quality", "binned_group"]
+__all__ = ["Exponent", "ExponentTest", "ScalingResult", "fit_group", "restrict_times",
+           "LEVEL", "EXPONENTS"]
+
+LEVEL = 0.95  # confidence level of the consistent region and the tests
+EXPONENTS = ("zeta", "z", "beta", "tau", "zeta_slope", "zeta_hdc")
+#: the systematic variants made from the same spectra: (choice, label, settings)
+INTERNAL_VARIANTS = (
+    ("k range", "cut at 8 cells and 4 d", {"cut_scale": 4.0 / 3.0}),
+    ("k range", "slope window starts 2^(1/2) higher", {"slope_lo_factor": 2**0.5}),
+    ("k range", "slope window starts 2^(1/2) lower", {"slope_lo_factor": 2**-0.5}),
+    ("t window", "starts 1.5x later", {"t_lo_factor": 1.5}),
+    ("t window", "ends 1.5x earlier", {"t_hi_factor": 1.0 / 1.5}),
+    ("t window", "beta before xi = L/8", {"beta_xi_hi": 0.125}),
+)
 
 
 @dataclass
-class Curve:
-    """One binned spectrum: a file (grain size) at a time."""
+class Exponent:
+    """A measured exponent: value, statistical and systematic error, or nan and why."""
 
-    file: int
-    time: float
-    d: float
-    dk: np.ndarray  # bin centres in d k
-    power: np.ndarray  # bin means of S [m]
-    rel_err: np.ndarray  # relative errors
-    k_hi: float  # the high-k cut in d k
+    value: float = math.nan
+    stat: float = math.nan
+    sys: float = math.nan
+    status: str = "ok"  # "ok", or the reason the value is nan
+    sys_parts: dict = field(default_factory=dict)  # choice -> largest shift
+    interval: tuple = (math.nan, math.nan)  # zeta, z: the consistent region's projection
+
+    @property
+    def determined(self) -> bool:
+        return self.status == "ok" and math.isfinite(self.value)
+
+    @property
+    def error(self) -> float:
+        """The total error: statistical and systematic in quadrature (nan if neither)."""
+        parts = [e for e in (self.stat, self.sys) if math.isfinite(e)]
+        return math.hypot(*parts) if parts else math.nan
+
+    def text(self, digits: int = 3) -> str:
+        if not self.determined:
+            return f"undetermined ({self.status})"
+        f = f"{{:.{digits}f}}"
+        out = f.format(self.value)
+        for e, kind in ((self.stat, "stat"), (self.sys, "sys")):
+            out += f" +- {f.format(e)} ({kind})" if math.isfinite(e) else f" +- n/a ({kind})"
+        return out
+
+
+@dataclass
+class ExponentTest:
+    """Are the exponents (zeta, z[, beta]) consistent with the group's data?"""
+
+    name: str
+    zeta: float
+    z: float
+    beta: float
+    quality: float  # the collapse quality at (zeta, z)
+    quality_best: float  # ... at the best point
+    p_collapse: float  # bootstrap p-value of the collapse at (zeta, z) (statistical)
+    rejected: float  # fraction of the resamples that reject it at LEVEL
+    chi2: float  # with the total errors (statistical and systematic) of the determined ...
+    dof: int  # ... exponents among zeta, z, beta
+    p_total: float
+    verdict: str  # "consistent", "inconsistent" or "undetermined", with the level
 
 
 @dataclass
 class ScalingResult:
-    zeta: float
-    z: float
-    tau: float
-    beta: float
+    zeta: Exponent
+    z: Exponent
+    beta: Exponent
+    tau: Exponent
+    zeta_slope: Exponent
+    zeta_hdc: Exponent
+    plateau: Plateau
     collapse_quality: float
-    zeta_hdc: float
-    zeta_err: float = math.nan
-    z_err: float = math.nan
-    tau_err: float = math.nan
-    beta_err: float = math.nan
-    zeta_hdc_err: float = math.nan
-    k_window: str = ""
-    t_window: str = ""
-    n_runs: int = 0
-    n_boot: int = 0
-    extras: dict = field(default_factory=dict)
+    coverage: float  # the curves' overlap at the best point (collapse.coverage)
+    k_window: tuple  # the slope fit's d k range
+    k_range: tuple  # the collapse's d k range
+    t_window: tuple  # [s]: the times used
+    beta_window: tuple  # [s]: beta's times
+    n_runs: int
+    n_boot: int
+    landscape: col.Landscape | None = None
+    zoom: col.Landscape | None = None  # a finer landscape around the best point
+    threshold: float = math.nan  # the region's Delta threshold (nan without a bootstrap)
+    tests: dict = field(default_factory=dict)  # name -> ExponentTest
+    variants: list = field(default_factory=list)  # (choice, label, {exponent: value})
+    notes: list = field(default_factory=list)
+    master_level: float = math.nan  # the master curve's plateau level (for the figure)
+
+    def exponent(self, name: str) -> Exponent:
+        return getattr(self, name)
+
+    @property
+    def status(self) -> str:
+        """"ok" when zeta, z and beta are all determined, else "partial" or "failed"."""
+        n = sum(self.exponent(k).determined for k in ("zeta", "z", "beta"))
+        return "ok" if n == 3 else ("partial" if n else "failed")
+
+    def reasons(self) -> str:
+        """Why exponents are undetermined, and the notes ("; "-separated)."""
+        out = [f"{k}: {self.exponent(k).status}" for k in EXPONENTS
+               if not self.exponent(k).determined]
+        if not self.plateau.found:
+            out.append(f"plateau: {self.plateau.reason}")
+        return "; ".join(out + self.notes)
 
 
-# -- binning -------------------------------------------------------------------------------
+# -- the estimators ------------------------------------------------------------------------
 
-def _check(ds: xr.Dataset, name: str) -> None:
-    for var in ("replicate_power", "replicate_variance"):
-        if var not in ds:
-            raise AnalysisError(f"{name}: no variable {var} (a spectra.nc of grt spectra)")
-    for attr in ("grain_diameter", "length"):
-        if attr not in ds.attrs:
-            raise AnalysisError(f"{name}: no attribute {attr}")
-    if not np.all(np.isfinite(ds["replicate_power"].values)):
-        raise AnalysisError(f"{name}: replicate_power is not finite everywhere")
-    t = ds["time"].values
-    if np.any(np.diff(t) <= 0):
-        raise AnalysisError(f"{name}: time is not increasing")
-    if np.sum(t > 0) < 2:
-        raise AnalysisError(f"{name}: {np.sum(t > 0)} time(s) after t = 0; a collapse needs "
-                            ">= 2")
+def _tau(data: col.CollapseData, zeta: float, z: float) -> tuple[float, float]:
+    """(tau [s], master level) from the crossover of the master curve at (zeta, z)."""
+    a = 1.0 + 2.0 * zeta
+    xs, ys = [], []
+    for i in range(data.n_curves):
+        k = data.n[i]
+        xs.append(data.lndk[i, :k] + data.lnt[i] / z)
+        ys.append(data.ly0[i, :k] + a * data.lndk[i, :k])
+    x, y = np.concatenate(xs), np.concatenate(ys)
 
-
-def _spacing(ds: xr.Dataset) -> float:
-    """The profile's grid spacing [m] (N = 2 (n_k - 1) points for an even length N)."""
-    return float(ds.attrs["length"]) / (2 * (ds.sizes["k"] - 1))
-
-
-def _cut(ds: xr.Dataset) -> float:
-    """The high-k cut in d k: wavelengths of at least 6 cells and 3 d."""
-    d = float(ds.attrs["grain_diameter"])
-    return d * min(2 * np.pi / (6 * _spacing(ds)), 2 * np.pi / (3 * d))
-
-
-def _time_bins(t: np.ndarray, max_bins: int) -> list[np.ndarray]:
-    """Indices of the times t > 0, grouped into at most max_bins log-spaced bins."""
-    idx = np.flatnonzero(t > 0)
-    if idx.size <= max_bins:
-        return [np.array([i]) for i in idx]
-    edges = np.geomspace(t[idx[0]], t[idx[-1]] * (1 + 1e-12), max_bins + 1)
-    which = np.clip(np.searchsorted(edges, t[idx], side="right") - 1, 0, max_bins - 1)
-    return [idx[which == b] for b in range(max_bins) if np.any(which == b)]
-
-
-def binned_group(spectra: list[xr.Dataset], replicates: list[np.ndarray] | None = None,
-                 bins_per_decade: int = 8, max_times: int = 16) -> list[Curve]:
-    """Log-binned curves of every file: bins of d k (``bins_per_decade``) and, where a file
-    has more than ``max_times`` times after t = 0, log-spaced bins of neighbouring times
-    (PHYSICS_NOTES pitfall 3); ``replicates``: the replicate indices to use per file."""
-    curves = []
-    lo = min(float(ds.attrs["grain_diameter"]) * float(ds["k"].values[1]) for ds in spectra)
-    hi = max(float(ds.attrs["grain_diameter"]) * float(ds["k"].values[-1]) for ds in spectra)
-    edges = 10 ** (np.arange(math.floor(math.log10(lo) * bins_per_decade),
-                             math.ceil(math.log10(hi) * bins_per_decade) + 1)
-                   / bins_per_decade)
-    for f, ds in enumerate(spectra):
-        d = float(ds.attrs["grain_diameter"])
-        dk = d * ds["k"].values[1:]
-        rp = ds["replicate_power"].values[:, :, 1:].astype(np.float64)
-        if replicates is not None:
-            rp = rp[replicates[f]]
-        n_rep = rp.shape[0]
-        mean = rp.mean(axis=0)
-        which = np.digitize(dk, edges) - 1
-        bins = np.unique(which)
-        counts = np.array([int(np.sum(which == b)) for b in bins])
-        centres = np.sqrt(edges[bins] * edges[bins + 1])
-        # bin means over k (one matrix product for all times)
-        member = (which[None, :] == bins[:, None]).astype(np.float64) / counts[:, None]
-        binned = mean @ member.T  # (time, bin)
-        k_hi = _cut(ds)
-        t = ds["time"].values
-        for group in _time_bins(t, max_times):
-            power = binned[group].mean(axis=0)
-            err = 1.0 / np.sqrt(counts * n_rep * group.size)
-            curves.append(Curve(f, float(np.exp(np.mean(np.log(t[group])))), d, centres,
-                                power, err, k_hi))
-    return curves
-
-
-# -- per-time crossover --------------------------------------------------------------------
-
-def _crossover(c: Curve) -> tuple[float, float]:
-    """(k_c d, a) from S = A / (1 + (dk / k_c)^a) on the bins below the cut."""
-    m = (c.dk <= c.k_hi) & (c.power > 0)
-    x, y, w = np.log(c.dk[m]), np.log(c.power[m]), 1.0 / c.rel_err[m]
-    if x.size < 4:
-        return math.nan, math.nan
-
+    # ln Y = ln C + s x - ln(1 + exp(s (x - x*))): slope s below X*, flat above
     def resid(p):
-        log_a, log_kc, a = p
-        return w * (y - (log_a - np.log1p(np.exp(a * (x - log_kc)))))
+        log_c, x_star, s = p
+        return y - (log_c + s * x - np.logaddexp(0.0, s * (x - x_star)))
 
-    p0 = [y[0], x[x.size // 3], 2.0]
+    x0 = float(np.median(x))
     try:
-        r = least_squares(resid, p0, bounds=([-np.inf, x[0] - 5, 0.2], [np.inf, x[-1] + 5,
-                                                                          8.0]))
+        r = least_squares(resid, [float(np.median(y)) - a * x0, x0, a],
+                          bounds=([-np.inf, x.min() - 3, 0.2], [np.inf, x.max() + 3, 12.0]))
     except ValueError:
         return math.nan, math.nan
-    return float(math.exp(r.x[1])), float(r.x[2])
+    log_c, x_star, s = r.x
+    if not (x.min() < x_star < x.max()) or s <= 0.21 or s >= 11.9:
+        return math.nan, math.nan
+    return float(math.exp(z * x_star)), float(math.exp(log_c + s * x_star))
 
 
 def _within_slope(groups):
@@ -189,108 +211,77 @@ def _within_slope(groups):
     return num / den if den > 0 else math.nan
 
 
-# -- collapse ------------------------------------------------------------------------------
-
-@njit(cache=True)
-def _pairwise_chi2(lx, ly, ls, n):
-    """Mean of (y_i - y_j(x_i))^2 / (s_i^2 + s_j(x_i)^2) over points i and other curves j
-    covering x_i (curves: rows, n points each, x increasing)."""
-    total = 0.0
-    count = 0
-    nc = lx.shape[0]
-    for a in range(nc):
-        for p in range(n[a]):
-            x = lx[a, p]
-            for b in range(nc):
-                if b == a or n[b] < 2:
-                    continue
-                if x < lx[b, 0] or x > lx[b, n[b] - 1]:
-                    continue
-                q = 0
-                while q < n[b] - 2 and lx[b, q + 1] < x:
-                    q += 1
-                t = (x - lx[b, q]) / (lx[b, q + 1] - lx[b, q])
-                yb = ly[b, q] + t * (ly[b, q + 1] - ly[b, q])
-                sb = ls[b, q] + t * (ls[b, q + 1] - ls[b, q])
-                r = ly[a, p] - yb
-                total += r * r / (ls[a, p] ** 2 + sb * sb)
-                count += 1
-    return total / count if count else np.inf
-
-
-def _collapse_arrays(curves, zeta, z):
-    a = 1.0 + 2.0 * zeta
-    nb = max(c.dk.size for c in curves)
-    lx = np.zeros((len(curves), nb))
-    ly = np.zeros((len(curves), nb))
-    ls = np.zeros((len(curves), nb))
-    n = np.zeros(len(curves), dtype=np.int64)
-    for i, c in enumerate(curves):
-        m = (c.dk <= c.k_hi) & (c.power > 0)
-        k = m.sum()
-        lx[i, :k] = np.log(c.dk[m]) + math.log(c.time) / z
-        ly[i, :k] = np.log(c.power[m] / c.d) + a * np.log(c.dk[m])
-        ls[i, :k] = c.rel_err[m]
-        n[i] = k
-    return lx, ly, ls, n
-
-
-def collapse_quality(curves: list[Curve], zeta: float, z: float) -> float:
-    """The pairwise reduced chi^2 of the collapse for the given exponents (1 = perfect)."""
-    return float(_pairwise_chi2(*_collapse_arrays(curves, zeta, z)))
-
-
-def _best_z(curves, zeta, bounds=(0.3, 5.0)):
-    grid = np.exp(np.linspace(math.log(bounds[0]), math.log(bounds[1]), 48))
-    q = [collapse_quality(curves, zeta, z) for z in grid]
-    i = int(np.argmin(q))
-    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-    r = minimize_scalar(lambda lz: collapse_quality(curves, zeta, math.exp(lz)),
-                        bounds=(math.log(lo), math.log(hi)), method="bounded",
-                        options={"xatol": 1e-4})
-    return float(math.exp(r.x)), float(r.fun)
-
-
-def _tau(curves, zeta, z):
-    """tau such that the master curve's crossover lies at X = 1."""
-    lx, ly, ls, n = _collapse_arrays(curves, zeta, z)
-    x = np.concatenate([lx[i, :n[i]] for i in range(len(curves))])
-    y = np.concatenate([ly[i, :n[i]] for i in range(len(curves))])
-    a = 1.0 + 2.0 * zeta
-
-    # Y = C X^a / (1 + X^a / X*^a) in logs: y = log C + a x - log(1 + exp(a (x - x*)))
-    def resid(p):
-        log_c, xs = p
-        return y - (log_c + a * x - np.log1p(np.exp(a * (x - xs))))
-
-    r = least_squares(resid, [np.median(y) - a * np.median(x), np.median(x)])
-    log_c, x_star = r.x  # x_star: log of X* for tau = 1
-    return float(math.exp(z * x_star)), float(math.exp(log_c + a * x_star))
-
-
-# -- beta and the height-difference correlation --------------------------------------------
-
 def _beta(spectra, replicates, z, tau, xi_lo_cells=8.0, xi_hi_fraction=0.25):
-    groups = []
-    used_t = []
+    """(beta, (t_first, t_last) used, reason or "")."""
+    use_xi = math.isfinite(z) and math.isfinite(tau)
+    groups, used = [], []
     for f, ds in enumerate(spectra):
         d = float(ds.attrs["grain_diameter"])
         length = float(ds.attrs["length"])
-        dx = _spacing(ds)
         t = ds["time"].values
         var = ds["replicate_variance"].values
         if replicates is not None:
             var = var[replicates[f]]
         sigma = np.sqrt(var.mean(axis=0))
-        # the correlation length 2 pi / k_c(t), k_c d = (t / tau)^(-1/z)
-        xi = 2 * np.pi * d * (np.clip(t, 1e-300, None) / tau) ** (1.0 / z)
-        m = (t > 0) & (xi >= xi_lo_cells * dx) & (xi <= xi_hi_fraction * length) & (sigma > 0)
-        if m.sum() < 2:
-            m = (t > 0) & (sigma > 0)
-        groups.append((np.log(t[m]), np.log(sigma[m]), np.ones(m.sum())))
-        used_t.extend(t[m].tolist())
-    return _within_slope(groups), (min(used_t), max(used_t)) if used_t else (math.nan,
-                                                                            math.nan)
+        m = (t > 0) & (sigma > 0)
+        if use_xi:
+            xi = 2 * np.pi * d * (np.clip(t, 1e-300, None) / tau) ** (1.0 / z)
+            m &= (xi >= xi_lo_cells * grid_spacing(ds)) & (xi <= xi_hi_fraction * length)
+        if m.sum() >= 2:
+            groups.append((np.log(t[m]), np.log(sigma[m]), np.ones(int(m.sum()))))
+            used.extend(t[m].tolist())
+    if len(used) < 3:
+        return math.nan, (math.nan, math.nan), (
+            "fewer than 3 times with the correlation length between 8 cells and "
+            f"{xi_hi_fraction:g} L (before saturation)")
+    return _within_slope(groups), (min(used), max(used)), ""
+
+
+def _whittle_slope(curves: list[Curve], windows) -> tuple[float, tuple]:
+    """The exponent alpha of S = A_c (dk)^-alpha (an amplitude per curve) maximising the
+    Whittle likelihood of the unbinned modes in each curve's window; (alpha, (lo, hi))."""
+    sets = []
+    lo_used, hi_used = math.inf, 0.0
+    for c, win in zip(curves, windows, strict=True):
+        if win is None:
+            continue
+        lo, hi = win
+        m = (c.mode_dk >= lo) & (c.mode_dk <= hi) & (c.mode_power > 0)
+        if m.sum() < 4:
+            continue
+        sets.append((np.log(c.mode_dk[m]), c.mode_power[m], float(c.n_samples)))
+        lo_used, hi_used = min(lo_used, lo), max(hi_used, hi)
+    if not sets:
+        return math.nan, (math.nan, math.nan)
+
+    def nll(alpha):
+        total = 0.0
+        for lk, p, nu in sets:
+            total += nu * (lk.size * math.log(np.mean(p * np.exp(alpha * lk)))
+                           - alpha * lk.sum())
+        return total
+
+    r = minimize_scalar(nll, bounds=(0.05, 12.0), method="bounded", options={"xatol": 1e-6})
+    alpha = float(r.x)
+    if alpha < 0.06 or alpha > 11.9:
+        return math.nan, (lo_used, hi_used)
+    return alpha, (lo_used, hi_used)
+
+
+def _slope_windows(curves, k_window, z, tau, lo_factor, low_multiple=3.0):
+    """The slope fit's d k window of every curve (None: not used): the given window, else
+    from low_multiple x k_c(t) = (t / tau)^(-1/z) / d to the cut; half a decade at least."""
+    out = []
+    for c in curves:
+        if k_window is not None:
+            lo, hi = k_window[0] * lo_factor, min(k_window[1], c.k_hi)
+        elif math.isfinite(z) and math.isfinite(tau):
+            lo, hi = low_multiple * lo_factor * (c.time / tau) ** (-1.0 / z), c.k_hi
+        else:
+            out.append(None)
+            continue
+        out.append((lo, hi) if hi / lo >= 10**0.5 else None)
+    return out
 
 
 def _zeta_hdc(spectra, replicates, z, tau):
@@ -299,7 +290,7 @@ def _zeta_hdc(spectra, replicates, z, tau):
         d = float(ds.attrs["grain_diameter"])
         length = float(ds.attrs["length"])
         nk = ds.sizes["k"]
-        dx = _spacing(ds)
+        dx = grid_spacing(ds)
         k = ds["k"].values
         dkk = k[1] - k[0]
         rp = ds["replicate_power"].values.astype(np.float64)
@@ -320,62 +311,78 @@ def _zeta_hdc(spectra, replicates, z, tau):
             c = 2.0 * (mean[i][None, :] * (1.0 - np.cos(np.outer(lags[m], k)))).sum(axis=1) \
                 * dkk
             groups.append((np.log(lags[m]), np.log(c), np.ones(m.sum())))
-    slope = _within_slope(groups)
-    return 0.5 * slope
+    if not groups:
+        return math.nan
+    return 0.5 * _within_slope(groups)
 
 
-# -- the whole fit -------------------------------------------------------------------------
-
-def _windows(curves, k_window, low_factor):
-    """The zeta fit window (lo, hi) in d k of every curve (None: not used)."""
+def _narrow(spectra, t_lo_factor=1.0, t_hi_factor=1.0):
+    """The spectra at the times t_first x t_lo_factor <= t <= t_last x t_hi_factor (t > 0)."""
+    if t_lo_factor == 1.0 and t_hi_factor == 1.0:
+        return spectra
+    t_first = min(float(t[t > 0].min()) for t in (ds["time"].values for ds in spectra))
+    t_last = max(float(ds["time"].values.max()) for ds in spectra)
+    lo, hi = t_first * t_lo_factor * (1 - 1e-9), t_last * t_hi_factor * (1 + 1e-9)
     out = []
-    for c in curves:
-        if k_window is not None:
-            lo, hi = k_window
-        else:
-            kc, _ = _crossover(c)
-            if not math.isfinite(kc):
-                out.append(None)
-                continue
-            lo, hi = low_factor * kc, c.k_hi
-        m = (c.dk >= lo) & (c.dk <= hi) & (c.power > 0)
-        out.append((lo, hi) if m.sum() >= 3 and hi / lo >= 10**0.5 else None)
+    for ds in spectra:
+        t = ds["time"].values
+        keep = (t >= lo) & (t <= hi)
+        if (t[keep] > 0).sum() < 2:
+            raise AnalysisError(f"fewer than 2 times in [{lo:.4g}, {hi:.4g}] s")
+        out.append(ds.isel(time=np.flatnonzero(keep)))
     return out
 
 
-def _estimate(spectra, replicates=None, k_window=None, bins_per_decade=8, low_factor=3.0,
-              windows=None):
-    curves = binned_group(spectra, replicates, bins_per_decade)
-    if windows is None:
-        windows = _windows(curves, k_window, low_factor)
-    groups = []
-    lo_used, hi_used = math.inf, 0.0
-    for c, win in zip(curves, windows, strict=True):
-        if win is None:
-            continue
-        lo, hi = win
-        m = (c.dk >= lo) & (c.dk <= hi) & (c.power > 0)
-        lo_used, hi_used = min(lo_used, lo), max(hi_used, hi)
-        groups.append((np.log(c.dk[m]), np.log(c.power[m]), 1.0 / c.rel_err[m] ** 2))
-    if not groups:
-        if k_window is not None:
-            raise AnalysisError(f"the zeta window d k in [{k_window[0]:g}, {k_window[1]:g}] "
-                                f"spans {math.log10(k_window[1] / k_window[0]):.2f} decades "
-                                f"or holds fewer than 3 bins: it needs half a decade")
-        raise AnalysisError("no spectrum of the group has a high-k range of half a decade "
-                            "between 3 k_c and the grid/grain cut: times too early, or give "
-                            "--k-window")
-    zeta = (-_within_slope(groups) - 1.0) / 2.0
-    z, quality = _best_z(curves, zeta)
-    tau, level = _tau(curves, zeta, z)
-    beta, t_win = _beta(spectra, replicates, z, tau)
-    beta_variants = [_beta(spectra, replicates, z, tau, lo, hi)[0]
-                     for lo, hi in ((2.0, 0.25), (8.0, 0.125))]
-    zeta_h = _zeta_hdc(spectra, replicates, z, tau)
-    return {"zeta": zeta, "z": z, "tau": tau, "beta": beta, "collapse_quality": quality,
-            "zeta_hdc": zeta_h, "k_window": (lo_used, hi_used), "t_window": t_win,
-            "master_level": level, "beta_variants": beta_variants, "windows": windows}
+@dataclass
+class _Estimate:
+    zeta: float
+    z: float
+    quality: float
+    zeta_at_bound: bool
+    z_at_bound: bool
+    tau: float
+    beta: float
+    beta_window: tuple
+    beta_reason: str
+    zeta_slope: float
+    k_window: tuple
+    zeta_hdc: float
+    master_level: float
+    data: col.CollapseData
+    curves: list
+    k_range: tuple
 
+    def values(self) -> dict:
+        return {"zeta": self.zeta, "z": self.z, "beta": self.beta, "tau": self.tau,
+                "zeta_slope": self.zeta_slope, "zeta_hdc": self.zeta_hdc}
+
+
+def _estimate(spectra, replicates=None, *, k_window=None, bins_per_decade=8, cut_scale=1.0,
+              slope_lo_factor=1.0, beta_xi_hi=0.25, t_lo_factor=1.0, t_hi_factor=1.0,
+              start=None, grid=None, coarse=False) -> _Estimate:
+    spectra = _narrow(spectra, t_lo_factor, t_hi_factor)
+    curves = binned_group(spectra, replicates, bins_per_decade, cut_scale=cut_scale)
+    data = col.collapse_data(curves)
+    if start is None and grid is None and coarse:
+        grid = col.landscape(data, np.linspace(*col.ZETA_RANGE, 33),
+                             np.geomspace(*col.Z_RANGE, 25))
+    best = col.best_point(data, grid, start)
+    tau, level = _tau(data, best.zeta, best.z)
+    z_ok = not best.z_at_bound
+    z_use = best.z if z_ok else math.nan
+    beta, beta_window, beta_reason = _beta(spectra, replicates, z_use, tau, 8.0, beta_xi_hi)
+    windows = _slope_windows(curves, k_window, z_use, tau, slope_lo_factor)
+    alpha, k_used = _whittle_slope(curves, windows)
+    zeta_hdc = (_zeta_hdc(spectra, replicates, best.z, tau)
+                if z_ok and math.isfinite(tau) else math.nan)
+    lo = min(float(np.min(c.dk[c.below_cut()])) for c in curves)
+    hi = max(c.k_hi for c in curves)
+    return _Estimate(best.zeta, best.z, best.quality, best.zeta_at_bound, best.z_at_bound,
+                     tau, beta, beta_window, beta_reason, (alpha - 1.0) / 2.0, k_used,
+                     zeta_hdc, level, data, curves, (lo, hi))
+
+
+# -- the whole fit -------------------------------------------------------------------------
 
 def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.Dataset]:
     """The spectra at the times t_lo <= t <= t_hi [s] only (t_window None: all), e.g. the
@@ -401,47 +408,236 @@ def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.D
     return out
 
 
+def _region(grid: col.Landscape, q_best: float, threshold: float):
+    """The mask of the consistent region and whether it reaches the box's zeta / z edges."""
+    mask = np.isfinite(grid.q) & (grid.q - q_best <= threshold)
+    return mask, bool(mask[0].any() or mask[-1].any()), bool(mask[:, 0].any()
+                                                             or mask[:, -1].any())
+
+
+def _zoom(est: _Estimate, res: ScalingResult) -> col.Landscape:
+    """A fine landscape around the best point: +-5 bootstrap errors (at least 0.05 in zeta
+    and 5 % in z), inside the search box."""
+    wz = max(5 * res.zeta.stat, 0.05) if math.isfinite(res.zeta.stat) else 0.05
+    wl = max(5 * res.z.stat / est.z, 0.05) if math.isfinite(res.z.stat) else 0.05
+    zetas = np.linspace(max(est.zeta - wz, col.ZETA_RANGE[0]),
+                        min(est.zeta + wz, col.ZETA_RANGE[1]), 41)
+    zs = np.geomspace(max(est.z * math.exp(-wl), col.Z_RANGE[0]),
+                      min(est.z * math.exp(wl), col.Z_RANGE[1]), 41)
+    return col.landscape(est.data, zetas, zs)
+
+
+def _intervals(res: ScalingResult, est: _Estimate, grid: col.Landscape, level: float):
+    """The consistent region's projections on zeta and z; an exponent whose region reaches
+    the search box's bound is not constrained (nan)."""
+    mask, zeta_edge, z_edge = _region(grid, est.quality, res.threshold)
+    zoom = res.zoom = _zoom(est, res)
+    zmask, zoom_zeta_edge, zoom_z_edge = _region(zoom, est.quality, res.threshold)
+    for key, edge, zoom_edge, axis, zaxis in (
+            ("zeta", zeta_edge, zoom_zeta_edge, grid.zeta, zoom.zeta),
+            ("z", z_edge, zoom_z_edge, grid.z, zoom.z)):
+        e = res.exponent(key)
+        sel = mask.any(axis=1) if key == "zeta" else mask.any(axis=0)
+        zsel = zmask.any(axis=1) if key == "zeta" else zmask.any(axis=0)
+        if zsel.any() and not zoom_edge:
+            e.interval = (float(zaxis[zsel].min()), float(zaxis[zsel].max()))
+        elif sel.any():
+            e.interval = (float(axis[sel].min()), float(axis[sel].max()))
+        if edge and e.determined:
+            e.status = (f"not constrained: the {level:.0%} region reaches the search bound "
+                        f"({key} in [{e.interval[0]:.3g}, {e.interval[1]:.3g}])")
+            e.value = math.nan
+
+
+def _p_value(null: np.ndarray, observed: float) -> float:
+    """The bootstrap p-value (1 + #{null >= observed}) / (B + 1)."""
+    return float((1 + np.sum(null >= observed)) / (null.size + 1))
+
+
+def _threshold(null: np.ndarray, level: float) -> float:
+    """The largest Delta whose p-value is at least 1 - level: the region {Delta <= c} is
+    then exactly the set of points the test does not reject."""
+    if null.size == 0:
+        return math.nan
+    need = math.ceil((1 - level) * (null.size + 1) - 1 - 1e-12)  # #{null >= Delta} needed
+    if need <= 0:
+        return math.inf
+    return float(np.sort(null)[::-1][min(need, null.size) - 1])
+
+
 def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed: int = 0,
-              k_window: tuple[float, float] | None = None,
-              bins_per_decade: int = 8) -> ScalingResult:
-    """zeta, z, tau, beta (and zeta from C(l)) of a group, with bootstrap errors."""
+              k_window: tuple[float, float] | None = None, bins_per_decade: int = 8,
+              alternatives: dict | None = None, references: dict | None = None,
+              level: float = LEVEL) -> ScalingResult:
+    """The exponents of a group (module docstring), with their errors.
+
+    ``alternatives``: {choice: [group, ...]}, the same runs analysed otherwise (each group a
+    list of spectra in the order of ``spectra``), e.g. {"band": [band_5d, band_20d]};
+    ``references``: {name: (zeta, z, beta or nan)} to test against the data."""
     names = names or [f"spectra #{i + 1}" for i in range(len(spectra))]
     if not spectra:
         raise AnalysisError("no spectra given")
     for ds, name in zip(spectra, names, strict=True):
-        _check(ds, name)
-    est = _estimate(spectra, None, k_window, bins_per_decade)
-    # the times the collapse used (t > 0), and the sub-window of beta's fit
+        check_spectra(ds, name)
+    est = _estimate(spectra, k_window=k_window, bins_per_decade=bins_per_decade)
+    grid = col.landscape(est.data)
     t_first = min(float(t[t > 0].min()) for t in (ds["time"].values for ds in spectra))
     t_last = max(float(ds["time"].values.max()) for ds in spectra)
-    variants = [est] if k_window is not None else [
-        est] + [_estimate(spectra, None, None, bins_per_decade, f) for f in (2.0, 4.0)]
-    rng = np.random.default_rng(seed)
-    boots = []
     n_rep = [ds.sizes["replicate"] for ds in spectra]
+    plat = plateau(est.curves, est.z if not est.z_at_bound else math.nan, est.tau)
+    res = ScalingResult(
+        zeta=Exponent(est.zeta), z=Exponent(est.z), beta=Exponent(est.beta),
+        tau=Exponent(est.tau), zeta_slope=Exponent(est.zeta_slope),
+        zeta_hdc=Exponent(est.zeta_hdc), plateau=plat, collapse_quality=est.quality,
+        coverage=col.coverage(est.data, est.zeta, est.z), k_window=est.k_window,
+        k_range=est.k_range, t_window=(t_first, t_last), beta_window=est.beta_window,
+        n_runs=int(sum(n_rep)), n_boot=0, landscape=grid, master_level=est.master_level)
+    _point_status(res, est, k_window)
+
+    # statistical: bootstrap over the replicates of every file
+    theta = (est.zeta, est.z)
+    references = dict(references or {})
+    boots, delta_best, delta_ref = [], [], {k: [] for k in references}
+    rng = np.random.default_rng(seed)
     if n_boot and max(n_rep) > 1:
         for _ in range(n_boot):
-            reps = [rng.integers(0, n, n) for n in n_rep]
+            reps = [rng.integers(0, n, max(n - 1, 1)) for n in n_rep]
             try:
-                # the windows chosen on all the data (the bootstrap varies the data only)
-                boots.append(_estimate(spectra, reps, k_window, bins_per_decade,
-                                       windows=est["windows"]))
+                b = _estimate(spectra, reps, k_window=k_window,
+                              bins_per_decade=bins_per_decade, start=theta)
             except AnalysisError:
                 continue
-    res = ScalingResult(zeta=est["zeta"], z=est["z"], tau=est["tau"], beta=est["beta"],
-                        collapse_quality=est["collapse_quality"], zeta_hdc=est["zeta_hdc"],
-                        k_window=f"dk in [{est['k_window'][0]:.3g}, {est['k_window'][1]:.3g}]",
-                        t_window=(f"t in [{t_first:.4g}, {t_last:.4g}] s (beta: "
-                                  f"[{est['t_window'][0]:.4g}, {est['t_window'][1]:.4g}] s)"),
-                        n_runs=int(sum(n_rep)), n_boot=len(boots),
-                        extras={"master_level": est["master_level"]})
-    for key in ("zeta", "z", "tau", "beta", "zeta_hdc"):
-        stat = float(np.std([b[key] for b in boots], ddof=1)) if len(boots) > 1 else 0.0
-        v = [e[key] for e in variants]
-        if key == "beta":
-            v = v + [b for b in est["beta_variants"] if math.isfinite(b)]
-        sys_ = 0.5 * (max(v) - min(v))
-        res.extras[f"{key}_stat_err"] = stat
-        res.extras[f"{key}_sys_err"] = sys_
-        setattr(res, f"{key}_err", math.hypot(stat, sys_) if boots or sys_ else math.nan)
+            boots.append(b.values())
+            delta_best.append(col.quality(b.data, *theta) - b.quality)
+            for name, ref in references.items():
+                delta_ref[name].append(col.quality(b.data, ref[0], ref[1]) - b.quality)
+        res.n_boot = len(boots)
+    elif n_boot:
+        res.notes.append("one replicate: no bootstrap, statistical errors n/a")
+    if len(boots) > 1:
+        for key in EXPONENTS:
+            v = np.array([b[key] for b in boots])
+            v = v[np.isfinite(v)]
+            res.exponent(key).stat = float(np.std(v, ddof=1)) if v.size > 1 else math.nan
+        delta_best = np.array(delta_best)
+        delta_best = delta_best[np.isfinite(delta_best)]
+        res.threshold = _threshold(delta_best, level)
+        if math.isfinite(res.threshold):
+            _intervals(res, est, grid, level)
+        else:
+            res.notes.append(f"{res.n_boot} resamples cannot bound a {level:.0%} region "
+                             f"(at least {math.ceil(1 / (1 - level)) - 1} needed)")
+
+    # systematic: the same runs analysed otherwise, one choice at a time
+    variants = [(choice, label, spectra, kw) for choice, label, kw in INTERNAL_VARIANTS]
+    for choice, groups in (alternatives or {}).items():
+        for i, group in enumerate(groups):
+            if len(group) != len(spectra):
+                raise AnalysisError(f"alternative {choice} #{i + 1}: {len(group)} files for "
+                                    f"a group of {len(spectra)}")
+            variants.append((choice, _label(group, i), group, {}))
+    shifts: dict = {}
+    for choice, label, group, kw in variants:
+        try:
+            v = _estimate(group, k_window=k_window, bins_per_decade=bins_per_decade,
+                          coarse=True, **kw).values()
+        except AnalysisError as exc:
+            res.notes.append(f"variant {choice} ({label}) not fitted: {exc}")
+            continue
+        res.variants.append((choice, label, v))
+        for key in EXPONENTS:
+            nominal = res.exponent(key)
+            if math.isfinite(v[key]) and math.isfinite(nominal.value):
+                s = shifts.setdefault(key, {})
+                s[choice] = max(s.get(choice, 0.0), float(abs(v[key] - nominal.value)))
+    for key in EXPONENTS:
+        e = res.exponent(key)
+        e.sys_parts = shifts.get(key, {})
+        if e.determined:
+            e.sys = math.sqrt(sum(s * s for s in e.sys_parts.values()))
+
+    # the tests of given exponents
+    for name, ref in references.items():
+        res.tests[name] = _test(res, name, ref, est, np.array(delta_best, float),
+                                np.array(delta_ref[name], float), boots, level)
     return res
+
+
+def _label(group, i) -> str:
+    a = group[0].attrs
+    parts = []
+    if "band_height_d" in a:
+        parts.append(f"band {float(a['band_height_d']):g} d")
+    if "cell_d" in a:
+        parts.append(f"cell {float(a['cell_d']):g} d")
+    return ", ".join(parts) or f"#{i + 1}"
+
+
+def _point_status(res: ScalingResult, est: _Estimate, k_window) -> None:
+    """Mark the point estimates that are undetermined, and why."""
+    if est.zeta_at_bound:
+        res.zeta.status = (f"the best collapse lies on the search bound zeta = "
+                           f"{est.zeta:.3g} (box {col.ZETA_RANGE})")
+    if est.z_at_bound:
+        res.z.status = (f"the best collapse lies on the search bound z = {est.z:.3g} (box "
+                        f"{col.Z_RANGE}, or where the curves stop overlapping)")
+    for key in ("zeta", "z"):
+        if not res.exponent(key).determined:
+            res.exponent(key).value = math.nan
+    if not math.isfinite(est.tau):
+        res.tau.status = ("the master curve has no crossover inside the data" if
+                          res.z.determined else "needs z")
+    if not math.isfinite(est.beta):
+        res.beta.status = est.beta_reason or "no fit"
+    elif not res.z.determined or not res.tau.determined:
+        res.notes.append("beta from all times (z or tau undetermined: no saturation window)")
+    if not math.isfinite(est.zeta_slope):
+        if math.isfinite(est.k_window[0]):
+            res.zeta_slope.status = "the slope fit ends at its bound"
+        elif k_window is not None:
+            res.zeta_slope.status = "no curve has half a decade of the k window below the cut"
+        else:
+            res.zeta_slope.status = ("no curve has half a decade between 3 k_c and the cut "
+                                     "(or z, tau undetermined; give a k window)")
+    if not math.isfinite(est.zeta_hdc):
+        res.zeta_hdc.status = ("needs z and tau" if not (res.z.determined and
+                                                         res.tau.determined)
+                               else "no time has 3 lags below 1 / (4 k_c)")
+
+
+def _test(res, name, ref, est, delta_best, delta_ref, boots, level) -> ExponentTest:
+    zeta0, z0 = float(ref[0]), float(ref[1])
+    beta0 = float(ref[2]) if len(ref) > 2 and ref[2] is not None else math.nan
+    q0 = col.quality(est.data, zeta0, z0)
+    p_col = rej = math.nan
+    if delta_best.size:
+        p_col = _p_value(delta_best, q0 - est.quality)
+    if delta_ref.size and math.isfinite(res.threshold):
+        rej = float(np.mean(delta_ref > res.threshold))
+    keys = [k for k, v in (("zeta", zeta0), ("z", z0), ("beta", beta0))
+            if math.isfinite(v) and res.exponent(k).determined]
+    targets = {"zeta": zeta0, "z": z0, "beta": beta0}
+    chi2 = p_tot = math.nan
+    if keys:
+        dev = np.array([res.exponent(k).value - targets[k] for k in keys])
+        cov = np.zeros((len(keys), len(keys)))
+        samples = np.array([[b[k] for k in keys] for b in boots]) if len(boots) > 2 else None
+        if samples is not None and np.isfinite(samples).all():
+            cov += np.atleast_2d(np.cov(samples, rowvar=False))
+        else:
+            cov += np.diag([res.exponent(k).stat ** 2 if math.isfinite(res.exponent(k).stat)
+                            else 0.0 for k in keys])
+        cov += np.diag([res.exponent(k).sys ** 2 if math.isfinite(res.exponent(k).sys)
+                        else 0.0 for k in keys])
+        if np.all(np.diag(cov) > 0):
+            chi2 = float(dev @ np.linalg.solve(cov, dev))
+            p_tot = float(chi2_dist.sf(chi2, len(keys)))
+    if not keys:
+        verdict = "undetermined (zeta, z and beta all undetermined)"
+    elif not math.isfinite(p_tot):
+        verdict = "undetermined (no errors)"
+    else:
+        word = "consistent" if p_tot >= 1 - level else "inconsistent"
+        verdict = f"{word} (p = {p_tot:.2g}; {', '.join(keys)})"
+    return ExponentTest(name, zeta0, z0, beta0, q0, est.quality, p_col, rej, chi2,
+                        len(keys), p_tot, verdict)

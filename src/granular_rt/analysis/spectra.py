@@ -82,21 +82,32 @@ def _segments(ds: xr.Dataset, n: int) -> list[xr.Dataset]:
     return out
 
 
-def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4) -> xr.Dataset:
+def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4,
+                    periodic: bool | None = None) -> xr.Dataset:
     """The replicate-averaged spectra of profile datasets that share d and x, at the times
     they all have. A single replicate is cut into ``segments`` segments along x (each at
     least 64 points; windowed as non-periodic), which then serve as the samples of the
-    bootstrap (and are averaged into the spectrum, at their coarser k spacing)."""
+    bootstrap (and are averaged into the spectrum, at their coarser k spacing).
+    ``periodic``: whether the profiles are periodic in x (no window) or not (the Hann
+    window); None takes the profiles' ``periodic`` attribute. The choice is recorded."""
     if not profiles:
         raise AnalysisError("no profiles given")
     names = names or [f"profiles #{i + 1}" for i in range(len(profiles))]
     for ds, name in zip(profiles, names, strict=True):
         _check_profiles(ds, name)
     samples_are = "replicates"
+    declared = bool(int(profiles[0].attrs.get("periodic", 0)))
+    if periodic is None:
+        periodic, periodic_from = declared, "the profiles' periodic attribute"
+    else:
+        periodic = bool(periodic)
+        periodic_from = ("given" + ("" if periodic == declared else
+                                    f" (the profiles' attribute says {int(declared)})"))
     if len(profiles) == 1 and segments > 1 and profiles[0].sizes["x"] // segments >= 64:
         profiles = _segments(profiles[0], segments)
         names = [f"{names[0]} segment {i + 1}" for i in range(segments)]
         samples_are = f"{segments} segments of the single replicate's profile"
+        periodic, periodic_from = False, "segments of one replicate are not periodic"
     ref, ref_name = profiles[0], names[0]
     d = float(ref.attrs["grain_diameter"])
     for ds, name in zip(profiles[1:], names[1:], strict=True):
@@ -117,7 +128,6 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4) -
         raise AnalysisError(f"the replicates {', '.join(names)} have no time in common")
     profiles = [ds.sel(time=common, method="nearest") for ds in profiles]
     ref = profiles[0]
-    periodic = bool(int(ref.attrs.get("periodic", 0)))
     dx = float(ref.x[1] - ref.x[0])
     samples, variances = [], []
     for ds in profiles:
@@ -144,7 +154,7 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4) -
         coords={"time": ("time", ref.time.values, {"units": "s", "long_name": "time"}),
                 "k": ("k", k, {"units": "rad/m", "long_name": "wavenumber"})},
         attrs={"grain_diameter": d, "n_replicates": n, "samples": samples_are,
-               "periodic": int(periodic),
+               "periodic": int(periodic), "periodic_from": periodic_from,
                "window": "none (periodic)" if periodic else "Hann, mean(w^2) = 1",
                "length": float(ref.sizes["x"] * dx),
                "times_in_all_replicates": int(common.size)})

@@ -1,5 +1,11 @@
 """The exponent table (DESIGN section 5): one row per group, as .csv, .md and .tex side by
-side. Writing a group replaces its row and keeps the others (each file atomically)."""
+side. Writing a group replaces its row and keeps the others (each file atomically).
+
+Every exponent is a value with its statistical and systematic error (columns X, X_stat,
+X_sys), or nan with the reason in ``reasons``; windows are numbers (X_lo, X_hi), never text
+to parse back. A group fitted with a test of given exponents (``grt scaling
+--test-exponents``) carries the test's result and its verdict.
+"""
 
 from __future__ import annotations
 
@@ -12,11 +18,19 @@ from pathlib import Path
 from .scaling import ScalingResult
 
 __all__ = ["COLUMNS", "result_row", "write_table", "write_rows", "read_table", "parse_reference",
-           "reference_shift"]
+           "reference_shift", "sensitivity_rows", "write_sensitivity"]
 
-COLUMNS = ["group", "zeta", "zeta_err", "z", "z_err", "beta", "beta_err", "tau",
-           "collapse_quality", "n_runs", "k_window", "t_window",
-           "zeta_hdc", "zeta_hdc_err", "tau_err", "zeta_over_z", "n_boot"]
+_MEASURED = ("zeta", "z", "beta", "tau", "zeta_slope", "zeta_hdc")
+COLUMNS = (["group", "status"]
+           + [f"{k}{s}" for k in _MEASURED for s in ("", "_stat", "_sys")]
+           + ["zeta_lo", "zeta_hi", "z_lo", "z_hi",
+              "plateau", "plateau_decades", "plateau_x_lo", "plateau_x_hi",
+              "collapse_quality", "coverage", "n_runs", "n_boot",
+              "k_window_lo", "k_window_hi", "k_range_lo", "k_range_hi",
+              "t_window_lo", "t_window_hi", "beta_t_lo", "beta_t_hi",
+              "test_name", "test_zeta", "test_z", "test_beta", "test_quality",
+              "test_p_collapse", "test_rejected", "test_chi2", "test_dof", "test_p_total",
+              "verdict", "reasons"])
 
 
 def _fmt(v) -> str:
@@ -25,13 +39,40 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def _num(row: dict, key: str) -> float:
+    try:
+        return float(row.get(key, "nan") or "nan")
+    except ValueError:
+        return math.nan
+
+
 def result_row(group: str, r: ScalingResult) -> dict:
-    return {"group": group, "zeta": r.zeta, "zeta_err": r.zeta_err, "z": r.z,
-            "z_err": r.z_err, "beta": r.beta, "beta_err": r.beta_err, "tau": r.tau,
-            "collapse_quality": r.collapse_quality, "n_runs": r.n_runs,
-            "k_window": r.k_window, "t_window": r.t_window, "zeta_hdc": r.zeta_hdc,
-            "zeta_hdc_err": r.zeta_hdc_err, "tau_err": r.tau_err,
-            "zeta_over_z": r.zeta / r.z, "n_boot": r.n_boot}
+    """The table row of a group's result."""
+    row = {"group": group, "status": r.status}
+    for key in _MEASURED:
+        e = r.exponent(key)
+        row[key] = e.value if e.determined else math.nan
+        row[f"{key}_stat"] = e.stat if e.determined else math.nan
+        row[f"{key}_sys"] = e.sys if e.determined else math.nan
+    row.update({"zeta_lo": r.zeta.interval[0], "zeta_hi": r.zeta.interval[1],
+                "z_lo": r.z.interval[0], "z_hi": r.z.interval[1],
+                "plateau": r.plateau.value, "plateau_decades": r.plateau.decades,
+                "plateau_x_lo": r.plateau.x_lo, "plateau_x_hi": r.plateau.x_hi,
+                "collapse_quality": r.collapse_quality, "coverage": r.coverage,
+                "n_runs": r.n_runs, "n_boot": r.n_boot,
+                "k_window_lo": r.k_window[0], "k_window_hi": r.k_window[1],
+                "k_range_lo": r.k_range[0], "k_range_hi": r.k_range[1],
+                "t_window_lo": r.t_window[0], "t_window_hi": r.t_window[1],
+                "beta_t_lo": r.beta_window[0], "beta_t_hi": r.beta_window[1],
+                "reasons": r.reasons()})
+    if r.tests:
+        t = next(iter(r.tests.values()))
+        row.update({"test_name": t.name, "test_zeta": t.zeta, "test_z": t.z,
+                    "test_beta": t.beta, "test_quality": t.quality,
+                    "test_p_collapse": t.p_collapse, "test_rejected": t.rejected,
+                    "test_chi2": t.chi2, "test_dof": t.dof, "test_p_total": t.p_total,
+                    "verdict": t.verdict})
+    return row
 
 
 def read_table(path: Path) -> list[dict]:
@@ -48,9 +89,20 @@ def _atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _pm(row, key):
-    v, e = row[key], row.get(f"{key}_err", "nan")
-    return f"{float(v):.3f} +- {float(e):.3f}" if e not in ("nan", "") else f"{float(v):.3f}"
+def _cell(row: dict, key: str, digits: int = 3) -> str:
+    """"v +- stat +- sys" (n/a for a missing error), or "undetermined"."""
+    v = _num(row, key)
+    if not math.isfinite(v):
+        return "undetermined"
+    f = f"{{:.{digits}f}}"
+    errs = [_num(row, f"{key}_{s}") for s in ("stat", "sys")]
+    return f.format(v) + "".join(f" +- {f.format(e)}" if math.isfinite(e) else " +- n/a"
+                                 for e in errs)
+
+
+def _range(row, lo, hi, digits=3) -> str:
+    a, b = _num(row, lo), _num(row, hi)
+    return f"[{a:.{digits}g}, {b:.{digits}g}]" if math.isfinite(a) and math.isfinite(b) else ""
 
 
 def write_table(path: Path, row: dict) -> list[Path]:
@@ -60,15 +112,17 @@ def write_table(path: Path, row: dict) -> list[Path]:
 
 
 def reference_shift(row: dict, reference: dict) -> str:
-    """How far a row's zeta, z and beta lie from reference values, in units of the row's
-    errors ("zeta +1.2 sigma, z -3.0 sigma, beta +0.4 sigma"; "n/a" where an error is missing)."""
+    """How far a row's zeta, z and beta lie from reference values, in units of the row's total
+    errors ("zeta +1.2 sigma, z -3.0 sigma, beta +0.4 sigma"; "n/a" where undetermined)."""
     parts = []
     for key in ("zeta", "z", "beta"):
         if key not in reference:
             continue
-        v = float(row[key])
-        e = float(row.get(f"{key}_err", "nan") or "nan")
-        shift = (v - float(reference[key])) / e if math.isfinite(e) and e > 0 else math.nan
+        v = _num(row, key)
+        errs = [e for e in (_num(row, f"{key}_stat"), _num(row, f"{key}_sys"))
+                if math.isfinite(e)]
+        e = math.hypot(*errs) if errs else math.nan
+        shift = (v - float(reference[key])) / e if math.isfinite(v) and e > 0 else math.nan
         parts.append(f"{key} {shift:+.1f} sigma" if math.isfinite(shift) else f"{key} n/a")
     return ", ".join(parts)
 
@@ -94,11 +148,19 @@ def parse_reference(text: str) -> dict:
     return out
 
 
+def _verdict(row: dict) -> str:
+    v = row.get("verdict", "")
+    p = _num(row, "test_p_collapse")
+    if v and math.isfinite(p):
+        v += f"; collapse p = {p:.2g}"
+    return v
+
+
 def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> list[Path]:
     """Write the table of these rows (one per group) as .csv, .md and .tex. ``reference``
     ({"name": ..., "zeta": ..., "z": ..., "beta": ...}, e.g. the paper's values) adds a row
     with them and, in .md and .tex, a column with each group's shift from them in units of
-    its errors (the .csv keeps its columns)."""
+    its total errors (the .csv keeps its columns)."""
     path = Path(path)
     if path.suffix != ".csv":
         raise ValueError(f"--table {path}: must end in .csv (the .md and .tex go beside it)")
@@ -106,39 +168,48 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
     rows = sorted(({k: _fmt(v) for k, v in r.items()} for r in rows),
                   key=lambda r: r["group"])
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n", extrasaction="ignore")
     w.writeheader()
     for r in rows:
         w.writerow({k: r.get(k, "") for k in COLUMNS})
     _atomic(path, buf.getvalue())
     ref = reference or {}
-    ref_head = f" from {ref['name']} |" if ref else ""
-    md = ["| group | zeta | z | beta | zeta / z | tau [s] | collapse quality | runs | k window "
-          "| t window |" + ref_head,
-          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if ref
-                                                                          else "")]
-    tex = [r"\begin{tabular}{lccccccc" + ("l" if ref else "") + "}", r"\hline",
-           r"group & $\zeta$ & $z$ & $\beta$ & $\zeta/z$ & $\tau$ [s] & quality & runs"
-           + (f" & from {ref['name']}" if ref else "") + r" \\",
-           r"\hline"]
+    tested = any(r.get("verdict") for r in rows)
+    head = ["group", "zeta", "z", "beta", "tau [s]", "plateau of zeta", "quality", "runs",
+            "t window [s]"]
+    if ref:
+        head.append(f"from {ref['name']}")
+    if tested:
+        head.append("test of " + next(r["test_name"] for r in rows if r.get("verdict")))
+    head.append("notes")
+    md = ["Exponents: value +- statistical +- systematic error; undetermined ones with the "
+          "reason in the notes.", "",
+          "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    tex = [r"\begin{tabular}{l" + "c" * (len(head) - 2) + "}", r"\hline",
+           " & ".join(h.replace("zeta", r"$\zeta$").replace("beta", r"$\beta$")
+                      .replace("tau", r"$\tau$") for h in head[:-1]) + r" \\", r"\hline"]
     for r in rows:
-        shift = reference_shift(r, ref) if ref else ""
-        md.append(f"| {r['group']} | {_pm(r, 'zeta')} | {_pm(r, 'z')} | {_pm(r, 'beta')} | "
-                  f"{float(r['zeta_over_z']):.3f} | {float(r['tau']):.4g} | "
-                  f"{float(r['collapse_quality']):.3g} | {r['n_runs']} | {r['k_window']} | "
-                  f"{r['t_window']} |" + (f" {shift} |" if ref else ""))
-        pm = {k: _pm(r, k).replace("+-", r"\pm") for k in ("zeta", "z", "beta")}
-        name = r["group"].replace("_", "\\_")
-        tex.append(f"{name} & ${pm['zeta']}$ & ${pm['z']}$ & "
-                   f"${pm['beta']}$ & {float(r['zeta_over_z']):.3f} & "
-                   f"{float(r['tau']):.3g} & {float(r['collapse_quality']):.3g} & "
-                   f"{r['n_runs']}" + (f" & {shift}" if ref else "") + " \\\\")
+        plateau = (f"{_num(r, 'plateau'):.3f} over {_num(r, 'plateau_decades'):.2g} dec."
+                   if math.isfinite(_num(r, "plateau")) else "none")
+        tau = _num(r, "tau")
+        cells = [r["group"], _cell(r, "zeta"), _cell(r, "z"), _cell(r, "beta"),
+                 f"{tau:.3g}" if math.isfinite(tau) else "undetermined", plateau,
+                 f"{_num(r, 'collapse_quality'):.3g}", r.get("n_runs", ""),
+                 _range(r, "t_window_lo", "t_window_hi")]
+        if ref:
+            cells.append(reference_shift(r, ref))
+        if tested:
+            cells.append(_verdict(r))
+        md.append("| " + " | ".join(cells + [r.get("reasons", "")]) + " |")
+        tex.append(" & ".join(c.replace("_", r"\_").replace("+-", r"$\pm$")
+                              for c in cells) + r" \\")
     if ref:
         vals = {k: (f"{ref[k]:g}" if k in ref else "") for k in ("zeta", "z", "beta")}
-        md.append(f"| {ref['name']} | {vals['zeta']} | {vals['z']} | {vals['beta']} | | | | "
-                  f"| | | |")
-        tex.append(f"{ref['name']} & {vals['zeta']} & {vals['z']} & {vals['beta']} & & & & "
-                   f"& \\\\")
+        blank = [""] * (len(head) - 4)
+        md.append("| " + " | ".join([ref["name"], vals["zeta"], vals["z"], vals["beta"]]
+                                    + blank) + " |")
+        tex.append(" & ".join([ref["name"], vals["zeta"], vals["z"], vals["beta"]]
+                              + blank[:-1]) + r" \\")
     tex += [r"\hline", r"\end{tabular}"]
     _atomic(path.with_suffix(".md"), "\n".join(md) + "\n")
     _atomic(path.with_suffix(".tex"), "\n".join(tex) + "\n")
@@ -154,25 +225,31 @@ SENSITIVITY_COLUMNS = ["group", "change", "zeta", "zeta_err", "d_zeta", "d_zeta_
 
 def sensitivity_rows(rows: list[dict], baseline: str, changes: dict | None = None
                      ) -> list[dict]:
-    """Rows with the shifts d_X = X - X_baseline of zeta, z and beta and their errors
-    sqrt(err^2 + err_baseline^2) (independent runs; for a re-analysis of the baseline's own
-    runs the two are correlated and this error is an upper bound). ``changes`` maps a group
-    to a description of what it changes."""
+    """Rows with the shifts d_X = X - X_baseline of zeta, z and beta. The variants change the
+    model (other runs), analysed alike: the shift's error is the statistical errors in
+    quadrature (the systematic part, the same analysis choices on both, cancels to first
+    order); the rows' own errors are their total errors. ``changes`` maps a group to a
+    description of what it changes."""
     by_group = {r["group"]: r for r in rows}
     if baseline not in by_group:
         raise ValueError(f"--baseline {baseline}: no such group among {sorted(by_group)}")
     base = by_group[baseline]
     changes = changes or {}
     out = []
+
+    def total(r, key):
+        errs = [e for e in (_num(r, f"{key}_stat"), _num(r, f"{key}_sys")) if math.isfinite(e)]
+        return math.hypot(*errs) if errs else math.nan
+
     for r in rows:
         row = {"group": r["group"], "n_runs": r.get("n_runs", ""),
                "change": "(baseline)" if r["group"] == baseline else
                changes.get(r["group"], "")}
         for key in ("zeta", "z", "beta"):
-            v, e = float(r[key]), float(r.get(f"{key}_err", "nan") or "nan")
-            bv, be = float(base[key]), float(base.get(f"{key}_err", "nan") or "nan")
-            row.update({key: v, f"{key}_err": e, f"d_{key}": v - bv,
-                        f"d_{key}_err": math.hypot(e, be)})
+            v, bv = _num(r, key), _num(base, key)
+            row.update({key: v, f"{key}_err": total(r, key), f"d_{key}": v - bv,
+                        f"d_{key}_err": math.hypot(_num(r, f"{key}_stat"),
+                                                   _num(base, f"{key}_stat"))})
         out.append(row)
     # the baseline first, then the variants in the order given
     return sorted(out, key=lambda r: r["group"] != baseline)
@@ -192,10 +269,15 @@ def write_sensitivity(path: Path, rows: list[dict]) -> list[Path]:
     _atomic(path, buf.getvalue())
 
     def pm(r, key):
-        return f"{r[key]:+.3f} +- {r[f'{key}_err']:.3f}" if key.startswith("d_") else \
-            f"{r[key]:.3f} +- {r[f'{key}_err']:.3f}"
+        v, e = r[key], r[f"{key}_err"]
+        if not math.isfinite(v):
+            return "undetermined"
+        sign = "+" if key.startswith("d_") else ""
+        err = f"{e:.3f}" if math.isfinite(e) else "n/a"
+        return f"{v:{sign}.3f} +- {err}"
 
-    md = ["| group | change | zeta | d zeta | z | d z | beta | d beta | runs |",
+    md = ["Total errors on the exponents; statistical errors on the shifts.", "",
+          "| group | change | zeta | d zeta | z | d z | beta | d beta | runs |",
           "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     tex = [r"\begin{tabular}{llcccccc}", r"\hline",
            r"group & change & $\zeta$ & $\Delta\zeta$ & $z$ & $\Delta z$ & $\beta$ & "

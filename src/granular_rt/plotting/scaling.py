@@ -1,9 +1,13 @@
-"""Spectra and the Family-Vicsek master curve of a group (like the paper's spectra and
-Family-Vicsek figures): raw spectra, spectra in units of d, and the collapse with its fitted
-asymptotes; a colour per time, a line style per file (grain size)."""
+"""The Family-Vicsek figure of a group (like the paper's spectra and Family-Vicsek figures),
+six panels: raw spectra; spectra in units of d; the collapse at the best (zeta, z) with its
+asymptotes; the local exponent against the scaled wavenumber, with the plateau if there is
+one; the collapse quality's landscape over (zeta, z) with the consistent region and the
+tested exponents; sigma(t) with the beta fit. A colour per time, a line style per file (grain
+size); the title says which exponents are determined, and why not."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
@@ -13,12 +17,24 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..analysis.scaling import ScalingResult, binned_group  # noqa: E402
+from ..analysis.binning import binned_group  # noqa: E402
+from ..analysis.local_exponent import local_zeta  # noqa: E402
+from ..analysis.scaling import ScalingResult  # noqa: E402
 from .common import save_figure  # noqa: E402
 
 __all__ = ["plot_scaling"]
 
 STYLES = ["-", "--", ":", "-."]
+
+
+def _short(e, name: str) -> str:
+    if not e.determined:
+        return f"{name} undetermined"
+    parts = [f"{name} = {e.value:.3f}"]
+    for err, kind in ((e.stat, "stat"), (e.sys, "sys")):
+        if math.isfinite(err):
+            parts.append(f"+- {err:.3f} ({kind})")
+    return " ".join(parts)
 
 
 def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
@@ -28,79 +44,130 @@ def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
     t_all = np.array(sorted({c.time for c in curves}))
     cmap = plt.get_cmap("viridis")
     colour = {t: cmap(i / max(len(t_all) - 1, 1)) for i, t in enumerate(t_all)}
-    a = 1.0 + 2.0 * result.zeta
-    fig, axes = plt.subplots(1, 4, figsize=(18, 4.4), constrained_layout=True)
+    # the collapse is drawn at the best point even where an exponent is undetermined
+    zeta = result.zeta.value if result.zeta.determined else _best(result)[0]
+    z = result.z.value if result.z.determined else _best(result)[1]
+    tau = result.tau.value if result.tau.determined else 1.0
+    a = 1.0 + 2.0 * zeta
+    fig, ax = plt.subplots(2, 3, figsize=(17, 9.5), constrained_layout=True)
+    ax = ax.ravel()
     for c in curves:
         ls = STYLES[c.file % len(STYLES)]
-        m = (c.dk <= c.k_hi) & (c.power > 0)
-        k = c.dk[m] / c.d
-        axes[0].loglog(k, c.power[m], ls, color=colour[c.time], lw=1)
-        axes[1].loglog(c.dk[m], c.power[m] / c.d, ls, color=colour[c.time], lw=1)
-        x = c.dk[m] * (c.time / result.tau) ** (1.0 / result.z)
-        axes[2].loglog(x, c.power[m] / c.d * c.dk[m] ** a, ls, color=colour[c.time], lw=1)
-        dk, zeta_eff = local_zeta(c.dk[m], c.power[m])
-        axes[3].semilogx(dk, zeta_eff, ls, color=colour[c.time], lw=1)
-    for ax in (axes[0], axes[1], axes[3]):
-        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-    axes[0].set_xlabel("k [rad/m]")
-    axes[0].set_ylabel("S(k, t) [m]")
-    axes[0].set_title("spectra")
-    axes[1].set_xlabel("d k")
-    axes[1].set_ylabel("S / d")
-    axes[1].set_title("in units of d")
-    # asymptotes of the master curve: flat (high X) and X^(1+2 zeta) (low X), meeting at 1
-    xs = np.array([c.dk[0] * (c.time / result.tau) ** (1 / result.z) for c in curves])
-    level = result.extras.get("master_level", 1.0)
-    big = np.array([c.dk[-1] * (c.time / result.tau) ** (1 / result.z) for c in curves])
-    lo, hi = xs[(xs > 0) & np.isfinite(xs)], big[(big > 0) & np.isfinite(big)]
-    if lo.size and hi.size and hi.max() > lo.min():  # over the data only
-        xx = np.geomspace(lo.min(), hi.max(), 100)
-        axes[2].loglog(xx, level * np.minimum(xx**a, 1.0), "k-", lw=2,
-                       alpha=0.5, label=f"asymptotes: X^{a:.2f} and flat")
-        axes[2].legend(fontsize=8)
-    axes[2].set_xlabel("X = d k (t / tau)^(1/z)")
-    axes[2].set_ylabel("S (d k)^(1+2 zeta) / d")
-    axes[2].set_title(f"zeta = {result.zeta:.3f} +- {result.zeta_err:.3f}, z = "
-                      f"{result.z:.3f} +- {result.z_err:.3f}\ntau = {result.tau:.3g} s, "
-                      f"quality {result.collapse_quality:.3g}", fontsize=9)
-    # the local exponent: where it is flat, S is a power law; the fit window shaded
-    axes[3].axhline(result.zeta, color="k", lw=1.5, alpha=0.6,
-                    label=f"fit: zeta = {result.zeta:.2f}")
-    if np.isfinite(result.zeta_err):
-        axes[3].axhspan(result.zeta - result.zeta_err, result.zeta + result.zeta_err,
-                        color="k", alpha=0.1)
-    window = _window(result.k_window)
-    if window is not None:
-        axes[3].axvspan(*window, color="tab:orange", alpha=0.12, label="fit window")
-    axes[3].set_ylim(-0.5, 2.0)
-    axes[3].set_xlabel("d k")
-    axes[3].set_ylabel("local zeta = -(dlnS/dlnk + 1) / 2")
-    axes[3].set_title("local exponent (3 bins)")
-    axes[3].legend(fontsize=8)
+        m = c.below_cut() & np.isfinite(c.log_power)
+        k, p = c.dk[m], c.power[m]
+        col = colour[c.time]
+        ax[0].loglog(k / c.d, p, ls, color=col, lw=1)
+        ax[1].loglog(k, p / c.d, ls, color=col, lw=1)
+        x = k * (c.time / tau) ** (1.0 / z)
+        ax[2].loglog(x, p / c.d * k**a, ls, color=col, lw=1)
+        dk, zl = local_zeta(k, p)
+        xl = dk * (c.time / tau) ** (1.0 / z) if result.plateau.scaled else dk
+        ax[3].semilogx(xl, zl, ls, color=col, lw=0.8, alpha=0.6)
+    for i in (0, 1, 3):
+        ax[i].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax[0].set(xlabel="k [rad/m]", ylabel="S(k, t) [m]", title="spectra")
+    ax[1].set(xlabel="d k", ylabel="S / d", title="in units of d")
+    level = result.master_level
+    xs = np.concatenate([c.dk[c.below_cut()] * (c.time / tau) ** (1 / z) for c in curves])
+    if math.isfinite(level) and xs.size:
+        xx = np.geomspace(xs.min(), xs.max(), 100)
+        ax[2].loglog(xx, level * np.minimum(xx**a, 1.0), "k-", lw=2, alpha=0.4,
+                     label=f"X^{a:.2f} and flat (guides)")
+        ax[2].legend(fontsize=8)
+    ax[2].set(xlabel="X = d k (t / tau)^(1/z)" if result.tau.determined
+              else "X = d k t^(1/z) (tau undetermined)",
+              ylabel="S (d k)^(1+2 zeta) / d")
+    ax[2].set_title(f"collapse at zeta = {zeta:.3f}, z = {z:.3f}, quality "
+                    f"{result.collapse_quality:.3g}", fontsize=9)
+    _local(ax[3], result)
+    _landscape(ax[4], result)
+    _sigma(ax[5], spectra, result, colour)
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(t_all.min(), t_all.max()))
-    fig.colorbar(sm, ax=axes, label="t [s]", shrink=0.85)
-    if group:
-        fig.suptitle(group)
+    fig.colorbar(sm, ax=ax[:3], label="t [s]", shrink=0.8)
+    lines = [", ".join(_short(result.exponent(k), k) for k in ("zeta", "z", "beta"))]
+    for t in result.tests.values():
+        lines.append(f"{t.name} ({t.zeta:g}, {t.z:g}, {t.beta:g}): {t.verdict}")
+    why = [f"{k}: {result.exponent(k).status}" for k in ("zeta", "z", "beta")
+           if not result.exponent(k).determined]
+    if why:
+        lines.append("; ".join(why))
+    fig.suptitle(((group + ": ") if group else "") + "\n".join(lines), fontsize=10)
     return save_figure(fig, output, dpi)
 
 
-def local_zeta(dk: np.ndarray, power: np.ndarray, width: int = 3):
-    """(bin centres, -(slope + 1) / 2) with the log-log slope of S fitted over ``width``
-    neighbouring bins: the exponent zeta of S ~ k^-(1+2 zeta) at each scale."""
-    lk, ls = np.log(dk), np.log(power)
-    half = width // 2
-    centres, out = [], []
-    for i in range(half, lk.size - half):
-        sl = np.polyfit(lk[i - half:i + half + 1], ls[i - half:i + half + 1], 1)[0]
-        centres.append(dk[i])
-        out.append(-(sl + 1.0) / 2.0)
-    return np.array(centres), np.array(out)
+def _best(result: ScalingResult):
+    g = result.landscape
+    i, j = np.unravel_index(int(np.argmin(g.q)), g.q.shape)
+    return float(g.zeta[i]), float(g.z[j])
 
 
-def _window(text: str):
-    """(lo, hi) from a table's 'dk in [lo, hi]' (None if it does not parse)."""
-    try:
-        lo, hi = text.split("[", 1)[1].split("]", 1)[0].split(",")
-        return float(lo), float(hi)
-    except (IndexError, ValueError):
-        return None
+def _local(ax, result: ScalingResult) -> None:
+    p = result.plateau
+    if p.x.size:
+        ax.semilogx(p.x, p.zeta, "k-", lw=2.5, label="mean over curves")
+    if p.found:
+        ax.axvspan(p.x_lo, p.x_hi, color="tab:orange", alpha=0.2,
+                   label=f"plateau {p.value:.3f} ({p.decades:.2g} decade)")
+        ax.axhline(p.value, color="tab:orange", lw=1)
+    else:
+        ax.text(0.02, 0.02, "no plateau", transform=ax.transAxes, fontsize=9)
+    if result.zeta.determined:
+        ax.axhline(result.zeta.value, color="k", ls="--", lw=1,
+                   label=f"collapse zeta {result.zeta.value:.3f}")
+    ax.set_ylim(-0.5, 2.0)
+    ax.set(xlabel="X = d k (t / tau)^(1/z)" if p.scaled else "d k",
+           ylabel="local zeta = -(dlnS/dlnk + 1) / 2", title="local exponent (3 bins)")
+    ax.legend(fontsize=8)
+
+
+def _landscape(ax, result: ScalingResult) -> None:
+    g = result.landscape
+    if g is None:
+        ax.set_axis_off()
+        return
+    q = np.where(np.isfinite(g.q), g.q, np.nan)
+    q_min = np.nanmin(q)
+    ratio = np.log10(q / q_min)
+    mesh = ax.pcolormesh(g.z, g.zeta, np.clip(ratio, 0, 1), cmap="viridis_r", shading="auto",
+                         vmin=0, vmax=1)
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1, 1.5, 2, 3, 5, 7)))
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    near = np.argwhere(np.nan_to_num(ratio, nan=9) <= np.log10(3))  # within 3x the minimum
+    if near.size:
+        i0, j0 = near.min(axis=0)
+        i1, j1 = near.max(axis=0)
+        ax.set_ylim(g.zeta[max(i0 - 2, 0)], g.zeta[min(i1 + 2, g.zeta.size - 1)])
+        ax.set_xlim(g.z[max(j0 - 2, 0)], g.z[min(j1 + 2, g.z.size - 1)])
+    if math.isfinite(result.threshold):
+        for land in (g, result.zoom):  # the zoom resolves a small region
+            if land is not None:
+                ax.contour(land.z, land.zeta, land.q - q_min, levels=[result.threshold],
+                           colors="tab:red", linewidths=1.5)
+        ax.plot([], [], color="tab:red", label="95 % region")
+    ax.figure.colorbar(mesh, ax=ax, label="log10(quality / minimum)", shrink=0.8)
+    bz, bzeta = _best(result)[1], _best(result)[0]
+    if result.zeta.determined and result.z.determined:
+        bz, bzeta = result.z.value, result.zeta.value
+    ax.plot(bz, bzeta, "r+", ms=12, label="best")
+    for t in result.tests.values():
+        ax.plot(t.z, t.zeta, "o", mfc="none", mec="tab:blue", ms=9, label=t.name)
+    ax.set(xlabel="z", ylabel="zeta", title="collapse quality over (zeta, z)")
+    ax.legend(fontsize=8)
+
+
+def _sigma(ax, spectra, result: ScalingResult, colour) -> None:
+    for f, ds in enumerate(spectra):
+        t = ds["time"].values
+        s = np.sqrt(ds["replicate_variance"].values.mean(axis=0))
+        m = (t > 0) & (s > 0)
+        ax.loglog(t[m], s[m], STYLES[f % len(STYLES)], color="k", lw=1,
+                  label=f"d = {float(ds.attrs['grain_diameter']) * 1e6:.0f} um")
+    lo, hi = result.beta_window
+    if math.isfinite(lo) and math.isfinite(hi):
+        ax.axvspan(lo, hi, color="tab:orange", alpha=0.15, label="beta's window")
+    ax.set(xlabel="t [s]", ylabel="sigma(t)",
+           title=_short(result.beta, "beta") if result.beta.determined else
+           f"beta undetermined: {result.beta.status}"[:80])
+    ax.legend(fontsize=8)
