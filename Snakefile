@@ -22,13 +22,19 @@ rule all:
     input:
         expand("{out}/tables/exponents.{ext}", out=OUT, ext=["csv", "md", "tex"]),
         expand("{out}/figures/master_{group}.png", out=OUT, group=GROUPS),
-        expand("{out}/figures/snapshots/{run}.png", out=OUT, run=SIMULATED),
+        # (the figures of the fields themselves need the runs, not their reduced data)
+        expand("{out}/figures/snapshots/{run}.png", out=OUT,
+               run=[] if REDUCED_DATA else SIMULATED),
         expand("{out}/figures/size_invariance_{group}.png", out=OUT, group=SIZE_GROUPS),
-        expand("{out}/figures/sizes_{group}.png", out=OUT, group=SIZE_GROUPS),
+        expand("{out}/figures/sizes_{group}.png", out=OUT,
+               group=[] if REDUCED_DATA else SIZE_GROUPS),
         expand("{out}/tables/sensitivity.{ext}", out=OUT, ext=["csv", "md", "tex"])
         if STUDY_GROUPS else [],
         expand("{out}/tables/windows_{group}.md", out=OUT, group=WINDOW_SCAN_GROUPS),
-        expand("{out}/figures/stages/{name}.png", out=OUT, name=STAGES),
+        expand("{out}/figures/stages/{name}.png", out=OUT,
+               name=[] if REDUCED_DATA else STAGES),
+        # every run's reduced field (kept, to re-analyse without simulating)
+        expand("{out}/reduced/{run}.nc", out=OUT, run=[] if REDUCED_DATA else SIMULATED),
         # (the companion's targets, once its module below has defined them)
         *([lambda wc: list(rules.companion_all.input)] if COMPANION else []),
 

@@ -13,6 +13,7 @@ set:
   domain.pack_height_d: 30    # settled pack height [d]
   run.t_end: 0.06             # [s] simulated after the release
   output.field_interval: 0.003  # [s] between records of fields.nc
+  output.analysis_cell: 0.5     # [d] cells of the fields' solid fraction
 # replicates per parameter point: seeds 0 .. seeds - 1
 seeds: 2
 # grains falling in air (compressible), polystyrene
@@ -28,12 +29,16 @@ liquids:
 # the analysis
 analysis:
   band_d: 10          # band under the detachment front [d]
+  cell_d: 1           # analysis cell [d]: a multiple of output.analysis_cell; null = it
   threshold: 0.5      # front: fraction of the pack's solid fraction
-  k_window: [0.2, 1.0]  # zeta fit window in d k; null = automatic (needs wider cells)
+  # the same runs analysed otherwise, each an entry of every exponent's systematic error
+  systematics: {band_d: [5, 20], cell_d: [0.5]}
+  k_window: [0.2, 1.0]  # the zeta slope's window in d k; null = from 3 k_c to the cut
   t_window: null      # [lo, hi] s: the times the scaling fit uses; null = all
   n_boot: 50          # bootstrap resamples for the errors
   size_times: [0.02, 0.05]  # [s] rows of figures/sizes_air.png (all grain sizes side by side)
-  # reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}  # published values beside ours
+  # published values: tested against every group, set beside ours in tables/exponents.md
+  reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
 # studies: variants of one point, each a row of tables/sensitivity.* (none here; see
 # config/paper.yaml):
 # studies:

@@ -12,13 +12,9 @@ set:
   domain.height_d: 245
   domain.pack_height_d: 125
   output.field_interval: 0.005
-  # the coupling as it was when this sweep began (docs/fluid.md; the defaults are now a
-  # grain-travel bound of 0.05 d and the trend predictor): all its air runs keep a travel
-  # bound of 0.02 d and hold the seepage force between solves, with the force-change bound
-  # of 0.01 of that predictor
-  numerics.coupling_max_travel: 0.02
-  numerics.coupling_predictor: hold
-  numerics.coupling_max_force_change: 0.01
+  # fields at half-diameter cells: the analysis re-bins them to 1 d (analysis.cell_d) and
+  # the systematic error compares both cells on the same runs
+  output.analysis_cell: 0.5
 seeds: 3
 air:
   diameters_um: [80, 140, 210, 570]
@@ -81,8 +77,6 @@ studies:
     carmankozeny: {fluid.permeability_closure: carman_kozeny}
     cell1p5: {numerics.pressure_cell: 1.5}
     cell4: {numerics.pressure_cell: 4}
-    band5: {analysis.band_d: 5}
-    band20: {analysis.band_d: 20}
     stiff: {contact.overlap_target: 0.002}     # k_n from a 0.2 % d overlap (default 0.5 %)
     friction03: {contact.friction: 0.3}
     poly02: {grains.polydispersity: 0.2}
@@ -90,38 +84,31 @@ studies:
     # (docs/reproduction.md); without them (periodic in x), does it stay up?
     long: {run.t_end: 0.25}
     periodic: {domain.periodic_x: true, run.t_end: 0.25}
-    # the fit window (re-analyses of the base's runs): into the finger-scale peak, into the
-    # grain-scale floor, and only the times once the fingers have formed
-    kwin02: {analysis.k_window: [0.2, 1.05]}
-    kwin15: {analysis.k_window: [0.3, 1.5]}
-    tlate: {analysis.t_window: [0.03, 0.1]}
-    # analysis cells of 0.5 d: the cut moves from wavelengths of 6 d to 3 d; does the
-    # k^-3.2 above the finger scale continue, or bend toward the paper's k^-2.5?
-    acell05: {output.analysis_cell: 0.5}
 analysis:
   band_d: 10
+  cell_d: 1            # the profiles' cells: blocks of 2 x 2 of the runs' 0.5 d cells
   threshold: 0.5
-  # the zeta fit window in d k: from above the spectral peak at the finger scale (d k 0.1-0.4
-  # over 0.03-0.1 s) to the cut at wavelengths of 6 analysis cells (d k = 1.05), the one
-  # window of half a decade there is; the automatic one (from 3 k_c) finds none in these
-  # cells (docs/reproduction.md), and the studies kwin02, kwin15 move it
+  # the same runs analysed otherwise, each an entry of every exponent's systematic error
+  # (docs/analysis.md): bands of half and twice the height, the runs' own 0.5 d cells
+  systematics: {band_d: [5, 20], cell_d: [0.5]}
+  # the zeta slope's window in d k: from above the spectral peak at the finger scale (d k
+  # 0.1-0.4 over 0.03-0.1 s) to the cut at wavelengths of 6 analysis cells (d k = 1.05)
   k_window: [0.3, 1.05]
   n_boot: 100
   size_times: [0.05, 0.1]
-  reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}  # beside ours in tables/exponents.md
+  # tested against every group, and set beside ours in tables/exponents.md
+  reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
   # how the exponents move with the fit window (air, and the least viscous liquid): its start
-  # in time (the first fingers detach at ~0.03 s, the front rises from ~0.04 s) and its range
-  # in d k
+  # in time (the first fingers detach at ~0.03 s, the front rises from ~0.04 s); the k
+  # windows move the slope's zeta only
   window_scan:
     groups: [air_fingering, air, liquid_18uPas]
     k_windows: [[0.3, 1.05], [0.2, 1.05], [0.3, 1.5]]
     t_windows: [[0.0, 0.1], [0.02, 0.1], [0.03, 0.1], [0.04, 0.1], [0.05, 0.1]]
-    # windows of their own: the liquids' times without their early stage, and the 0.5 d
-    # analysis cells' range past d k = 1.05 (docs/reproduction.md)
+    # windows of their own: the liquids' times without their early stage
     by_group:
       liquid_73uPas: {t_windows: [[0.0, 0.13], [0.04, 0.13], [0.06, 0.13]]}
       liquid_900uPas: {t_windows: [[0.0, 0.44], [0.2, 0.44], [0.3, 0.44]]}
-      study_acell05: {k_windows: [[0.3, 1.05], [0.6, 2.1]], t_windows: [[0.005, 0.1]]}
 # Runs at chosen times (docs/reproduction.md; figures/stages/NAME.png): the stages of the
 # longer study runs, seed 0, with side walls (the variant long) and periodic in x
 # (periodic), and those of the two more viscous liquids

@@ -14,6 +14,9 @@ set:
   domain.pack_height_d: 125
   domain.periodic_x: true
   output.field_interval: 0.005
+  # fields at half-diameter cells: the analysis re-bins them to 1 d (analysis.cell_d) and
+  # the systematic error compares both cells on the same runs
+  output.analysis_cell: 0.5
 seeds: 3
 air:
   diameters_um: [80, 140, 210, 570]
@@ -29,8 +32,10 @@ liquids:
   diameter_um: 140
 analysis:
   band_d: 10
+  cell_d: 1            # blocks of 2 x 2 of the runs' 0.5 d cells
   threshold: 0.5
-  k_window: [0.3, 1.05]   # the walled sweep's (config/paper.yaml)
+  systematics: {band_d: [5, 20], cell_d: [0.5]}   # (config/paper.yaml)
+  k_window: [0.3, 1.05]   # the zeta slope's window (config/paper.yaml)
   n_boot: 100
   size_times: [0.05, 0.1, 0.15, 0.2]
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
@@ -38,6 +43,13 @@ analysis:
     groups: [air_fingering]
     k_windows: [[0.3, 1.05], [0.3, 1.5]]
     t_windows: [[0.03, 0.1], [0.03, 0.16], [0.03, 0.23], [0.05, 0.23]]
+# a periodic cell 400 d wide (the paper's are 350-400 d) for the 210 um air, three seeds:
+# does the spectrum's low-k part flatten as the cell holds more fingers?
+studies:
+  point: {fluid: air, diameter_um: 210}
+  seeds: 3
+  variants:
+    width400: {domain.width_d: 400}
 resources:
   simulate: {threads: 1, mem_mb: 4000, runtime: 1440}
   scaling: {mem_mb: 4000, runtime: 60}

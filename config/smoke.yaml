@@ -8,6 +8,7 @@ set:
   domain.pack_height_d: 15
   run.t_end: 0.03
   output.field_interval: 0.003
+  output.analysis_cell: 0.5
 seeds: 2
 air:
   diameters_um: [140, 210]
@@ -16,6 +17,8 @@ liquids:
   diameter_um: 140
 analysis:
   band_d: 5
+  cell_d: 1
+  systematics: {band_d: [8], cell_d: [0.5]}
   k_window: [0.2, 1.0]   # too small a cell for the automatic window
   n_boot: 10
   size_times: [0.015, 0.03]

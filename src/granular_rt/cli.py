@@ -8,7 +8,8 @@ Sub-commands so far:
   grt info FILE.nc                                       what a file holds, its provenance
   grt plot snapshots RUN/fields.nc -o FIG.png [--times T ...]   solid-fraction maps
   grt plot sizes RUN1/fields.nc RUN2/fields.nc ... -o FIG.png [--times T ...]   side by side
-  grt profiles RUN/fields.nc -o profiles.nc [--band D] [--threshold S]
+  grt profiles RUN/fields.nc -o profiles.nc [--band D] [--threshold S] [--cell D]
+  grt reduce RUN/fields.nc -o reduced.nc                 the field near the front, compact
   grt profiles-from-images DIR --grain-diameter M --pixel-size M --frame-rate HZ -o P.nc
   grt spectra P1.nc [P2.nc ...] -o spectra.nc [--periodic | --no-periodic]   replicates
   grt scaling S1.nc [S2.nc ...] [--group NAME] --table exponents.csv [--figure FIG.png]
@@ -150,10 +151,23 @@ def cmd_profiles(args) -> int:
     from .analysis.profiles import profiles_from_fields
     from .io import open_input, write_atomic
 
-    fields = open_input(Path(args.fields), "a fields.nc of grt simulate")
+    fields = open_input(Path(args.fields), "a fields.nc of grt simulate or a reduced.nc")
     out = profiles_from_fields(fields, band=args.band, threshold=args.threshold,
-                               name=str(args.fields))
+                               name=str(args.fields), cell=args.cell)
     print(write_atomic(out, Path(args.output)))
+    return 0
+
+
+def cmd_reduce(args) -> int:
+    from .analysis.reduced import encoding, reduce_fields
+    from .io import open_input, write_atomic
+
+    fields = open_input(Path(args.fields), "a fields.nc of grt simulate")
+    out = reduce_fields(fields, below=args.below, above=args.above, name=str(args.fields))
+    path = write_atomic(out, Path(args.output), encoding(out))
+    print(path)
+    print(f"{path}: {path.stat().st_size / 1e6:.2f} MB ({Path(args.fields).stat().st_size / 1e6:.1f}"
+          f" MB of fields)", file=sys.stderr)
     return 0
 
 
@@ -387,10 +401,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n", type=int, default=4, help="number of panels without --times")
     p.set_defaults(func=cmd_plot)
     p = sub.add_parser("profiles", help="density profiles under the detachment front")
-    p.add_argument("fields", help="RUN_DIR/fields.nc")
+    p.add_argument("fields", help="RUN_DIR/fields.nc, or its reduced.nc (grt reduce)")
     p.add_argument("-o", "--output", required=True, help="profiles.nc")
     _band_options(p)
+    p.add_argument("--cell", type=float, metavar="D",
+                   help="analysis cell [d]: a multiple of the field's cell (block means; "
+                        "default: the field's)")
     p.set_defaults(func=cmd_profiles)
+    p = sub.add_parser("reduce", help="the solid fraction near the front, all records, "
+                       "compact: what re-analyses need (docs/analysis.md)")
+    p.add_argument("fields", help="RUN_DIR/fields.nc")
+    p.add_argument("-o", "--output", required=True, help="reduced.nc")
+    p.add_argument("--below", type=float, default=25.0, metavar="D",
+                   help="rows kept under the front [d]")
+    p.add_argument("--above", type=float, default=5.0, metavar="D",
+                   help="rows kept over the front [d]")
+    p.set_defaults(func=cmd_reduce)
     p = sub.add_parser("profiles-from-images", help="profiles from a grey-value image sequence")
     p.add_argument("directory", help="folder of PNG or TIFF images (sorted by name)")
     p.add_argument("--grain-diameter", type=float, required=True, help="d [m]")

@@ -315,12 +315,14 @@ def describe(path: Path) -> str:
     return "\n".join(lines)
 
 
-def write_atomic(ds, path: Path) -> Path:
-    """Write an xarray Dataset to NetCDF under a temporary name, then rename it."""
+def write_atomic(ds, path: Path, encoding: dict | None = None) -> Path:
+    """Write an xarray Dataset to NetCDF under a temporary name, then rename it; ``encoding``
+    overrides the default (zlib 4) per variable."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
-    encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
+    own = encoding or {}
+    encoding = {name: own.get(name, {"zlib": True, "complevel": 4}) for name in ds.data_vars}
     for name in ds.coords:
         encoding[name] = {"_FillValue": None}
     ds.to_netcdf(tmp, format="NETCDF4", encoding=encoding)

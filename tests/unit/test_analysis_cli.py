@@ -150,7 +150,7 @@ def test_table_with_a_baseline_writes_the_shifts(tmp_path, capsys):
     # ... the row's own error total (0.03 and 0.04)
     assert float(got[1]["zeta_err"]) == pytest.approx(0.05)
     assert float(got[0]["d_z"]) == 0.0
-    assert "| study_hs | fluid.porosity_mapping = hele_shaw | 0.700 +- 0.050 | -0.050 +- " \
+    assert "| study_hs | fluid.porosity_mapping = hele_shaw | 0.700 +- 0.05 | -0.050 +- " \
            "0.042 |" in out.with_suffix(".md").read_text()
     assert main(["table", str(a), "-o", str(out), "--baseline", "nope"]) == 2
     assert "--baseline nope: no such group among ['study_base']" in capsys.readouterr().err
@@ -176,7 +176,7 @@ def test_table_with_a_reference_sets_the_published_values_beside_ours(tmp_path, 
     assert "| from paper |" in md
     # (0.85 - 0.75) / 0.05 = +2.0, (0.8 - 1) / 0.04 = -5.0; beta has no error
     assert "| zeta +2.0 sigma, z -5.0 sigma, beta n/a |" in md
-    assert "| 0.850 +- 0.030 +- 0.040 | 0.800 +- 0.040 +- n/a |" in md
+    assert "| 0.850 +- 0.03 +- 0.04 | 0.800 +- 0.04 +- n/a |" in md
     assert "| slab | undetermined |" in md and "search bound zeta = 0 |" in md
     assert "| paper | 0.75 | 1 | 0.75 |" in md
     assert "from paper" in out.with_suffix(".tex").read_text()

@@ -68,7 +68,9 @@ RESOURCES = ("resources:\n  simulate: {threads: 1, mem_mb: 1500, runtime: 30}\n"
              "  scaling: {mem_mb: 1800, runtime: 20}\n")
 # (rule, jobs, memory, time limit) that the cluster must have been asked for: the sweep
 # config's for simulate and scaling, the rules' own defaults for the others
-ASKED = [("simulate", 6, "1500M", "00:30:00"), ("profiles", 6, "1000M", "00:10:00"),
+ASKED = [("simulate", 6, "1500M", "00:30:00"), ("reduce", 6, "2000M", "00:10:00"),
+         ("profiles", 6, "1000M", "00:10:00"), ("profiles_alt", 12, "1000M", "00:10:00"),
+         ("spectra_alt", 6, "1000M", "00:10:00"),
          ("snapshots", 6, "1000M", "00:10:00"), ("spectra", 3, "1000M", "00:10:00"),
          ("scaling", 2, "1800M", "00:20:00"), ("exponents", 1, "500M", "00:05:00"),
          ("fingers", 1, "1000M", "00:10:00"), ("size_snapshots", 1, "2000M", "00:10:00"),

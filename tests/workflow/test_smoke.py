@@ -9,16 +9,46 @@ import pytest
 from .conftest import ROOT, SNAKEMAKE, smk
 
 
-def test_the_table_has_a_row_per_group_with_finite_exponents(smoke):
+def test_the_table_has_a_row_per_group_with_exponents_or_reasons(smoke):
+    """Every exponent of every group is a number with its errors, or nan with the reason;
+    the systematic error holds the alternative analyses (band, cell) of analysis.systematics,
+    and every group is tested against analysis.reference."""
     with open(smoke / "tables" / "exponents.csv") as f:
         rows = list(csv.DictReader(f))
     assert [r["group"] for r in rows] == ["air", "liquid_900uPas"]
     for r in rows:
-        for key in ("zeta", "z", "beta", "tau", "collapse_quality"):
-            assert math.isfinite(float(r[key])), (r["group"], key)
+        for key in ("zeta", "z", "beta"):
+            v = float(r[key])
+            if math.isfinite(v):
+                assert float(r[f"{key}_sys"]) > 0, (r["group"], key)
+            else:
+                assert f"{key}: " in r["reasons"], (r["group"], key, r["reasons"])
+        assert r["test_name"] == "paper" and r["verdict"], r["group"]
     assert rows[0]["n_runs"] == "4"  # two sizes x two seeds
-    for ext in ("md", "tex"):
-        assert (smoke / "tables" / f"exponents.{ext}").stat().st_size > 100
+    log = (smoke / "logs" / "scaling" / "air.log").read_text()
+    assert "systematic parts: k range" in log and "band" in log and "cell" in log, log
+    md = (smoke / "tables" / "exponents.md").read_text()
+    assert "+- 0.000" not in md and "| test of paper |" in md
+    assert (smoke / "tables" / "exponents.tex").stat().st_size > 100
+
+
+def test_the_runs_are_kept_reduced(smoke):
+    """reduced/RUN.nc of every run: the field near the front, all records, a few percent of
+    fields.nc; its profiles are the fields' own to the 8-bit step."""
+    import xarray as xr
+
+    from granular_rt.analysis.profiles import profiles_from_fields
+
+    runs = sorted((smoke / "runs").glob("*/fields.nc"))
+    assert len(runs) == 6
+    for fields in runs[:1]:
+        reduced = smoke / "reduced" / f"{fields.parent.name}.nc"
+        assert reduced.stat().st_size < 0.25 * fields.stat().st_size
+        with xr.open_dataset(fields) as f, xr.open_dataset(reduced) as r:
+            a = profiles_from_fields(f.load(), band=5, cell=1.0)
+            b = profiles_from_fields(r.load(), band=5, cell=1.0)
+            step = float(r.attrs["quantization_step"])
+        assert abs(a.density_profile - b.density_profile).max() <= step
 
 
 def test_the_figures_exist(smoke):
@@ -39,6 +69,27 @@ def test_the_window_scan_has_a_row_per_window(smoke):
             rows[group] = [r["group"] for r in csv.DictReader(f)]
     assert rows == {"air": ["air dk 0.2-1 t 0-0.03 s", "air dk 0.2-1 t 0.01-0.03 s"],
                     "liquid_900uPas": ["liquid_900uPas dk 0.2-1 t 0.01-0.03 s"]}
+
+
+def test_the_analysis_runs_from_reduced_data_without_simulating(smoke, tmp_path):
+    """reduced_data: the runs' reduced fields in a folder (as data/paper holds the paper's)
+    give the same table, with no simulation, and without the figures that need fields."""
+    import shutil
+
+    data = tmp_path / "data"
+    shutil.copytree(smoke / "reduced", data / "again")
+    out = tmp_path / "again"
+    r = smk(f"reduced_data={data}", "-p", out=out)  # (within --config output=...)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "grt simulate" not in r.stdout + r.stderr and not (out / "runs").exists()
+    with open(smoke / "tables" / "exponents.csv") as f, \
+            open(out / "tables" / "exponents.csv") as g:
+        assert list(csv.DictReader(f)) == list(csv.DictReader(g))
+    assert not (out / "figures" / "snapshots").exists()
+    (data / "again" / next(p.name for p in (data / "again").iterdir())).unlink()
+    r = smk(f"reduced_data={data}", "-n", out=tmp_path / "elsewhere" / "again")
+    assert r.returncode != 0 and "reduced_data: 1 run(s) have no reduced field" in \
+        r.stdout + r.stderr
 
 
 def test_a_second_invocation_has_nothing_to_do(smoke):
@@ -62,7 +113,8 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
      "liquids.t_window_by_viscosity: 0.9 mPa s is not among liquids.viscosities_mPa_s [0.018]"),
     ("studies: {point: {fluid: air, diameter_um: 140}, variants: {nb: {analysis.n_boot: 5}}}",
      "studies.variants.nb: analysis.n_boot cannot differ between variants (allowed: "
-     "analysis.band_d, analysis.threshold, analysis.k_window, analysis.t_window)"),
+     "analysis.band_d, analysis.cell_d, analysis.threshold, analysis.k_window, "
+     "analysis.t_window)"),
     ("stages: {late: {run: fluid~air_viscosity~18_diameter~80_seed~0, times: [0.1]}}",
      "stages.late.run: 'fluid~air_viscosity~18_diameter~80_seed~0' is not a run of this sweep"),
     ("stages: {late: {run: fluid~air_viscosity~18_diameter~140_seed~0, times: [0.01, 0.05]}}",
@@ -137,25 +189,25 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     import re
 
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", text, flags=re.M))
-    assert counts["simulate"] == "45"  # 21 of the sweep, 24 of the studies (2 reuse the sweep's)
-    assert counts["scaling"] == "24"  # 6 groups, the study's base and 17 variants
-    # analysis.window_scan: air_fingering, air, liquid_18uPas, and by_group two liquids and
-    # the 0.5 d analysis cells
-    assert counts["windows"] == "6"
+    assert counts["simulate"] == "43"  # 21 of the sweep, 22 of the studies (2 reuse the sweep's)
+    assert counts["reduce"] == "43"
+    assert counts["scaling"] == "18"  # 6 groups, the study's base and 11 variants
+    # every run's profiles and spectra again for the three alternatives of
+    # analysis.systematics (bands of 5 and 20 d, cells of 0.5 d)
+    assert int(counts["profiles_alt"]) == 3 * int(counts["profiles"])
+    assert counts["windows"] == "5"  # air_fingering, air, liquid_18uPas; by_group two liquids
     assert counts["stages"] == "5"  # walled_early, walled_late, periodic, two liquids
-    assert counts["companion_simulate"] == "12"  # the periodic sweep (next test)
+    assert counts["companion_simulate"] == "15"  # the periodic sweep and its 400 d study
     # the companion's jobs write under OUTPUT_periodic; the rest of this test is the sweep's
     lines = [line for line in text.splitlines() if f"{tmp_path}_periodic/" not in line]
     scan = {line.split("--group ")[1].split()[0]: line for line in lines
             if "grt windows" in line}
     assert sorted(scan) == ["air", "air_fingering", "liquid_18uPas", "liquid_73uPas",
-                            "liquid_900uPas", "study_acell05"]
+                            "liquid_900uPas"]
     assert all(scan[g].count("--k-window") == 3 and scan[g].count("--t-window") == 5
                for g in ("air", "air_fingering", "liquid_18uPas"))
     assert "--k-window 0.3 1.05 --k-window 0.2 1.05 --k-window 0.3 1.5 --t-window 0.0 0.44 " \
         "--t-window 0.2 0.44 --t-window 0.3 0.44 " in scan["liquid_900uPas"]
-    assert "--k-window 0.3 1.05 --k-window 0.6 2.1 --t-window 0.005 0.1 " \
-        in scan["study_acell05"]
     stages = [line for line in lines if "grt plot snapshots" in line and "--times" in line]
     assert sorted(line.split("--times ")[1].split(" -o")[0] for line in stages) == [
         "0.03 0.05 0.075 0.1", "0.05 0.1 0.13 0.16 0.19 0.21", "0.05 0.1 0.13 0.16 0.2",
@@ -167,33 +219,39 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert air and all("--set run.t_end=0.12" in line for line in air
                        if "study~periodic" not in line and "study~long" not in line)
     assert liq and all("--set contact.impact_speed=0.1" in line for line in liq)
+    # every run writes 0.5 d cells, and the air runs' coupling is the default (no pins)
+    assert all("--set output.analysis_cell=0.5" in line for line in air + liq)
+    assert not any("coupling" in line for line in air)
     sweep = [line for line in air + liq if "study~" not in line]
     study = [line for line in air if "study~" in line]
     assert len(sweep) == 12 + 3 and all("domain.width_d=200" in line for line in sweep)
-    assert len(study) == 24
+    assert len(study) == 22
     assert all("domain.width_d=100" in line for line in study if "study~width400" not in line)
     assert sum("fluid.porosity_mapping=hele_shaw" in line for line in study) == 2
     assert sum("domain.periodic_x=True" in line and "run.t_end=0.25" in line
                for line in study) == 2
-    # the air groups' fits (the sweep's and the studies') use air.t_window, analysis-only
-    # variants their own window, each liquid its liquids.t_window_by_viscosity, the group of
-    # all liquids none
+    profiles = [line for line in lines if "grt profiles" in line]
+    assert all("--cell " in line and "/reduced/" in line for line in profiles)
+    assert sum("--band 5 " in line for line in profiles) == int(counts["profiles"])
+    # the air groups' fits (the sweep's and the studies') use air.t_window, each liquid its
+    # liquids.t_window_by_viscosity, the group of all liquids none; all test the paper's
+    # exponents and take the alternative analyses' spectra for the systematic error
     fits = {line.split("--group ")[1].split()[0]: line for line in lines
             if "grt scaling" in line}
-    assert len(fits) == 24
+    assert len(fits) == 18
     sizes = {int(p.split("diameter~")[1].split("_")[0].split(".")[0])
              for p in fits["air_fingering"].split("grt scaling ")[1].split(" --group")[0].split()}
     assert sizes == {80, 140, 210}  # air.subgroups
     for group, line in fits.items():
-        t_window = {"study_tlate": "0.03 0.1", "liquid_73uPas": "0.0 0.13",
-                    "liquid_900uPas": "0.0 0.44"}.get(group, "0.0 0.1")
+        t_window = {"liquid_73uPas": "0.0 0.13", "liquid_900uPas": "0.0 0.44"}.get(group,
+                                                                                "0.0 0.1")
         if group == "liquids":
             assert "--t-window" not in line, line[:300]
         else:
             assert f"--t-window {t_window} " in line, line[:300]
-        k_window = {"study_kwin02": "0.2 1.05", "study_kwin15": "0.3 1.5"}.get(group,
-                                                                             "0.3 1.05")
-        assert f"--k-window {k_window} " in line, (group, line[:300])
+        assert "--k-window 0.3 1.05 " in line, (group, line[:300])
+        assert "--test-exponents 0.75 1.0 0.75 --test-name paper" in line
+        assert line.count("--systematic band ") == 2 and line.count("--systematic cell ") == 1
 
 
 def test_the_periodic_air_sweep_builds_its_jobs(tmp_path):
@@ -210,10 +268,13 @@ def test_the_periodic_air_sweep_builds_its_jobs(tmp_path):
 
     alone = commands("config/paper_periodic.yaml", tmp_path / "alone", tmp_path / "alone")
     sims = [s for s in alone if "grt simulate" in s]
-    assert len(sims) == 12 and all("fluid.name=air" in s and "domain.periodic_x=True" in s
+    assert len(sims) == 15 and all("fluid.name=air" in s and "domain.periodic_x=True" in s
                                    and "run.t_end=0.25" in s for s in sims)
+    # the 400 d study: three seeds of 210 um
+    wide = [s for s in sims if "domain.width_d=400" in s]
+    assert len(wide) == 3 and all("grains.diameter_um=210" in s for s in wide)
     fits = [s for s in alone if "grt scaling" in s]
-    assert len(fits) == 2 and all("--t-window 0.03 0.23 " in s for s in fits)
+    assert len(fits) == 4 and all("--t-window 0.03 0.23 " in s for s in fits)
     companion = commands("config/paper.yaml", tmp_path / "paper", tmp_path / "paper_periodic")
     assert companion == sorted(s.replace(f"{tmp_path}/alone/", f"{tmp_path}/paper_periodic/")
                                for s in alone)
@@ -267,20 +328,21 @@ def test_a_study_adds_its_variants_and_the_sensitivity_table(smoke, tmp_path):
     assert list(rows) == ["study_base", "study_w48", "study_hs", "study_band8"]  # config order
     assert rows["study_hs"]["change"] == "fluid.porosity_mapping = hele_shaw"
     for name, row in rows.items():
-        for key in ("zeta", "z", "beta"):
+        for key in ("zeta", "z", "beta"):  # (nan where either is undetermined)
             shift = float(row[key]) - float(rows["study_base"][key])
-            assert math.isclose(float(row[f"d_{key}"]), shift, abs_tol=1e-5), (name, key)
+            assert math.isclose(float(row[f"d_{key}"]), shift, abs_tol=1e-5) or \
+                (math.isnan(shift) and row[f"d_{key}"] == "nan"), (name, key)
     point = "fluid~air_viscosity~18_diameter~140"
     runs = sorted(p.name for p in (out / "runs").glob("study~*"))
     assert runs == [f"study~{v}_{point}_seed~{s}" for v in ("base", "hs") for s in (0, 1)]
     with xr.open_dataset(out / "runs" / runs[2] / "fields.nc") as ds:
         assert ds.attrs["porosity_mapping"] == "hele_shaw"
-        assert ds.sizes["x"] == 40  # the study's width
+        assert ds.sizes["x"] == 80  # the study's width, 40 d, in cells of 0.5 d
     profiles = out / "profiles"
     assert _source(profiles / f"study~band8_{point}_seed~0.nc") == \
-        (f"runs/study~base_{point}_seed~0/fields.nc", 8.0)
+        (f"reduced/study~base_{point}_seed~0.nc", 8.0)
     assert _source(profiles / f"study~w48_{point}_seed~0.nc") == \
-        (f"runs/{point}_seed~0/fields.nc", 5.0)
+        (f"reduced/{point}_seed~0.nc", 5.0)
 
 
 def test_a_companion_sweep_is_made_by_the_same_command(tmp_path):

@@ -1,13 +1,42 @@
+# the solid fraction near the front at every record, compact (what any re-analysis needs)
+rule reduce:
+    input:
+        f"{OUT}/runs/{{run}}/fields.nc",
+    output:
+        f"{OUT}/reduced/{{run}}.nc",
+    log:
+        f"{OUT}/logs/reduce/{{run}}.log",
+    params:
+        # the window reaches past the widest band analysed
+        below=max([25.0] + [float(b) + 5.0 for b in
+                            [AN.get("band_d", 10)] + list(_SYS.get("band_d", []) or [])]),
+    conda:
+        "../envs/granular-rt.yaml"
+    threads: 1
+    resources:
+        mem_mb=res("reduce", "mem_mb", 2000),
+        runtime=res("reduce", "runtime", 10),
+    retries: 1
+    shell:
+        "grt reduce {input} -o {output} --below {params.below} > {log} 2>&1"
+
+
+def _profile_options(run, alt=None):
+    cell = alt_value(alt, run, "cell_d", None)
+    return (f"--band {alt_value(alt, run, 'band_d', 10)} "
+            f"--threshold {alt_value(alt, run, 'threshold', 0.5)}"
+            + (f" --cell {cell}" if cell is not None else ""))
+
+
 rule profiles:
     input:
-        lambda wc: fields_of(wc.run),
+        lambda wc: reduced_of(wc.run),
     output:
         f"{OUT}/profiles/{{run}}.nc",
     log:
         f"{OUT}/logs/profiles/{{run}}.log",
     params:
-        band=lambda wc: analysis_value(wc.run, "band_d", 10),
-        threshold=lambda wc: analysis_value(wc.run, "threshold", 0.5),
+        options=lambda wc: _profile_options(wc.run),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -16,8 +45,28 @@ rule profiles:
         runtime=res("profiles", "runtime", 10),
     retries: 1
     shell:
-        "grt profiles {input} -o {output} --band {params.band} "
-        "--threshold {params.threshold} > {log} 2>&1"
+        "grt profiles {input} -o {output} {params.options} > {log} 2>&1"
+
+
+# the alternative analyses of analysis.systematics (another band, another analysis cell)
+rule profiles_alt:
+    input:
+        lambda wc: reduced_of(wc.run),
+    output:
+        f"{OUT}/profiles/{{alt}}/{{run}}.nc",
+    log:
+        f"{OUT}/logs/profiles/{{alt}}/{{run}}.log",
+    params:
+        options=lambda wc: _profile_options(wc.run, wc.alt),
+    conda:
+        "../envs/granular-rt.yaml"
+    threads: 1
+    resources:
+        mem_mb=res("profiles", "mem_mb", 1000),
+        runtime=res("profiles", "runtime", 10),
+    retries: 1
+    shell:
+        "grt profiles {input} -o {output} {params.options} > {log} 2>&1"
 
 
 rule spectra:
@@ -38,9 +87,29 @@ rule spectra:
         "grt spectra {input} -o {output} > {log} 2>&1"
 
 
+rule spectra_alt:
+    input:
+        lambda wc: expand(f"{OUT}/profiles/{wc.alt}/{{run}}.nc", run=point_runs(wc.point)),
+    output:
+        f"{OUT}/spectra/{{alt}}/{{point}}.nc",
+    log:
+        f"{OUT}/logs/spectra/{{alt}}/{{point}}.log",
+    conda:
+        "../envs/granular-rt.yaml"
+    threads: 1
+    resources:
+        mem_mb=res("spectra", "mem_mb", 1000),
+        runtime=res("spectra", "runtime", 10),
+    retries: 1
+    shell:
+        "grt spectra {input} -o {output} > {log} 2>&1"
+
+
 rule scaling:
     input:
-        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
+        nominal=lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
+        alternatives=lambda wc: [f"{OUT}/spectra/{alt}/{p}.nc" for alt in SYSTEMATICS
+                                 for p in ALL_GROUPS[wc.group]],
     output:
         table=f"{OUT}/scaling/{{group}}.csv",
         figure=report(f"{OUT}/figures/master_{{group}}.png", category="master curves"),
@@ -50,6 +119,8 @@ rule scaling:
         window=lambda wc: group_k_window(wc.group),
         n_boot=AN.get("n_boot", 100),
         t_window=lambda wc: group_t_window(wc.group),
+        systematics=lambda wc: group_systematics(wc.group),
+        test=group_test(),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -58,9 +129,9 @@ rule scaling:
         runtime=res("scaling", "runtime", 30),
     retries: 1
     shell:
-        "grt scaling {input} --group {wildcards.group} --table {output.table} "
+        "grt scaling {input.nominal} --group {wildcards.group} --table {output.table} "
         "--figure {output.figure} --n-boot {params.n_boot} {params.window} {params.t_window} "
-        "> {log} 2>&1"
+        "{params.systematics} {params.test} > {log} 2>&1"
 
 
 # the exponents of a group over several fit windows (analysis.window_scan)

@@ -1,6 +1,8 @@
 # The config is validated against workflow/schemas/config.schema.yaml before any job, and the
 # sweep table (fluid, viscosity, diameter, seed) is built as a Paramspace: integer values
 # (viscosity in uPa s) so that the paths are stable.
+import os
+
 import pandas as pd
 from snakemake.utils import Paramspace, validate
 
@@ -45,7 +47,7 @@ VARIANTS = dict(STUDY.get("variants", {}) or {})
 STUDY_SET = STUDY.get("set", {}) or {}
 if STUDY_SET:
     VARIANTS = {"base": {}, **VARIANTS}
-VARIANT_ANALYSIS_KEYS = ("band_d", "threshold", "k_window", "t_window")
+VARIANT_ANALYSIS_KEYS = ("band_d", "cell_d", "threshold", "k_window", "t_window")
 for _v, _keys in VARIANTS.items():
     for _k in _keys:
         if _k.startswith("analysis.") and _k[9:] not in VARIANT_ANALYSIS_KEYS:
@@ -100,12 +102,44 @@ def fields_of(run):
     return f"{OUT}/runs/{source_run(run)}/fields.nc"
 
 
+# reduced_data: analyse the reduced fields of a folder (DIR/NAME/RUN.nc, NAME the last part
+# of the output folder) instead of simulating; else each run's own, reduced from its fields
+REDUCED_DATA = config.get("reduced_data")
+
+
+def reduced_of(run):
+    if REDUCED_DATA:
+        return f"{REDUCED_DATA.rstrip('/')}/{os.path.basename(OUT.rstrip('/'))}/{source_run(run)}.nc"
+    return f"{OUT}/reduced/{source_run(run)}.nc"
+
+
 def analysis_value(run, key, default):
     """analysis.<key> for a run: its variant's, else the sweep's."""
     variant, _ = study_of(run)
     if variant is not None and f"analysis.{key}" in VARIANTS[variant]:
         return VARIANTS[variant][f"analysis.{key}"]
     return AN.get(key, default)
+
+
+def _tag(value):
+    """A number as part of a name: 0.5 -> 0p5."""
+    return f"{float(value):g}".replace(".", "p").replace("-", "m")
+
+
+# analysis.systematics: the same runs analysed otherwise (profiles/ALT/, spectra/ALT/), each
+# an entry of every group's systematic error: ALT -> (choice, analysis overrides)
+_SYS = AN.get("systematics") or {}
+SYSTEMATICS = {}
+for _key, _choice in (("band_d", "band"), ("cell_d", "cell")):
+    for _v in _SYS.get(_key, []) or []:
+        SYSTEMATICS[f"{_choice}{_tag(_v)}"] = (_choice, {_key: _v})
+
+
+def alt_value(alt, run, key, default):
+    """analysis.<key> of a run's alternative analysis ALT (nominal for alt None)."""
+    if alt is not None and key in SYSTEMATICS[alt][1]:
+        return SYSTEMATICS[alt][1][key]
+    return analysis_value(run, key, default)
 
 
 def point_runs(point):
@@ -173,6 +207,7 @@ def scan_windows(group):
 
 
 wildcard_constraints:
+    alt=r"(band|cell)[0-9p]+",
     run=r"(study~[A-Za-z0-9]+_)?fluid~[a-z]+_viscosity~\d+_diameter~\d+_seed~\d+",
     point=r"(study~[A-Za-z0-9]+_)?fluid~[a-z]+_viscosity~\d+_diameter~\d+",
     group=r"[A-Za-z0-9_]+",
@@ -257,6 +292,24 @@ def group_t_window(group):
     return ("--t-window " + " ".join(str(v) for v in window)) if window else ""
 
 
+def group_systematics(group):
+    """--systematic options of a group's fit: one per alternative analysis, its spectra."""
+    return " ".join(
+        f"--systematic {SYSTEMATICS[alt][0]} "
+        + " ".join(f"{OUT}/spectra/{alt}/{p}.nc" for p in ALL_GROUPS[group])
+        for alt in SYSTEMATICS)
+
+
+def group_test():
+    """--test-exponents of every group's fit: analysis.reference's zeta and z (and beta)."""
+    ref = AN.get("reference") or {}
+    if "zeta" not in ref or "z" not in ref:
+        return ""
+    values = [ref["zeta"], ref["z"]] + ([ref["beta"]] if "beta" in ref else [])
+    return (f"--test-exponents {' '.join(str(v) for v in values)} "
+            f"--test-name {ref['name']}")
+
+
 def group_k_window(group):
     """--k-window of a group's scaling fit: its variant's analysis.k_window, else the sweep's
     (none: automatic)."""
@@ -310,3 +363,14 @@ if COMPANION:
         update_config(COMPANION_CONFIG, yaml.safe_load(_f))
     update_config(COMPANION_CONFIG, _companion)
     COMPANION_CONFIG["output"] = f"{OUT.rstrip('/')}_{COMPANION['name']}"
+    if REDUCED_DATA:
+        COMPANION_CONFIG["reduced_data"] = REDUCED_DATA
+
+# analysing reduced data: every run's file must be there (a missing one would otherwise ask
+# for the simulation)
+if REDUCED_DATA:
+    _missing = sorted({reduced_of(r) for r in RUNS if not os.path.exists(reduced_of(r))})
+    if _missing:
+        raise ValueError(f"reduced_data: {len(_missing)} run(s) have no reduced field, e.g. "
+                         f"{_missing[0]} (make them with the sweep itself, or drop "
+                         f"reduced_data)")

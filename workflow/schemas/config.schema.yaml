@@ -10,6 +10,13 @@ properties:
   output:
     type: string
     description: folder of all results
+  reduced_data:
+    description: a folder of reduced fields (grt reduce) to analyse instead of simulating,
+      DIR/NAME/RUN.nc with NAME the last part of output (data/paper for config/paper.yaml);
+      null = simulate and reduce the runs
+    oneOf:
+      - {type: "null"}
+      - {type: string}
   set:
     type: object
     description: section.key -> value overrides applied to every run
@@ -82,6 +89,26 @@ properties:
     additionalProperties: false
     properties:
       band_d: {type: number, exclusiveMinimum: 0, default: 10}
+      cell_d:
+        description: analysis cell [d], a multiple of the runs' output.analysis_cell (block
+          means); null = the runs' own
+        oneOf:
+          - {type: "null"}
+          - {type: number, exclusiveMinimum: 0}
+      systematics:
+        type: object
+        additionalProperties: false
+        description: the same runs analysed otherwise, each an entry of every group's
+          systematic error (beside the fit's own k-range and time-window variants)
+        properties:
+          band_d:
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            description: other band heights under the front [d]
+          cell_d:
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            description: other analysis cells [d] (multiples of output.analysis_cell)
       threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5}
       k_window:
         description: zeta fit window in d k ([lo, hi]; null = automatic)
@@ -131,8 +158,9 @@ properties:
         type: object
         additionalProperties: false
         required: [name]
-        description: published exponents to set beside ours in tables/exponents.md (a row
-          of them, and each group's shift from them in units of its errors)
+        description: published exponents to test against every group (the collapse test
+          and a verdict with the total errors) and to set beside ours in
+          tables/exponents.md (a row of them, and each group's shift from them)
         properties:
           name: {type: string, pattern: "^[^:,]+$"}
           zeta: {type: number}
@@ -202,11 +230,11 @@ properties:
       variants:
         type: object
         description: NAME (letters and digits) -> section.key -> value overrides; keys
-          analysis.band_d, analysis.threshold (profiles), analysis.k_window and
-          analysis.t_window (the scaling fit) change the analysis only
+          analysis.band_d, analysis.cell_d, analysis.threshold (profiles),
+          analysis.k_window and analysis.t_window (the scaling fit) change the analysis only
         propertyNames: {pattern: "^[A-Za-z0-9]+$", not: {const: base}}
         additionalProperties:
           type: object
           minProperties: 1
           propertyNames:
-            pattern: "^(analysis\\.(band_d|threshold|k_window|t_window)|[a-z_]+\\.[a-z_0-9]+)$"
+            pattern: "^(analysis\\.(band_d|cell_d|threshold|k_window|t_window)|[a-z_]+\\.[a-z_0-9]+)$"

@@ -200,6 +200,8 @@ def best_point(data: CollapseData, grid: Landscape | None = None,
     q = quality(data, zeta, z)
     zeta_edge = min(zeta - ZETA_RANGE[0], ZETA_RANGE[1] - zeta) < 0.01
     z_edge = min(math.log(z / Z_RANGE[0]), math.log(Z_RANGE[1] / z)) < 0.01
-    # the edge of the admissible region: a slightly smaller z loses the overlap
-    z_edge = z_edge or not math.isfinite(quality(data, zeta, z * 0.98))
+    # the edge of the admissible region: within 10 % of a z at which the curves stop
+    # overlapping, the minimum is the overlap's limit, not the data's
+    z_edge = z_edge or not (math.isfinite(quality(data, zeta, z * 0.9))
+                            and math.isfinite(quality(data, zeta, z / 0.9)))
     return BestPoint(zeta, z, q, zeta_edge, z_edge)

@@ -1,45 +1,62 @@
 """Density profiles under the front (DESIGN section 7, step 2): rho(x, t) is the mean of the
 solid fraction over a band of height ``band`` (default 10 d) just below the detachment front.
 Times at which the band does not fit above the floor, or with no front, are dropped (and
-listed in the attributes)."""
+listed in the attributes).
+
+The field is a run's fields.nc or its reduced field (:mod:`.reduced`), on its own cells or,
+with ``cell`` (in d), on cells that are an integer multiple of them (block means): the
+analysis cell is then a choice of the analysis, to re-make without simulating again.
+"""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import xarray as xr
 
 from .front import DEFAULT_THRESHOLD, front_height, pack_solid_fraction
+from .reduced import SolidFraction
 from .spectra import AnalysisError
 
-__all__ = ["DEFAULT_BAND", "profiles_from_fields"]
+__all__ = ["DEFAULT_BAND", "profiles_from_fields", "cell_factor"]
 
 DEFAULT_BAND = 10.0  # [d]
 
 
+def cell_factor(fields: xr.Dataset, cell: float | None, name: str = "fields") -> int:
+    """The block size that turns the field's cells into cells of ``cell`` d (None: 1)."""
+    if cell is None:
+        return 1
+    if cell <= 0:
+        raise AnalysisError(f"--cell {cell:g}: must be > 0 (grain diameters)")
+    d = float(fields.attrs["grain_diameter"])
+    native = float(fields["x"].values[1] - fields["x"].values[0]) / d
+    m = cell / native
+    if abs(m - round(m)) > 1e-6 * m or round(m) < 1:
+        raise AnalysisError(f"{name}: an analysis cell of {cell:g} d is not a multiple of the "
+                            f"field's {native:g} d")
+    return int(round(m))
+
+
 def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
-                         threshold: float = DEFAULT_THRESHOLD, name: str = "fields") \
-        -> xr.Dataset:
-    """profiles.nc from a fields.nc dataset (solid_fraction(time, y, x), grain_diameter)."""
-    if "solid_fraction" not in fields:
-        raise AnalysisError(f"{name}: no variable solid_fraction(time, y, x)")
+                         threshold: float = DEFAULT_THRESHOLD, name: str = "fields",
+                         cell: float | None = None) -> xr.Dataset:
+    """profiles.nc from a fields.nc or reduced dataset (module docstring)."""
     if "grain_diameter" not in fields.attrs:
         raise AnalysisError(f"{name}: no attribute grain_diameter [m]")
-    sf = fields["solid_fraction"].transpose("time", "y", "x")
-    if sf.sizes["time"] < 2:
-        raise AnalysisError(f"{name}: {sf.sizes['time']} time(s); a profile series needs >= 2")
-    t = fields["time"].values
-    if np.any(np.diff(t) <= 0):
-        raise AnalysisError(f"{name}: time is not increasing")
     if not 0.0 < threshold < 1.0:
         raise AnalysisError(f"--threshold {threshold:g}: must be > 0 and < 1")
     if band <= 0:
         raise AnalysisError(f"--band {band:g}: must be > 0 (grain diameters)")
-    d = float(fields.attrs["grain_diameter"])
-    y = fields["y"].values
-    values = sf.values.astype(np.float64)
-    mean = values.mean(axis=2)
-    s_pack = pack_solid_fraction(mean[0])
-    front = front_height(y, mean, s_pack, threshold)
+    if "solid_fraction" in fields or "solid_fraction_near_front" in fields:
+        factor = cell_factor(fields, cell, name)
+    else:
+        factor = 1  # SolidFraction says what is missing
+    src = SolidFraction(fields, factor, name)
+    d, y, t = src.d, src.y, src.times
+    s_pack = pack_solid_fraction(src.mean[0])
+    front = front_height(y, src.mean, s_pack, threshold)
     height = band * d
     keep, rows_used, profiles = [], [], []
     for i, yf in enumerate(front):
@@ -50,7 +67,7 @@ def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
             continue
         keep.append(i)
         rows_used.append(int(rows.sum()))
-        profiles.append(values[i][rows].mean(axis=0))
+        profiles.append(src.rows(i, rows).mean(axis=0))
     if len(keep) < 2:
         raise AnalysisError(f"{name}: the front (threshold {threshold:g} of the pack's solid "
                             f"fraction {s_pack:.3f}) with a band of {band:g} d is found at "
@@ -65,13 +82,15 @@ def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
          "band_rows": (("time",), np.array(rows_used),
                        {"units": "1", "long_name": "grid rows averaged in the band"})},
         coords={"time": ("time", t[keep], {"units": "s", "long_name": "time since release"}),
-                "x": ("x", fields["x"].values, {"units": "m",
-                                                "long_name": "horizontal position"})},
-        attrs={"grain_diameter": d, "periodic": int(fields.attrs.get("periodic_x", 0)),
+                "x": ("x", src.x, {"units": "m", "long_name": "horizontal position"})},
+        attrs={"grain_diameter": d, "periodic": int(src.periodic),
                "front_threshold": threshold, "pack_solid_fraction": s_pack,
-               "band_height_d": band, "source": name,
+               "band_height_d": band, "cell_d": src.cell / d, "source": name,
                "dropped_times": ", ".join(f"{t[i]:.6g}" for i in dropped) or "none"})
-    for key in ("fluid", "viscosity", "seed", "config_json", "granular_rt_version"):
+    if not math.isclose(src.cell, float(fields["x"].values[1] - fields["x"].values[0])):
+        out.attrs["cells"] = f"blocks of {factor} x {factor} cells of the field"
+    for key in ("fluid", "viscosity", "seed", "config_json", "granular_rt_version",
+                "complete"):
         if key in fields.attrs:
             out.attrs[key] = fields.attrs[key]
     return out

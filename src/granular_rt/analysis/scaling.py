@@ -62,7 +62,7 @@ from .local_exponent import Plateau, plateau
 from .spectra import AnalysisError
 
 __all__ = ["Exponent", "ExponentTest", "ScalingResult", "fit_group", "restrict_times",
-           "LEVEL", "EXPONENTS"]
+           "error_text", "LEVEL", "EXPONENTS"]
 
 LEVEL = 0.95  # confidence level of the consistent region and the tests
 EXPONENTS = ("zeta", "z", "beta", "tau", "zeta_slope", "zeta_hdc")
@@ -98,14 +98,17 @@ class Exponent:
         parts = [e for e in (self.stat, self.sys) if math.isfinite(e)]
         return math.hypot(*parts) if parts else math.nan
 
-    def text(self, digits: int = 3) -> str:
+    def text(self) -> str:
         if not self.determined:
             return f"undetermined ({self.status})"
-        f = f"{{:.{digits}f}}"
-        out = f.format(self.value)
-        for e, kind in ((self.stat, "stat"), (self.sys, "sys")):
-            out += f" +- {f.format(e)} ({kind})" if math.isfinite(e) else f" +- n/a ({kind})"
-        return out
+        return (f"{self.value:.4g} +- {error_text(self.stat)} (stat) +- "
+                f"{error_text(self.sys)} (sys)")
+
+
+def error_text(e: float) -> str:
+    """An error to two significant digits; n/a where unknown (nan) or not measured (0: all
+    resamples or variants gave the same value)."""
+    return f"{e:.2g}" if math.isfinite(e) and e > 0 else "n/a"
 
 
 @dataclass

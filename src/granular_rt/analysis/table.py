@@ -15,7 +15,7 @@ import math
 import os
 from pathlib import Path
 
-from .scaling import ScalingResult
+from .scaling import ScalingResult, error_text
 
 __all__ = ["COLUMNS", "result_row", "write_table", "write_rows", "read_table", "parse_reference",
            "reference_shift", "sensitivity_rows", "write_sensitivity"]
@@ -89,15 +89,13 @@ def _atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _cell(row: dict, key: str, digits: int = 3) -> str:
-    """"v +- stat +- sys" (n/a for a missing error), or "undetermined"."""
+def _cell(row: dict, key: str) -> str:
+    """"v +- stat +- sys" (errors to two digits, n/a where unknown), or "undetermined"."""
     v = _num(row, key)
     if not math.isfinite(v):
         return "undetermined"
-    f = f"{{:.{digits}f}}"
-    errs = [_num(row, f"{key}_{s}") for s in ("stat", "sys")]
-    return f.format(v) + "".join(f" +- {f.format(e)}" if math.isfinite(e) else " +- n/a"
-                                 for e in errs)
+    return f"{v:.3f}" + "".join(f" +- {error_text(_num(row, f'{key}_{s}'))}"
+                                for s in ("stat", "sys"))
 
 
 def _range(row, lo, hi, digits=3) -> str:
@@ -273,8 +271,7 @@ def write_sensitivity(path: Path, rows: list[dict]) -> list[Path]:
         if not math.isfinite(v):
             return "undetermined"
         sign = "+" if key.startswith("d_") else ""
-        err = f"{e:.3f}" if math.isfinite(e) else "n/a"
-        return f"{v:{sign}.3f} +- {err}"
+        return f"{v:{sign}.3f} +- {error_text(e)}"
 
     md = ["Total errors on the exponents; statistical errors on the shifts.", "",
           "| group | change | zeta | d zeta | z | d z | beta | d beta | runs |",

@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 
 from ..analysis.binning import binned_group  # noqa: E402
 from ..analysis.local_exponent import local_zeta  # noqa: E402
-from ..analysis.scaling import ScalingResult  # noqa: E402
+from ..analysis.scaling import ScalingResult, error_text  # noqa: E402
 from .common import save_figure  # noqa: E402
 
 __all__ = ["plot_scaling"]
@@ -30,11 +30,8 @@ STYLES = ["-", "--", ":", "-."]
 def _short(e, name: str) -> str:
     if not e.determined:
         return f"{name} undetermined"
-    parts = [f"{name} = {e.value:.3f}"]
-    for err, kind in ((e.stat, "stat"), (e.sys, "sys")):
-        if math.isfinite(err):
-            parts.append(f"+- {err:.3f} ({kind})")
-    return " ".join(parts)
+    return (f"{name} = {e.value:.3f} +- {error_text(e.stat)} (stat) +- {error_text(e.sys)} "
+            f"(sys)")
 
 
 def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
