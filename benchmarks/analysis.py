@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -75,16 +75,18 @@ def main(argv=None) -> dict:
     total = t_prof + t_spec + t_scal
     print(f"{len(sizes) * args.runs_per_size} runs x {args.times} times x {args.width} "
           f"points: profiles {t_prof:.1f} s, spectra {t_spec:.1f} s, scaling {t_scal:.1f} s "
-          f"({args.n_boot} bootstrap resamples), total {total:.1f} s; zeta = {res.zeta:.3f} "
-          f"+- {res.zeta_err:.3f}, z = {res.z:.3f} +- {res.z_err:.3f}, beta = "
-          f"{res.beta:.3f} +- {res.beta_err:.3f}", file=sys.stderr)
+          f"({args.n_boot} bootstrap resamples), total {total:.1f} s; "
+          + "; ".join(f"{k} = {res.exponent(k).text()}" for k in ("zeta", "z", "beta")),
+          file=sys.stderr)
+    sys.path.insert(0, str(Path(__file__).parent))
+    from machine import machine_info
+
     out = {"runs": len(sizes) * args.runs_per_size, "times": args.times,
            "points": args.width, "profiles_seconds": round(t_prof, 2),
            "spectra_seconds": round(t_spec, 2), "scaling_seconds": round(t_scal, 2),
-           "total_seconds": round(total, 2), "n_boot": args.n_boot, "zeta": res.zeta,
-           "z": res.z, "beta": res.beta,
-           "machine": f"{platform.processor() or platform.machine()}, "
-                      f"{platform.python_version()}"}
+           "total_seconds": round(total, 2), "n_boot": args.n_boot,
+           **{k: res.exponent(k).value for k in ("zeta", "z", "beta")},
+           **machine_info(threads=1)}
     print(json.dumps(out))
     return out
 

@@ -22,7 +22,7 @@ pytestmark = pytest.mark.slow
 RUN = ["domain.width_d=100", "domain.height_d=120", "domain.pack_height_d=60",
        "numerics.threads=1", "run.t_end=0.08", "output.field_interval=0.005",
        "output.grains_interval=0.005"]
-WINDOW = dict(k_window=(0.3, 1.0), n_boot=50)  # a fixed window, the same for both
+WINDOW = dict(k_window=(0.3, 1.0), n_boot=50)  # a fixed slope window, the same for both
 PIXELS_PER_D = 4
 
 
@@ -66,11 +66,12 @@ def test_camera_images_give_the_field_exponents(tmp_path):
             spectra = restrict_times([s.load()], (0.0, 0.08))
         results[name] = fit_group(spectra, **WINDOW)
     a, b = results["fields"], results["camera"]
-    # measured: fields zeta 0.700 +- 0.121, z 0.588 +- 0.092, beta 0.59 +- 0.81; camera
-    # 0.672 +- 0.101, 0.580 +- 0.060, 0.62 +- 0.78 (with the pixels averaged into cells of d;
-    # left at 4 pixels per d, the binary images' shot noise moved beta to 2.6 +- 0.3)
+    # each exponent: determined by both analyses and within two total errors, or by neither
+    # (cells this small decide little: the test is of the image chain, not of the physics)
     for key in ("zeta", "z", "beta"):
-        va, vb = getattr(a, key), getattr(b, key)
-        err = np.hypot(getattr(a, f"{key}_err"), getattr(b, f"{key}_err"))
-        assert np.isfinite(err) and err > 0, key
-        assert abs(va - vb) <= 2 * err, (key, va, vb, err)
+        ea, eb = a.exponent(key), b.exponent(key)
+        assert ea.determined == eb.determined, (key, ea.status, eb.status)
+        if ea.determined:
+            err = np.hypot(ea.error, eb.error)
+            assert np.isfinite(err) and err > 0, key
+            assert abs(ea.value - eb.value) <= 2 * err, (key, ea.value, eb.value, err)

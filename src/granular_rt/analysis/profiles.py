@@ -5,7 +5,9 @@ listed in the attributes).
 
 The field is a run's fields.nc or its reduced field (:mod:`.reduced`), on its own cells or,
 with ``cell`` (in d), on cells that are an integer multiple of them (block means): the
-analysis cell is then a choice of the analysis, to re-make without simulating again.
+analysis cell is then a choice of the analysis, to re-make without simulating again. The
+front is found on the field's own rows at every analysis cell; the band is the analysis
+cells' rows whose centres lie within ``band`` under it.
 """
 
 from __future__ import annotations
@@ -55,8 +57,8 @@ def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
         factor = 1  # SolidFraction says what is missing
     src = SolidFraction(fields, factor, name)
     d, y, t = src.d, src.y, src.times
-    s_pack = pack_solid_fraction(src.mean[0])
-    front = front_height(y, src.mean, s_pack, threshold)
+    s_pack = pack_solid_fraction(src.native_mean[0])
+    front = front_height(src.native_y, src.native_mean, s_pack, threshold)
     height = band * d
     keep, rows_used, profiles = [], [], []
     for i, yf in enumerate(front):
@@ -85,7 +87,7 @@ def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
                 "x": ("x", src.x, {"units": "m", "long_name": "horizontal position"})},
         attrs={"grain_diameter": d, "periodic": int(src.periodic),
                "front_threshold": threshold, "pack_solid_fraction": s_pack,
-               "band_height_d": band, "cell_d": src.cell / d, "source": name,
+               "band_height_d": band, "cell_d": round(src.cell / d, 9), "source": name,
                "dropped_times": ", ".join(f"{t[i]:.6g}" for i in dropped) or "none"})
     if not math.isclose(src.cell, float(fields["x"].values[1] - fields["x"].values[0])):
         out.attrs["cells"] = f"blocks of {factor} x {factor} cells of the field"

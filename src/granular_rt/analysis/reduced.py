@@ -48,7 +48,8 @@ def reduce_fields(fields: xr.Dataset, *, below: float = WINDOW_BELOW,
     y = src.y
     dy = float(y[1] - y[0])
     d = src.d
-    front = front_height(y, src.mean, pack_solid_fraction(src.mean[0]), DEFAULT_THRESHOLD)
+    front = front_height(y, src.native_mean, pack_solid_fraction(src.native_mean[0]),
+                         DEFAULT_THRESHOLD)
     n_rows = min(int(math.ceil((below + above) * d / dy)), y.size)
     start = np.full(src.times.size, -1, dtype=np.int32)
     window = np.full((src.times.size, n_rows, values.shape[2]), np.nan, dtype=np.float32)
@@ -137,6 +138,9 @@ class SolidFraction:
                                     "expected (time, y, x)")
             self._values = sf.transpose("time", "y", "x").values
             mean = self._values.mean(axis=2, dtype=np.float64)
+        # the front is found on the field's own rows (``native_y``, ``native_mean``), the
+        # same at every analysis cell (block means of rows could move it past a bubble)
+        self.native_y, self.native_mean = y, mean
         self.mean = mean[:, :self.ny * m].reshape(-1, self.ny, m).mean(axis=2)
 
     def _block(self, a: np.ndarray) -> np.ndarray:
