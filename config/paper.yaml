@@ -15,6 +15,7 @@ set:
   # fields at half-diameter cells: the analysis re-bins them to 1 d (analysis.cell_d) and
   # the systematic error compares both cells on the same runs
   output.analysis_cell: 0.5
+  domain.periodic_x: false   # side walls (config/config.yaml's cells are periodic)
 seeds: 3
 air:
   diameters_um: [80, 140, 210, 570]
@@ -87,6 +88,7 @@ studies:
 analysis:
   band_d: 10
   cell_d: 1            # the profiles' cells: blocks of 2 x 2 of the runs' 0.5 d cells
+  t_window: null       # (each fluid's own, above)
   threshold: 0.5
   # the same runs analysed otherwise, each an entry of every exponent's systematic error
   # (docs/analysis.md): bands of half and twice the height, the runs' own 0.5 d cells

@@ -33,6 +33,7 @@ liquids:
 analysis:
   band_d: 10
   cell_d: 1            # blocks of 2 x 2 of the runs' 0.5 d cells
+  t_window: null       # (air.t_window above)
   threshold: 0.5
   systematics: {band_d: [5, 20], cell_d: [0.5]}   # (config/paper.yaml)
   k_window: [0.3, 1.05]   # the zeta slope's window (config/paper.yaml)

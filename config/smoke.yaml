@@ -9,6 +9,7 @@ set:
   run.t_end: 0.03
   output.field_interval: 0.003
   output.analysis_cell: 0.5
+  domain.periodic_x: false   # (config/config.yaml's cells are periodic)
 seeds: 2
 air:
   diameters_um: [140, 210]
@@ -18,6 +19,7 @@ liquids:
 analysis:
   band_d: 5
   cell_d: 1
+  t_window: null
   systematics: {band_d: [8], cell_d: [0.5]}
   k_window: [0.2, 1.0]   # too small a cell for the automatic window
   n_boot: 10
