@@ -31,6 +31,7 @@ rule all:
         expand("{out}/tables/sensitivity.{ext}", out=OUT, ext=["csv", "md", "tex"])
         if STUDY_GROUPS else [],
         expand("{out}/tables/windows_{group}.md", out=OUT, group=WINDOW_SCAN_GROUPS),
+        expand("{out}/tables/seeds_{group}.md", out=OUT, group=SEED_GROUPS),
         expand("{out}/figures/stages/{name}.png", out=OUT,
                name=[] if REDUCED_DATA else STAGES),
         # every run's reduced field (kept, to re-analyse without simulating)

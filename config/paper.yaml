@@ -97,6 +97,7 @@ analysis:
   # 0.1-0.4 over 0.03-0.1 s) to the cut at wavelengths of 6 analysis cells (d k = 1.05)
   k_window: [0.3, 1.05]
   n_boot: 100
+  seed_scatter: [air_fingering, air]   # tables/seeds_*: each seed alone, and the scatter
   size_times: [0.05, 0.1]
   # tested against every group, and set beside ours in tables/exponents.md
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}

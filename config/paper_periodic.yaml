@@ -38,6 +38,7 @@ analysis:
   systematics: {band_d: [5, 20], cell_d: [0.5]}   # (config/paper.yaml)
   k_window: [0.3, 1.05]   # the zeta slope's window (config/paper.yaml)
   n_boot: 100
+  seed_scatter: [air_fingering, air]   # tables/seeds_*: each seed alone, and the scatter
   size_times: [0.05, 0.1, 0.15, 0.2]
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
   window_scan:

@@ -23,6 +23,7 @@ analysis:
   systematics: {band_d: [8], cell_d: [0.5]}
   k_window: [0.2, 1.0]   # too small a cell for the automatic window
   n_boot: 10
+  seed_scatter: [air]
   size_times: [0.015, 0.03]
   window_scan:  # tables/windows_GROUP.*: the exponents over several fit windows
     groups: [air]

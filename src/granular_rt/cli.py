@@ -17,6 +17,8 @@ Sub-commands so far:
       [--test-exponents ZETA Z [BETA] --test-name NAME]
   grt windows S1.nc [S2.nc ...] --table windows.csv --k-window LO HI [--k-window ...]
       [--t-window T0 T1 ...]                             exponents per fit window
+  grt seeds S1.nc [S2.nc ...] --table seeds.csv [--k-window LO HI] [--t-window T0 T1]
+                                                         each seed alone, their scatter
   grt fingers S1.nc [S2.nc ...] -o fingers.nc [--figure FIG.png]   size invariance in d
   grt table T1.csv [T2.csv ...] -o exponents.csv [--baseline GROUP --change GROUP=TEXT]
       [--reference NAME:zeta=V,z=V,beta=V]
@@ -299,6 +301,38 @@ def cmd_windows(args) -> int:
     return 0
 
 
+def cmd_seeds(args) -> int:
+    """One table row per replicate (seed) fitted alone, and their scatter: how much a single
+    run's exponents vary from seed to seed."""
+    from .analysis.scaling import fit_group
+    from .analysis.spectra import AnalysisError
+    from .analysis.table import result_row, scatter_row, write_rows
+
+    spectra = _open_group(args.spectra, args.t_window)
+    names = [str(p) for p in args.spectra]
+    group = args.group or Path(args.spectra[0]).stem
+    n = {ds.sizes["replicate"] for ds in spectra}
+    if len(n) != 1:
+        raise FileError(f"the files hold {sorted(n)} replicates: seeds are fitted alone only "
+                        "where every file has the same seeds")
+    window = tuple(args.k_window) if args.k_window else None
+    rows = []
+    for r in range(n.pop()):
+        label = f"{group} seed {r}"
+        try:
+            res = fit_group([ds.isel(replicate=[r]) for ds in spectra], names=names,
+                            n_boot=0, k_window=window)
+        except AnalysisError as exc:
+            rows.append({"group": label, "status": "failed", "reasons": f"no fit: {exc}"})
+            continue
+        rows.append(result_row(label, res))
+        print(_summary(label, res), file=sys.stderr)
+    rows.append(scatter_row(f"{group} seed to seed", rows))
+    for p in write_rows(Path(args.table), rows):
+        print(p)
+    return 0
+
+
 def cmd_fingers(args) -> int:
     from .analysis.fingers import invariance_spread, size_invariance
     from .io import open_input, write_atomic
@@ -467,6 +501,16 @@ def build_parser() -> argparse.ArgumentParser:
                    "all times)")
     p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
     p.set_defaults(func=cmd_windows)
+    p = sub.add_parser("seeds", help="the exponents of each seed (replicate) alone, and their "
+                       "scatter from seed to seed")
+    p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
+    p.add_argument("--group", help="the group's name (default: first file)")
+    p.add_argument("--table", required=True, help="seeds.csv (.md and .tex beside it)")
+    p.add_argument("--k-window", type=float, nargs=2, metavar=("DK_LO", "DK_HI"),
+                   help="the zeta slope's window in d k (default: automatic)")
+    p.add_argument("--t-window", type=float, nargs=2, metavar=("T_LO", "T_HI"),
+                   help="use the times T_LO <= t <= T_HI [s] only (default: all)")
+    p.set_defaults(func=cmd_seeds)
     p = sub.add_parser("fingers", help="front rise and finger wavelength in units of d, per "
                        "grain size (size invariance)")
     p.add_argument("spectra", nargs="+", help="spectra.nc files, one per grain size")

@@ -97,6 +97,20 @@ def test_scaling_takes_alternative_analyses_for_the_systematic_error(spectra_fil
     assert "ZETA Z [BETA], got 1 numbers" in capsys.readouterr().err
 
 
+def test_seeds_fits_each_replicate_alone_and_gives_the_scatter(spectra_files, tmp_path):
+    table = tmp_path / "seeds.csv"
+    assert main(["seeds", *map(str, spectra_files), "--group", "fv", "--table", str(table),
+                 "--t-window", "0.02", "1.0"]) == 0
+    rows = {r["group"]: r for r in read_table(table)}
+    assert sorted(rows) == ["fv seed 0", "fv seed 1", "fv seed 2", "fv seed to seed"]
+    zetas = [float(rows[f"fv seed {i}"]["zeta"]) for i in range(3)]
+    scatter = rows["fv seed to seed"]
+    assert float(scatter["zeta"]) == pytest.approx(np.mean(zetas), rel=1e-5)  # (6 digits)
+    assert float(scatter["zeta_stat"]) == pytest.approx(np.std(zetas, ddof=1), rel=1e-4)
+    assert scatter["zeta_sys"] == "nan" and rows["fv seed 0"]["n_runs"] == "3"
+    assert float(scatter["zeta"]) == pytest.approx(0.75, abs=0.1)
+
+
 def test_spectra_periodic_overrides_the_attribute(spectra_files, tmp_path):
     p = sorted(spectra_files[0].parent.glob("p_80_*.nc"))
     for flag, want in (("--periodic", 1), ("--no-periodic", 0)):

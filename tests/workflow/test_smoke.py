@@ -32,6 +32,14 @@ def test_the_table_has_a_row_per_group_with_exponents_or_reasons(smoke):
     assert (smoke / "tables" / "exponents.tex").stat().st_size > 100
 
 
+def test_the_seed_scatter_has_a_row_per_seed_and_their_scatter(smoke):
+    with open(smoke / "tables" / "seeds_air.csv") as f:
+        rows = {r["group"]: r for r in csv.DictReader(f)}
+    assert sorted(rows) == ["air seed 0", "air seed 1", "air seed to seed"]
+    assert rows["air seed to seed"]["status"] == "scatter"
+    assert rows["air seed 0"]["n_runs"] == "2"  # one seed of each of the two sizes
+
+
 def test_the_runs_are_kept_reduced(smoke):
     """reduced/RUN.nc of every run: the field near the front, all records, a few percent of
     fields.nc; its profiles are the fields' own to the 8-bit step."""

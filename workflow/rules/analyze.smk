@@ -159,6 +159,31 @@ rule windows:
         "--n-boot {params.n_boot} {params.windows} > {log} 2>&1"
 
 
+# each seed of a group fitted alone, and the scatter (analysis.seed_scatter)
+rule seeds:
+    input:
+        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
+    output:
+        csv=report(f"{OUT}/tables/seeds_{{group}}.csv", category="exponents"),
+        md=f"{OUT}/tables/seeds_{{group}}.md",
+        tex=f"{OUT}/tables/seeds_{{group}}.tex",
+    log:
+        f"{OUT}/logs/seeds/{{group}}.log",
+    params:
+        window=lambda wc: group_k_window(wc.group),
+        t_window=lambda wc: group_t_window(wc.group),
+    conda:
+        "../envs/granular-rt.yaml"
+    threads: 1
+    resources:
+        mem_mb=res("scaling", "mem_mb", 2000),
+        runtime=res("scaling", "runtime", 30),
+    retries: 1
+    shell:
+        "grt seeds {input} --group {wildcards.group} --table {output.csv} {params.window} "
+        "{params.t_window} > {log} 2>&1"
+
+
 rule exponents:
     input:
         expand(f"{OUT}/scaling/{{group}}.csv", group=GROUPS),

@@ -197,6 +197,14 @@ for _key, _groups in (("groups", WINDOW_SCAN.get("groups", [])),
                              f"groups: {', '.join(sorted(ALL_GROUPS))})")
 
 
+# analysis.seed_scatter: groups whose seeds are also fitted one at a time
+SEED_GROUPS = list(AN.get("seed_scatter", []) or [])
+for _g in SEED_GROUPS:
+    if _g not in ALL_GROUPS:
+        raise ValueError(f"analysis.seed_scatter: {_g!r} is not a group (the groups: "
+                         f"{', '.join(sorted(ALL_GROUPS))})")
+
+
 def scan_windows(group):
     """grt windows' --k-window and --t-window options for a group of the window scan."""
     own = WINDOW_SCAN_BY_GROUP.get(group, {}) or {}

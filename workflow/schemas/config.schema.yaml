@@ -121,6 +121,11 @@ properties:
           - {type: "null"}
           - {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
       n_boot: {type: integer, minimum: 0, default: 100}
+      seed_scatter:
+        type: array
+        items: {type: string}
+        description: groups whose seeds are also fitted one at a time
+          (tables/seeds_GROUP.*, the scatter of single runs)
       window_scan:
         type: object
         additionalProperties: false

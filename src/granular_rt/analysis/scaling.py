@@ -541,9 +541,13 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
             variants.append((choice, _label(group, i), group, {}))
     shifts: dict = {}
     for choice, label, group, kw in variants:
+        # a variant of the slope's window alone leaves the collapse's data as they are: its
+        # collapse is the nominal one (a new search could only add the search's own noise)
+        same_data = group is spectra and set(kw) <= {"slope_lo_factor"}
         try:
             v = _estimate(group, k_window=k_window, bins_per_decade=bins_per_decade,
-                          coarse=True, **kw).values()
+                          coarse=not same_data, start=theta if same_data else None,
+                          **kw).values()
         except AnalysisError as exc:
             res.notes.append(f"variant {choice} ({label}) not fitted: {exc}")
             continue

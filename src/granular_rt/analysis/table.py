@@ -15,10 +15,12 @@ import math
 import os
 from pathlib import Path
 
+import numpy as np
+
 from .scaling import ScalingResult, error_text
 
-__all__ = ["COLUMNS", "result_row", "write_table", "write_rows", "read_table", "parse_reference",
-           "reference_shift", "sensitivity_rows", "write_sensitivity"]
+__all__ = ["COLUMNS", "result_row", "scatter_row", "write_table", "write_rows", "read_table",
+           "parse_reference", "reference_shift", "sensitivity_rows", "write_sensitivity"]
 
 _MEASURED = ("zeta", "z", "beta", "tau", "zeta_slope", "zeta_hdc")
 COLUMNS = (["group", "status"]
@@ -73,6 +75,24 @@ def result_row(group: str, r: ScalingResult) -> dict:
                     "test_chi2": t.chi2, "test_dof": t.dof, "test_p_total": t.p_total,
                     "verdict": t.verdict})
     return row
+
+
+def scatter_row(group: str, rows: list[dict]) -> dict:
+    """The mean of rows' exponents (seeds fitted alone) with, as their statistical error,
+    the standard deviation over the rows that determine each (the scatter of one run);
+    no systematic part."""
+    out = {"group": group, "status": "scatter", "n_runs": len(rows)}
+    notes = []
+    for key in _MEASURED:
+        v = np.array([_num(r, key) for r in rows], float)
+        v = v[np.isfinite(v)]
+        out[key] = float(v.mean()) if v.size else math.nan
+        out[f"{key}_stat"] = float(v.std(ddof=1)) if v.size > 1 else math.nan
+        out[f"{key}_sys"] = math.nan
+        if v.size < len(rows):
+            notes.append(f"{key}: {v.size} of {len(rows)} seeds determine it")
+    out["reasons"] = "; ".join(["standard deviation over the seeds as the error"] + notes)
+    return out
 
 
 def read_table(path: Path) -> list[dict]:
