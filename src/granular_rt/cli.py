@@ -227,14 +227,14 @@ def _references(args) -> dict:
 
 def _summary(group, res) -> str:
     lines = [f"{group}: " + "; ".join(f"{k} = {res.exponent(k).text()}"
-                                      for k in ("zeta", "z", "beta", "tau"))]
+                                      for k in ("zeta", "z", "gamma", "beta", "tau"))]
     lines.append(f"  collapse quality {res.collapse_quality:.3g} (coverage "
                  f"{res.coverage:.2f}); zeta_slope = {res.zeta_slope.text()}; zeta_hdc = "
                  f"{res.zeta_hdc.text()}")
     p = res.plateau
     lines.append(f"  plateau: {p.value:.3f} over {p.decades:.2g} decade (X in "
                  f"[{p.x_lo:.3g}, {p.x_hi:.3g}])" if p.found else f"  plateau: {p.reason}")
-    for key in ("zeta", "z", "beta"):
+    for key in ("zeta", "z", "gamma", "beta"):
         e = res.exponent(key)
         if e.sys_parts:
             lines.append(f"  {key} systematic parts: " + ", ".join(

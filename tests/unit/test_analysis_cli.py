@@ -192,7 +192,7 @@ def test_table_with_a_reference_sets_the_published_values_beside_ours(tmp_path, 
     assert "| zeta +2.0 sigma, z -5.0 sigma, beta n/a |" in md
     assert "| 0.850 +- 0.03 +- 0.04 | 0.800 +- 0.04 +- n/a |" in md
     assert "| slab | undetermined |" in md and "search bound zeta = 0 |" in md
-    assert "| paper | 0.75 | 1 | 0.75 |" in md
+    assert "| paper | 0.75 | 1 | 2.5 | 0.75 |" in md  # gamma = (1 + 2 zeta) / z
     assert "from paper" in out.with_suffix(".tex").read_text()
     assert [r["group"] for r in read_table(out)] == ["air", "slab"]  # the csv keeps its rows
     for bad, msg in (("paper", "expected NAME:zeta=V"), ("paper:q=1", "'q=1' is not one of"),

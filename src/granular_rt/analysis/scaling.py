@@ -14,7 +14,10 @@ Estimators:
    placed at its peak's flank, not at a bound).
 3. beta: sigma(t) ~ t^beta (one slope, an intercept per file) over the times at which the
    correlation length 2 pi d (t / tau)^(1/z) lies between 8 cells and L/4 (before
-   saturation); all times where z or tau are undetermined.
+   saturation), if they span a factor 1.5 at least; all times where z or tau are
+   undetermined.
+   gamma = (1 + 2 zeta) / z, how S grows at fixed X (S ~ t^gamma): where the collapse's
+   valley runs along zeta and z together, it fixes gamma better than either.
 4. zeta_slope: S ~ k^-(1+2 zeta) fitted to the unbinned modes by the Whittle likelihood (an
    amplitude per curve; unbiased for the exponentially distributed periodogram, no binning),
    in the window from 3 k_c(t) to the cut, or a given d k window.
@@ -65,7 +68,8 @@ __all__ = ["Exponent", "ExponentTest", "ScalingResult", "fit_group", "restrict_t
            "error_text", "LEVEL", "EXPONENTS"]
 
 LEVEL = 0.95  # confidence level of the consistent region and the tests
-EXPONENTS = ("zeta", "z", "beta", "tau", "zeta_slope", "zeta_hdc")
+BETA_SPAN = 1.5  # beta's times must span at least this factor
+EXPONENTS = ("zeta", "z", "gamma", "beta", "tau", "zeta_slope", "zeta_hdc")
 #: the systematic variants made from the same spectra: (choice, label, settings)
 INTERNAL_VARIANTS = (
     ("k range", "cut at 8 cells and 4 d", {"cut_scale": 4.0 / 3.0}),
@@ -133,6 +137,7 @@ class ExponentTest:
 class ScalingResult:
     zeta: Exponent
     z: Exponent
+    gamma: Exponent  # (1 + 2 zeta) / z: S ~ t^gamma at fixed X, the collapse's best-set
     beta: Exponent
     tau: Exponent
     zeta_slope: Exponent
@@ -233,10 +238,11 @@ def _beta(spectra, replicates, z, tau, xi_lo_cells=8.0, xi_hi_fraction=0.25):
         if m.sum() >= 2:
             groups.append((np.log(t[m]), np.log(sigma[m]), np.ones(int(m.sum()))))
             used.extend(t[m].tolist())
-    if len(used) < 3:
+    if len(used) < 3 or max(used) < BETA_SPAN * min(used):
+        span = f" ({min(used):.3g}-{max(used):.3g} s)" if used else ""
         return math.nan, (math.nan, math.nan), (
-            "fewer than 3 times with the correlation length between 8 cells and "
-            f"{xi_hi_fraction:g} L (before saturation)")
+            f"the correlation length lies between 8 cells and {xi_hi_fraction:g} L (before "
+            f"saturation) over less than a factor {BETA_SPAN:g} in time{span}")
     return _within_slope(groups), (min(used), max(used)), ""
 
 
@@ -356,8 +362,9 @@ class _Estimate:
     k_range: tuple
 
     def values(self) -> dict:
-        return {"zeta": self.zeta, "z": self.z, "beta": self.beta, "tau": self.tau,
-                "zeta_slope": self.zeta_slope, "zeta_hdc": self.zeta_hdc}
+        return {"zeta": self.zeta, "z": self.z, "gamma": (1.0 + 2.0 * self.zeta) / self.z,
+                "beta": self.beta, "tau": self.tau, "zeta_slope": self.zeta_slope,
+                "zeta_hdc": self.zeta_hdc}
 
 
 def _estimate(spectra, replicates=None, *, k_window=None, bins_per_decade=8, cut_scale=1.0,
@@ -431,11 +438,16 @@ def _zoom(est: _Estimate, res: ScalingResult) -> col.Landscape:
 
 
 def _intervals(res: ScalingResult, est: _Estimate, grid: col.Landscape, level: float):
-    """The consistent region's projections on zeta and z; an exponent whose region reaches
-    the search box's bound is not constrained (nan)."""
+    """The consistent region's projections on zeta, z and gamma; zeta or z whose region
+    reaches the search box's bound is not constrained (nan)."""
     mask, zeta_edge, z_edge = _region(grid, est.quality, res.threshold)
     zoom = res.zoom = _zoom(est, res)
     zmask, zoom_zeta_edge, zoom_z_edge = _region(zoom, est.quality, res.threshold)
+    for m, land, edge in ((zmask, zoom, zoom_zeta_edge or zoom_z_edge), (mask, grid, False)):
+        if m.any() and not edge:
+            g = (1 + 2 * land.zeta[:, None]) / land.z[None, :]
+            res.gamma.interval = (float(g[m].min()), float(g[m].max()))
+            break
     for key, edge, zoom_edge, axis, zaxis in (
             ("zeta", zeta_edge, zoom_zeta_edge, grid.zeta, zoom.zeta),
             ("z", z_edge, zoom_z_edge, grid.z, zoom.z)):
@@ -489,7 +501,8 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
     n_rep = [ds.sizes["replicate"] for ds in spectra]
     plat = plateau(est.curves, est.z if not est.z_at_bound else math.nan, est.tau)
     res = ScalingResult(
-        zeta=Exponent(est.zeta), z=Exponent(est.z), beta=Exponent(est.beta),
+        zeta=Exponent(est.zeta), z=Exponent(est.z),
+        gamma=Exponent((1.0 + 2.0 * est.zeta) / est.z), beta=Exponent(est.beta),
         tau=Exponent(est.tau), zeta_slope=Exponent(est.zeta_slope),
         zeta_hdc=Exponent(est.zeta_hdc), plateau=plat, collapse_quality=est.quality,
         coverage=col.coverage(est.data, est.zeta, est.z), k_window=est.k_window,
@@ -588,7 +601,9 @@ def _point_status(res: ScalingResult, est: _Estimate, k_window) -> None:
     if est.z_at_bound:
         res.z.status = (f"the best collapse lies on the search bound z = {est.z:.3g} (box "
                         f"{col.Z_RANGE}, or where the curves stop overlapping)")
-    for key in ("zeta", "z"):
+    if est.zeta_at_bound or est.z_at_bound:
+        res.gamma.status = "the best collapse lies on a search bound"
+    for key in ("zeta", "z", "gamma"):
         if not res.exponent(key).determined:
             res.exponent(key).value = math.nan
     if not math.isfinite(est.tau):

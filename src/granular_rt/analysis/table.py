@@ -22,10 +22,10 @@ from .scaling import ScalingResult, error_text
 __all__ = ["COLUMNS", "result_row", "scatter_row", "write_table", "write_rows", "read_table",
            "parse_reference", "reference_shift", "sensitivity_rows", "write_sensitivity"]
 
-_MEASURED = ("zeta", "z", "beta", "tau", "zeta_slope", "zeta_hdc")
+_MEASURED = ("zeta", "z", "gamma", "beta", "tau", "zeta_slope", "zeta_hdc")
 COLUMNS = (["group", "status"]
            + [f"{k}{s}" for k in _MEASURED for s in ("", "_stat", "_sys")]
-           + ["zeta_lo", "zeta_hi", "z_lo", "z_hi",
+           + ["zeta_lo", "zeta_hi", "z_lo", "z_hi", "gamma_lo", "gamma_hi",
               "plateau", "plateau_decades", "plateau_x_lo", "plateau_x_hi",
               "collapse_quality", "coverage", "n_runs", "n_boot",
               "k_window_lo", "k_window_hi", "k_range_lo", "k_range_hi",
@@ -58,6 +58,7 @@ def result_row(group: str, r: ScalingResult) -> dict:
         row[f"{key}_sys"] = e.sys if e.determined else math.nan
     row.update({"zeta_lo": r.zeta.interval[0], "zeta_hi": r.zeta.interval[1],
                 "z_lo": r.z.interval[0], "z_hi": r.z.interval[1],
+                "gamma_lo": r.gamma.interval[0], "gamma_hi": r.gamma.interval[1],
                 "plateau": r.plateau.value, "plateau_decades": r.plateau.decades,
                 "plateau_x_lo": r.plateau.x_lo, "plateau_x_hi": r.plateau.x_hi,
                 "collapse_quality": r.collapse_quality, "coverage": r.coverage,
@@ -193,8 +194,8 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
     _atomic(path, buf.getvalue())
     ref = reference or {}
     tested = any(r.get("verdict") for r in rows)
-    head = ["group", "zeta", "z", "beta", "tau [s]", "plateau of zeta", "quality", "runs",
-            "t window [s]"]
+    head = ["group", "zeta", "z", "(1+2 zeta)/z", "beta", "tau [s]", "plateau of zeta",
+            "quality", "runs", "t window [s]"]
     if ref:
         head.append(f"from {ref['name']}")
     if tested:
@@ -210,7 +211,8 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
         plateau = (f"{_num(r, 'plateau'):.3f} over {_num(r, 'plateau_decades'):.2g} dec."
                    if math.isfinite(_num(r, "plateau")) else "none")
         tau = _num(r, "tau")
-        cells = [r["group"], _cell(r, "zeta"), _cell(r, "z"), _cell(r, "beta"),
+        cells = [r["group"], _cell(r, "zeta"), _cell(r, "z"), _cell(r, "gamma"),
+                 _cell(r, "beta"),
                  f"{tau:.3g}" if math.isfinite(tau) else "undetermined", plateau,
                  f"{_num(r, 'collapse_quality'):.3g}", r.get("n_runs", ""),
                  _range(r, "t_window_lo", "t_window_hi")]
@@ -223,11 +225,12 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
                               for c in cells) + r" \\")
     if ref:
         vals = {k: (f"{ref[k]:g}" if k in ref else "") for k in ("zeta", "z", "beta")}
-        blank = [""] * (len(head) - 4)
-        md.append("| " + " | ".join([ref["name"], vals["zeta"], vals["z"], vals["beta"]]
-                                    + blank) + " |")
-        tex.append(" & ".join([ref["name"], vals["zeta"], vals["z"], vals["beta"]]
-                              + blank[:-1]) + r" \\")
+        vals["gamma"] = (f"{(1 + 2 * ref['zeta']) / ref['z']:g}" if "zeta" in ref and "z" in ref
+                         else "")
+        cells = [ref["name"], vals["zeta"], vals["z"], vals["gamma"], vals["beta"]]
+        blank = [""] * (len(head) - len(cells))
+        md.append("| " + " | ".join(cells + blank) + " |")
+        tex.append(" & ".join(cells + blank[:-1]) + r" \\")
     tex += [r"\hline", r"\end{tabular}"]
     _atomic(path.with_suffix(".md"), "\n".join(md) + "\n")
     _atomic(path.with_suffix(".tex"), "\n".join(tex) + "\n")

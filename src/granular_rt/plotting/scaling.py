@@ -81,7 +81,7 @@ def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
     _sigma(ax[5], spectra, result, colour)
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(t_all.min(), t_all.max()))
     fig.colorbar(sm, ax=ax[:3], label="t [s]", shrink=0.8)
-    lines = [", ".join(_short(result.exponent(k), k) for k in ("zeta", "z", "beta"))]
+    lines = [", ".join(_short(result.exponent(k), k) for k in ("zeta", "z", "gamma", "beta"))]
     for t in result.tests.values():
         lines.append(f"{t.name} ({t.zeta:g}, {t.z:g}, {t.beta:g}): {t.verdict}")
     why = [f"{k}: {result.exponent(k).status}" for k in ("zeta", "z", "beta")
