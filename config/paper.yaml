@@ -22,8 +22,9 @@ air:
   grain_density: 1050
   set:
     run.t_end: 0.12              # (the paper analyses t <= 0.23 s; docs/reproduction.md)
-  t_window: [0.0, 0.1]           # the scaling fit's times: the front exists until the pack
-                                 # slides down the side walls, ~0.11 s
+  # the scaling fit's times: from the fingers' detachment (~0.03 s) to the pack's sliding
+  # down the side walls (~0.11 s)
+  t_window: [0.03, 0.1]
   # a second air group without 570 um, whose pack falls as a slab instead of fingering in
   # our model (docs/reproduction.md): the group air_fingering
   subgroups: {fingering: [80, 140, 210]}
@@ -41,14 +42,15 @@ liquids:
   # durations grow with the viscosity: in the 0.9 mPa s liquid the pack permeates at
   # u_D = kappa drho g / mu = 1.7 d/s, fingers appear only at ~0.25 s and rain ~60 d into
   # the gap by 0.37 s (a 100 d probe, docs/reproduction.md)
-  # the scaling fit's times per viscosity: in the 0.018 mPa s liquid the pack, like the air
-  # runs', channels along the side walls from ~0.1 s; in the 0.073 mPa s one its front rises
-  # steadily to 0.13 s and then jumps as the pack slides (seed 1); in the 0.9 mPa s one the
-  # pack collapses from ~0.44 s (docs/reproduction.md)
+  # the scaling fit's times per viscosity, from the fingers' formation to the front's end:
+  # in the 0.018 mPa s liquid fingers form by 40 ms and the pack, like the air runs',
+  # channels along the side walls from ~0.1 s; in the 0.073 mPa s one the front starts to
+  # rise at 0.06 s and jumps from 0.13 s as the pack slides (seed 1); in the 0.9 mPa s one
+  # fingers appear at ~0.25 s and the pack collapses from ~0.44 s (docs/reproduction.md)
   t_window_by_viscosity:
-    "0.018": [0.0, 0.1]
-    "0.073": [0.0, 0.13]
-    "0.9": [0.0, 0.44]
+    "0.018": [0.04, 0.1]
+    "0.073": [0.06, 0.13]
+    "0.9": [0.25, 0.44]
   set_by_viscosity:
     "0.018":
       run.t_end: 0.12
@@ -107,11 +109,11 @@ analysis:
   window_scan:
     groups: [air_fingering, air, liquid_18uPas]
     k_windows: [[0.3, 1.05], [0.2, 1.05], [0.3, 1.5]]
-    t_windows: [[0.0, 0.1], [0.02, 0.1], [0.03, 0.1], [0.04, 0.1], [0.05, 0.1]]
+    t_windows: [[0.005, 0.1], [0.02, 0.1], [0.03, 0.1], [0.04, 0.1], [0.05, 0.1]]
     # windows of their own: the liquids' times without their early stage
     by_group:
-      liquid_73uPas: {t_windows: [[0.0, 0.13], [0.04, 0.13], [0.06, 0.13]]}
-      liquid_900uPas: {t_windows: [[0.0, 0.44], [0.2, 0.44], [0.3, 0.44]]}
+      liquid_73uPas: {t_windows: [[0.01, 0.13], [0.04, 0.13], [0.06, 0.13]]}
+      liquid_900uPas: {t_windows: [[0.02, 0.44], [0.2, 0.44], [0.3, 0.44]]}
 # Runs at chosen times (docs/reproduction.md; figures/stages/NAME.png): the stages of the
 # longer study runs, seed 0, with side walls (the variant long) and periodic in x
 # (periodic), and those of the two more viscous liquids

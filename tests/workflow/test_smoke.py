@@ -214,7 +214,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
                             "liquid_900uPas"]
     assert all(scan[g].count("--k-window") == 3 and scan[g].count("--t-window") == 5
                for g in ("air", "air_fingering", "liquid_18uPas"))
-    assert "--k-window 0.3 1.05 --k-window 0.2 1.05 --k-window 0.3 1.5 --t-window 0.0 0.44 " \
+    assert "--k-window 0.3 1.05 --k-window 0.2 1.05 --k-window 0.3 1.5 --t-window 0.02 0.44 " \
         "--t-window 0.2 0.44 --t-window 0.3 0.44 " in scan["liquid_900uPas"]
     stages = [line for line in lines if "grt plot snapshots" in line and "--times" in line]
     assert sorted(line.split("--times ")[1].split(" -o")[0] for line in stages) == [
@@ -251,8 +251,8 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
              for p in fits["air_fingering"].split("grt scaling ")[1].split(" --group")[0].split()}
     assert sizes == {80, 140, 210}  # air.subgroups
     for group, line in fits.items():
-        t_window = {"liquid_73uPas": "0.0 0.13", "liquid_900uPas": "0.0 0.44"}.get(group,
-                                                                                "0.0 0.1")
+        t_window = {"liquid_18uPas": "0.04 0.1", "liquid_73uPas": "0.06 0.13",
+                    "liquid_900uPas": "0.25 0.44"}.get(group, "0.03 0.1")
         if group == "liquids":
             assert "--t-window" not in line, line[:300]
         else:
