@@ -168,8 +168,8 @@ def cmd_reduce(args) -> int:
     out = reduce_fields(fields, below=args.below, above=args.above, name=str(args.fields))
     path = write_atomic(out, Path(args.output), encoding(out))
     print(path)
-    print(f"{path}: {path.stat().st_size / 1e6:.2f} MB ({Path(args.fields).stat().st_size / 1e6:.1f}"
-          f" MB of fields)", file=sys.stderr)
+    size, source = path.stat().st_size / 1e6, Path(args.fields).stat().st_size / 1e6
+    print(f"{path}: {size:.2f} MB ({source:.1f} MB of fields)", file=sys.stderr)
     return 0
 
 

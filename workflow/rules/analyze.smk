@@ -21,13 +21,6 @@ rule reduce:
         "grt reduce {input} -o {output} --below {params.below} > {log} 2>&1"
 
 
-def _profile_options(run, alt=None):
-    cell = alt_value(alt, run, "cell_d", None)
-    return (f"--band {alt_value(alt, run, 'band_d', 10)} "
-            f"--threshold {alt_value(alt, run, 'threshold', 0.5)}"
-            + (f" --cell {cell}" if cell is not None else ""))
-
-
 rule profiles:
     input:
         lambda wc: reduced_of(wc.run),
@@ -36,7 +29,7 @@ rule profiles:
     log:
         f"{OUT}/logs/profiles/{{run}}.log",
     params:
-        options=lambda wc: _profile_options(wc.run),
+        options=lambda wc: profile_options(wc.run),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -57,7 +50,7 @@ rule profiles_alt:
     log:
         f"{OUT}/logs/profiles/{{alt}}/{{run}}.log",
     params:
-        options=lambda wc: _profile_options(wc.run, wc.alt),
+        options=lambda wc: profile_options(wc.run, wc.alt),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1

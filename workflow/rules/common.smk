@@ -109,7 +109,8 @@ REDUCED_DATA = config.get("reduced_data")
 
 def reduced_of(run):
     if REDUCED_DATA:
-        return f"{REDUCED_DATA.rstrip('/')}/{os.path.basename(OUT.rstrip('/'))}/{source_run(run)}.nc"
+        return os.path.join(REDUCED_DATA, os.path.basename(os.path.normpath(OUT)),
+                            f"{source_run(run)}.nc")
     return f"{OUT}/reduced/{source_run(run)}.nc"
 
 
@@ -140,6 +141,14 @@ def alt_value(alt, run, key, default):
     if alt is not None and key in SYSTEMATICS[alt][1]:
         return SYSTEMATICS[alt][1][key]
     return analysis_value(run, key, default)
+
+
+def profile_options(run, alt=None):
+    """grt profiles' options of a run (alt: one of its alternative analyses)."""
+    cell = alt_value(alt, run, "cell_d", None)
+    return (f"--band {alt_value(alt, run, 'band_d', 10)} "
+            f"--threshold {alt_value(alt, run, 'threshold', 0.5)}"
+            + (f" --cell {cell}" if cell is not None else ""))
 
 
 def point_runs(point):
@@ -370,7 +379,7 @@ if COMPANION:
     with open(DEFAULT_CONFIGFILE) as _f:
         update_config(COMPANION_CONFIG, yaml.safe_load(_f))
     update_config(COMPANION_CONFIG, _companion)
-    COMPANION_CONFIG["output"] = f"{OUT.rstrip('/')}_{COMPANION['name']}"
+    COMPANION_CONFIG["output"] = f"{os.path.normpath(OUT)}_{COMPANION['name']}"
     if REDUCED_DATA:
         COMPANION_CONFIG["reduced_data"] = REDUCED_DATA
 
