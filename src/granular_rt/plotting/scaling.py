@@ -8,6 +8,7 @@ size); the title says which exponents are determined, and why not."""
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -87,7 +88,7 @@ def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
     why = [f"{k}: {result.exponent(k).status}" for k in ("zeta", "z", "beta")
            if not result.exponent(k).determined]
     if why:
-        lines.append("; ".join(why))
+        lines.append(textwrap.fill("; ".join(why), 150))
     fig.suptitle(((group + ": ") if group else "") + "\n".join(lines), fontsize=10)
     return save_figure(fig, output, dpi)
 
@@ -164,7 +165,8 @@ def _sigma(ax, spectra, result: ScalingResult, colour) -> None:
     lo, hi = result.beta_window
     if math.isfinite(lo) and math.isfinite(hi):
         ax.axvspan(lo, hi, color="tab:orange", alpha=0.15, label="beta's window")
-    ax.set(xlabel="t [s]", ylabel="sigma(t)",
-           title=_short(result.beta, "beta") if result.beta.determined else
-           f"beta undetermined: {result.beta.status}"[:80])
+    title = (_short(result.beta, "beta") if result.beta.determined else
+             f"beta undetermined: {result.beta.status}")
+    ax.set(xlabel="t [s]", ylabel="sigma(t)")
+    ax.set_title(textwrap.fill(title, 60), fontsize=9)
     ax.legend(fontsize=8)
