@@ -41,7 +41,7 @@ analysis:
   threshold: 0.5      # front: fraction of the pack's solid fraction
   # the same runs analysed otherwise, each an entry of every exponent's systematic error
   systematics: {band_d: [5, 20], cell_d: [0.5]}
-  k_window: [0.3, 1.05]  # the zeta slope's window in d k; null = from 3 k_c to the cut
+  k_window: null      # zeta_s's window in d k ([lo, hi]); null = from 3 k_c(t) to the cut
   # [lo, hi] s: the times the fit uses (the fingers have detached by 0.03 s; the front
   # is found until the pack's bubbles reach the top wall, ~0.17 s)
   t_window: [0.03, 0.16]

@@ -95,9 +95,9 @@ analysis:
   # the same runs analysed otherwise, each an entry of every exponent's systematic error
   # (docs/analysis.md): bands of half and twice the height, the runs' own 0.5 d cells
   systematics: {band_d: [5, 20], cell_d: [0.5]}
-  # the zeta slope's window in d k: from above the spectral peak at the finger scale (d k
-  # 0.1-0.4 over 0.03-0.1 s) to the cut at wavelengths of 6 analysis cells (d k = 1.05)
-  k_window: [0.3, 1.05]
+  # zeta_s's window in d k: null = from 3 k_c(t) (the collapse's crossover) to the cut at
+  # wavelengths of 6 analysis cells (d k = 1.05); the window scan below also fits fixed ones
+  k_window: null
   n_boot: 100
   seed_scatter: [air_fingering, air]   # tables/seeds_*: each seed alone, and the scatter
   size_times: [0.05, 0.1]

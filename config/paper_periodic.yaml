@@ -36,7 +36,7 @@ analysis:
   t_window: null       # (air.t_window above)
   threshold: 0.5
   systematics: {band_d: [5, 20], cell_d: [0.5]}   # (config/paper.yaml)
-  k_window: [0.3, 1.05]   # the zeta slope's window (config/paper.yaml)
+  k_window: null          # zeta_s from 3 k_c(t) to the cut (config/paper.yaml)
   n_boot: 100
   seed_scatter: [air_fingering, air]   # tables/seeds_*: each seed alone, and the scatter
   size_times: [0.05, 0.1, 0.15, 0.2]

@@ -229,12 +229,12 @@ def _summary(group, res) -> str:
     lines = [f"{group}: " + "; ".join(f"{k} = {res.exponent(k).text()}"
                                       for k in ("zeta", "z", "gamma", "beta", "tau"))]
     lines.append(f"  collapse quality {res.collapse_quality:.3g} (coverage "
-                 f"{res.coverage:.2f}); zeta_slope = {res.zeta_slope.text()}; zeta_hdc = "
-                 f"{res.zeta_hdc.text()}")
+                 f"{res.coverage:.2f}); zeta_s = {res.zeta_s.text()}; kappa = "
+                 f"{res.kappa.text()}; zeta_hdc = {res.zeta_hdc.text()}")
     p = res.plateau
     lines.append(f"  plateau: {p.value:.3f} over {p.decades:.2g} decade (X in "
                  f"[{p.x_lo:.3g}, {p.x_hi:.3g}])" if p.found else f"  plateau: {p.reason}")
-    for key in ("zeta", "z", "gamma", "beta"):
+    for key in ("zeta", "z", "gamma", "beta", "zeta_s", "kappa"):
         e = res.exponent(key)
         if e.sys_parts:
             lines.append(f"  {key} systematic parts: " + ", ".join(

@@ -163,27 +163,34 @@ def fractional_brownian(rng: np.random.Generator, length: int, hurst: float, *,
 
 # -- Family-Vicsek surrogate ---------------------------------------------------------------
 
-def fv_spectrum(k, t, d, *, zeta, z, tau, amplitude=1e-6, low_k_exponent=0.0):
+def fv_spectrum(k, t, d, *, zeta, z, tau, amplitude=1e-6, low_k_exponent=0.0,
+                spectral_zeta=None):
     """S(k, t) = C (dk)^-(1+2 zeta) g(u), u = d k (t / tau)^(1/z), with
     g(u) = u^(a+m) / (1 + u^(a+m)), a = 1 + 2 zeta, m = ``low_k_exponent``: above the crossover
     (u >> 1) S ~ k^-(1+2 zeta); below it S is flat (m = 0) or rises as k^m (m > 0, a peak at
-    u = (m / a)^(1 / (a + m)))."""
+    u = (m / a)^(1 / (a + m))). With ``spectral_zeta`` zeta_s, g is multiplied by
+    (1 + u^2)^(zeta - zeta_s): anomalous scaling, S ~ k^-(1+2 zeta_s) t^(2 (zeta - zeta_s) / z)
+    above the crossover (Ramasco, Lopez and Rodriguez, PRL 84, 2199, 2000)."""
     a = 1.0 + 2.0 * zeta
     b = a + low_k_exponent
     u = d * np.asarray(k) * (np.asarray(t) / tau) ** (1.0 / z)
     dk = d * np.asarray(k)
-    return amplitude * d * dk ** (-a) * u**b / (1.0 + u**b)
+    g = u**b / (1.0 + u**b)
+    if spectral_zeta is not None:
+        g = g * (1.0 + u * u) ** (zeta - spectral_zeta)
+    return amplitude * d * dk ** (-a) * g
 
 
 def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_points: int = 512,
                             zeta: float = 0.75, z: float = 1.0, tau: float = 0.01,
                             n_replicates: int = 4, periodic: bool = False,
-                            amplitude: float = 1e-6, low_k_exponent: float = 0.0
-                            ) -> list[xr.Dataset]:
+                            amplitude: float = 1e-6, low_k_exponent: float = 0.0,
+                            spectral_zeta: float | None = None) -> list[xr.Dataset]:
     """Gaussian profiles with the Family-Vicsek spectrum of :func:`fv_spectrum`, ``n_points``
     cells of one grain diameter, for each grain size [m] (several sizes collapse in units of d:
     the same tau for all), independent at each time [s]. Not periodic (the default) means cut
-    from a profile four times longer. ``low_k_exponent``: see :func:`fv_spectrum`."""
+    from a profile four times longer. ``low_k_exponent``, ``spectral_zeta``: see
+    :func:`fv_spectrum`."""
     times = np.asarray(times, dtype=np.float64)
     out = []
     for d in np.atleast_1d(diameters):
@@ -195,7 +202,8 @@ def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_poi
             for t in times:
                 s = np.zeros(k.size)
                 s[1:] = fv_spectrum(k[1:], t, d, zeta=zeta, z=z, tau=tau, amplitude=amplitude,
-                                    low_k_exponent=low_k_exponent)
+                                    low_k_exponent=low_k_exponent,
+                                    spectral_zeta=spectral_zeta)
                 # one-sided S with sum S dk = variance: |F_m|^2 = S 2 pi N / (c_m dx)
                 c = np.full(k.size, 2.0)
                 c[0] = 1.0
@@ -211,5 +219,6 @@ def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_poi
                 rows.append(prof[:n_points] if not periodic else prof)
             out.append(profile_dataset(np.array(rows) + 0.5, times, d, d, periodic,
                                        model="family_vicsek_surrogate", zeta=zeta, z=z,
-                                       tau=tau, low_k_exponent=low_k_exponent))
+                                       tau=tau, low_k_exponent=low_k_exponent,
+                                       spectral_zeta=spectral_zeta))
     return out

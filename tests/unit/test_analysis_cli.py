@@ -217,13 +217,13 @@ def test_windows_gives_a_row_per_fit_window_and_says_which_have_no_fit(spectra_f
                  "--k-window", "0.3", "3.0", "--t-window", "0.03", "0.6",
                  "--n-boot", "0"]) == 0
     ref = read_table(one)[0]
-    for key in ("zeta", "z", "beta", "zeta_slope"):
+    for key in ("zeta", "z", "beta", "zeta_s"):
         assert float(rows["fv dk 0.3-3 t 0.03-0.6 s"][key]) == pytest.approx(float(ref[key]),
                                                                              rel=1e-9)
-    assert float(ref["zeta_slope"]) == pytest.approx(0.75, abs=0.08)
+    assert float(ref["zeta_s"]) == pytest.approx(0.75, abs=0.08)
     # a slope window of less than half a decade below the cut: no slope, and the row says
     # why; the collapse does not use the window
     bad = rows["fv dk 0.5-1 t 0.02-1 s"]
-    assert bad["zeta_slope"] == "nan" and float(bad["zeta"]) == pytest.approx(0.75, abs=0.08)
-    assert "zeta_slope: no curve has half a decade of the k window below the cut" in \
+    assert bad["zeta_s"] == "nan" and float(bad["zeta"]) == pytest.approx(0.75, abs=0.08)
+    assert "zeta_s: no curve has half a decade of the k window below the cut" in \
         bad["reasons"]

@@ -88,7 +88,7 @@ def test_edwards_wilkinson(ew):
     # measured: zeta 0.49, z 1.97, beta 0.25
     _assert_close(ew, (0.5, 2.0, 0.25))
     _assert_truth_in_region(ew, (0.5, 2.0, 0.25))
-    assert ew.zeta_slope.value == pytest.approx(0.5, abs=0.05)
+    assert ew.zeta_s.value == pytest.approx(0.5, abs=0.05)
     assert ew.zeta_hdc.value == pytest.approx(0.5, abs=0.05)
     assert ew.plateau.found and ew.plateau.value == pytest.approx(0.5, abs=0.05)
 
@@ -111,9 +111,35 @@ def test_family_vicsek_surrogates(surrogate):
     _assert_truth_in_region(r, FV)
     assert r.tau.value == pytest.approx(0.01, rel=0.15)  # the crossover at X = 1
     assert r.plateau.found and r.plateau.value == pytest.approx(0.75, abs=0.05)
-    assert r.zeta_slope.value == pytest.approx(0.75, abs=0.05)
+    assert r.zeta_s.value == pytest.approx(0.75, abs=0.05)
     assert r.n_runs == 18 and r.n_boot == 40
     assert r.status == "ok"
+
+
+def test_family_vicsek_keeps_its_high_k_branches_still(surrogate, ew, kpz):
+    """kappa (S ~ t^kappa above 3 k_c) is 0 under Family-Vicsek scaling: measured 0.03, 0.02
+    on the surrogates, 0.00 on Edwards-Wilkinson and the single-step model."""
+    _, _, r = surrogate
+    for res in (r, ew, kpz):
+        assert abs(res.kappa.value) < 0.05, res.kappa
+        assert res.zeta_s.value == pytest.approx(res.zeta.value, abs=0.05)
+
+
+def test_anomalous_scaling_is_told_apart():
+    """A surrogate with intrinsic anomalous scaling (global zeta 0.5, spectral zeta_s 1.0,
+    z 1: the high-k branches fall as t^(2 (zeta - zeta_s) / z) = t^-1): the collapse gives
+    the global zeta, the slope above k_c zeta_s, and kappa the branches' motion (measured:
+    0.495, 0.985, -0.96)."""
+    rng = np.random.default_rng(31)
+    group = [spectra_dataset(testing.family_vicsek_surrogate(
+        rng, [d], np.geomspace(0.02, 1.0, 16), n_points=1024, n_replicates=6, zeta=0.5,
+        low_k_exponent=2.0, spectral_zeta=1.0)) for d in SIZES]
+    r = fit_group(group, n_boot=20)
+    assert r.zeta.value == pytest.approx(0.5, abs=0.05)
+    assert r.z.value == pytest.approx(1.0, abs=0.1)
+    assert r.zeta_s.value == pytest.approx(1.0, abs=0.05)
+    assert r.kappa.value == pytest.approx(-1.0, abs=0.1)
+    assert r.plateau.found and r.plateau.value == pytest.approx(1.0, abs=0.05)
 
 
 def test_the_consistency_test_rejects_exponents_0_2_away(surrogate):
@@ -131,7 +157,7 @@ def test_a_fixed_window_misreads_a_peaked_spectrum_the_collapse_does_not():
     shape of g, keeps the truth."""
     group = _fv_group(17, low_k_exponent=2.0, n_points=512, n_replicates=4)
     r = fit_group(group, n_boot=0, k_window=(0.02, 0.2))
-    assert abs(r.zeta_slope.value - 0.75) > 0.1  # measured: 0.61
+    assert abs(r.zeta_s.value - 0.75) > 0.1  # measured: 0.61
     assert r.zeta.value == pytest.approx(0.75, abs=0.05)
 
 

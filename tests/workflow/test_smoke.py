@@ -257,7 +257,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
             assert "--t-window" not in line, line[:300]
         else:
             assert f"--t-window {t_window} " in line, line[:300]
-        assert "--k-window 0.3 1.05 " in line, (group, line[:300])
+        assert "--k-window" not in line, (group, line[:300])  # from 3 k_c
         assert "--test-exponents 0.75 1.0 0.75 --test-name paper" in line
         assert line.count("--systematic band ") == 2 and line.count("--systematic cell ") == 1
 

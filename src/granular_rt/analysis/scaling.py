@@ -18,9 +18,15 @@ Estimators:
    undetermined.
    gamma = (1 + 2 zeta) / z, how S grows at fixed X (S ~ t^gamma): where the collapse's
    valley runs along zeta and z together, it fixes gamma better than either.
-4. zeta_slope: S ~ k^-(1+2 zeta) fitted to the unbinned modes by the Whittle likelihood (an
-   amplitude per curve; unbiased for the exponentially distributed periodogram, no binning),
-   in the window from 3 k_c(t) to the cut, or a given d k window.
+4. zeta_s, the spectral roughness exponent: S ~ k^-(1+2 zeta_s) fitted to the unbinned modes
+   by the Whittle likelihood (an amplitude per curve; unbiased for the exponentially
+   distributed periodogram, no binning), in the window from 3 k_c(t) to the cut, or a given
+   d k window. Under Family-Vicsek scaling zeta_s = zeta; under anomalous scaling
+   (S = k^-(1+2 zeta) s(k t^(1/z)) with s(u) ~ u^(2 (zeta - zeta_s)) above the crossover,
+   Ramasco, Lopez and Rodriguez, PRL 84, 2199, 2000) they differ, and
+   kappa: the high-k branches move in time, S ~ t^kappa at fixed k above 3 k_c (one slope,
+   an offset per file and bin): kappa = 0 is Family-Vicsek (PHYSICS_NOTES pitfall 8),
+   kappa = 2 (zeta - zeta_s) / z anomalous.
 5. The local exponent's plateau (:mod:`.local_exponent`): whether the spectra have a power-law
    range at all, and zeta there.
 6. zeta_hdc: the height-difference correlation C(l) ~ l^(2 zeta), 3 cells <= l <= 1/(4 k_c).
@@ -69,7 +75,7 @@ __all__ = ["Exponent", "ExponentTest", "ScalingResult", "fit_group", "restrict_t
 
 LEVEL = 0.95  # confidence level of the consistent region and the tests
 BETA_SPAN = 1.5  # beta's times must span at least this factor
-EXPONENTS = ("zeta", "z", "gamma", "beta", "tau", "zeta_slope", "zeta_hdc")
+EXPONENTS = ("zeta", "z", "gamma", "beta", "tau", "zeta_s", "kappa", "zeta_hdc")
 #: the systematic variants made from the same spectra: (choice, label, settings)
 INTERNAL_VARIANTS = (
     ("k range", "cut at 8 cells and 4 d", {"cut_scale": 4.0 / 3.0}),
@@ -140,7 +146,8 @@ class ScalingResult:
     gamma: Exponent  # (1 + 2 zeta) / z: S ~ t^gamma at fixed X, the collapse's best-set
     beta: Exponent
     tau: Exponent
-    zeta_slope: Exponent
+    zeta_s: Exponent
+    kappa: Exponent  # S ~ t^kappa above 3 k_c: 0 under Family-Vicsek scaling
     zeta_hdc: Exponent
     plateau: Plateau
     collapse_quality: float
@@ -293,6 +300,23 @@ def _slope_windows(curves, k_window, z, tau, lo_factor, low_multiple=3.0):
     return out
 
 
+def _kappa(curves: list[Curve], z: float, tau: float, above: float = 3.0) -> float:
+    """The exponent of S ~ t^kappa at fixed d k above ``above`` x k_c(t) (below the cut):
+    one slope of ln S on ln t, an offset per file and bin, weights 1 / err^2."""
+    if not (math.isfinite(z) and math.isfinite(tau)):
+        return math.nan
+    cells: dict = {}
+    for c in curves:
+        x = c.dk * (c.time / tau) ** (1.0 / z)
+        m = (x >= above) & c.below_cut() & np.isfinite(c.log_power)
+        for i in np.flatnonzero(m):
+            cells.setdefault((c.file, i), []).append((math.log(c.time), c.log_power[i],
+                                                      c.log_err[i]))
+    groups = [tuple(np.array(v).T) for v in cells.values() if len(v) >= 2]
+    groups = [(x, y, 1.0 / e**2) for x, y, e in groups]
+    return _within_slope(groups) if groups else math.nan
+
+
 def _zeta_hdc(spectra, replicates, z, tau):
     groups = []
     for f, ds in enumerate(spectra):
@@ -353,7 +377,8 @@ class _Estimate:
     beta: float
     beta_window: tuple
     beta_reason: str
-    zeta_slope: float
+    zeta_s: float
+    kappa: float
     k_window: tuple
     zeta_hdc: float
     master_level: float
@@ -363,7 +388,8 @@ class _Estimate:
 
     def values(self) -> dict:
         return {"zeta": self.zeta, "z": self.z, "gamma": (1.0 + 2.0 * self.zeta) / self.z,
-                "beta": self.beta, "tau": self.tau, "zeta_slope": self.zeta_slope,
+                "beta": self.beta, "tau": self.tau, "zeta_s": self.zeta_s,
+                "kappa": self.kappa,
                 "zeta_hdc": self.zeta_hdc}
 
 
@@ -383,12 +409,13 @@ def _estimate(spectra, replicates=None, *, k_window=None, bins_per_decade=8, cut
     beta, beta_window, beta_reason = _beta(spectra, replicates, z_use, tau, 8.0, beta_xi_hi)
     windows = _slope_windows(curves, k_window, z_use, tau, slope_lo_factor)
     alpha, k_used = _whittle_slope(curves, windows)
+    kappa = _kappa(curves, z_use, tau)
     zeta_hdc = (_zeta_hdc(spectra, replicates, best.z, tau)
                 if z_ok and math.isfinite(tau) else math.nan)
     lo = min(float(np.min(c.dk[c.below_cut()])) for c in curves)
     hi = max(c.k_hi for c in curves)
     return _Estimate(best.zeta, best.z, best.quality, best.zeta_at_bound, best.z_at_bound,
-                     tau, beta, beta_window, beta_reason, (alpha - 1.0) / 2.0, k_used,
+                     tau, beta, beta_window, beta_reason, (alpha - 1.0) / 2.0, kappa, k_used,
                      zeta_hdc, level, data, curves, (lo, hi))
 
 
@@ -503,7 +530,7 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
     res = ScalingResult(
         zeta=Exponent(est.zeta), z=Exponent(est.z),
         gamma=Exponent((1.0 + 2.0 * est.zeta) / est.z), beta=Exponent(est.beta),
-        tau=Exponent(est.tau), zeta_slope=Exponent(est.zeta_slope),
+        tau=Exponent(est.tau), zeta_s=Exponent(est.zeta_s), kappa=Exponent(est.kappa),
         zeta_hdc=Exponent(est.zeta_hdc), plateau=plat, collapse_quality=est.quality,
         coverage=col.coverage(est.data, est.zeta, est.z), k_window=est.k_window,
         k_range=est.k_range, t_window=(t_first, t_last), beta_window=est.beta_window,
@@ -613,14 +640,17 @@ def _point_status(res: ScalingResult, est: _Estimate, k_window) -> None:
         res.beta.status = est.beta_reason or "no fit"
     elif not res.z.determined or not res.tau.determined:
         res.notes.append("beta from all times (z or tau undetermined: no saturation window)")
-    if not math.isfinite(est.zeta_slope):
+    if not math.isfinite(est.zeta_s):
         if math.isfinite(est.k_window[0]):
-            res.zeta_slope.status = "the slope fit ends at its bound"
+            res.zeta_s.status = "the slope fit ends at its bound"
         elif k_window is not None:
-            res.zeta_slope.status = "no curve has half a decade of the k window below the cut"
+            res.zeta_s.status = "no curve has half a decade of the k window below the cut"
         else:
-            res.zeta_slope.status = ("no curve has half a decade between 3 k_c and the cut "
+            res.zeta_s.status = ("no curve has half a decade between 3 k_c and the cut "
                                      "(or z, tau undetermined; give a k window)")
+    if not math.isfinite(est.kappa):
+        res.kappa.status = ("needs z and tau" if not (res.z.determined and res.tau.determined)
+                            else "no bin above 3 k_c at two times")
     if not math.isfinite(est.zeta_hdc):
         res.zeta_hdc.status = ("needs z and tau" if not (res.z.determined and
                                                          res.tau.determined)

@@ -22,7 +22,7 @@ from .scaling import ScalingResult, error_text
 __all__ = ["COLUMNS", "result_row", "scatter_row", "write_table", "write_rows", "read_table",
            "parse_reference", "reference_shift", "sensitivity_rows", "write_sensitivity"]
 
-_MEASURED = ("zeta", "z", "gamma", "beta", "tau", "zeta_slope", "zeta_hdc")
+_MEASURED = ("zeta", "z", "gamma", "beta", "tau", "zeta_s", "kappa", "zeta_hdc")
 COLUMNS = (["group", "status"]
            + [f"{k}{s}" for k in _MEASURED for s in ("", "_stat", "_sys")]
            + ["zeta_lo", "zeta_hi", "z_lo", "z_hi", "gamma_lo", "gamma_hi",
@@ -194,8 +194,8 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
     _atomic(path, buf.getvalue())
     ref = reference or {}
     tested = any(r.get("verdict") for r in rows)
-    head = ["group", "zeta", "z", "(1+2 zeta)/z", "beta", "tau [s]", "plateau of zeta",
-            "quality", "runs", "t window [s]"]
+    head = ["group", "zeta", "z", "(1+2 zeta)/z", "beta", "zeta_s", "kappa", "tau [s]",
+            "plateau of zeta", "quality", "runs", "t window [s]"]
     if ref:
         head.append(f"from {ref['name']}")
     if tested:
@@ -212,7 +212,7 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
                    if math.isfinite(_num(r, "plateau")) else "none")
         tau = _num(r, "tau")
         cells = [r["group"], _cell(r, "zeta"), _cell(r, "z"), _cell(r, "gamma"),
-                 _cell(r, "beta"),
+                 _cell(r, "beta"), _cell(r, "zeta_s"), _cell(r, "kappa"),
                  f"{tau:.3g}" if math.isfinite(tau) else "undetermined", plateau,
                  f"{_num(r, 'collapse_quality'):.3g}", r.get("n_runs", ""),
                  _range(r, "t_window_lo", "t_window_hi")]
@@ -227,7 +227,8 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
         vals = {k: (f"{ref[k]:g}" if k in ref else "") for k in ("zeta", "z", "beta")}
         vals["gamma"] = (f"{(1 + 2 * ref['zeta']) / ref['z']:g}" if "zeta" in ref and "z" in ref
                          else "")
-        cells = [ref["name"], vals["zeta"], vals["z"], vals["gamma"], vals["beta"]]
+        cells = [ref["name"], vals["zeta"], vals["z"], vals["gamma"], vals["beta"],
+                 vals["zeta"], "0"]
         blank = [""] * (len(head) - len(cells))
         md.append("| " + " | ".join(cells + blank) + " |")
         tex.append(" & ".join(cells + blank[:-1]) + r" \\")
