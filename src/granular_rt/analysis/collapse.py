@@ -26,7 +26,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from scipy.optimize import minimize
 
 from .binning import Curve
@@ -118,10 +118,11 @@ def _quality(lndk, ly0, err, n, lnt, time_id, zeta, inv_z):
     return (total / count if count else np.inf), count
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _landscape(lndk, ly0, err, n, lnt, time_id, zetas, inv_zs, min_pairs):
+    """The quality on a grid (each point on its own: the same on any number of threads)."""
     out = np.empty((zetas.size, inv_zs.size))
-    for i in range(zetas.size):
+    for i in prange(zetas.size):
         for j in range(inv_zs.size):
             q, c = _quality(lndk, ly0, err, n, lnt, time_id, zetas[i], inv_zs[j])
             out[i, j] = q if c >= min_pairs else np.inf

@@ -395,14 +395,13 @@ class _Estimate:
 
 def _estimate(spectra, replicates=None, *, k_window=None, bins_per_decade=8, cut_scale=1.0,
               slope_lo_factor=1.0, beta_xi_hi=0.25, t_lo_factor=1.0, t_hi_factor=1.0,
-              start=None, grid=None, coarse=False) -> _Estimate:
+              start=None) -> _Estimate:
+    """The point estimates of a group; ``start``: search for the best collapse from there
+    only (else over the whole box)."""
     spectra = _narrow(spectra, t_lo_factor, t_hi_factor)
     curves = binned_group(spectra, replicates, bins_per_decade, cut_scale=cut_scale)
     data = col.collapse_data(curves)
-    if start is None and grid is None and coarse:
-        grid = col.landscape(data, np.linspace(*col.ZETA_RANGE, 33),
-                             np.geomspace(*col.Z_RANGE, 25))
-    best = col.best_point(data, grid, start)
+    best = col.best_point(data, None, start)
     tau, level = _tau(data, best.zeta, best.z)
     z_ok = not best.z_at_bound
     z_use = best.z if z_ok else math.nan
@@ -522,7 +521,7 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
     for ds, name in zip(spectra, names, strict=True):
         check_spectra(ds, name)
     est = _estimate(spectra, k_window=k_window, bins_per_decade=bins_per_decade)
-    grid = col.landscape(est.data)
+    grid = col.landscape(est.data)  # (the same grid as the search's: the figure's landscape)
     t_first = min(float(t[t > 0].min()) for t in (ds["time"].values for ds in spectra))
     t_last = max(float(ds["time"].values.max()) for ds in spectra)
     n_rep = [ds.sizes["replicate"] for ds in spectra]
@@ -586,8 +585,7 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
         same_data = group is spectra and set(kw) <= {"slope_lo_factor"}
         try:
             v = _estimate(group, k_window=k_window, bins_per_decade=bins_per_decade,
-                          coarse=not same_data, start=theta if same_data else None,
-                          **kw).values()
+                          start=theta if same_data else None, **kw).values()
         except AnalysisError as exc:
             res.notes.append(f"variant {choice} ({label}) not fitted: {exc}")
             continue
