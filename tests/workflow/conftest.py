@@ -19,8 +19,9 @@ def smk(*args, out, extra=()):
 
 @pytest.fixture(scope="session")
 def smoke(tmp_path_factory):
-    """The smoke sweep run locally: its results directory."""
-    out = tmp_path_factory.mktemp("smoke") / "results"
+    """The smoke sweep run locally: its results directory (a path with a space: every rule
+    quotes what it passes to the shell)."""
+    out = tmp_path_factory.mktemp("smoke") / "with space" / "results"
     r = smk(out=out)
     assert r.returncode == 0, r.stderr[-3000:]
     return out

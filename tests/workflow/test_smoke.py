@@ -100,6 +100,20 @@ def test_the_analysis_runs_from_reduced_data_without_simulating(smoke, tmp_path)
         r.stdout + r.stderr
 
 
+def test_a_config_value_never_reaches_the_shell_as_code(tmp_path):
+    """A value carrying a command substitution is passed as text: the run refuses it (not a
+    number), and the command never runs."""
+    marker = tmp_path / "MARKER"
+    bad = tmp_path / "inject.yaml"
+    bad.write_text(f'set: {{run.t_end: "0.003 $(touch {marker})"}}\n')
+    r = smk(out=tmp_path / "r", extra=[bad])
+    assert r.returncode != 0 and not marker.exists()
+    # refused before any job, as the text it is (the run's settings are checked as grt
+    # simulate checks them)
+    assert "run.t_end" in r.stdout + r.stderr and "$(touch" in r.stdout + r.stderr
+    assert not (tmp_path / "r").exists()
+
+
 def test_a_second_invocation_has_nothing_to_do(smoke):
     r = smk("-n", out=smoke)
     assert r.returncode == 0

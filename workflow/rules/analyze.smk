@@ -18,7 +18,7 @@ rule reduce:
         runtime=res("reduce", "runtime", 10),
     retries: 1
     shell:
-        "grt reduce {input} -o {output} --below {params.below} > {log} 2>&1"
+        "grt reduce {input:q} -o {output:q} --below {params.below:q} > {log:q} 2>&1"
 
 
 rule profiles:
@@ -38,7 +38,7 @@ rule profiles:
         runtime=res("profiles", "runtime", 10),
     retries: 1
     shell:
-        "grt profiles {input} -o {output} {params.options} > {log} 2>&1"
+        "grt profiles {input:q} -o {output:q} {params.options:q} > {log:q} 2>&1"
 
 
 # the alternative analyses of analysis.systematics (another band, another analysis cell)
@@ -59,7 +59,7 @@ rule profiles_alt:
         runtime=res("profiles", "runtime", 10),
     retries: 1
     shell:
-        "grt profiles {input} -o {output} {params.options} > {log} 2>&1"
+        "grt profiles {input:q} -o {output:q} {params.options:q} > {log:q} 2>&1"
 
 
 rule spectra:
@@ -77,7 +77,7 @@ rule spectra:
         runtime=res("spectra", "runtime", 10),
     retries: 1
     shell:
-        "grt spectra {input} -o {output} > {log} 2>&1"
+        "grt spectra {input:q} -o {output:q} > {log:q} 2>&1"
 
 
 rule spectra_alt:
@@ -95,7 +95,7 @@ rule spectra_alt:
         runtime=res("spectra", "runtime", 10),
     retries: 1
     shell:
-        "grt spectra {input} -o {output} > {log} 2>&1"
+        "grt spectra {input:q} -o {output:q} > {log:q} 2>&1"
 
 
 rule scaling:
@@ -122,9 +122,9 @@ rule scaling:
         runtime=res("scaling", "runtime", 30),
     retries: 1
     shell:
-        "grt scaling {input.nominal} --group {wildcards.group} --table {output.table} "
-        "--figure {output.figure} --n-boot {params.n_boot} {params.window} {params.t_window} "
-        "{params.systematics} {params.test} > {log} 2>&1"
+        "grt scaling {input.nominal:q} --group {wildcards.group:q} --table {output.table:q} "
+        "--figure {output.figure:q} --n-boot {params.n_boot:q} {params.window:q} "
+        "{params.t_window:q} {params.systematics:q} {params.test:q} > {log:q} 2>&1"
 
 
 # the exponents of a group over several fit windows (analysis.window_scan)
@@ -148,8 +148,8 @@ rule windows:
         runtime=res("scaling", "runtime", 30),
     retries: 1
     shell:
-        "grt windows {input} --group {wildcards.group} --table {output.csv} "
-        "--n-boot {params.n_boot} {params.windows} > {log} 2>&1"
+        "grt windows {input:q} --group {wildcards.group:q} --table {output.csv:q} "
+        "--n-boot {params.n_boot:q} {params.windows:q} > {log:q} 2>&1"
 
 
 # each seed of a group fitted alone, and the scatter (analysis.seed_scatter)
@@ -173,8 +173,8 @@ rule seeds:
         runtime=res("scaling", "runtime", 30),
     retries: 1
     shell:
-        "grt seeds {input} --group {wildcards.group} --table {output.csv} {params.window} "
-        "{params.t_window} > {log} 2>&1"
+        "grt seeds {input:q} --group {wildcards.group:q} --table {output.csv:q} "
+        "{params.window:q} {params.t_window:q} > {log:q} 2>&1"
 
 
 rule exponents:
@@ -187,11 +187,7 @@ rule exponents:
     log:
         f"{OUT}/logs/exponents.log",
     params:
-        reference=(lambda wc: "--reference '{}:{}'".format(
-            AN["reference"]["name"], ",".join(f"{k}={AN['reference'][k]}"
-                                              for k in ("zeta", "z", "beta")
-                                              if k in AN["reference"]))
-            if AN.get("reference") else ""),
+        reference=reference_option(),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -200,7 +196,7 @@ rule exponents:
         runtime=5,
     retries: 1
     shell:
-        "grt table {input} -o {output.csv} {params.reference} > {log} 2>&1"
+        "grt table {input:q} -o {output.csv:q} {params.reference:q} > {log:q} 2>&1"
 
 
 # the studies: each variant's exponents beside the point's own, and the shifts
@@ -214,10 +210,7 @@ rule sensitivity:
     log:
         f"{OUT}/logs/sensitivity.log",
     params:
-        changes=lambda wc: " ".join(
-            "--change 'study_{}={}'".format(
-                v, ", ".join(f"{k} = {val}" for k, val in VARIANTS[v].items()))
-            for v in VARIANTS if v != "base"),
+        changes=sensitivity_changes(),
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -226,5 +219,5 @@ rule sensitivity:
         runtime=5,
     retries: 1
     shell:
-        "grt table {input} -o {output.csv} --baseline study_base {params.changes} "
-        "> {log} 2>&1"
+        "grt table {input:q} -o {output.csv:q} --baseline study_base {params.changes:q} "
+        "> {log:q} 2>&1"

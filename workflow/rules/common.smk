@@ -144,11 +144,11 @@ def alt_value(alt, run, key, default):
 
 
 def profile_options(run, alt=None):
-    """grt profiles' options of a run (alt: one of its alternative analyses)."""
+    """grt profiles' options of a run (alt: one of its alternative analyses), as arguments."""
     cell = alt_value(alt, run, "cell_d", None)
-    return (f"--band {alt_value(alt, run, 'band_d', 10)} "
-            f"--threshold {alt_value(alt, run, 'threshold', 0.5)}"
-            + (f" --cell {cell}" if cell is not None else ""))
+    return (["--band", alt_value(alt, run, "band_d", 10),
+             "--threshold", alt_value(alt, run, "threshold", 0.5)]
+            + (["--cell", cell] if cell is not None else []))
 
 
 def point_runs(point):
@@ -219,8 +219,8 @@ def scan_windows(group):
     own = WINDOW_SCAN_BY_GROUP.get(group, {}) or {}
     k_windows = own.get("k_windows", WINDOW_SCAN.get("k_windows", []))
     t_windows = own.get("t_windows", WINDOW_SCAN.get("t_windows", []))
-    return " ".join([f"--k-window {lo} {hi}" for lo, hi in k_windows]
-                    + [f"--t-window {lo} {hi}" for lo, hi in t_windows])
+    return ([a for lo, hi in k_windows for a in ("--k-window", lo, hi)]
+            + [a for lo, hi in t_windows for a in ("--t-window", lo, hi)])
 
 
 wildcard_constraints:
@@ -232,8 +232,8 @@ wildcard_constraints:
 
 
 def sets(wc):
-    """grt --set options of a run."""
-    return " ".join(f"--set {k}={v}" for k, v in run_settings(wc.run).items())
+    """grt --set options of a run, as arguments (each quoted in the shell command)."""
+    return [a for k, v in run_settings(wc.run).items() for a in ("--set", f"{k}={v}")]
 
 
 def run_settings(name):
@@ -287,6 +287,17 @@ for _r in RUNS:
                 ALIAS[_r] = _s
 SIMULATED = [r for r in RUNS if r not in ALIAS]
 
+# every run's settings checked as grt simulate will check them (types, ranges, consistency),
+# before any job: a bad value stops the workflow naming the run and the key
+from granular_rt.config import ConfigError, load_config  # noqa: E402
+
+for _r in SIMULATED:
+    try:
+        load_config(config["base_config"],
+                    overrides=[f"{k}={v}" for k, v in run_settings(_r).items()])
+    except ConfigError as exc:
+        raise ValueError(f"run {_r}: {exc}") from None
+
 
 def group_variant_value(group, key):
     """A study group's own analysis.<key> (None: not set by its variant)."""
@@ -306,32 +317,46 @@ def group_t_window(group):
     if window is None and group in LIQUID_T_WINDOWS:
         window = LIQUID_T_WINDOWS[group]
     window = window or (config.get(fluid, {}) or {}).get("t_window") or AN.get("t_window")
-    return ("--t-window " + " ".join(str(v) for v in window)) if window else ""
+    return ["--t-window", *window] if window else []
 
 
 def group_systematics(group):
     """--systematic options of a group's fit: one per alternative analysis, its spectra."""
-    return " ".join(
-        f"--systematic {SYSTEMATICS[alt][0]} "
-        + " ".join(f"{OUT}/spectra/{alt}/{p}.nc" for p in ALL_GROUPS[group])
-        for alt in SYSTEMATICS)
+    return [a for alt in SYSTEMATICS
+            for a in ("--systematic", SYSTEMATICS[alt][0],
+                      *(f"{OUT}/spectra/{alt}/{p}.nc" for p in ALL_GROUPS[group]))]
 
 
 def group_test():
     """--test-exponents of every group's fit: analysis.reference's zeta and z (and beta)."""
     ref = AN.get("reference") or {}
     if "zeta" not in ref or "z" not in ref:
-        return ""
+        return []
     values = [ref["zeta"], ref["z"]] + ([ref["beta"]] if "beta" in ref else [])
-    return (f"--test-exponents {' '.join(str(v) for v in values)} "
-            f"--test-name {ref['name']}")
+    return ["--test-exponents", *values, "--test-name", ref["name"]]
+
+
+def reference_option():
+    """grt table --reference of analysis.reference (none without it)."""
+    ref = AN.get("reference")
+    if not ref:
+        return []
+    values = ",".join(f"{k}={ref[k]}" for k in ("zeta", "z", "beta") if k in ref)
+    return ["--reference", f"{ref['name']}:{values}"]
+
+
+def sensitivity_changes():
+    """grt table --change of every study variant: what it changes."""
+    return [a for v in VARIANTS if v != "base"
+            for a in ("--change", "study_{}={}".format(
+                v, ", ".join(f"{k} = {val}" for k, val in VARIANTS[v].items())))]
 
 
 def group_k_window(group):
     """--k-window of a group's scaling fit: its variant's analysis.k_window, else the sweep's
     (none: automatic)."""
     window = group_variant_value(group, "k_window") or AN.get("k_window")
-    return ("--k-window " + " ".join(str(v) for v in window)) if window else ""
+    return ["--k-window", *window] if window else []
 
 
 # stages: figures of one run at chosen times (figures/stages/NAME.png), e.g. the stages of a

@@ -13,7 +13,7 @@ rule snapshots:
         runtime=res("snapshots", "runtime", 10),
     retries: 1
     shell:
-        "grt plot snapshots {input} -o {output} > {log} 2>&1"
+        "grt plot snapshots {input:q} -o {output:q} > {log:q} 2>&1"
 
 
 rule fingers:
@@ -33,8 +33,8 @@ rule fingers:
         runtime=res("fingers", "runtime", 10),
     retries: 1
     shell:
-        "grt fingers {input} -o {output.data} --figure {output.figure} "
-        "--group {wildcards.group} > {log} 2>&1"
+        "grt fingers {input:q} -o {output.data:q} --figure {output.figure:q} "
+        "--group {wildcards.group:q} > {log:q} 2>&1"
 
 
 # the runs of a size group side by side at the same times (seed 0 of each grain size)
@@ -46,8 +46,7 @@ rule size_snapshots:
     log:
         f"{OUT}/logs/size_snapshots/{{group}}.log",
     params:
-        times=("--times " + " ".join(str(t) for t in AN["size_times"])
-               if AN.get("size_times") else ""),
+        times=["--times", *AN["size_times"]] if AN.get("size_times") else [],
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -56,7 +55,7 @@ rule size_snapshots:
         runtime=res("size_snapshots", "runtime", 10),
     retries: 1
     shell:
-        "grt plot sizes {input} -o {output} {params.times} > {log} 2>&1"
+        "grt plot sizes {input:q} -o {output:q} {params.times:q} > {log:q} 2>&1"
 
 
 rule stages:
@@ -67,7 +66,7 @@ rule stages:
     log:
         f"{OUT}/logs/stages/{{name}}.log",
     params:
-        times=lambda wc: " ".join(str(t) for t in STAGES[wc.name]["times"]),
+        times=lambda wc: STAGES[wc.name]["times"],
     conda:
         "../envs/granular-rt.yaml"
     threads: 1
@@ -76,4 +75,4 @@ rule stages:
         runtime=res("snapshots", "runtime", 10),
     retries: 1
     shell:
-        "grt plot snapshots {input} --times {params.times} -o {output} > {log} 2>&1"
+        "grt plot snapshots {input:q} --times {params.times:q} -o {output:q} > {log:q} 2>&1"

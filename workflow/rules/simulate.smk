@@ -10,6 +10,7 @@ rule simulate:
     params:
         sets=sets,
         dir=lambda wc: f"{OUT}/runs/{wc.run}",
+        config=lambda wc: f"{OUT}/runs/{wc.run}/config.yaml",
     conda:
         "../envs/granular-rt.yaml"
     threads: res("simulate", "threads", 1)
@@ -18,6 +19,6 @@ rule simulate:
         runtime=res("simulate", "runtime", 60),
     retries: 1
     shell:
-        "if [ -f {params.dir}/config.yaml ]; then grt resume {params.dir} -q; "
-        "else grt simulate {input} {params.sets} --set numerics.threads={threads} "
-        "-o {params.dir} -q; fi > {log} 2>&1"
+        "if [ -f {params.config:q} ]; then grt resume {params.dir:q} -q; "
+        "else grt simulate {input:q} {params.sets:q} --set numerics.threads={threads} "
+        "-o {params.dir:q} -q; fi > {log:q} 2>&1"
