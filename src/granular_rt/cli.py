@@ -83,11 +83,20 @@ def cmd_pack(args) -> int:
 
 
 def cmd_simulate(args) -> int:
+    from .rundir import AlreadyComplete
     from .simulation import Simulation
 
     cfg = _load(args)  # every check before anything is written
+    if not args.output.strip():
+        raise ConfigError("-o '': give a run directory")
     _console_log(args.quiet)
-    sim = Simulation.start(cfg, Path(args.output))
+    try:
+        sim = Simulation.start(cfg, Path(args.output))
+    except AlreadyComplete as done:
+        print(f"grt simulate: {args.output} holds this run, complete; nothing to do",
+              file=sys.stderr)
+        print(done.fields)
+        return 0
     return _run(sim, args)
 
 

@@ -26,7 +26,8 @@ import numpy as np  # noqa: E402
 from . import __version__
 from .config import Config, config_json
 
-__all__ = ["FileError", "FieldsFile", "GrainsFile", "complete", "describe", "copy_records",
+__all__ = ["FileError", "FieldsFile", "GrainsFile", "complete", "is_complete", "describe",
+           "copy_records",
            "PART_SUFFIX"]
 
 PART_SUFFIX = ".part"
@@ -246,6 +247,15 @@ def copy_records(src: Path, dst: Path, n: int) -> None:
                     v[:] = var[:]
             b.setncatts({k: a.getncattr(k) for k in a.ncattrs()})
     os.replace(tmp, dst)
+
+
+def is_complete(path: Path) -> bool:
+    """Whether ``path`` opens as NetCDF and is marked complete (a finished run's file)."""
+    try:
+        with netCDF4.Dataset(path, "r") as ds:
+            return int(getattr(ds, "complete", 0)) == 1
+    except (OSError, ValueError, TypeError):
+        return False
 
 
 def mark_incomplete(path: Path) -> None:

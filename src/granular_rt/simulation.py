@@ -39,6 +39,7 @@ from .dem import DEMError
 from .fluid import FluidError, PressureGrid, deposit
 from .io import FieldsFile, FileError, GrainsFile, Grid, complete, copy_records, mark_incomplete
 from .packing import contact_law_from_config, dem_from_config, prepare_pack
+from .rundir import RunLock, check_new_run
 from .state import capture, restore
 
 __all__ = ["Simulation", "RunError", "SEGMENT_STEPS"]
@@ -81,6 +82,7 @@ class Simulation:
         self._next_grain = 0
         self.wall_before = 0.0  # wall time of earlier sessions [s]
         self._stop_signal = None
+        self.lock: RunLock | None = None  # the run directory's, held for the run's life
         self._session_start = time.perf_counter()
         self._last_checkpoint = self._session_start
         self.output_seconds = 0.0  # wall time spent writing records and checkpoints [s]
@@ -147,25 +149,25 @@ class Simulation:
     # -- start / resume ------------------------------------------------------------------
     @classmethod
     def start(cls, cfg: Config, run_dir: Path) -> Simulation:
-        """Prepare the pack and the run directory (which must not hold a run already)."""
+        """Prepare the pack and the run directory, which must be new or empty
+        (:func:`rundir.check_new_run`: the same run there, complete, raises
+        :class:`rundir.AlreadyComplete`); the directory is locked for the run's life."""
         run_dir = Path(run_dir)
         contact_law_from_config(cfg)  # the derived checks (time step), before any output
-        if run_dir.exists() and not run_dir.is_dir():
-            raise ConfigError(f"-o {run_dir}: exists and is not a directory")
-        if (run_dir / "config.yaml").exists():
-            raise ConfigError(f"-o {run_dir}: already holds a run (config.yaml); continue it "
-                              f"with 'grt resume {run_dir}' or choose another directory")
+        check_new_run(cfg, run_dir)
         run_dir.mkdir(parents=True, exist_ok=True)
+        lock = RunLock(run_dir).acquire()
+        check_new_run(cfg, run_dir)  # again, now that nobody else can write there
         _setup_log(run_dir)
         log.info("granular-rt %s: new run in %s", __version__, run_dir)
         _atomic_write_text(run_dir / "config.yaml",
                            yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
-        return cls._begin(cfg, run_dir)
+        return cls._begin(cfg, run_dir, lock)
 
     @classmethod
-    def _begin(cls, cfg: Config, run_dir: Path) -> Simulation:
+    def _begin(cls, cfg: Config, run_dir: Path, lock: RunLock) -> Simulation:
         """Build the pack and write the run's first records and checkpoint (t = 0); the run
-        directory holds its config.yaml already."""
+        directory holds its config.yaml already, and ``lock``."""
         t0 = time.perf_counter()
         dem, info = prepare_pack(cfg)
         log.info("pack: %d grains, 2D solid fraction %.3f, k_n = %.4g N/m, dt = %.4g s, "
@@ -173,6 +175,7 @@ class Simulation:
                  info.dt, info.settle_steps, time.perf_counter() - t0)
         coupling = FluidCoupling.from_config(cfg, dem)
         sim = cls(cfg, run_dir, dem, coupling)
+        sim.lock = lock
         g = coupling.grid
         log.info("fluid: %s (%s), pressure grid %d x %d, coupling %s", cfg.fluid.name,
                  "compressible" if cfg.fluid.compressible else "incompressible", g.nx, g.ny,
@@ -196,9 +199,10 @@ class Simulation:
         run_dir = Path(run_dir)
         if not (run_dir / "config.yaml").exists():
             raise FileError(f"{run_dir}: not a run directory (no config.yaml)")
+        lock = RunLock(run_dir).acquire()
         cfg = load_run_config(run_dir / "config.yaml")
         if t_end is not None:
-            return cls._extend(run_dir, cfg, float(t_end))
+            return cls._extend(run_dir, cfg, float(t_end), lock)
         path = run_dir / "checkpoint.npz"
         try:
             with np.load(path, allow_pickle=False) as z:
@@ -211,7 +215,7 @@ class Simulation:
             _setup_log(run_dir)
             log.info("no checkpoint: the run stopped before its first one; starting it again "
                      "from its config.yaml")
-            return cls._begin(cfg, run_dir)
+            return cls._begin(cfg, run_dir, lock)
         except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
             raise FileError(f"{path}: not a readable checkpoint ({exc})") from None
         try:
@@ -228,6 +232,7 @@ class Simulation:
         restore(coupling.solver, "solver", arrays, meta["scalars"])
         restore(coupling.deposit, "deposit", arrays, meta["scalars"])
         sim = cls(cfg, run_dir, dem, coupling)
+        sim.lock = lock
         sim.n_field_records = meta["n_field_records"]
         sim.n_grain_records = meta["n_grain_records"]
         sim._schedule_after_checkpoint()
@@ -242,8 +247,9 @@ class Simulation:
         return sim
 
     @classmethod
-    def _extend(cls, run_dir: Path, cfg: Config, t_end: float) -> Simulation:
+    def _extend(cls, run_dir: Path, cfg: Config, t_end: float, lock: RunLock) -> Simulation:
         """resume(run_dir, t_end): move the run's end to t_end (the run rebuilt once)."""
+        lock.release()  # (resume takes it again)
         sim = cls.resume(run_dir)
         now = sim.dem.time
         if not t_end > now + 0.5 * sim.dem.dt:

@@ -185,9 +185,64 @@ def test_a_guard_stops_the_run_and_keeps_what_was_written(tmp_path):
     assert (run / "checkpoint.npz").exists()
 
 
-def test_a_run_directory_is_not_reused(reference):
+def test_a_run_directory_is_checked_before_it_is_trusted(reference, tmp_path):
+    """simulate into a directory that holds something: the same run, complete, is nothing to
+    do; the same run unfinished is for grt resume; another run, a config that does not load,
+    or files that are no run's are refused (exit 2) and left untouched."""
+    fields = reference / "fields.nc"
+    before = fields.stat().st_mtime_ns
     r = grt("simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(reference), "-q")
-    assert r.returncode == 2 and "already holds a run" in r.stderr
+    assert r.returncode == 0 and "complete; nothing to do" in r.stderr, r.stderr
+    assert fields.stat().st_mtime_ns == before
+    r = grt("simulate", str(EXAMPLE), *_sets(SMALL + ["run.t_end=0.05"]), "-o",
+            str(reference), "-q")
+    assert r.returncode == 2 and "holds another run (its config differs in run.t_end)" \
+        in r.stderr and "Traceback" not in r.stderr
+    junk = tmp_path / "junk"
+    junk.mkdir()
+    (junk / "fields.nc").write_text("x\n")
+    r = grt("simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(junk), "-q")
+    assert r.returncode == 2 and "not empty and not a run directory (it holds fields.nc)" \
+        in r.stderr
+    assert (junk / "fields.nc").read_text() == "x\n" and sorted(junk.iterdir()) == \
+        [junk / "fields.nc"]
+    unfinished = tmp_path / "unfinished"
+    unfinished.mkdir()
+    (unfinished / "config.yaml").write_text((reference / "config.yaml").read_text())
+    r = grt("simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(unfinished), "-q")
+    assert r.returncode == 2 and f"continue it with 'grt resume {unfinished}'" in r.stderr
+    (unfinished / "config.yaml").write_text("grains: {diameter_um: [1, 2]}\n")
+    r = grt("simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(unfinished), "-q")
+    assert r.returncode == 2 and "config.yaml does not load" in r.stderr
+    r = grt("simulate", str(EXAMPLE), *_sets(SMALL), "-o", "", "-q")
+    assert r.returncode == 2 and "give a run directory" in r.stderr
+
+
+def test_one_writer_at_a_time(tmp_path):
+    """While a simulate runs, a second simulate or a resume of its directory stops at once
+    (exit 2) naming the first one's pid; the first run ends as if alone."""
+    import time
+
+    run = tmp_path / "run"
+    first = subprocess.Popen([sys.executable, "-m", "granular_rt.cli", "simulate",
+                              str(EXAMPLE), *_sets(SMALL), "-o", str(run), "-q"],
+                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True)
+    t0 = time.time()
+    while not (run / "run.lock").exists() or not (run / "run.lock").read_text().strip():
+        assert time.time() - t0 < 60 and first.poll() is None
+        time.sleep(0.05)
+    try:
+        for args in (["simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(run), "-q"],
+                     ["resume", str(run), "-q"]):
+            r = grt(*args)
+            assert r.returncode == 2, r.stderr
+            assert f"in use by another grt process (pid {first.pid})" in r.stderr, r.stderr
+    finally:
+        out, err = first.communicate(timeout=300)
+    assert first.returncode == 0, err
+    with xr.open_dataset(run / "fields.nc") as ds:
+        assert ds.attrs["complete"] == 1 and np.all(np.diff(ds.time.values) > 0)
 
 
 def test_resume_of_a_broken_checkpoint_is_a_clear_error(reference, tmp_path):

@@ -1,0 +1,116 @@
+"""A run directory's guard: one writer at a time, and nothing trusted before it is checked.
+
+- :class:`RunLock`: an OS file lock (``fcntl.flock`` on ``run.lock``) held by a simulate or a
+  resume for its whole life; a second writer stops at once, naming the holder's pid. The lock
+  goes with the process (also on kill -9), so a stale ``run.lock`` file never blocks.
+- :func:`check_new_run`: what a ``grt simulate`` into an existing directory may do. The same
+  run (its stored config equals the request), complete: nothing to do; the same run, not
+  finished: continue it with ``grt resume``; anything else (another config, a config that
+  does not load, files that are not a run's) is refused and nothing is touched.
+"""
+
+from __future__ import annotations
+
+import errno
+import fcntl
+import os
+from pathlib import Path
+
+from .config import Config, ConfigError, config_to_dict, load_run_config
+
+__all__ = ["RunLock", "RunBusy", "AlreadyComplete", "check_new_run", "LOCK_NAME"]
+
+LOCK_NAME = "run.lock"
+
+
+class RunBusy(ConfigError):
+    """Another grt process holds the run directory."""
+
+
+class AlreadyComplete(Exception):
+    """The requested run is in the directory already, complete (nothing to do)."""
+
+    def __init__(self, fields: Path):
+        super().__init__(str(fields))
+        self.fields = fields
+
+
+class RunLock:
+    """The exclusive lock of a run directory (module docstring)."""
+
+    def __init__(self, run_dir: Path):
+        self.path = Path(run_dir) / LOCK_NAME
+        self._fd: int | None = None
+
+    def acquire(self) -> RunLock:
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise RunBusy(f"{self.path.parent}: in use by another grt process (pid "
+                              f"{holder}); wait for it to end, or stop it first") from None
+            raise
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._fd = fd
+        return self
+
+    def release(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # (closing releases the lock)
+            self._fd = None
+
+    def __del__(self):
+        self.release()
+
+
+def _differences(a: dict, b: dict) -> list[str]:
+    keys = []
+    for section in sorted(set(a) | set(b)):
+        sa, sb = a.get(section, {}), b.get(section, {})
+        keys += [f"{section}.{k}" for k in sorted(set(sa) | set(sb)) if sa.get(k) != sb.get(k)]
+    return keys
+
+
+def check_new_run(cfg: Config, run_dir: Path) -> None:
+    """Refuse a new run in ``run_dir`` unless the directory is absent or empty (module
+    docstring); raises :class:`AlreadyComplete` when the same run is there, finished."""
+    run_dir = Path(run_dir)
+    if not str(run_dir).strip():
+        raise ConfigError("-o '': give a run directory")
+    if run_dir.exists() and not run_dir.is_dir():
+        raise ConfigError(f"-o {run_dir}: exists and is not a directory")
+    if not run_dir.exists():
+        return
+    entries = sorted(p.name for p in run_dir.iterdir() if p.name != LOCK_NAME)
+    if not entries:
+        return
+    stored_path = run_dir / "config.yaml"
+    if not stored_path.exists():
+        shown = ", ".join(entries[:4]) + (", ..." if len(entries) > 4 else "")
+        raise ConfigError(f"-o {run_dir}: not empty and not a run directory (it holds "
+                          f"{shown}); choose an empty or new directory")
+    RunLock(run_dir).acquire().release()  # a run directory in use is busy, whatever it holds
+    try:
+        stored = load_run_config(stored_path)
+    except ConfigError as exc:
+        raise ConfigError(f"-o {run_dir}: holds a run whose config.yaml does not load "
+                          f"({exc}); choose another directory") from None
+    differ = _differences(config_to_dict(stored), config_to_dict(cfg))
+    if differ:
+        shown = ", ".join(differ[:5]) + (", ..." if len(differ) > 5 else "")
+        raise ConfigError(f"-o {run_dir}: holds another run (its config differs in {shown}); "
+                          "choose another directory")
+    fields = run_dir / "fields.nc"
+    if fields.exists():
+        from .io import is_complete
+
+        if is_complete(fields):
+            raise AlreadyComplete(fields)
+        raise ConfigError(f"-o {run_dir}: holds this run, but its fields.nc is not a complete "
+                          f"run's file; continue it with 'grt resume {run_dir}'")
+    raise ConfigError(f"-o {run_dir}: holds this run, not finished; continue it with "
+                      f"'grt resume {run_dir}'")
