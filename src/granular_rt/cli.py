@@ -158,11 +158,26 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _complete_fields(path: Path, allow: bool):
+    """A fields (or reduced) dataset, refused where it is marked incomplete (a run still
+    going, or stopped) unless ``allow``."""
+    from .io import open_input
+
+    fields = open_input(path, "a fields.nc of grt simulate or a reduced.nc")
+    if int(fields.attrs.get("complete", 1)) != 1:
+        if not allow:
+            raise FileError(f"{path}: marked incomplete (complete = 0: a run still going, "
+                            "or stopped before its end); --allow-incomplete analyses what it "
+                            "holds, and marks the output incomplete")
+        fields.attrs["complete"] = 0
+    return fields
+
+
 def cmd_profiles(args) -> int:
     from .analysis.profiles import profiles_from_fields
-    from .io import open_input, write_atomic
+    from .io import write_atomic
 
-    fields = open_input(Path(args.fields), "a fields.nc of grt simulate or a reduced.nc")
+    fields = _complete_fields(Path(args.fields), args.allow_incomplete)
     out = profiles_from_fields(fields, band=args.band, threshold=args.threshold,
                                name=str(args.fields), cell=args.cell)
     print(write_atomic(out, Path(args.output)))
@@ -171,9 +186,9 @@ def cmd_profiles(args) -> int:
 
 def cmd_reduce(args) -> int:
     from .analysis.reduced import encoding, reduce_fields
-    from .io import open_input, write_atomic
+    from .io import write_atomic
 
-    fields = open_input(Path(args.fields), "a fields.nc of grt simulate")
+    fields = _complete_fields(Path(args.fields), args.allow_incomplete)
     out = reduce_fields(fields, below=args.below, above=args.above, name=str(args.fields))
     path = write_atomic(out, Path(args.output), encoding(out))
     print(path)
@@ -450,6 +465,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cell", type=float, metavar="D",
                    help="analysis cell [d]: a multiple of the field's cell (block means; "
                         "default: the field's)")
+    p.add_argument("--allow-incomplete", action="store_true",
+                   help="analyse a file marked incomplete (the output is marked so)")
     p.set_defaults(func=cmd_profiles)
     p = sub.add_parser("reduce", help="the solid fraction near the front, all records, "
                        "compact: what re-analyses need (docs/analysis.md)")
@@ -459,6 +476,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rows kept under the front [d]")
     p.add_argument("--above", type=float, default=5.0, metavar="D",
                    help="rows kept over the front [d]")
+    p.add_argument("--allow-incomplete", action="store_true",
+                   help="reduce a file marked incomplete (the output is marked so)")
     p.set_defaults(func=cmd_reduce)
     p = sub.add_parser("profiles-from-images", help="profiles from a grey-value image sequence")
     p.add_argument("directory", help="folder of PNG or TIFF images (sorted by name)")

@@ -75,3 +75,21 @@ def test_reduce_on_the_command_line(fields, tmp_path, capsys):
         assert p.sizes["x"] == 32
     assert main(["profiles", str(out), "-o", str(prof), "--cell", "0.3"]) == 2
     assert "not a multiple" in capsys.readouterr().err
+
+
+def test_an_incomplete_run_is_analysed_only_when_asked(fields, tmp_path, capsys):
+    """A fields file marked complete = 0 (a run still going) is refused by grt profiles and
+    grt reduce unless --allow-incomplete, and then the output says so."""
+    src = write_atomic(fields.assign_attrs(complete=0), tmp_path / "fields.nc")
+    prof = tmp_path / "p.nc"
+    for cmd in (["profiles", str(src), "-o", str(prof)],
+                ["reduce", str(src), "-o", str(tmp_path / "r.nc")]):
+        assert main(cmd) == 2
+        assert "marked incomplete" in capsys.readouterr().err
+        assert main(cmd + ["--allow-incomplete"]) == 0
+    with xr.open_dataset(prof) as p:
+        assert p.attrs["complete"] == 0
+    from granular_rt.analysis.spectra import spectra_dataset
+
+    with xr.open_dataset(prof) as p:
+        assert spectra_dataset([p.load()]).attrs["complete"] == 0

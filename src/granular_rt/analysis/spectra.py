@@ -157,7 +157,9 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4,
                "periodic": int(periodic), "periodic_from": periodic_from,
                "window": "none (periodic)" if periodic else "Hann, mean(w^2) = 1",
                "length": float(ref.sizes["x"] * dx),
-               "times_in_all_replicates": int(common.size)})
+               "times_in_all_replicates": int(common.size),
+               # incomplete if any replicate's profiles come from an incomplete run
+               "complete": min(int(ds.attrs.get("complete", 1)) for ds in profiles)})
     if all("front_height" in ds for ds in profiles):
         fronts = np.array([ds["front_height"].values for ds in profiles])
         out["replicate_front_height"] = (("replicate", "time"), fronts,
