@@ -262,18 +262,18 @@ def _check_value(where: str, f: dataclasses.Field, value: Any):
         t is float and isinstance(value, (int, float)) and not isinstance(value, bool)) or (
         t is str and isinstance(value, str))
     if not ok:
-        raise ConfigError(f"{where} = {value!r}: must be {tname}{unit}")
+        raise ConfigError(f"{where} = {_short(value)}: must be {tname}{unit}")
     if t is float and not math.isfinite(value):
-        raise ConfigError(f"{where} = {value!r}: must be a finite number{unit}")
+        raise ConfigError(f"{where} = {_short(value)}: must be a finite number{unit}")
     if m["choices"] is not None and value not in m["choices"]:
-        raise ConfigError(f"{where} = {value!r}: must be one of {list(m['choices'])}")
+        raise ConfigError(f"{where} = {_short(value)}: must be one of {list(m['choices'])}")
     if t in (int, float):
         bad = ((m["gt"] is not None and not value > m["gt"])
                or (m["ge"] is not None and not value >= m["ge"])
                or (m["lt"] is not None and not value < m["lt"])
                or (m["le"] is not None and not value <= m["le"]))
         if bad:
-            raise ConfigError(f"{where} = {value!r}: must be {_range_text(m)}{unit}")
+            raise ConfigError(f"{where} = {_short(value)}: must be {_range_text(m)}{unit}")
     if t is float:
         return float(value) * m["scale"]
     return value
@@ -283,7 +283,7 @@ def _build_section(cls, name: str, data: Any):
     if data is None:
         data = {}
     if not isinstance(data, Mapping):
-        raise ConfigError(f"{name}: must be a mapping of keys to values, got {data!r}")
+        raise ConfigError(f"{name}: must be a mapping of keys to values, got {_short(data)}")
     by_key = {_yaml_key(f): f for f in dataclasses.fields(cls)}
     kwargs = {}
     for key, value in data.items():
@@ -338,9 +338,10 @@ def _apply_overrides(data: dict, overrides: Iterable[str]) -> dict:
                               "grains.diameter_um=80")
         section, key = parts
         try:
-            value = yaml.safe_load(text)
+            value = parse_yaml(text)
         except yaml.YAMLError as exc:
-            raise ConfigError(f"--set {item!r}: value is not valid YAML ({exc})") from None
+            raise ConfigError(f"--set {_short(item)}: value is not valid YAML ({exc})") \
+                from None
         sec = data.setdefault(section, {})
         if not isinstance(sec, dict):
             raise ConfigError(f"{section}: must be a mapping, cannot set {key}")
@@ -348,16 +349,66 @@ def _apply_overrides(data: dict, overrides: Iterable[str]) -> dict:
     return data
 
 
+def _short(value, limit: int = 80) -> str:
+    """repr(value), shortened to ``limit`` characters (a value in a message stays a line)."""
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxstring = r.maxother = limit
+    r.maxlist = r.maxdict = r.maxtuple = r.maxset = 6
+    r.maxlevel = 3
+    text = r.repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """YAML for configs: a key given twice in a mapping, and aliases (*name: a config needs
+    none, and an alias bomb would expand to gigabytes), are errors."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.YAMLError(f"line {event.start_mark.line + 1}: an alias "
+                                 f"(*{event.anchor}); a config has no aliases")
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise yaml.YAMLError(f"line {key_node.start_mark.line + 1}: the key "
+                                     f"{_short(key)} is given twice (first on line "
+                                     f"{seen[key]})")
+            seen[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep)
+
+
+def parse_yaml(text: str):
+    """Parse config YAML strictly (:class:`_StrictLoader`)."""
+    return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+
+
 def _read_yaml(path: Path) -> Mapping:
-    """A config file's top-level mapping; unreadable files and bad YAML are ConfigErrors."""
+    """A config file's top-level mapping; unreadable, binary or empty files and bad YAML
+    (duplicate keys, aliases) are ConfigErrors."""
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read config file ({exc.strerror})") from None
     try:
-        data = yaml.safe_load(text) or {}
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a UTF-8 text file (a YAML config is text)") from None
+    if "\x00" in text:
+        raise ConfigError(f"{path}: not a text file (it holds NUL bytes)")
+    try:
+        data = parse_yaml(text)
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML ({exc})") from None
+        raise ConfigError(f"{path}: not valid YAML ({_short(str(exc), 300)})") from None
+    if data is None:
+        raise ConfigError(f"{path}: empty; a run's config sets at least its grains and "
+                          "domain (config/example.yaml is one)")
     if not isinstance(data, Mapping):
         raise ConfigError(f"{path}: the top level must be a mapping of sections")
     return data
@@ -432,6 +483,18 @@ def config_to_dict(cfg: Config) -> dict:
             d[_yaml_key(f)] = v
         out[sec.name] = d
     return out
+
+
+class _PlainDumper(yaml.SafeDumper):
+    """Writes no aliases (the strict loader refuses them)."""
+
+    def ignore_aliases(self, data):  # noqa: ARG002
+        return True
+
+
+def config_yaml(cfg: Config) -> str:
+    """The configuration as the YAML of a run directory's config.yaml."""
+    return yaml.dump(config_to_dict(cfg), Dumper=_PlainDumper, sort_keys=False)
 
 
 def config_json(cfg: Config) -> str:

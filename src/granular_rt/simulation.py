@@ -30,10 +30,9 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from . import __version__
-from .config import Config, ConfigError, config_to_dict, load_config, load_run_config
+from .config import Config, ConfigError, config_to_dict, config_yaml, load_config, load_run_config
 from .coupling import FluidCoupling
 from .dem import DEMError
 from .fluid import FluidError, PressureGrid, deposit
@@ -155,25 +154,36 @@ class Simulation:
         run_dir = Path(run_dir)
         contact_law_from_config(cfg)  # the derived checks (time step), before any output
         check_new_run(cfg, run_dir)
-        run_dir.mkdir(parents=True, exist_ok=True)
+        state = cls._prepare(cfg)  # (nothing written yet: a config that cannot run is a
+        run_dir.mkdir(parents=True, exist_ok=True)  # bad config, and leaves no directory)
         lock = RunLock(run_dir).acquire()
         check_new_run(cfg, run_dir)  # again, now that nobody else can write there
         _setup_log(run_dir)
         log.info("granular-rt %s: new run in %s", __version__, run_dir)
-        _atomic_write_text(run_dir / "config.yaml",
-                           yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
-        return cls._begin(cfg, run_dir, lock)
+        _atomic_write_text(run_dir / "config.yaml", config_yaml(cfg))
+        return cls._begin(cfg, run_dir, lock, state)
+
+    @staticmethod
+    def _prepare(cfg: Config):
+        """The pack and the fluid at t = 0, in memory: (dem, pack info, coupling, seconds).
+        What fails here is the configuration's fault (a ConfigError)."""
+        t0 = time.perf_counter()
+        try:
+            dem, info = prepare_pack(cfg)
+            coupling = FluidCoupling.from_config(cfg, dem)
+        except (DEMError, FluidError) as exc:
+            raise ConfigError(f"the configuration cannot run: at t = 0, {exc}") from None
+        return dem, info, coupling, time.perf_counter() - t0
 
     @classmethod
-    def _begin(cls, cfg: Config, run_dir: Path, lock: RunLock) -> Simulation:
-        """Build the pack and write the run's first records and checkpoint (t = 0); the run
-        directory holds its config.yaml already, and ``lock``."""
-        t0 = time.perf_counter()
-        dem, info = prepare_pack(cfg)
+    def _begin(cls, cfg: Config, run_dir: Path, lock: RunLock, state=None) -> Simulation:
+        """Write the run's first records and checkpoint (t = 0) from ``state``
+        (:meth:`_prepare`'s, made here if None); the run directory holds its config.yaml
+        already, and ``lock``."""
+        dem, info, coupling, seconds = state or cls._prepare(cfg)
         log.info("pack: %d grains, 2D solid fraction %.3f, k_n = %.4g N/m, dt = %.4g s, "
                  "settled in %d steps (%.1f s)", info.n_grains, info.solid_fraction, info.k_n,
-                 info.dt, info.settle_steps, time.perf_counter() - t0)
-        coupling = FluidCoupling.from_config(cfg, dem)
+                 info.dt, info.settle_steps, seconds)
         sim = cls(cfg, run_dir, dem, coupling)
         sim.lock = lock
         g = coupling.grid
@@ -270,7 +280,7 @@ class Simulation:
                 copy_records(run_dir / "grains.nc.ckpt", sim.grains_part, sim.n_grain_records)
                 mark_incomplete(sim.grains_part)
         _atomic_write_text(run_dir / "config.yaml",
-                           yaml.safe_dump(config_to_dict(new), sort_keys=False))
+                           config_yaml(new))
         for name in ("fields.nc", "grains.nc"):
             (run_dir / name).unlink(missing_ok=True)
         log.info("end of the run moved from t = %.6g s to %.6g s (at t = %.6g s now)",

@@ -40,3 +40,19 @@ def test_console_script_runs():
     r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "config", "/nonexistent.yaml"],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "cannot read config file" in r.stderr
+
+
+def test_a_config_that_cannot_run_at_t0_is_a_config_error_and_leaves_nothing(tmp_path):
+    """Grains of 1 nm in air: the fluid drag's relaxation time is below the time step at
+    t = 0. That is the config's fault: exit 2 with the key to change, no run directory."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    run = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "simulate",
+                        str(root / "config" / "example.yaml"), "--set",
+                        "grains.diameter_um=0.001", "-o", str(run), "-q"],
+                       capture_output=True, text=True, cwd=root)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "the configuration cannot run: at t = 0" in r.stderr and "numerics.dt" in r.stderr
+    assert not run.exists()

@@ -1,5 +1,6 @@
 """Config loading: units, defaults, overrides and the error messages for bad input."""
 
+import re
 from pathlib import Path
 
 import pytest
@@ -145,3 +146,35 @@ def test_a_run_config_written_before_a_key_existed_keeps_its_old_behaviour(tmp_p
     old.write_text("numerics: [1, 2]\n")
     with pytest.raises(ConfigError, match="numerics"):
         load_run_config(old)
+
+
+@pytest.mark.parametrize("content, message", [
+    (b"", "empty; a run's config sets at least its grains"),
+    (b"# nothing but a comment\n", "empty"),
+    (bytes(range(256)), "not a UTF-8 text file"),
+    ("grains: {density: 1}\n".encode("utf-16"), "not a UTF-8 text file"),
+    (b"grains:\n  density: 1\n  density: 2\n", "the key 'density' is given twice (first on "
+                                                "line 2)"),
+    (b"grains:\n  a: &x [1, 2, 3]\n  b: [*x, *x, *x]\n", "an alias (*x); a config has no "
+                                                         "aliases"),
+])
+def test_config_files_that_are_not_configs_are_refused(tmp_path, content, message):
+    path = tmp_path / "bad.yaml"
+    path.write_bytes(content)
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        load_config(path)
+
+
+def test_a_long_bad_value_is_shortened_in_the_message():
+    with pytest.raises(ConfigError) as info:
+        load_config({"grains": {"diameter_um": list(range(10**6))}})
+    assert len(str(info.value)) < 300 and "..." in str(info.value)
+
+
+def test_a_run_config_round_trips_through_its_yaml(tmp_path):
+    from granular_rt.config import config_to_dict, config_yaml, load_run_config
+
+    cfg = load_config(_CONFIG / "example.yaml")
+    path = tmp_path / "config.yaml"
+    path.write_text(config_yaml(cfg))
+    assert config_to_dict(load_run_config(path)) == config_to_dict(cfg)
