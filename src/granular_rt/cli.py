@@ -27,6 +27,7 @@ Sub-commands so far:
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import os
 import sys
@@ -132,6 +133,7 @@ def _console_log(quiet: bool) -> None:
                for h in log.handlers):
         h = logging.StreamHandler(sys.stderr)
         h.setFormatter(logging.Formatter("%(message)s"))
+        h.addFilter(lambda record: not getattr(record, "file_only", False))
         h.setLevel(logging.WARNING if quiet else logging.INFO)
         log.addHandler(h)
 
@@ -388,7 +390,14 @@ def cmd_table(args) -> int:
     for p in args.tables:
         if not Path(p).exists():
             raise FileError(f"{p}: no such file")
-        rows += read_table(Path(p))
+        try:
+            got = read_table(Path(p))
+        except (UnicodeDecodeError, csv.Error) as exc:
+            raise FileError(f"{p}: not a CSV table ({exc})") from None
+        if not got or any(not r.get("group") for r in got):
+            raise FileError(f"{p}: not an exponent table of grt scaling (no 'group' column, "
+                            "or rows without one)")
+        rows += got
     groups = [r["group"] for r in rows]
     if len(set(groups)) != len(groups):
         raise FileError(f"the tables repeat a group: {sorted(groups)}")
@@ -423,6 +432,8 @@ def cmd_table(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
+    ap.add_argument("--debug", action="store_true",
+                    help="show the traceback of an error (grt --debug COMMAND ...)")
     sub = ap.add_subparsers(dest="command", required=True)
     for name, func, help_ in (("config", cmd_config, "validate and print a configuration"),
                               ("pack", cmd_pack, "build the initial pack (t = 0 state)")):
@@ -564,18 +575,36 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _environment_error(exc: OSError) -> str:
+    """One line for a fault of the machine: the file and what the system said."""
+    where = exc.filename if exc.filename is not None else ""
+    return f"{where}: {exc.strerror or exc}" if where else str(exc.strerror or exc)
+
+
 def main(argv=None) -> int:
+    """Exit codes: 0 done, 2 bad input (one line: the key, the file, what is allowed),
+    1 a fault of the machine (disk full, read-only, permission, memory: one line naming the
+    file or resource) or a run stopped by a guard; ``--debug`` shows the traceback."""
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except ConfigError as exc:
-        print(f"grt {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except (FileError, AnalysisError) as exc:
+    except (ConfigError, FileError, AnalysisError) as exc:
+        if args.debug:
+            raise
         print(f"grt {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"grt {args.command}: interrupted", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        if args.debug:
+            raise
+        print(f"grt {args.command}: error: {_environment_error(exc)}", file=sys.stderr)
+        return 1
+    except MemoryError:
+        if args.debug:
+            raise
+        print(f"grt {args.command}: error: out of memory", file=sys.stderr)
         return 1
 
 

@@ -47,6 +47,8 @@ SEGMENT_STEPS = 500
 CHECKPOINT_FORMAT = "granular-rt checkpoint 1"
 
 log = logging.getLogger("granular_rt.run")
+#: a record for run.log only (the caller reports it on the console in one line of its own)
+FILE_ONLY = {"file_only": True}
 
 
 class RunError(RuntimeError):
@@ -154,6 +156,7 @@ class Simulation:
         run_dir = Path(run_dir)
         contact_law_from_config(cfg)  # the derived checks (time step), before any output
         check_new_run(cfg, run_dir)
+        _check_writable(run_dir)
         state = cls._prepare(cfg)  # (nothing written yet: a config that cannot run is a
         run_dir.mkdir(parents=True, exist_ok=True)  # bad config, and leaves no directory)
         lock = RunLock(run_dir).acquire()
@@ -357,14 +360,38 @@ class Simulation:
         copies = [(self.fields_part, rd / "fields.nc.ckpt")]
         if self.cfg.output.grains_interval is not None:
             copies.append((self.grains_part, rd / "grains.nc.ckpt"))
-        for src, dst in copies:
-            shutil.copyfile(src, dst.with_name(dst.name + ".tmp"))
         tmp = rd / "checkpoint.tmp.npz"
-        np.savez(tmp, meta=np.array(json.dumps(meta)), **arrays)
-        for _, dst in copies:
-            os.replace(dst.with_name(dst.name + ".tmp"), dst)
+        temporaries = [dst.with_name(dst.name + ".tmp") for _, dst in copies] + [tmp]
+        try:
+            for (src, _), part in zip(copies, temporaries, strict=False):
+                shutil.copyfile(src, part)
+            np.savez(tmp, meta=np.array(json.dumps(meta)), **arrays)
+        except OSError:
+            for part in temporaries:  # (a failed checkpoint leaves the last good one alone)
+                part.unlink(missing_ok=True)
+            raise
+        for (_, dst), part in zip(copies, temporaries, strict=False):
+            os.replace(part, dst)
         os.replace(tmp, self.checkpoint_path)
         self._last_checkpoint = time.perf_counter()
+
+    def _output_error(self, exc: OSError) -> RunError:
+        """A failed write (disk full, read-only, gone): said in run.log if it can be, and
+        one line for the caller; the last checkpoint and its records stay."""
+        what = f"{exc.filename or self.run_dir}: {exc.strerror or exc}"
+        try:
+            log.error("stopped: writing output failed (%s)", what, extra=FILE_ONLY)
+        except OSError:
+            pass
+        return RunError(f"writing output failed ({what}). The last checkpoint and the "
+                        f"records up to it are kept in {self.run_dir}; free space, then "
+                        f"'grt resume {self.run_dir}'")
+
+    def _checkpoint_or_stop(self) -> None:
+        try:
+            self.checkpoint()
+        except OSError as exc:
+            raise self._output_error(exc) from None
 
     # -- running -------------------------------------------------------------------------
     def _on_signal(self, signum, frame):  # noqa: ARG002
@@ -389,18 +416,21 @@ class Simulation:
                 try:
                     self.coupling.advance(stop - dem.step_count)
                 except (DEMError, FluidError) as exc:
-                    log.error("stopped: %s", exc)
+                    log.error("stopped: %s", exc, extra=FILE_ONLY)
                     raise RunError(f"{exc}. The last checkpoint (step <= {dem.step_count}) "
                                    f"and the {self.n_field_records} records written so far "
                                    f"are kept in {self.run_dir}") from None
-                self._write_records()
+                try:
+                    self._write_records()
+                except OSError as exc:
+                    raise self._output_error(exc) from None
                 if bar is not None:
                     rate = (dem.step_count - s_before) / max(time.perf_counter() - w_before,
                                                              1e-9)
                     bar.set_postfix_str(f"{rate:,.0f} steps/s", refresh=False)
                     bar.update(dem.time - t_before)
                 if self._stop_signal is not None:
-                    self.checkpoint()
+                    self._checkpoint_or_stop()
                     name = signal.Signals(self._stop_signal).name
                     log.warning("%s: checkpoint written at step %d (t = %.6g s); continue "
                                 "with 'grt resume %s'", name, dem.step_count, dem.time,
@@ -408,11 +438,11 @@ class Simulation:
                     return 128 + int(self._stop_signal)
                 if time.perf_counter() - self._last_checkpoint \
                         >= self.cfg.output.checkpoint_interval:
-                    self.checkpoint()
+                    self._checkpoint_or_stop()
             if bar is not None:
                 bar.close()  # before the closing messages
                 bar = None
-            self.checkpoint()
+            self._checkpoint_or_stop()
             complete(self.fields_part, self.fields_final, wall_time_total=self.wall_time(),
                      fluid_wall_time=self.coupling.solver_time,
                      n_fluid_solves=self.coupling.n_solves, n_dem_steps=dem.step_count)
@@ -437,6 +467,18 @@ class Simulation:
                 bar.close()
             for s, h in old.items():
                 signal.signal(s, h)
+
+
+def _check_writable(run_dir: Path) -> None:
+    """Fail before any work where the run directory cannot be made or written (a
+    PermissionError or NotADirectoryError naming it: exit 1)."""
+    place = run_dir.resolve()
+    while not place.exists():
+        place = place.parent
+    if not place.is_dir():
+        raise NotADirectoryError(20, "a file is in the way of the run directory", str(place))
+    if not os.access(place, os.W_OK | os.X_OK):
+        raise PermissionError(13, "not writable, cannot hold the run directory", str(place))
 
 
 def _link_or_copy(src: Path, dst: Path) -> None:

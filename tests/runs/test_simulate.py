@@ -558,3 +558,30 @@ def test_a_liquid_run_extended_is_bit_identical_to_one_run(tmp_path, predictor):
                  "-o", str(two), "-q"]) == 0
     assert main(["resume", str(two), "--t-end", "0.02", "-q"]) == 0
     assert _same(one / "fields.nc", two / "fields.nc", FIELDS) == dict.fromkeys(FIELDS, True)
+
+
+def test_a_full_disk_stops_the_run_in_one_line_and_loses_nothing(reference, tmp_path):
+    """On a 600 kB tmpfs (root mounts one; elsewhere skipped) the run stops when a record or
+    a checkpoint no longer fits: exit 1, one line, said in run.log, no temporaries left; the
+    run directory moved to free space resumes to the same fields as a run never stopped."""
+    import shutil
+
+    tiny = tmp_path / "tiny"
+    tiny.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=600k", "tmpfs", str(tiny)],
+                      capture_output=True).returncode != 0:
+        pytest.skip("cannot mount a tmpfs here (not root)")
+    try:
+        run = tiny / "run"
+        r = grt("simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(run), "-q")
+        assert r.returncode == 1 and r.stderr.count("\n") == 1, r.stderr
+        assert "No space left on device" in r.stderr and "Traceback" not in r.stderr
+        assert "writing output failed" in (run / "run.log").read_text()
+        assert not list(run.glob("*.tmp*"))
+        moved = tmp_path / "moved"
+        shutil.copytree(run, moved)
+    finally:
+        subprocess.run(["umount", str(tiny)], capture_output=True)
+    r = grt("resume", str(moved), "-q")
+    assert r.returncode == 0, r.stderr
+    assert all(_same(reference / "fields.nc", moved / "fields.nc", FIELDS).values())

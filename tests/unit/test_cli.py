@@ -56,3 +56,30 @@ def test_a_config_that_cannot_run_at_t0_is_a_config_error_and_leaves_nothing(tmp
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "the configuration cannot run: at t = 0" in r.stderr and "numerics.dt" in r.stderr
     assert not run.exists()
+
+
+def test_faults_of_the_machine_and_bad_outputs_are_one_line(tmp_path):
+    """-o under a file or where nothing can be written: exit 1, one line naming the place;
+    a figure in an unknown format, a junk table: exit 2, one line; --debug shows the
+    traceback."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    example = str(root / "config" / "example.yaml")
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+
+    def grt(*args):
+        return subprocess.run([sys.executable, "-m", "granular_rt.cli", *args],
+                              capture_output=True, text=True, cwd=root)
+
+    r = grt("simulate", example, "-o", str(blocker / "run"), "-q")
+    assert r.returncode == 1 and "Traceback" not in r.stderr
+    assert r.stderr.count("\n") == 1 and str(blocker) in r.stderr
+    junk = tmp_path / "junk.csv"
+    junk.write_text("a,b\n1,2\n")
+    r = grt("table", str(junk), "-o", str(tmp_path / "t.csv"))
+    assert r.returncode == 2 and "not an exponent table" in r.stderr
+    assert not (tmp_path / "t.csv").exists()
+    r = grt("--debug", "table", str(junk), "-o", str(tmp_path / "t.csv"))
+    assert "Traceback" in r.stderr
