@@ -140,6 +140,9 @@ class Numerics:
     skin: float = param(0.3, "d", "Verlet-list skin", gt=0.0, le=2.0)
     max_overlap: float = param(0.05, "d", "guard: stop if any overlap exceeds this", gt=0.0,
                                le=0.5)
+    max_steps: int = param(10**9, "1", "a run of more DEM steps (t_end / dt) is refused as a "
+                           "likely mistake (the paper's costliest runs take 8e5; raise it to "
+                           "run longer)", ge=1, le=10**15)
     pressure_cell: float = param(2.0, "d", "pressure-grid cell size Delta", ge=1.0, le=100.0)
     coupling_interval: int | None = param(None, "1", "DEM steps per fluid solve (null: "
                                           "chosen from the grains' speed and drag time)",

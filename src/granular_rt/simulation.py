@@ -154,7 +154,7 @@ class Simulation:
         (:func:`rundir.check_new_run`: the same run there, complete, raises
         :class:`rundir.AlreadyComplete`); the directory is locked for the run's life."""
         run_dir = Path(run_dir)
-        contact_law_from_config(cfg)  # the derived checks (time step), before any output
+        _check_size(cfg)  # the derived checks (time step, steps, memory), before any output
         check_new_run(cfg, run_dir)
         _check_writable(run_dir)
         state = cls._prepare(cfg)  # (nothing written yet: a config that cannot run is a
@@ -467,6 +467,45 @@ class Simulation:
                 bar.close()
             for s, h in old.items():
                 signal.signal(s, h)
+
+
+#: a conservative peak memory per grain and per grid cell [bytes] (the DEM holds ~410 bytes a
+#: grain and peaks at 0.58 GB for 10^6 grains; packing and fluid add less than as much again)
+BYTES_PER_GRAIN = 2000
+BYTES_PER_CELL = 400
+
+
+def _check_size(cfg: Config) -> None:
+    """Refuse, before any work, a run whose step count or memory is out of reach: t_end / dt
+    above numerics.max_steps, or an estimated peak memory above what the machine has free."""
+    _, dt, _ = contact_law_from_config(cfg)
+    steps = cfg.run.t_end / dt
+    if steps > cfg.numerics.max_steps:
+        raise ConfigError(f"run.t_end = {cfg.run.t_end:g} s at dt = {dt:.3g} s is {steps:.3g} "
+                          f"DEM steps, above numerics.max_steps = {cfg.numerics.max_steps:g} "
+                          "(raise it to run that long)")
+    dom = cfg.domain
+    grains = dom.width_d * dom.pack_height_d * 1.05  # a 2D solid fraction of ~0.82
+    cells = dom.width_d * dom.height_d * (1.0 / cfg.output.analysis_cell ** 2
+                                          + 2.0 / cfg.numerics.pressure_cell ** 2)
+    need = grains * BYTES_PER_GRAIN + cells * BYTES_PER_CELL
+    free = _available_memory()
+    if free is not None and need > 0.9 * free:
+        raise ConfigError(f"domain {dom.width_d:g} d x {dom.height_d:g} d ({grains:.3g} grains): "
+                          f"the run needs ~{need / 2**30:.3g} GiB, {free / 2**30:.3g} GiB are "
+                          "free here")
+
+
+def _available_memory() -> float | None:
+    """The memory available to new work [bytes] (Linux's MemAvailable; None elsewhere)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024
+    except OSError:
+        return None
+    return None
 
 
 def _check_writable(run_dir: Path) -> None:

@@ -83,3 +83,21 @@ def test_faults_of_the_machine_and_bad_outputs_are_one_line(tmp_path):
     assert not (tmp_path / "t.csv").exists()
     r = grt("--debug", "table", str(junk), "-o", str(tmp_path / "t.csv"))
     assert "Traceback" in r.stderr
+
+
+def test_runs_out_of_reach_are_refused_before_any_work(tmp_path):
+    """A time step that implies 6e13 steps, a cell whose grains cannot fit in memory: exit 2,
+    one line, nothing written."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    example = str(root / "config" / "example.yaml")
+    for sets, message in ((["numerics.dt=1e-15"], "above numerics.max_steps"),
+                          (["domain.width_d=100000", "domain.height_d=10000",
+                            "domain.pack_height_d=5000"], "GiB are free here")):
+        run = tmp_path / "run"
+        r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "simulate", example,
+                            *[a for s in sets for a in ("--set", s)], "-o", str(run), "-q"],
+                           capture_output=True, text=True, cwd=root)
+        assert r.returncode == 2 and message in r.stderr, r.stderr
+        assert not run.exists()
