@@ -121,7 +121,9 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
 
 
 @pytest.mark.parametrize("override, message", [
-    ("air: {diameters_um: [600]}", "600 is greater than the maximum of 570"),
+    ("air: {diameters_um: [200000]}", "200000 is greater than the maximum of 100000"),
+    ("air: {diameters_um: [140], set: {grains.polydispersity: 0.7}}",
+     "grains.polydispersity = 0.7: must be >= 0 and < 0.5"),
     ("colour: blue", "Additional properties are not allowed ('colour' was unexpected)"),
     ("analysis: {window_scan: {groups: [water], k_windows: [[0.3, 1]]}}",
      "analysis.window_scan.groups: 'water' is not a group"),
@@ -145,6 +147,8 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
      "companion.configfile: cannot read 'config/nowhere.yaml' (No such file or directory"),
 ])
 def test_a_bad_config_stops_before_any_job(override, message, tmp_path):
+    """Bad sweep keys (the schema) and bad run settings (the package's checks, reached through
+    the sweep's set) stop the workflow before any job."""
     bad = tmp_path / "bad.yaml"
     bad.write_text(override + "\n")
     r = smk(out=tmp_path / "r", extra=[bad])
@@ -396,3 +400,37 @@ def test_a_companion_sweep_is_made_by_the_same_command(tmp_path):
         for run in runs:
             assert yaml.safe_load(run.read_text())["domain"]["periodic_x"] is not walls
     assert (out / "figures" / "stages" / "early.png").exists()
+
+
+def test_the_schemas_ranges_are_the_packages():
+    """One source of truth: the sweep schema's bounds on diameters, viscosities and densities
+    are those of the package's config (grt config)."""
+    import dataclasses
+
+    import yaml
+
+    from granular_rt import config as cfg
+
+    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    props = schema["properties"]
+
+    def bounds(section, name):
+        f = next(f for f in dataclasses.fields(section) if f.name == name)
+        return f.metadata["gt"], f.metadata["le"]
+
+    def schema_bounds(node):
+        return node.get("exclusiveMinimum"), node.get("maximum")
+
+    pairs = [(props["air"]["properties"]["diameters_um"]["items"], (cfg.Grains, "diameter")),
+             (props["liquids"]["properties"]["diameter_um"], (cfg.Grains, "diameter")),
+             (props["liquids"]["properties"]["viscosities_mPa_s"]["items"],
+              (cfg.Fluid, "viscosity")),
+             (props["air"]["properties"]["grain_density"], (cfg.Grains, "density")),
+             (props["liquids"]["properties"]["grain_density"], (cfg.Grains, "density")),
+             (props["liquids"]["properties"]["fluid_density"], (cfg.Fluid, "density")),
+             (props["studies"]["properties"]["point"]["properties"]["diameter_um"],
+              (cfg.Grains, "diameter")),
+             (props["studies"]["properties"]["point"]["properties"]["viscosity_mPa_s"],
+              (cfg.Fluid, "viscosity"))]
+    for node, (section, name) in pairs:
+        assert schema_bounds(node) == bounds(section, name), (name, node)

@@ -32,9 +32,10 @@ properties:
     properties:
       diameters_um:
         type: array
-        items: {type: integer, minimum: 50, maximum: 570}
-        description: grain diameters [um] of the air runs (polystyrene)
-      grain_density: {type: number, exclusiveMinimum: 0, default: 1050}
+        items: {type: integer, exclusiveMinimum: 0, maximum: 100000}
+        description: grain diameters [um] of the air runs (polystyrene); the ranges here are
+          the package's (grt config), tested equal
+      grain_density: {type: number, exclusiveMinimum: 0, maximum: 30000, default: 1050}
       set: {type: object, description: overrides for the air runs only}
       t_window:
         description: times [s] the scaling fit uses for this fluid's groups ([lo, hi];
@@ -59,11 +60,11 @@ properties:
     properties:
       viscosities_mPa_s:
         type: array
-        items: {type: number, minimum: 0.018, maximum: 0.9}
+        items: {type: number, exclusiveMinimum: 0, maximum: 1000000}
         description: liquid viscosities [mPa s]
-      diameter_um: {type: integer, minimum: 50, maximum: 570}
-      grain_density: {type: number, exclusiveMinimum: 0, default: 2500}
-      fluid_density: {type: number, exclusiveMinimum: 0, default: 1000}
+      diameter_um: {type: integer, exclusiveMinimum: 0, maximum: 100000}
+      grain_density: {type: number, exclusiveMinimum: 0, maximum: 30000, default: 2500}
+      fluid_density: {type: number, exclusiveMinimum: 0, maximum: 30000, default: 1000}
       set: {type: object, description: overrides for the liquid runs only}
       t_window:
         description: times [s] the scaling fit uses for this fluid's groups ([lo, hi];
@@ -220,8 +221,8 @@ properties:
         required: [fluid, diameter_um]
         properties:
           fluid: {enum: [air, liquid]}
-          diameter_um: {type: integer, minimum: 50, maximum: 570}
-          viscosity_mPa_s: {type: number, minimum: 0.018, maximum: 0.9}
+          diameter_um: {type: integer, exclusiveMinimum: 0, maximum: 100000}
+          viscosity_mPa_s: {type: number, exclusiveMinimum: 0, maximum: 1000000}
       set:
         type: object
         description: overrides of the study's base and every variant (the base then has runs
