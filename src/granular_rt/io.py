@@ -21,10 +21,11 @@ from pathlib import Path
 os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
 
 import netCDF4  # noqa: E402
+import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import __version__
 from .config import Config, config_json
+from .provenance import history, provenance
 
 __all__ = ["FileError", "FieldsFile", "GrainsFile", "complete", "is_complete", "describe",
            "copy_records",
@@ -75,6 +76,8 @@ def _attrs(cfg: Config, extra: dict) -> dict:
     attrs = {
         "title": "granular Rayleigh-Taylor simulation (granular-rt)",
         "Conventions": "CF-1.8",
+        "source": "granular-rt: 2D DEM coupled to a Darcy-scale pore fluid",
+        "history": history("", "grt simulate"),
         "schema": SCHEMA,
         "grain_diameter": cfg.grains.diameter,
         "fluid": f.name,
@@ -85,7 +88,7 @@ def _attrs(cfg: Config, extra: dict) -> dict:
         "seed": int(cfg.run.seed),
         "periodic_x": int(cfg.domain.periodic_x),
         "config_json": config_json(cfg),
-        "granular_rt_version": __version__,
+        **provenance(threads=numba.get_num_threads()),
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "complete": 0,
     }

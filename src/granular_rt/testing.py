@@ -220,5 +220,6 @@ def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_poi
             out.append(profile_dataset(np.array(rows) + 0.5, times, d, d, periodic,
                                        model="family_vicsek_surrogate", zeta=zeta, z=z,
                                        tau=tau, low_k_exponent=low_k_exponent,
-                                       spectral_zeta=spectral_zeta))
+                                       **({} if spectral_zeta is None else
+                                          {"spectral_zeta": spectral_zeta})))
     return out

@@ -17,6 +17,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from ..provenance import file_attrs
 from .front import DEFAULT_THRESHOLD, front_height, pack_solid_fraction
 from .reduced import SolidFraction
 from .spectra import AnalysisError
@@ -91,8 +92,10 @@ def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
                "dropped_times": ", ".join(f"{t[i]:.6g}" for i in dropped) or "none"})
     if not math.isclose(src.cell, float(fields["x"].values[1] - fields["x"].values[0])):
         out.attrs["cells"] = f"blocks of {factor} x {factor} cells of the field"
-    for key in ("fluid", "viscosity", "seed", "config_json", "granular_rt_version",
-                "complete"):
+    for key in ("fluid", "viscosity", "seed", "config_json", "complete"):
         if key in fields.attrs:
             out.attrs[key] = fields.attrs[key]
+    out.attrs.update(file_attrs("density profiles under the detachment front (granular-rt)",
+                                fields.attrs, f"profiles of {name}, band {band:g} d, "
+                                f"threshold {threshold:g}, cells of {src.cell / d:g} d"))
     return out

@@ -26,6 +26,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from ..provenance import file_attrs
 from .front import DEFAULT_THRESHOLD, front_height, pack_solid_fraction
 from .spectra import AnalysisError
 
@@ -75,7 +76,10 @@ def reduce_fields(fields: xr.Dataset, *, below: float = WINDOW_BELOW,
                                        {"units": "1", "long_name": "2D area fraction of "
                                         "grains on the rows near the front"})},
         coords=coords,
-        attrs={**fields.attrs, "schema": REDUCED_SCHEMA, "reduced_from": name,
+        attrs={**fields.attrs, **file_attrs("the solid fraction near the detachment front "
+                                             "(granular-rt reduced field)", fields.attrs,
+                                             f"reduced from {name}"),
+               "schema": REDUCED_SCHEMA, "reduced_from": name,
                "window_below_d": below, "window_above_d": above,
                "window_threshold": DEFAULT_THRESHOLD, "quantization_step": scale})
     out.attrs.pop("complete", None)

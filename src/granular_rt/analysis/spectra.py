@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..provenance import file_attrs
+
 __all__ = ["AnalysisError", "power_spectrum", "hann_window", "spectra_dataset"]
 
 
@@ -159,7 +161,9 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4,
                "length": float(ref.sizes["x"] * dx),
                "times_in_all_replicates": int(common.size),
                # incomplete if any replicate's profiles come from an incomplete run
-               "complete": min(int(ds.attrs.get("complete", 1)) for ds in profiles)})
+               "complete": min(int(ds.attrs.get("complete", 1)) for ds in profiles),
+               **file_attrs("power spectra of density profiles (granular-rt)", ref.attrs,
+                            f"spectra of {n} replicate(s)")})
     if all("front_height" in ds for ds in profiles):
         fronts = np.array([ds["front_height"].values for ds in profiles])
         out["replicate_front_height"] = (("replicate", "time"), fronts,
