@@ -275,6 +275,27 @@ def _summary(group, res) -> str:
     return "\n".join(lines)
 
 
+class _WorkBar:
+    """A progress bar on a terminal for work counted in steps (stderr)."""
+
+    def __init__(self, what: str):
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=1, unit="", desc=what, file=sys.stderr, leave=False)
+
+    def step(self, done: int, total: int) -> None:
+        self.bar.total = total
+        self.bar.n = done
+        self.bar.refresh()
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _work_bar(what: str):
+    return _WorkBar(what) if sys.stderr.isatty() else None
+
+
 def cmd_scaling(args) -> int:
     from .analysis.scaling import fit_group
     from .analysis.table import result_row, write_table
@@ -284,9 +305,15 @@ def cmd_scaling(args) -> int:
     spectra = _open_group(args.spectra, args.t_window)
     group = args.group or Path(args.spectra[0]).stem
     window = tuple(args.k_window) if args.k_window else None
-    res = fit_group(spectra, names=[str(p) for p in args.spectra], n_boot=args.n_boot,
-                    k_window=window, references=_references(args),
-                    alternatives=_alternatives(args, len(spectra), args.t_window))
+    bar = _work_bar("resamples and variants")
+    try:
+        res = fit_group(spectra, names=[str(p) for p in args.spectra], n_boot=args.n_boot,
+                        k_window=window, references=_references(args),
+                        alternatives=_alternatives(args, len(spectra), args.t_window),
+                        progress=bar.step if bar else None)
+    finally:
+        if bar:
+            bar.close()
     if args.table:
         for p in write_table(Path(args.table), result_row(group, res)):
             print(p)

@@ -535,7 +535,8 @@ def _progress_bar(total: float, start: float, enabled: bool):
         return None
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=start, unit="s", unit_scale=False,
+    # the rate (and so the ETA) of the last few updates: a run slows as its pack moves
+    return tqdm(total=total, initial=start, unit="s", unit_scale=False, smoothing=0.05,
                 bar_format="{l_bar}{bar}| t = {n:.4f}/{total:.4f} s [{elapsed}<{remaining}"
                            "{postfix}]", file=sys.stderr)
 

@@ -509,12 +509,13 @@ def _threshold(null: np.ndarray, level: float) -> float:
 def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed: int = 0,
               k_window: tuple[float, float] | None = None, bins_per_decade: int = 8,
               alternatives: dict | None = None, references: dict | None = None,
-              level: float = LEVEL) -> ScalingResult:
+              level: float = LEVEL, progress=None) -> ScalingResult:
     """The exponents of a group (module docstring), with their errors.
 
     ``alternatives``: {choice: [group, ...]}, the same runs analysed otherwise (each group a
     list of spectra in the order of ``spectra``), e.g. {"band": [band_5d, band_20d]};
-    ``references``: {name: (zeta, z, beta or nan)} to test against the data."""
+    ``references``: {name: (zeta, z, beta or nan)} to test against the data; ``progress``:
+    called with (done, total) as the bootstrap and the variants go."""
     names = names or [f"spectra #{i + 1}" for i in range(len(spectra))]
     if not spectra:
         raise AnalysisError("no spectra given")
@@ -541,8 +542,14 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
     references = dict(references or {})
     boots, delta_best, delta_ref = [], [], {k: [] for k in references}
     rng = np.random.default_rng(seed)
+    n_variants = len(INTERNAL_VARIANTS) + sum(len(g) for g in (alternatives or {}).values())
+    total = (n_boot if max(n_rep) > 1 else 0) + n_variants
+    done = 0
     if n_boot and max(n_rep) > 1:
         for _ in range(n_boot):
+            done += 1
+            if progress is not None:
+                progress(done, total)
             reps = [rng.integers(0, n, max(n - 1, 1)) for n in n_rep]
             try:
                 b = _estimate(spectra, reps, k_window=k_window,
@@ -580,6 +587,9 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
             variants.append((choice, _label(group, i), group, {}))
     shifts: dict = {}
     for choice, label, group, kw in variants:
+        done += 1
+        if progress is not None:
+            progress(done, total)
         # a variant of the slope's window alone leaves the collapse's data as they are: its
         # collapse is the nominal one (a new search could only add the search's own noise)
         same_data = group is spectra and set(kw) <= {"slope_lo_factor"}
