@@ -12,6 +12,9 @@ DEFAULT_CONFIGFILE = "config/config.yaml"  # under every --configfile (snakemake
 configfile: DEFAULT_CONFIGFILE
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analyze.smk"

@@ -105,7 +105,8 @@ rule scaling:
                                  for p in ALL_GROUPS[wc.group]],
     output:
         table=f"{OUT}/scaling/{{group}}.csv",
-        figure=report(f"{OUT}/figures/master_{{group}}.png", category="master curves"),
+        figure=report(f"{OUT}/figures/master_{{group}}.png", category="master curves",
+                      caption="../report/master.rst"),
     log:
         f"{OUT}/logs/scaling/{{group}}.log",
     params:
@@ -132,7 +133,8 @@ rule windows:
     input:
         lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
     output:
-        csv=report(f"{OUT}/tables/windows_{{group}}.csv", category="exponents"),
+        csv=report(f"{OUT}/tables/windows_{{group}}.csv", category="exponents",
+                   caption="../report/windows.rst"),
         md=f"{OUT}/tables/windows_{{group}}.md",
         tex=f"{OUT}/tables/windows_{{group}}.tex",
     log:
@@ -157,7 +159,8 @@ rule seeds:
     input:
         lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
     output:
-        csv=report(f"{OUT}/tables/seeds_{{group}}.csv", category="exponents"),
+        csv=report(f"{OUT}/tables/seeds_{{group}}.csv", category="exponents",
+                   caption="../report/seeds.rst"),
         md=f"{OUT}/tables/seeds_{{group}}.md",
         tex=f"{OUT}/tables/seeds_{{group}}.tex",
     log:
@@ -181,7 +184,8 @@ rule exponents:
     input:
         expand(f"{OUT}/scaling/{{group}}.csv", group=GROUPS),
     output:
-        csv=report(f"{OUT}/tables/exponents.csv", category="exponents"),
+        csv=report(f"{OUT}/tables/exponents.csv", category="exponents",
+                   caption="../report/exponents.rst"),
         md=f"{OUT}/tables/exponents.md",
         tex=f"{OUT}/tables/exponents.tex",
     log:
@@ -204,7 +208,8 @@ rule sensitivity:
     input:
         expand(f"{OUT}/scaling/{{group}}.csv", group=STUDY_GROUPS),
     output:
-        csv=report(f"{OUT}/tables/sensitivity.csv", category="exponents"),
+        csv=report(f"{OUT}/tables/sensitivity.csv", category="exponents",
+                   caption="../report/sensitivity.rst"),
         md=f"{OUT}/tables/sensitivity.md",
         tex=f"{OUT}/tables/sensitivity.tex",
     log:

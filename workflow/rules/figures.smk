@@ -2,7 +2,8 @@ rule snapshots:
     input:
         f"{OUT}/runs/{{run}}/fields.nc",
     output:
-        report(f"{OUT}/figures/snapshots/{{run}}.png", category="snapshots"),
+        report(f"{OUT}/figures/snapshots/{{run}}.png", category="snapshots",
+               caption="../report/snapshots.rst"),
     log:
         f"{OUT}/logs/snapshots/{{run}}.log",
     conda:
@@ -22,7 +23,7 @@ rule fingers:
     output:
         data=f"{OUT}/fingers/{{group}}.nc",
         figure=report(f"{OUT}/figures/size_invariance_{{group}}.png",
-                      category="size invariance"),
+                      category="size invariance", caption="../report/invariance.rst"),
     log:
         f"{OUT}/logs/fingers/{{group}}.log",
     conda:
@@ -42,7 +43,8 @@ rule size_snapshots:
     input:
         lambda wc: [f"{OUT}/runs/{point}_seed~0/fields.nc" for point in GROUPS[wc.group]],
     output:
-        report(f"{OUT}/figures/sizes_{{group}}.png", category="size invariance"),
+        report(f"{OUT}/figures/sizes_{{group}}.png", category="size invariance",
+               caption="../report/invariance.rst"),
     log:
         f"{OUT}/logs/size_snapshots/{{group}}.log",
     params:
@@ -62,7 +64,8 @@ rule stages:
     input:
         lambda wc: fields_of(STAGES[wc.name]["run"]),
     output:
-        report(f"{OUT}/figures/stages/{{name}}.png", category="snapshots"),
+        report(f"{OUT}/figures/stages/{{name}}.png", category="snapshots",
+               caption="../report/snapshots.rst"),
     log:
         f"{OUT}/logs/stages/{{name}}.log",
     params:
