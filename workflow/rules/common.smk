@@ -36,8 +36,9 @@ SWEEP = _rows()
 _names = {}
 for _mu in config["liquids"]["viscosities_mPa_s"]:
     if upas(_mu) in _names:
-        raise ValueError(f"liquids.viscosities_mPa_s: {_names[upas(_mu)]} and {_mu} mPa s are "
-                         f"the same to 1 uPa s (the runs' names)")
+        _same = (_names[upas(_mu)], _mu)
+        raise ValueError("liquids.viscosities_mPa_s: %s and %s mPa s round to the same uPa s, "
+                         "the unit of the runs' names" % _same)
     _names[upas(_mu)] = _mu
 PARAMS = Paramspace(SWEEP, filename_params="*", param_sep="~")
 RUNS = list(PARAMS.instance_patterns)
