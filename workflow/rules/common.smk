@@ -36,9 +36,8 @@ SWEEP = _rows()
 _names = {}
 for _mu in config["liquids"]["viscosities_mPa_s"]:
     if upas(_mu) in _names:
-        _same = (_names[upas(_mu)], _mu)
-        raise ValueError("liquids.viscosities_mPa_s: %s and %s mPa s round to the same uPa s, "
-                         "the unit of the runs' names" % _same)
+        _first = _names[upas(_mu)]
+        raise ValueError(f"liquids.viscosities_mPa_s: {_first} and {_mu} mPa s name one run")
     _names[upas(_mu)] = _mu
 PARAMS = Paramspace(SWEEP, filename_params="*", param_sep="~")
 RUNS = list(PARAMS.instance_patterns)
