@@ -613,6 +613,9 @@ def main(argv=None) -> int:
     1 a fault of the machine (disk full, read-only, permission, memory: one line naming the
     file or resource) or a run stopped by a guard; ``--debug`` shows the traceback."""
     args = build_parser().parse_args(argv)
+    from .io import allow_concurrent_access
+
+    allow_concurrent_access()
     try:
         return args.func(args)
     except (ConfigError, FileError, AnalysisError) as exc:

@@ -16,19 +16,15 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-# A reader (xarray, ncdump) holding fields.nc.part open must not stop the run from appending
-# to it: HDF5's advisory file locks are switched off (read when a file is opened).
-os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
-
-import netCDF4  # noqa: E402
-import numba  # noqa: E402
-import numpy as np  # noqa: E402
+import netCDF4
+import numba
+import numpy as np
 
 from .config import Config, config_json
 from .provenance import history, provenance
 
 __all__ = ["FileError", "FieldsFile", "GrainsFile", "complete", "is_complete", "describe",
-           "copy_records",
+           "copy_records", "allow_concurrent_access",
            "PART_SUFFIX"]
 
 PART_SUFFIX = ".part"
@@ -57,6 +53,14 @@ def _open_for_append(path: Path, attempts: int = 20):
                 raise
             time.sleep(0.05 * (k + 1))
     raise AssertionError("unreachable")
+
+
+def allow_concurrent_access() -> None:
+    """Switch HDF5's advisory file locks off in this process (HDF5 reads the variable at
+    every file open): a reader (xarray, ncdump) holding fields.nc.part open must not stop a
+    run from appending to it, nor a run stop a reader. Called by the grt command and by a
+    Simulation; a program that only imports the library keeps its environment."""
+    os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
 
 
 class FileError(ValueError):

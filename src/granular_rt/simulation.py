@@ -36,7 +36,16 @@ from .config import Config, ConfigError, config_to_dict, config_yaml, load_confi
 from .coupling import FluidCoupling
 from .dem import DEMError
 from .fluid import FluidError, PressureGrid, deposit
-from .io import FieldsFile, FileError, GrainsFile, Grid, complete, copy_records, mark_incomplete
+from .io import (
+    FieldsFile,
+    FileError,
+    GrainsFile,
+    Grid,
+    allow_concurrent_access,
+    complete,
+    copy_records,
+    mark_incomplete,
+)
 from .packing import contact_law_from_config, dem_from_config, prepare_pack
 from .rundir import RunLock, check_new_run
 from .state import capture, restore
@@ -66,6 +75,7 @@ class Simulation:
     :meth:`run`."""
 
     def __init__(self, cfg: Config, run_dir: Path, dem, coupling: FluidCoupling):
+        allow_concurrent_access()  # (readers of fields.nc.part must not block the run)
         self.cfg = cfg
         self.run_dir = Path(run_dir)
         self.dem = dem

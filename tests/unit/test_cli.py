@@ -101,3 +101,13 @@ def test_runs_out_of_reach_are_refused_before_any_work(tmp_path):
                            capture_output=True, text=True, cwd=root)
         assert r.returncode == 2 and message in r.stderr, r.stderr
         assert not run.exists()
+
+
+def test_importing_the_library_leaves_hdf5_locking_alone():
+    """Only grt and a Simulation switch HDF5's file locks off (they read and append run files
+    side by side); a program that imports the analysis keeps its environment."""
+    code = ("import os, granular_rt.io, granular_rt.analysis.scaling; "
+            "print(os.environ.get('HDF5_USE_FILE_LOCKING'))")
+    env = {k: v for k, v in __import__("os").environ.items() if k != "HDF5_USE_FILE_LOCKING"}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert r.stdout.strip() == "None", r.stderr
