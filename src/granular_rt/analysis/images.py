@@ -45,6 +45,13 @@ def _grey(frame: np.ndarray, name: str) -> np.ndarray:
     return a.astype(np.float64) / full
 
 
+def _kind(a: np.ndarray) -> str:
+    """"8-bit grey", "16-bit RGBA", "float RGB", ...: what a frame's values mean."""
+    depth = f"{a.dtype.itemsize * 8}-bit" if np.issubdtype(a.dtype, np.integer) else "float"
+    channels = {2: "grey", 3: {3: "RGB", 4: "RGBA", 2: "grey+alpha"}.get(a.shape[-1], "grey")}
+    return f"{depth} {channels.get(a.ndim, 'grey') if a.ndim != 3 else channels[3]}"
+
+
 def read_frames(directory: Path) -> tuple[np.ndarray, list[str]]:
     """All frames of a directory, (n_frames, rows, columns) in [0, 1], and their sources."""
     import imageio.v3 as iio
@@ -56,7 +63,7 @@ def read_frames(directory: Path) -> tuple[np.ndarray, list[str]]:
     files = sorted(p for p in directory.iterdir() if p.suffix.lower() in SUFFIXES)
     if not files:
         raise AnalysisError(f"{directory}: no PNG or TIFF images")
-    frames, names = [], []
+    frames, names, kinds = [], [], []
     for p in files:
         try:
             if SUFFIXES[p.suffix.lower()] == "tiff":
@@ -71,6 +78,11 @@ def read_frames(directory: Path) -> tuple[np.ndarray, list[str]]:
         for i, page in enumerate(pages):
             frames.append(_grey(page, f"{p}[{i}]"))
             names.append(f"{p.name}[{i}]")
+            kinds.append(_kind(np.asarray(page)))
+    for k, n in zip(kinds, names, strict=True):
+        if k != kinds[0]:
+            raise AnalysisError(f"{n}: a {k} frame, the first is {kinds[0]}: the grey values "
+                                "of a sequence must mean the same in every frame")
     shape = frames[0].shape
     for f, n in zip(frames, names, strict=True):
         if f.shape != shape:
