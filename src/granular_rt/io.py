@@ -20,6 +20,7 @@ import netCDF4
 import numba
 import numpy as np
 
+from .cf import TIME_ATTRS
 from .config import Config, config_json
 from .provenance import history, provenance
 
@@ -32,14 +33,14 @@ SCHEMA = "granular-rt fields 1"
 
 #: diagnostics written per record: name -> (units, long_name, dtype)
 DIAGNOSTICS = {
-    "kinetic_energy": ("J", "translational and rotational kinetic energy of the grains "
-                            "(per metre of cell depth: sphere masses)", "f8"),
+    "kinetic_energy": ("J m-1", "translational and rotational kinetic energy of the grains "
+                                "per metre of cell depth", "f8"),
     "max_overlap": ("1", "largest contact overlap in mean grain diameters", "f8"),
     "fluid_mass": ("kg/m", "gas mass per metre of cell depth (compressible runs; NaN for "
                            "liquids)", "f8"),
-    "n_grains": ("1", "number of grains", "i8"),
+    "n_grains": ("1", "number of grains", "i4"),
     "wall_time": ("s", "wall-clock time of the run when the record was written", "f8"),
-    "coupling_interval": ("1", "DEM steps per fluid solve at the record", "i8"),
+    "coupling_interval": ("1", "DEM steps per fluid solve at the record", "i4"),
 }
 
 
@@ -100,12 +101,20 @@ def _attrs(cfg: Config, extra: dict) -> dict:
     return attrs
 
 
-def _coord(ds, name, values, units, long_name, axis):
+def _coord(ds, name, values, units, long_name):
+    """A cell-centre coordinate with its cells' bounds (CF: ``name_bounds``). No ``axis``
+    attribute: CF readers (VTK, ParaView) take X and Y axes in metres for longitude and
+    latitude and wrap the cell onto a sphere; plain coordinates in m are Cartesian."""
     v = ds.createVariable(name, "f8", (name,))
     v.units = units
     v.long_name = long_name
-    v.axis = axis
+    v.bounds = f"{name}_bounds"
     v[:] = values
+    if "nv" not in ds.dimensions:
+        ds.createDimension("nv", 2)
+    b = ds.createVariable(f"{name}_bounds", "f8", (name, "nv"))
+    half = 0.5 * (values[1] - values[0]) if values.size > 1 else 0.5 * values[0]
+    b[:] = np.stack([values - half, values + half], axis=1)
 
 
 class FieldsFile:
@@ -126,15 +135,13 @@ class FieldsFile:
             ds.createDimension("y_p", pressure.y.size)
             ds.createDimension("x_p", pressure.x.size)
             t = ds.createVariable("time", "f8", ("time",))
-            t.units = "s"
-            t.long_name = "time since the release of the pack"
-            t.axis = "T"
-            _coord(ds, "y", analysis.y, "m", "height of the analysis cell centre", "Y")
+            t.setncatts({**TIME_ATTRS, "long_name": "time since the release of the pack"})
+            _coord(ds, "y", analysis.y, "m", "height of the analysis cell centre")
             _coord(ds, "x", analysis.x, "m", "horizontal position of the analysis cell "
-                   "centre", "X")
-            _coord(ds, "y_p", pressure.y, "m", "height of the pressure cell centre", "Y")
+                   "centre")
+            _coord(ds, "y_p", pressure.y, "m", "height of the pressure cell centre")
             _coord(ds, "x_p", pressure.x, "m", "horizontal position of the pressure cell "
-                   "centre", "X")
+                   "centre")
             ny, nx = analysis.y.size, analysis.x.size
             sf = ds.createVariable("solid_fraction", "f4", ("time", "y", "x"), zlib=True,
                                    complevel=4, chunksizes=(1, ny, nx))
@@ -186,9 +193,8 @@ class GrainsFile:
             ds.createDimension("time", None)
             ds.createDimension("grain", diameter.size)
             t = ds.createVariable("time", "f8", ("time",))
-            t.units = "s"
-            t.long_name = "time since the release of the pack"
-            g = ds.createVariable("grain", "i8", ("grain",))
+            t.setncatts({**TIME_ATTRS, "long_name": "time since the release of the pack"})
+            g = ds.createVariable("grain", "i4", ("grain",))
             g.long_name = "grain number (fixed at the start of the run)"
             g[:] = np.arange(diameter.size)
             d = ds.createVariable("diameter", "f8", ("grain",))

@@ -26,6 +26,8 @@ import numpy as np
 import xarray as xr
 from numba import njit
 
+from .cf import time_coord
+
 __all__ = ["edwards_wilkinson", "single_step", "fractional_brownian",
            "family_vicsek_surrogate", "profile_dataset", "fv_spectrum"]
 
@@ -38,8 +40,7 @@ def profile_dataset(profiles: np.ndarray, times, dx: float, grain_diameter: floa
     ds = xr.Dataset(
         {"density_profile": (("time", "x"), profiles,
                              {"units": "1", "long_name": "profile under the front"})},
-        coords={"time": ("time", np.asarray(times, dtype=np.float64),
-                         {"units": "s", "long_name": "time"}),
+        coords={"time": time_coord(times, "time"),
                 "x": ("x", (np.arange(n) + 0.5) * dx,
                       {"units": "m", "long_name": "horizontal position"})},
         attrs={"grain_diameter": float(grain_diameter), "periodic": int(periodic), **attrs})

@@ -594,3 +594,32 @@ def test_a_full_disk_stops_the_run_in_one_line_and_loses_nothing(reference, tmp_
     r = grt("resume", str(moved), "-q")
     assert r.returncode == 0, r.stderr
     assert all(_same(reference / "fields.nc", moved / "fields.nc", FIELDS).values())
+
+
+def test_the_fields_are_cf_and_a_plane_to_vtk(reference):
+    """CF-1.8 identification, units, bounds and integer types; and VTK's CF reader (what
+    ParaView uses) reads the grid as a plane of the cell's size, not as longitudes and
+    latitudes on a sphere (what the coordinates' axis = X / Y attributes made it do)."""
+    import netCDF4
+    import vtk
+
+    path = reference / "fields.nc"
+    with netCDF4.Dataset(path) as ds:
+        for key in ("Conventions", "title", "history", "source", "granular_rt_commit",
+                    "numba_threads"):
+            assert key in ds.ncattrs(), key
+        assert ds["kinetic_energy"].units == "J m-1"
+        assert ds["n_grains"].dtype == np.int32 and ds["time"].standard_name == "time"
+        for name in ("x", "y", "x_p", "y_p"):
+            assert "axis" not in ds[name].ncattrs() and ds[name].bounds == f"{name}_bounds"
+            lo, hi = ds[f"{name}_bounds"][0]
+            assert lo < ds[name][0] < hi
+        width = float(ds["x_bounds"][-1, 1])
+    reader = vtk.vtkNetCDFCFReader()
+    reader.SetFileName(str(path))
+    reader.UpdateMetaData()
+    reader.Update()
+    grid = reader.GetOutput()
+    assert grid.IsA("vtkImageData"), grid.GetClassName()  # (a sphere is a structured grid)
+    x0, x1, y0, y1, z0, z1 = grid.GetBounds()
+    assert z0 == z1 == 0.0 and 0.9 * width < x1 - x0 < width

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..cf import time_coord
 from .binning import high_k_cut as _cut_dk
 from .spectra import AnalysisError
 
@@ -87,7 +88,7 @@ def size_invariance(spectra: list[xr.Dataset], names=None) -> xr.Dataset:
                           {"units": "1", "long_name": "front rise / d"}),
          "wavelength_d": (("size", "time"), np.array(lam),
                           {"units": "1", "long_name": "finger wavelength / d"})},
-        coords={"time": ("time", common, {"units": "s"}),
+        coords={"time": time_coord(common),
                 "grain_diameter": ("size", np.array(d), {"units": "m"}),
                 "name": ("size", names)},
         attrs={"wavelength": "2 pi / <k>, spectral centroid below the analysis cut",

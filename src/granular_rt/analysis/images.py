@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..cf import time_coord
 from .profiles import DEFAULT_BAND, profiles_from_fields
 from .spectra import AnalysisError
 
@@ -103,7 +104,8 @@ def frames_to_fields(frames: np.ndarray, *, grain_diameter: float, pixel_size: f
     return xr.Dataset(
         {"solid_fraction": (("time", "y", "x"), sf.astype(np.float32),
                             {"units": "1", "long_name": "grey value as density"})},
-        coords={"time": ("time", t0 + np.arange(n) / frame_rate, {"units": "s"}),
+        coords={"time": time_coord(t0 + np.arange(n) / frame_rate,
+                                   "time of the frame (frame / frame rate)"),
                 "y": ("y", (np.arange(rows) + 0.5) * pixel_size, {"units": "m"}),
                 "x": ("x", (np.arange(cols) + 0.5) * pixel_size, {"units": "m"})},
         attrs={"grain_diameter": float(grain_diameter), "periodic_x": 0})

@@ -17,6 +17,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from ..cf import time_coord
 from ..provenance import file_attrs
 from .front import DEFAULT_THRESHOLD, front_height, pack_solid_fraction
 from .reduced import SolidFraction
@@ -82,9 +83,9 @@ def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
                               "under the detachment front"}),
          "front_height": (("time",), front[keep],
                           {"units": "m", "long_name": "height of the detachment front"}),
-         "band_rows": (("time",), np.array(rows_used),
+         "band_rows": (("time",), np.array(rows_used, dtype=np.int32),
                        {"units": "1", "long_name": "grid rows averaged in the band"})},
-        coords={"time": ("time", t[keep], {"units": "s", "long_name": "time since release"}),
+        coords={"time": time_coord(t[keep]),
                 "x": ("x", src.x, {"units": "m", "long_name": "horizontal position"})},
         attrs={"grain_diameter": d, "periodic": int(src.periodic),
                "front_threshold": threshold, "pack_solid_fraction": s_pack,

@@ -12,7 +12,7 @@ field (``grt reduce RUN/fields.nc -o reduced.nc``) keeps, at every record:
   the front by a few d, any analysis cell that is a multiple of the field's;
 - the run's attributes (grain diameter, periodicity, its configuration, provenance).
 
-The window is stored as 8-bit integers (CF ``scale_factor``: a step of 1/250 of the largest
+The window is stored as 8-bit integers (CF packed bytes: a step of 1/254 of the largest
 value, at 0.5 d cells 0.015 in a field whose grain-scale noise is ~1 per cell: 4 orders of
 magnitude below the band-averaged profiles' white floor), compressed (zlib 9, shuffle).
 :class:`SolidFraction` reads a fields or a reduced dataset alike, at the field's cell or at an
@@ -26,6 +26,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from ..cf import time_coord
 from ..provenance import file_attrs
 from .front import DEFAULT_THRESHOLD, front_height, pack_solid_fraction
 from .spectra import AnalysisError
@@ -35,7 +36,7 @@ __all__ = ["reduce_fields", "SolidFraction", "REDUCED_SCHEMA", "WINDOW_BELOW", "
 REDUCED_SCHEMA = "granular-rt reduced field 1"
 WINDOW_BELOW = 25.0  # [d] rows kept under the front
 WINDOW_ABOVE = 5.0  # [d] rows kept over it
-_LEVELS = 250  # 8-bit steps of the stored window (255: missing)
+_LEVELS = 254  # 8-bit steps of the stored window: signed bytes -127 .. 127 (-128: missing)
 
 
 def reduce_fields(fields: xr.Dataset, *, below: float = WINDOW_BELOW,
@@ -62,7 +63,7 @@ def reduce_fields(fields: xr.Dataset, *, below: float = WINDOW_BELOW,
         window[i] = values[i, j0:j0 + n_rows]
     top = float(np.nanmax(window)) if np.isfinite(window).any() else 1.0
     scale = max(top, 1e-12) / _LEVELS
-    coords = {"time": fields["time"], "y": fields["y"], "x": fields["x"],
+    coords = {"time": time_coord(fields["time"].values), "y": fields["y"], "x": fields["x"],
               "row": ("row", np.arange(n_rows, dtype=np.int32),
                       {"long_name": "row of the window, from window_start upwards"})}
     out = xr.Dataset(
@@ -89,10 +90,10 @@ def reduce_fields(fields: xr.Dataset, *, below: float = WINDOW_BELOW,
 
 def encoding(ds: xr.Dataset) -> dict:
     """The compact NetCDF encoding of a reduced dataset (for ``io.write_atomic``)."""
-    return {"solid_fraction_near_front": {"dtype": "uint8", "_FillValue": 255,
-                                          "scale_factor": float(ds.attrs["quantization_step"]),
-                                          "add_offset": 0.0, "zlib": True, "complevel": 9,
-                                          "shuffle": True},
+    step = float(ds.attrs["quantization_step"])
+    return {"solid_fraction_near_front": {"dtype": "int8", "_FillValue": -128,
+                                          "scale_factor": step, "add_offset": 127 * step,
+                                          "zlib": True, "complevel": 9, "shuffle": True},
             "mean_solid_fraction": {"zlib": True, "complevel": 9, "shuffle": True},
             "window_start": {"zlib": True, "complevel": 9}}
 

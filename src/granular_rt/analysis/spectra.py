@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..cf import time_coord
 from ..provenance import file_attrs
 
 __all__ = ["AnalysisError", "power_spectrum", "hann_window", "spectra_dataset"]
@@ -153,7 +154,7 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4,
          "replicate_variance": (("replicate", "time"), np.array(variances),
                                 {"units": "1", "long_name": "variance of each replicate's "
                                  "profile"})},
-        coords={"time": ("time", ref.time.values, {"units": "s", "long_name": "time"}),
+        coords={"time": time_coord(ref.time.values),
                 "k": ("k", k, {"units": "rad/m", "long_name": "wavenumber"})},
         attrs={"grain_diameter": d, "n_replicates": n, "samples": samples_are,
                "periodic": int(periodic), "periodic_from": periodic_from,
