@@ -27,7 +27,7 @@ def _written(ds, path):
 def test_profiles_of_the_reduced_field_are_the_fields_own(fields, tmp_path):
     reduced = _written(reduce_fields(fields), tmp_path / "r.nc")
     step = float(reduced.attrs["quantization_step"])
-    assert reduced["solid_fraction_near_front"].encoding["dtype"] == np.uint8
+    assert reduced["solid_fraction_near_front"].encoding["dtype"] == np.int8  # CF packed bytes
     for band in (5, 10, 20):
         for cell in (None, 2.0):
             a = profiles_from_fields(fields, band=band, cell=cell)
