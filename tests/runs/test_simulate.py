@@ -67,6 +67,9 @@ def test_fields_file_schema_and_provenance(reference):
         total = float(sf.isel(time=0).sum()) * d * d
         assert 0.7 * 30 * 10 * d * d < total < 30 * 11 * d * d
         for name in ds.variables:
+            if name.endswith("_bounds"):  # (CF: a coordinate's bounds take its attributes)
+                assert ds[name.removesuffix("_bounds")].attrs["bounds"] == name
+                continue
             assert "units" in ds[name].attrs or name in ("time",) or \
                 "units" in ds[name].encoding or ds[name].attrs.get("units") is not None
             assert "long_name" in ds[name].attrs
