@@ -55,6 +55,6 @@ def history(previous: str, step: str) -> str:
 def file_attrs(title: str, previous: dict, step: str) -> dict:
     """CF-1.8 identification of an analysis file made from ``previous``'s attributes."""
     return {"Conventions": "CF-1.8", "title": title,
-            "source": str(previous.get("source_model", "granular-rt")),
+            "source": "granular-rt analysis",
             "history": history(str(previous.get("history", "")), step),
             **provenance()}

@@ -331,7 +331,7 @@ def _source(profiles):
     import xarray as xr
 
     with xr.open_dataset(profiles) as ds:
-        return ds.attrs["source"].split("/results/")[1], ds.attrs["band_height_d"]
+        return ds.attrs["input"].split("/results/")[1], ds.attrs["band_height_d"]
 
 
 def test_a_study_adds_its_variants_and_the_sensitivity_table(smoke, tmp_path):

@@ -139,7 +139,7 @@ def profiles_from_images(directory: Path, *, grain_diameter: float, pixel_size: 
     fields = frames_to_fields(frames, grain_diameter=grain_diameter,
                               pixel_size=pixel_size * factor, frame_rate=frame_rate)
     out = profiles_from_fields(fields, band=band, threshold=threshold, name=str(directory))
-    out.attrs.update({"source": str(directory), "frames": len(names),
+    out.attrs.update({"input": str(directory), "frames": len(names),
                       "pixel_size": float(pixel_size), "frame_rate": float(frame_rate),
                       "pixels_per_cell": int(factor),
                       "density": "grey value / full scale of the image type"})

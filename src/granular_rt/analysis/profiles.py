@@ -89,7 +89,7 @@ def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
                 "x": ("x", src.x, {"units": "m", "long_name": "horizontal position"})},
         attrs={"grain_diameter": d, "periodic": int(src.periodic),
                "front_threshold": threshold, "pack_solid_fraction": s_pack,
-               "band_height_d": band, "cell_d": round(src.cell / d, 9), "source": name,
+               "band_height_d": band, "cell_d": round(src.cell / d, 9), "input": name,
                "dropped_times": ", ".join(f"{t[i]:.6g}" for i in dropped) or "none"})
     if not math.isclose(src.cell, float(fields["x"].values[1] - fields["x"].values[0])):
         out.attrs["cells"] = f"blocks of {factor} x {factor} cells of the field"
