@@ -40,6 +40,7 @@ import numpy as np
 from .analysis.spectra import AnalysisError
 from .config import ConfigError, config_json, describe_config, load_config
 from .io import FileError
+from .progress import fraction_bar, work_bar
 
 __all__ = ["main"]
 
@@ -65,7 +66,12 @@ def cmd_pack(args) -> int:
     if out.suffix != ".npz":
         raise ConfigError(f"-o {out}: the pack is written as .npz")
     t0 = time.perf_counter()
-    dem, info = prepare_pack(cfg)
+    bar = fraction_bar("packing and settling", enabled=not args.quiet)
+    try:
+        dem, info = prepare_pack(cfg, progress=bar.fraction if bar else None)
+    finally:
+        if bar:
+            bar.close()
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=".npz")
     os.close(fd)
@@ -92,7 +98,7 @@ def cmd_simulate(args) -> int:
         raise ConfigError("-o '': give a run directory")
     _console_log(args.quiet)
     try:
-        sim = Simulation.start(cfg, Path(args.output))
+        sim = Simulation.start(cfg, Path(args.output), progress=not args.quiet)
     except AlreadyComplete as done:
         print(f"grt simulate: {args.output} holds this run, complete; nothing to do",
               file=sys.stderr)
@@ -275,27 +281,6 @@ def _summary(group, res) -> str:
     return "\n".join(lines)
 
 
-class _WorkBar:
-    """A progress bar on a terminal for work counted in steps (stderr)."""
-
-    def __init__(self, what: str):
-        from tqdm import tqdm
-
-        self.bar = tqdm(total=1, unit="", desc=what, file=sys.stderr, leave=False)
-
-    def step(self, done: int, total: int) -> None:
-        self.bar.total = total
-        self.bar.n = done
-        self.bar.refresh()
-
-    def close(self) -> None:
-        self.bar.close()
-
-
-def _work_bar(what: str):
-    return _WorkBar(what) if sys.stderr.isatty() else None
-
-
 def cmd_scaling(args) -> int:
     from .analysis.scaling import fit_group
     from .analysis.table import result_row, write_table
@@ -305,7 +290,7 @@ def cmd_scaling(args) -> int:
     spectra = _open_group(args.spectra, args.t_window)
     group = args.group or Path(args.spectra[0]).stem
     window = tuple(args.k_window) if args.k_window else None
-    bar = _work_bar("resamples and variants")
+    bar = work_bar("resamples and variants")
     try:
         res = fit_group(spectra, names=[str(p) for p in args.spectra], n_boot=args.n_boot,
                         k_window=window, references=_references(args),
@@ -472,6 +457,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.choices["config"].add_argument("--json", action="store_true",
                                        help="print the effective configuration as JSON")
     sub.choices["pack"].add_argument("-o", "--output", required=True, help="PACK.npz")
+    sub.choices["pack"].add_argument("-q", "--quiet", action="store_true",
+                                     help="no progress bar")
     p = sub.add_parser("simulate", help="run the experiment's protocol to t_end")
     p.add_argument("config", help="YAML configuration file")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",

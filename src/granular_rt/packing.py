@@ -272,20 +272,31 @@ def deposit_pack(rng: np.random.Generator, *, width: float, d: float, p: float,
 
 
 def settle(dem: DEM, *, gravity: float, tolerance: float, max_time: float,
-           check_every: int = 200) -> int:
+           check_every: int = 200, progress=None) -> int:
     """Step ``dem`` until its kinetic energy per grain falls below tolerance * m g d.
 
     Returns the number of steps taken; raises DEMError after ``max_time`` [s] of
-    simulated time.
+    simulated time. ``progress(fraction)``, if given, hears after every check how far the
+    kinetic energy has come down from its largest value to the threshold, in decades
+    (0 to 1, never decreasing).
     """
     m_ref = float(np.mean(dem.mass))
     threshold = tolerance * m_ref * gravity * dem.d_ref * dem.n_grains
     steps = 0
+    peak, done = threshold, 0.0
     while True:
         dem.step(check_every)
         steps += check_every
-        if dem.kinetic_energy() < threshold:
+        energy = dem.kinetic_energy()
+        if energy < threshold:
+            if progress is not None:
+                progress(1.0)
             return steps
+        if progress is not None:
+            peak = max(peak, energy)
+            if peak > threshold:
+                done = max(done, math.log(peak / energy) / math.log(peak / threshold))
+            progress(done)
         if steps * dem.dt > max_time:
             ke = dem.kinetic_energy() / (dem.n_grains * m_ref * gravity * dem.d_ref)
             raise DEMError(f"settling did not converge: after {steps * dem.dt:.3g} s "
@@ -370,11 +381,13 @@ def settle_drag_rate(cfg: Config, law: ContactLaw) -> float:
     return cfg.packing.settle_damping * 2.0 * omega_1
 
 
-def prepare_pack(cfg: Config, *, n_grains: int | None = None) -> tuple[DEM, PackInfo]:
+def prepare_pack(cfg: Config, *, n_grains: int | None = None,
+                 progress=None) -> tuple[DEM, PackInfo]:
     """The state at t = 0: a sedimented pack turned over and settled against the top wall.
 
     The pack fills ``domain.pack_height_d``, or holds exactly ``n_grains`` grains if given.
-    Returns the DEM (gravity pointing down, background damping off) and a summary.
+    Returns the DEM (gravity pointing down, background damping off) and a summary;
+    ``progress`` follows the settling (:func:`settle`).
     """
     d = cfg.grains.diameter
     dom = cfg.domain
@@ -398,7 +411,7 @@ def prepare_pack(cfg: Config, *, n_grains: int | None = None) -> tuple[DEM, Pack
     dem = dem_from_config(cfg, pos, diam, gravity_sign=+1.0,
                           drag_rate=settle_drag_rate(cfg, law))
     steps = settle(dem, gravity=cfg.run.gravity, tolerance=cfg.packing.settle_tolerance,
-                   max_time=cfg.packing.settle_max_time)
+                   max_time=cfg.packing.settle_max_time, progress=progress)
     max_ov = dem.max_overlap() / d
     dem.drag_rate = 0.0
     dem.vel[:] = 0.0

@@ -24,7 +24,6 @@ import math
 import os
 import shutil
 import signal
-import sys
 import time
 import zipfile
 from pathlib import Path
@@ -47,6 +46,7 @@ from .io import (
     mark_incomplete,
 )
 from .packing import contact_law_from_config, dem_from_config, prepare_pack
+from .progress import fraction_bar, time_bar
 from .rundir import RunLock, check_new_run
 from .state import capture, restore
 
@@ -159,15 +159,16 @@ class Simulation:
 
     # -- start / resume ------------------------------------------------------------------
     @classmethod
-    def start(cls, cfg: Config, run_dir: Path) -> Simulation:
+    def start(cls, cfg: Config, run_dir: Path, progress: bool = False) -> Simulation:
         """Prepare the pack and the run directory, which must be new or empty
         (:func:`rundir.check_new_run`: the same run there, complete, raises
-        :class:`rundir.AlreadyComplete`); the directory is locked for the run's life."""
+        :class:`rundir.AlreadyComplete`); the directory is locked for the run's life.
+        ``progress``: a bar for the settling of the pack on a terminal."""
         run_dir = Path(run_dir)
         _check_size(cfg)  # the derived checks (time step, steps, memory), before any output
         check_new_run(cfg, run_dir)
         _check_writable(run_dir)
-        state = cls._prepare(cfg)  # (nothing written yet: a config that cannot run is a
+        state = cls._prepare(cfg, progress)  # (nothing written yet: a config that cannot run is a
         run_dir.mkdir(parents=True, exist_ok=True)  # bad config, and leaves no directory)
         lock = RunLock(run_dir).acquire()
         check_new_run(cfg, run_dir)  # again, now that nobody else can write there
@@ -177,15 +178,19 @@ class Simulation:
         return cls._begin(cfg, run_dir, lock, state)
 
     @staticmethod
-    def _prepare(cfg: Config):
+    def _prepare(cfg: Config, progress: bool = False):
         """The pack and the fluid at t = 0, in memory: (dem, pack info, coupling, seconds).
         What fails here is the configuration's fault (a ConfigError)."""
         t0 = time.perf_counter()
+        bar = fraction_bar("packing and settling", enabled=progress)
         try:
-            dem, info = prepare_pack(cfg)
+            dem, info = prepare_pack(cfg, progress=bar.fraction if bar else None)
             coupling = FluidCoupling.from_config(cfg, dem)
         except (DEMError, FluidError) as exc:
             raise ConfigError(f"the configuration cannot run: at t = 0, {exc}") from None
+        finally:
+            if bar:
+                bar.close()
         return dem, info, coupling, time.perf_counter() - t0
 
     @classmethod
@@ -417,7 +422,7 @@ class Simulation:
             return 0
         self._last_checkpoint = time.perf_counter()
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-        bar = _progress_bar(self.cfg.run.t_end, self.dem.time, enabled=progress)
+        bar = time_bar(self.cfg.run.t_end, self.dem.time, enabled=progress)
         dem = self.dem
         try:
             while dem.step_count < self.end_step:
@@ -538,17 +543,6 @@ def _link_or_copy(src: Path, dst: Path) -> None:
     except OSError:
         shutil.copyfile(src, tmp)
     os.replace(tmp, dst)
-
-
-def _progress_bar(total: float, start: float, enabled: bool):
-    if not enabled or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
-
-    # the rate (and so the ETA) of the last few updates: a run slows as its pack moves
-    return tqdm(total=total, initial=start, unit="s", unit_scale=False, smoothing=0.05,
-                bar_format="{l_bar}{bar}| t = {n:.4f}/{total:.4f} s [{elapsed}<{remaining}"
-                           "{postfix}]", file=sys.stderr)
 
 
 def _setup_log(run_dir: Path) -> None:

@@ -36,6 +36,42 @@ def test_pack_writes_complete_file(tmp_path):
     assert sorted(p.name for p in out.parent.iterdir()) == ["pack.npz"]  # no temp left
 
 
+def test_pack_shows_the_settling_on_a_terminal(tmp_path):
+    """On a terminal (a pty of 40 x 100), `grt pack` shows a bar that ends at 1000 per mille
+    (settled); off one (-q, or a pipe) it shows none."""
+    import fcntl
+    import os
+    import pty
+    import struct
+    import termios
+
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("domain:\n  width_d: 40\n  height_d: 40\n  pack_height_d: 20\n"
+                   "numerics:\n  threads: 1\n")
+    outputs = []
+    for quiet in ([], ["-q"]):
+        parent, child = pty.openpty()
+        fcntl.ioctl(child, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 100, 0, 0))
+        r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "pack", str(cfg), "-o",
+                            str(tmp_path / "p.npz"), *quiet], stderr=child,
+                           stdout=subprocess.PIPE, timeout=300)
+        os.close(child)
+        seen = b""
+        while True:
+            try:
+                chunk = os.read(parent, 65536)
+            except OSError:
+                break
+            if not chunk:
+                break
+            seen += chunk
+        os.close(parent)
+        assert r.returncode == 0
+        outputs.append(seen.decode())
+    assert "packing and settling" in outputs[0] and "1000/1000" in outputs[0]
+    assert "packing" not in outputs[1]
+
+
 def test_console_script_runs():
     r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "config", "/nonexistent.yaml"],
                        capture_output=True, text=True)

@@ -92,7 +92,11 @@ def test_prepare_pack_turns_the_cell_over():
     # slow impacts: k_n from the pack's weight (the impact criterion would be the stiffer)
     cfg = small_config(contact={"impact_speed": 0.01}, periodic_x=True)
     d = cfg.grains.diameter
-    dem, info = prepare_pack(cfg)
+    heard = []
+    dem, info = prepare_pack(cfg, progress=heard.append)
+    # the settling's progress: decades of kinetic energy come down, never back, ending at 1
+    assert heard[-1] == 1.0 and np.all(np.diff(heard) >= 0.0)
+    assert len(heard) == info.settle_steps // 200 and 0.0 < heard[len(heard) // 2] < 1.0
     h = cfg.domain.height_d * d
     assert dem.gravity[1] == pytest.approx(-G)  # released: gravity points down again
     assert dem.time == 0.0 and dem.kinetic_energy() == 0.0
