@@ -227,8 +227,9 @@ class Simulation:
         run_dir = Path(run_dir)
         if not (run_dir / "config.yaml").exists():
             raise FileError(f"{run_dir}: not a run directory (no config.yaml)")
+        load_run_config(run_dir / "config.yaml")  # (a directory that is no run stays as it is)
         lock = RunLock(run_dir).acquire()
-        cfg = load_run_config(run_dir / "config.yaml")
+        cfg = load_run_config(run_dir / "config.yaml")  # (as the lock's holder found it)
         if t_end is not None:
             return cls._extend(run_dir, cfg, float(t_end), lock)
         path = run_dir / "checkpoint.npz"
