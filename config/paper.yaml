@@ -1,4 +1,4 @@
-# The paper's sweep (issue 7, docs/reproduction.md): air at four grain sizes, glass in three
+# The paper's sweep (docs/reproduction.md): air at four grain sizes, glass in three
 # liquids, three seeds. Cells 200 d wide (the paper's are 350-400 d; the width study below
 # tests that the exponents do not depend on it), a pack 125 d thick over a 120 d gap:
 # ~25,600 grains a run, 45 min to 2 h of one core each on the project's 2-core machine.
@@ -108,7 +108,7 @@ analysis:
   # windows move the slope's zeta only
   window_scan:
     groups: [air_fingering, air, liquid_18uPas]
-    k_windows: [[0.3, 1.05], [0.2, 1.05], [0.3, 1.5]]
+    k_windows: [[0.3, 1.05], [0.2, 1.05], [0.5, 1.05]]   # (the cut at 1 d cells: d k 1.05)
     t_windows: [[0.005, 0.1], [0.02, 0.1], [0.03, 0.1], [0.04, 0.1], [0.05, 0.1]]
     # windows of their own: the liquids' times without their early stage
     by_group:

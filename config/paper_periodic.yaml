@@ -1,11 +1,11 @@
-# The paper's air sweep without side walls (issue 7, docs/reproduction.md: "What would decide
-# it"): the four grain sizes, three seeds, periodic in x, to 0.25 s. With side walls our pack
-# slides down them as a plug from ~0.11 s, which cuts the fit at 0.1 s; a 100 d periodic
-# cell keeps its front to ~0.16-0.18 s, so 200 d cells should reach the paper's t <= 0.23 s
-# and give z and beta the factor of time they need. ~8 h of one core for the twelve runs.
+# The paper's air sweep without side walls (docs/reproduction.md): the four grain sizes,
+# three seeds, cells 200 d wide periodic in x, to 0.25 s, and a 400 d study for 210 um. With
+# side walls our pack slides down them as a plug from ~0.11 s; without them the front lasts
+# to ~0.2 s, the paper's window. A run takes 3,351 s (140 um) to 6,062 s (80 um) of one core.
 #   snakemake --cores 2 --configfile config/paper_periodic.yaml
-# Keys: config/config.yaml. The coupling is today's default (the trend predictor: within
-# 1.0 +- 0.3 % of a solve at every step, docs/fluid.md), not the walled sweep's.
+# (config/paper.yaml makes it as its companion). Keys: config/config.yaml. The coupling is
+# the default (the trend predictor: within 1.0 +- 0.3 % of a solve at every step,
+# docs/fluid.md).
 base_config: config/example.yaml
 output: results/paper_periodic
 set:
@@ -43,7 +43,7 @@ analysis:
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
   window_scan:
     groups: [air_fingering]
-    k_windows: [[0.3, 1.05], [0.3, 1.5]]
+    k_windows: [[0.3, 1.05], [0.5, 1.05]]   # (the cut at 1 d cells: d k 1.05)
     t_windows: [[0.03, 0.1], [0.03, 0.16], [0.03, 0.23], [0.05, 0.23]]
 # a periodic cell 400 d wide (the paper's are 350-400 d) for the 210 um air, three seeds:
 # does the spectrum's low-k part flatten as the cell holds more fingers?

@@ -6,6 +6,8 @@ import os
 import pandas as pd
 from snakemake.utils import Paramspace, validate
 
+if "studies" in config and config["studies"] is None:
+    del config["studies"]  # (studies: null in a later config file: no studies)
 validate(config, "../schemas/config.schema.yaml")
 
 OUT = config["output"]

@@ -214,6 +214,7 @@ properties:
     additionalProperties: false
     required: [point, variants]
     description: variants of one point of the sweep, each a group in tables/sensitivity.*
+      (null in a later config file leaves an earlier one's studies out)
     properties:
       point:
         type: object
