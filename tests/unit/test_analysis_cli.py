@@ -1,5 +1,7 @@
 """grt spectra / scaling on synthetic files: outputs and clear errors (exit 2)."""
 
+import csv
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -89,6 +91,13 @@ def test_scaling_takes_alternative_analyses_for_the_systematic_error(spectra_fil
     assert main(["scaling", *files, "--table", str(table), "--n-boot", "0",
                  "--systematic", "band", *files]) == 0
     assert "zeta systematic parts: k range" in capsys.readouterr().err
+    # the budget in the table: per exponent, each choice's largest shift; the same files as
+    # the alternative band shift nothing, and the parts add in quadrature to the total
+    row = next(csv.DictReader(table.open()))
+    zeta = dict(p.rsplit(" ", 1) for p in row["systematics"].split("; ")[0][6:].split(", "))
+    assert set(zeta) == {"k range", "t window", "band"} and float(zeta["band"]) == 0.0
+    assert math.hypot(*map(float, zeta.values())) == pytest.approx(float(row["zeta_sys"]),
+                                                                   rel=0.05)
     assert main(["scaling", *files, "--systematic", "band", files[0]]) == 2
     assert "--systematic band: 1 files for a group of 3" in capsys.readouterr().err
     assert main(["scaling", *files, "--n-boot", "-5"]) == 2

@@ -6,8 +6,11 @@ import os
 import pandas as pd
 from snakemake.utils import Paramspace, validate
 
+# studies: null and air: {subgroups: null} in a later config file leave them out
 if "studies" in config and config["studies"] is None:
-    del config["studies"]  # (studies: null in a later config file: no studies)
+    del config["studies"]
+if isinstance(config.get("air"), dict) and config["air"].get("subgroups", {}) is None:
+    del config["air"]["subgroups"]
 validate(config, "../schemas/config.schema.yaml")
 
 OUT = config["output"]

@@ -32,7 +32,7 @@ COLUMNS = (["group", "status"]
               "t_window_lo", "t_window_hi", "beta_t_lo", "beta_t_hi",
               "test_name", "test_zeta", "test_z", "test_beta", "test_quality",
               "test_p_collapse", "test_rejected", "test_chi2", "test_dof", "test_p_total",
-              "verdict", "reasons"])
+              "verdict", "reasons", "systematics"])
 
 
 def _fmt(v) -> str:
@@ -67,7 +67,7 @@ def result_row(group: str, r: ScalingResult) -> dict:
                 "k_range_lo": r.k_range[0], "k_range_hi": r.k_range[1],
                 "t_window_lo": r.t_window[0], "t_window_hi": r.t_window[1],
                 "beta_t_lo": r.beta_window[0], "beta_t_hi": r.beta_window[1],
-                "reasons": r.reasons()})
+                "reasons": r.reasons(), "systematics": systematics_text(r)})
     if r.tests:
         t = next(iter(r.tests.values()))
         row.update({"test_name": t.name, "test_zeta": t.zeta, "test_z": t.z,
@@ -76,6 +76,18 @@ def result_row(group: str, r: ScalingResult) -> dict:
                     "test_chi2": t.chi2, "test_dof": t.dof, "test_p_total": t.p_total,
                     "verdict": t.verdict})
     return row
+
+
+def systematics_text(r: ScalingResult) -> str:
+    """The systematic error budget: per determined exponent, the largest shift each choice
+    gave ("zeta: k range 0.12, t window 0.2; z: ..."), two significant digits."""
+    parts = []
+    for key in ("zeta", "z", "gamma", "beta", "zeta_s", "kappa"):
+        e = r.exponent(key)
+        if e.determined and e.sys_parts:
+            shifts = ", ".join(f"{c} {v:.2g}" for c, v in e.sys_parts.items())
+            parts.append(f"{key}: {shifts}")
+    return "; ".join(parts)
 
 
 def scatter_row(group: str, rows: list[dict]) -> dict:
