@@ -1,4 +1,4 @@
-"""docs/reproduction.md shows only workflow outputs of config/paper.yaml (issue 7)."""
+"""docs/reproduction.md shows only workflow outputs of config/paper.yaml and its companion."""
 
 import re
 import subprocess
@@ -40,7 +40,7 @@ def test_every_figure_of_the_reproduction_is_a_workflow_output(paper_outputs):
 
 def test_every_table_the_reproduction_cites_is_a_workflow_output(paper_outputs):
     cited = set(re.findall(r"tables/([A-Za-z0-9_]+\.md)", DOC.read_text()))
-    assert {"exponents.md", "sensitivity.md", "windows_liquid_73uPas.md"} <= cited
+    assert {"exponents.md", "seeds_air.md", "windows_air.md"} <= cited
     out, outputs = paper_outputs
     for table in cited:
         assert f"{out}/tables/{table}" in outputs or f"{out}_periodic/tables/{table}" \

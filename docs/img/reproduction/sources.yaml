@@ -4,11 +4,6 @@
 #   python docs/img/reproduction/refresh.py
 # copies them here, palette-reduced. tests/workflow/test_docs.py checks that this list, the
 # figures docs/reproduction.md shows and the workflow's targets agree.
-master_air.png: results/paper/figures/master_air.png
-master_air_fingering.png: results/paper/figures/master_air_fingering.png
-master_liquid_18uPas.png: results/paper/figures/master_liquid_18uPas.png
-master_liquid_73uPas.png: results/paper/figures/master_liquid_73uPas.png
-master_liquid_900uPas.png: results/paper/figures/master_liquid_900uPas.png
 sizes_air.png: results/paper/figures/sizes_air.png
 size_invariance_air.png: results/paper/figures/size_invariance_air.png
 snapshots_liquid_18uPas.png: results/paper/figures/snapshots/fluid~liquid_viscosity~18_diameter~140_seed~0.png
@@ -18,6 +13,5 @@ stages_walled_early.png: results/paper/figures/stages/walled_early.png
 stages_walled_late.png: results/paper/figures/stages/walled_late.png
 stages_periodic.png: results/paper/figures/stages/periodic.png
 periodic_master_air.png: results/paper_periodic/figures/master_air.png
-periodic_master_air_fingering.png: results/paper_periodic/figures/master_air_fingering.png
 periodic_sizes_air.png: results/paper_periodic/figures/sizes_air.png
 periodic_size_invariance_air.png: results/paper_periodic/figures/size_invariance_air.png
