@@ -108,7 +108,7 @@ analysis:
   # windows move the slope's zeta only
   window_scan:
     groups: [air_fingering, air, liquid_18uPas]
-    k_windows: [[0.3, 1.05], [0.2, 1.05], [0.5, 1.05]]   # (the cut at 1 d cells: d k 1.05)
+    k_windows: [[0.3, 1.05], [0.2, 1.05], [0.4, 1.05]]   # (the cut at 1 d cells: d k 1.05)
     t_windows: [[0.005, 0.1], [0.02, 0.1], [0.03, 0.1], [0.04, 0.1], [0.05, 0.1]]
     # windows of their own: the liquids' times without their early stage
     by_group:

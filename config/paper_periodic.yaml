@@ -43,7 +43,7 @@ analysis:
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
   window_scan:
     groups: [air_fingering, air]
-    k_windows: [[0.3, 1.05], [0.5, 1.05]]   # (the cut at 1 d cells: d k 1.05)
+    k_windows: [[0.3, 1.05], [0.2, 1.05]]   # (the cut at 1 d cells: d k 1.05)
     t_windows: [[0.03, 0.1], [0.03, 0.16], [0.03, 0.23], [0.05, 0.23]]
 # a periodic cell 400 d wide (the paper's are 350-400 d) for the 210 um air, three seeds:
 # does the spectrum's low-k part flatten as the cell holds more fingers?

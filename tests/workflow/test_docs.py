@@ -62,8 +62,9 @@ def test_the_refresh_copies_what_it_finds_and_reports_the_rest(tmp_path):
     Image.fromarray(grey).convert("RGB").save(src)
     dest = tmp_path / "docs"
     dest.mkdir()
-    code = refresh.refresh(tmp_path, only=["stages_periodic.png", "master_air.png"], dest=dest)
-    assert code == 1  # master_air.png's source is missing
+    code = refresh.refresh(tmp_path, only=["stages_periodic.png", "periodic_master_air.png"],
+                           dest=dest)
+    assert code == 1  # periodic_master_air.png's source is missing
     assert sorted(p.name for p in dest.iterdir()) == ["stages_periodic.png"]
     copy = Image.open(dest / "stages_periodic.png")
     assert copy.mode == "P" and copy.size == (300, 40)

@@ -232,7 +232,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
                             "liquid_900uPas"]
     assert all(scan[g].count("--k-window") == 3 and scan[g].count("--t-window") == 5
                for g in ("air", "air_fingering", "liquid_18uPas"))
-    assert "--k-window 0.3 1.05 --k-window 0.2 1.05 --k-window 0.5 1.05 --t-window 0.02 0.44 " \
+    assert "--k-window 0.3 1.05 --k-window 0.2 1.05 --k-window 0.4 1.05 --t-window 0.02 0.44 " \
         "--t-window 0.2 0.44 --t-window 0.3 0.44 " in scan["liquid_900uPas"]
     stages = [line for line in lines if "grt plot snapshots" in line and "--times" in line]
     assert sorted(line.split("--times ")[1].split(" -o")[0] for line in stages) == [
