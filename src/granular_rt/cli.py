@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import os
 import sys
 import tempfile
@@ -272,10 +273,11 @@ def _summary(group, res) -> str:
             lines.append(f"  {key} systematic parts: " + ", ".join(
                 f"{c} {v:.3g}" for c, v in e.sys_parts.items()))
     for t in res.tests.values():
+        collapse = (f"collapse p = {t.p_collapse:.3g}, rejected by {t.rejected:.0%} of the "
+                    "resamples" if math.isfinite(t.rejected) else "collapse test n/a")
         lines.append(f"  test {t.name} (zeta {t.zeta:g}, z {t.z:g}, beta {t.beta:.3g}): "
                      f"quality {t.quality:.3g} against {t.quality_best:.3g} at the best; "
-                     f"collapse p = {t.p_collapse:.3g}, rejected by {t.rejected:.0%} of the "
-                     f"resamples; with total errors {t.verdict}")
+                     f"{collapse}; with total errors {t.verdict}")
     for n in res.notes:
         lines.append(f"  note: {n}")
     return "\n".join(lines)

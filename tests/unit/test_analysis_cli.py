@@ -48,7 +48,7 @@ def test_scaling_writes_the_table_and_figure(spectra_files, tmp_path):
             "--test-name", "paper"]
     assert main(args) == 0
     assert main(["scaling", str(spectra_files[0]), "--group", "one_size", "--table",
-                 str(table), "--n-boot", "0"]) == 0
+                 str(table), "--n-boot", "0", "--test-exponents", "0.75", "1"]) == 0
     assert main(args) == 0  # rewriting a group replaces its row
     rows = read_table(table)
     assert [r["group"] for r in rows] == ["air", "one_size"]
@@ -62,7 +62,10 @@ def test_scaling_writes_the_table_and_figure(spectra_files, tmp_path):
     assert float(air["zeta_stat"]) > 0 and float(air["zeta_sys"]) > 0
     assert air["n_runs"] == "9" and float(air["t_window_lo"]) == pytest.approx(0.02)
     assert air["test_name"] == "paper" and air["verdict"].startswith("consistent")
-    assert rows[1]["zeta_stat"] == "nan" or float(rows[1]["zeta_stat"]) > 0
+    # without resamples: no statistical errors, and the table says so and what it leaves
+    assert rows[1]["zeta_stat"] == "nan" and "no resamples (n_boot 0)" in rows[1]["reasons"]
+    assert rows[1]["test_p_collapse"] == "nan"
+    assert rows[1]["verdict"].endswith("systematic errors only)"), rows[1]["verdict"]
     md = table.with_suffix(".md").read_text()
     assert "| air |" in md and "| test of paper |" in md and "+- 0.000" not in md
     assert r"\begin{tabular}" in table.with_suffix(".tex").read_text()

@@ -563,6 +563,9 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
         res.n_boot = len(boots)
     elif n_boot:
         res.notes.append("one replicate: no bootstrap, statistical errors n/a")
+    else:
+        res.notes.append("no resamples (n_boot 0): statistical errors, the 95 % region and "
+                         "the collapse test n/a")
     if len(boots) > 1:
         for key in EXPONENTS:
             v = np.array([b[key] for b in boots])
@@ -698,6 +701,8 @@ def _test(res, name, ref, est, delta_best, delta_ref, boots, level) -> ExponentT
         verdict = "undetermined (no errors)"
     else:
         word = "consistent" if p_tot >= 1 - level else "inconsistent"
-        verdict = f"{word} (p = {p_tot:.2g}; {', '.join(keys)})"
+        only = "" if any(math.isfinite(res.exponent(k).stat) for k in keys) else \
+            "; systematic errors only"
+        verdict = f"{word} (p = {p_tot:.2g}; {', '.join(keys)}{only})"
     return ExponentTest(name, zeta0, z0, beta0, q0, est.quality, p_col, rej, chi2,
                         len(keys), p_tot, verdict)
