@@ -168,5 +168,11 @@ def _sigma(ax, spectra, result: ScalingResult, colour) -> None:
     title = (_short(result.beta, "beta") if result.beta.determined else
              f"beta undetermined: {result.beta.status}")
     ax.set(xlabel="t [s]", ylabel="sigma(t)")
+    # labels at 1, 2 and 5 times the powers of ten, as plain numbers: over less than a decade
+    # matplotlib labels every minor tick in powers of ten, and they overlap
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_title(textwrap.fill(title, 60), fontsize=9)
     ax.legend(fontsize=8)
