@@ -1,7 +1,7 @@
 # The paper's air sweep without side walls (docs/reproduction.md): the four grain sizes,
 # three seeds, cells 200 d wide periodic in x, to 0.25 s, and a 400 d study for 210 um. With
 # side walls our pack slides down them as a plug from ~0.11 s; without them the front lasts
-# to ~0.2 s, the paper's window. A run takes 3,351 s (140 um) to 6,062 s (80 um) of one core.
+# to ~0.2 s, the paper's window. A run takes 2,840 s (210 um) to 6,062 s (80 um) of one core.
 #   snakemake --cores 2 --configfile config/paper_periodic.yaml
 # (config/paper.yaml makes it as its companion). Keys: config/config.yaml. The coupling is
 # the default (the trend predictor: within 1.0 +- 0.3 % of a solve at every step,
