@@ -444,10 +444,23 @@ def cmd_table(args) -> int:
     return 0
 
 
+class _Version(argparse.Action):
+    """--version: the version and the commit (asked of git only when called)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from . import __version__
+        from .provenance import source_commit
+
+        print(f"grt {__version__} (commit {source_commit()})")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
     ap.add_argument("--debug", action="store_true",
                     help="show the traceback of an error (grt --debug COMMAND ...)")
+    ap.add_argument("--version", action=_Version, nargs=0,
+                    help="the package's version and its source tree's commit")
     sub = ap.add_subparsers(dest="command", required=True)
     for name, func, help_ in (("config", cmd_config, "validate and print a configuration"),
                               ("pack", cmd_pack, "build the initial pack (t = 0 state)")):

@@ -72,6 +72,18 @@ def test_pack_shows_the_settling_on_a_terminal(tmp_path):
     assert "packing" not in outputs[1]
 
 
+def test_version_names_the_package_version_and_commit():
+    import re
+
+    from granular_rt import __version__
+
+    r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "--version"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0
+    commit = r"([0-9a-f]{40}(\+dirty)?|unknown)"
+    assert re.fullmatch(rf"grt {re.escape(__version__)} \(commit {commit}\)\n", r.stdout), r.stdout
+
+
 def test_console_script_runs():
     r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "config", "/nonexistent.yaml"],
                        capture_output=True, text=True)
