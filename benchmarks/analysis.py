@@ -1,4 +1,4 @@
-"""Cost of the analysis chain (issue 5): profiles + spectra + scaling.
+"""Cost of the analysis chain: profiles + spectra + scaling.
 
 100 synthetic runs (4 grain sizes x 25 seeds) of 200 times each, on fields 1024 cells wide
 and 64 tall: a pack with a Family-Vicsek surrogate band under a moving front. Each run's

@@ -1,4 +1,4 @@
-"""granular-rt's DEM and LAMMPS side by side on the same 2D problem (issue 2).
+"""granular-rt's DEM and LAMMPS side by side on the same 2D problem.
 
 Both start from the same settled pack (positions and diameters, grains at rest, no contact
 history), with the same stiffnesses, damping, friction, walls, gravity, time step and

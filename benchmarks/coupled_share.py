@@ -1,4 +1,4 @@
-"""Share of the fluid in a coupled step (issue 3).
+"""Share of the fluid in a coupled step.
 
 The DEM benchmark's standard case (benchmarks/dem_throughput.py: a closed box 400 d wide, a
 settled pack of N grains of 140 um over free space, e = 0.5, mu_c = 0.5), now with the pore

@@ -1,4 +1,4 @@
-"""Memory of a large pack (issue 2): build a 10^6-grain pack and step it, within 4 GB.
+"""Memory of a large pack: build a 10^6-grain pack and step it, within 4 GB.
 
 Deposits N grains (Visscher-Bolsterli sedimentation, as the protocol's first stage) in a
 box W d wide, builds the DEM (neighbour list, contact history) and steps it with gravity on.

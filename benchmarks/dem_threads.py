@@ -1,4 +1,4 @@
-"""Two threads against one on the DEM's standard case (issue 2: >= 1.8x at N = 40,000).
+"""Two threads against one on the DEM's standard case (target: >= 1.8x at N = 40,000).
 
 Runs ``benchmarks/dem_throughput.py`` with one thread and with ``--threads T`` in turn,
 each in a fresh process as a run would start, ``--pairs P`` times, and reports the median

@@ -1,4 +1,4 @@
-"""DEM throughput on the standard case (issue 2).
+"""DEM throughput on the standard case.
 
 A closed box 400 d wide, a dense pack of N grains (d = 140 um, polystyrene, in air) settled
 against its top wall by the experiment's protocol, free space below; gravity on, e = 0.5,
@@ -34,8 +34,8 @@ def standard_config(n_grains: int, threads: int, skin: float | None = None):
     return load_config({
         "domain": {"width_d": WIDTH_D, "height_d": 2.5 * pack_height_d + 10,
                    "pack_height_d": pack_height_d},
-        # k_n from the pack's weight alone, as issue 2 defines the standard case (the impact
-        # criterion added in issue 4 would make the contacts ~30x stiffer here)
+        # k_n from the pack's weight alone, as the standard case defines it (the impact
+        # criterion would make the contacts ~30x stiffer here)
         "contact": {"restitution": 0.5, "friction": 0.5, "impact_speed": 0.0},
         "numerics": {"threads": threads, **({"skin": skin} if skin else {})},
         "packing": {"settle_tolerance": 1e-6},

@@ -1,4 +1,4 @@
-"""Cost of one pressure solve of each fluid solver (issue 3).
+"""Cost of one pressure solve of each fluid solver.
 
 The porosity field is the coupled runs' situation: a dense random pack (Phi ~ 0.36, from a
 2D solid fraction 0.82 +- 0.03 per cell) over a clear gap (Phi = 0.99), so that the

@@ -1,4 +1,4 @@
-"""Cost of a coupled air run against its size (issue 4).
+"""Cost of a coupled air run against its size.
 
 For each N: a cell 400 sqrt(N / 1e5) d wide (400 d at 1e5 grains, the paper's), a pack of N
 grains of 140 um polystyrene, twice as tall a cell; ``grt simulate``'s protocol through the

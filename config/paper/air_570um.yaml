@@ -1,6 +1,6 @@
 # The paper's air runs: polystyrene grains of 570 um falling in air (compressible), in a
 # cell the size of the experiment's (~400 d wide, ~490 d tall), pack 250 d high.
-# ~1e5 grains: hours of one core; meant for a cluster (issue 6) or a long local run.
+# ~1e5 grains: hours of one core; meant for a cluster or a long local run.
 grains:
   diameter_um: 570
   density: 1050           # polystyrene [kg/m3]

@@ -1,6 +1,6 @@
 # The paper's liquid runs: glass grains of 140 um in a liquid of water density and
 # viscosity 0.073 mPa s (incompressible), in a cell the size of the experiment's.
-# ~1e5 grains: hours of one core; meant for a cluster (issue 6) or a long local run.
+# ~1e5 grains: hours of one core; meant for a cluster or a long local run.
 # t_end is a first estimate (the pack permeates more slowly the more viscous the liquid).
 grains:
   diameter_um: 140

@@ -1,4 +1,4 @@
-"""grt simulate / resume / info (issue 4): output schema, completion, checkpoints, stops."""
+"""grt simulate / resume / info: output schema, completion, checkpoints, stops."""
 
 import signal
 import subprocess

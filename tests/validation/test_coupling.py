@@ -1,4 +1,4 @@
-"""The coupled grains + fluid against known answers (issue 3, validation 2, 5, 6)."""
+"""The coupled grains + fluid against known answers."""
 
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Finger wavelength and front rise in units of d (issue 7's size-invariance test), on
+"""Finger wavelength and front rise in units of d (the paper's size invariance), on
 profiles of known wavelength."""
 
 import numpy as np

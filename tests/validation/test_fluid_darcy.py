@@ -1,6 +1,5 @@
 """Incompressible solver: Darcy flow through fixed beds, a manufactured solution with a 1e4
-permeability contrast, and the discrete divergence of the total flux (issue 3, validation 3,
-4, 7)."""
+permeability contrast, and the discrete divergence of the total flux."""
 
 import numpy as np
 import pytest

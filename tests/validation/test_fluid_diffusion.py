@@ -1,4 +1,4 @@
-"""Compressible solver against linear diffusion (issue 3, validation 1).
+"""Compressible solver against linear diffusion.
 
 A fixed uniform bed (porosity Phi, permeability kappa) fills a closed column; at t = 0 the
 pressure on its left face steps from P0 to P0 + dp. For dp << P0 the gas obeys the linear

@@ -1,4 +1,4 @@
-"""Detachment front and profiles under it (issue 5), on fields whose answer is known."""
+"""Detachment front and profiles under it, on fields whose answer is known."""
 
 import numpy as np
 import pytest

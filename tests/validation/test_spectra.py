@@ -1,4 +1,4 @@
-"""Spectra and the synthetic interfaces they are validated on (issue 5, first part)."""
+"""Spectra and the synthetic interfaces they are validated on."""
 
 import numpy as np
 import pytest

@@ -1,5 +1,5 @@
 """The smoke sweep through the SLURM executor on a single-node Slurm that this test starts
-(profiles/slurm/local-cluster.sh), compared with the local run (issue 6)."""
+(profiles/slurm/local-cluster.sh), compared with the local run."""
 
 import csv
 import os

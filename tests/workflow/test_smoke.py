@@ -1,4 +1,4 @@
-"""The smoke sweep end to end through Snakemake (issue 6, first part)."""
+"""The smoke sweep end to end through Snakemake."""
 
 import csv
 import math
