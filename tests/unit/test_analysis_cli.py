@@ -120,6 +120,7 @@ def test_seeds_fits_each_replicate_alone_and_gives_the_scatter(spectra_files, tm
     assert float(scatter["zeta"]) == pytest.approx(np.mean(zetas), rel=1e-5)  # (6 digits)
     assert float(scatter["zeta_stat"]) == pytest.approx(np.std(zetas, ddof=1), rel=1e-4)
     assert scatter["zeta_sys"] == "nan" and rows["fv seed 0"]["n_runs"] == "3"
+    assert "resamples" not in rows["fv seed 0"]["reasons"]  # (one seed: nothing to resample)
     assert float(scatter["zeta"]) == pytest.approx(0.75, abs=0.1)
 
 

@@ -561,11 +561,11 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed:
             for name, ref in references.items():
                 delta_ref[name].append(col.quality(b.data, ref[0], ref[1]) - b.quality)
         res.n_boot = len(boots)
-    elif n_boot:
-        res.notes.append("one replicate: no bootstrap, statistical errors n/a")
-    else:
+    elif max(n_rep) > 1:
         res.notes.append("no resamples (n_boot 0): statistical errors, the 95 % region and "
                          "the collapse test n/a")
+    elif n_boot:
+        res.notes.append("one replicate: no bootstrap, statistical errors n/a")
     if len(boots) > 1:
         for key in EXPONENTS:
             v = np.array([b[key] for b in boots])
