@@ -331,7 +331,7 @@ def describe(path: Path) -> str:
             wall = float(attrs["wall_time_total"])
             cost = (f"  cost: {wall:.1f} s wall, {int(attrs.get('n_dem_steps', 0))} DEM steps, "
                     f"{int(attrs.get('n_fluid_solves', 0))} fluid solves")
-            if "fluid_wall_time" in attrs:  # (runs finished before 2026-12-15 lack it)
+            if "fluid_wall_time" in attrs:  # (runs of older versions lack it)
                 fluid = float(attrs["fluid_wall_time"])
                 cost += f" taking {fluid:.1f} s ({100 * fluid / max(wall, 1e-9):.0f} %)"
             lines.append(cost)
