@@ -41,7 +41,7 @@ import numpy as np
 from .analysis.spectra import AnalysisError
 from .config import ConfigError, config_json, describe_config, load_config
 from .io import FileError
-from .progress import fraction_bar, work_bar
+from .progress import settling_progress, work_bar
 
 __all__ = ["main"]
 
@@ -67,12 +67,8 @@ def cmd_pack(args) -> int:
     if out.suffix != ".npz":
         raise ConfigError(f"-o {out}: the pack is written as .npz")
     t0 = time.perf_counter()
-    bar = fraction_bar("packing and settling", enabled=not args.quiet)
-    try:
-        dem, info = prepare_pack(cfg, progress=bar.fraction if bar else None)
-    finally:
-        if bar:
-            bar.close()
+    with settling_progress(enabled=not args.quiet) as progress:
+        dem, info = prepare_pack(cfg, progress=progress)
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=".npz")
     os.close(fd)

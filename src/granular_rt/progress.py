@@ -4,8 +4,9 @@ time for a run, a count of units of work for the analysis, a fraction for settli
 from __future__ import annotations
 
 import sys
+from contextlib import contextmanager
 
-__all__ = ["time_bar", "WorkBar", "work_bar", "fraction_bar"]
+__all__ = ["time_bar", "WorkBar", "work_bar", "fraction_bar", "settling_progress"]
 
 
 def time_bar(total: float, start: float, enabled: bool = True):
@@ -52,3 +53,15 @@ def work_bar(what: str, enabled: bool = True, total: int = 1,
 def fraction_bar(what: str, enabled: bool = True) -> WorkBar | None:
     """A :class:`WorkBar` shown in per mille: for work measured by a fraction (settling)."""
     return work_bar(what, enabled, total=1000, unit="‰")
+
+
+@contextmanager
+def settling_progress(enabled: bool = True):
+    """The ``progress`` callback of :func:`packing.prepare_pack` (None off a terminal), its
+    bar closed on leaving."""
+    bar = fraction_bar("packing and settling", enabled)
+    try:
+        yield bar.fraction if bar else None
+    finally:
+        if bar:
+            bar.close()

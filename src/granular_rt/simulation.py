@@ -46,7 +46,7 @@ from .io import (
     mark_incomplete,
 )
 from .packing import contact_law_from_config, dem_from_config, prepare_pack
-from .progress import fraction_bar, time_bar
+from .progress import settling_progress, time_bar
 from .rundir import RunLock, check_new_run
 from .state import capture, restore
 
@@ -182,15 +182,12 @@ class Simulation:
         """The pack and the fluid at t = 0, in memory: (dem, pack info, coupling, seconds).
         What fails here is the configuration's fault (a ConfigError)."""
         t0 = time.perf_counter()
-        bar = fraction_bar("packing and settling", enabled=progress)
         try:
-            dem, info = prepare_pack(cfg, progress=bar.fraction if bar else None)
+            with settling_progress(enabled=progress) as settling:
+                dem, info = prepare_pack(cfg, progress=settling)
             coupling = FluidCoupling.from_config(cfg, dem)
         except (DEMError, FluidError) as exc:
             raise ConfigError(f"the configuration cannot run: at t = 0, {exc}") from None
-        finally:
-            if bar:
-                bar.close()
         return dem, info, coupling, time.perf_counter() - t0
 
     @classmethod
