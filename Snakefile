@@ -24,29 +24,29 @@ include: "workflow/rules/figures.smk"
 rule all:
     input:
         expand("{out}/tables/exponents.{ext}", out=OUT, ext=["csv", "md", "tex"]),
-        expand("{out}/figures/master_{group}.png", out=OUT, group=GROUPS),
+        expand("{out}/figures/master_{group}.png", out=OUT, group=SWEEP.groups),
         # (the figures of the fields themselves need the runs, not their reduced data)
         expand("{out}/figures/snapshots/{run}.png", out=OUT,
-               run=[] if REDUCED_DATA else SIMULATED),
-        expand("{out}/figures/size_invariance_{group}.png", out=OUT, group=SIZE_GROUPS),
+               run=[] if SWEEP.reduced_data else SWEEP.simulated),
+        expand("{out}/figures/size_invariance_{group}.png", out=OUT, group=SWEEP.size_groups),
         expand("{out}/figures/sizes_{group}.png", out=OUT,
-               group=[] if REDUCED_DATA else SIZE_GROUPS),
+               group=[] if SWEEP.reduced_data else SWEEP.size_groups),
         expand("{out}/tables/sensitivity.{ext}", out=OUT, ext=["csv", "md", "tex"])
-        if STUDY_GROUPS else [],
-        expand("{out}/tables/windows_{group}.md", out=OUT, group=WINDOW_SCAN_GROUPS),
-        expand("{out}/tables/seeds_{group}.md", out=OUT, group=SEED_GROUPS),
+        if SWEEP.study_groups else [],
+        expand("{out}/tables/windows_{group}.md", out=OUT, group=SWEEP.window_scan_groups),
+        expand("{out}/tables/seeds_{group}.md", out=OUT, group=SWEEP.seed_groups),
         expand("{out}/figures/stages/{name}.png", out=OUT,
-               name=[] if REDUCED_DATA else STAGES),
+               name=[] if SWEEP.reduced_data else SWEEP.stages),
         # every run's reduced field (kept, to re-analyse without simulating)
-        expand("{out}/reduced/{run}.nc", out=OUT, run=[] if REDUCED_DATA else SIMULATED),
+        expand("{out}/reduced/{run}.nc", out=OUT, run=[] if SWEEP.reduced_data else SWEEP.simulated),
         # (the companion's targets, once its module below has defined them)
-        *([lambda wc: list(rules.companion_all.input)] if COMPANION else []),
+        *([lambda wc: list(rules.companion_all.input)] if COMPANION_CONFIG else []),
 
 
 # companion: a second sweep of its own config (config/paper.yaml's periodic cells), with all
 # its rules (named companion_*) and outputs in <output>_<name>; `snakemake` with this
 # config makes both sweeps' tables and figures
-if COMPANION:
+if COMPANION_CONFIG:
 
     module companion:
         snakefile:

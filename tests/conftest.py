@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+import pytest
 
 from granular_rt.dem import DEM, Box, ContactLaw, sphere_mass
 
@@ -44,3 +47,15 @@ def contact_interval(t, gap):
     t_in = t[k_in] + (t[k_in + 1] - t[k_in]) * gap[k_in] / (gap[k_in] - gap[k_in + 1])
     t_out = t[k_out] + (t[k_out + 1] - t[k_out]) * -gap[k_out] / (gap[k_out + 1] - gap[k_out])
     return float(t_in), float(t_out)
+
+
+def pytest_collection_modifyitems(config, items):
+    """The tiers as markers (docs/developing.md): workflow, slurm and runs by folder."""
+    for item in items:
+        parts = Path(str(item.fspath)).parts
+        if "workflow" in parts:
+            item.add_marker(pytest.mark.workflow)
+        if parts[-1] == "test_slurm.py":
+            item.add_marker(pytest.mark.slurm)
+        if "runs" in parts:
+            item.add_marker(pytest.mark.runs)

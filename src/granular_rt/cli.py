@@ -30,17 +30,16 @@ import argparse
 import csv
 import json
 import math
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from .analysis.spectra import AnalysisError
-from .config import ConfigError, config_json, describe_config, load_config
-from .io import FileError
+from .analysis import defaults
+from .atomic import atomic_path
+from .config import config_json, describe_config, load_config
+from .errors import ConfigError, FileError, InputError
 from .progress import settling_progress, work_bar
 
 __all__ = ["main"]
@@ -70,15 +69,9 @@ def cmd_pack(args) -> int:
     with settling_progress(enabled=not args.quiet) as progress:
         dem, info = prepare_pack(cfg, progress=progress)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=".npz")
-    os.close(fd)
-    try:
+    with atomic_path(out) as tmp:  # a finished file appears only when complete
         np.savez(tmp, pos=dem.pos, vel=dem.vel, omega=dem.omega, diameter=dem.diameter,
                  config_json=config_json(cfg))
-        os.replace(tmp, out)  # a finished file appears only when complete
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     print(f"{info.n_grains} grains, solid fraction {info.solid_fraction:.3f}, k_n = "
           f"{info.k_n:.4g} N/m, dt = {info.dt:.4g} s (t_c = {info.contact_time:.4g} s), "
           f"settled in {info.settle_steps} steps, max overlap {info.max_overlap:.4f} d, "
@@ -388,8 +381,9 @@ def cmd_fingers(args) -> int:
 
 
 def _band_options(p) -> None:
-    p.add_argument("--band", type=float, default=10.0, help="band height under the front [d]")
-    p.add_argument("--threshold", type=float, default=0.5,
+    p.add_argument("--band", type=float, default=defaults.BAND,
+                   help="band height under the front [d]")
+    p.add_argument("--threshold", type=float, default=defaults.THRESHOLD,
                    help="front: fraction of the pack's solid fraction (0..1)")
 
 
@@ -542,7 +536,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="zeta fit window in d k (default: automatic, 3 k_c .. the cut)")
     p.add_argument("--t-window", type=float, nargs=2, metavar=("T_LO", "T_HI"),
                    help="use the times T_LO <= t <= T_HI [s] only (default: all)")
-    p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
+    p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
     p.add_argument("--systematic", nargs="+", action="append", metavar=("CHOICE", "FILE"),
                    help="the same runs analysed otherwise (say the band under the front): "
                         "CHOICE then one spectra.nc per file of the group, in its order; "
@@ -563,7 +557,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--t-window", type=float, nargs=2, action="append",
                    metavar=("T_LO", "T_HI"), help="a time window [s] (repeatable; default: "
                    "all times)")
-    p.add_argument("--n-boot", type=int, default=100, help="bootstrap resamples")
+    p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
     p.set_defaults(func=cmd_windows)
     p = sub.add_parser("seeds", help="the exponents of each seed (replicate) alone, and their "
                        "scatter from seed to seed")
@@ -616,7 +610,7 @@ def main(argv=None) -> int:
     allow_concurrent_access()
     try:
         return args.func(args)
-    except (ConfigError, FileError, AnalysisError) as exc:
+    except InputError as exc:
         if args.debug:
             raise
         print(f"grt {args.command}: error: {exc}", file=sys.stderr)

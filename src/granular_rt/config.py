@@ -23,6 +23,9 @@ from typing import Any
 
 import yaml
 
+from .errors import ConfigError
+from .fluid.closures import CLOSURES, MAPPINGS
+
 __all__ = [
     "ConfigError",
     "Grains",
@@ -40,9 +43,6 @@ __all__ = [
 ]
 
 
-class ConfigError(ValueError):
-    """A configuration key has a bad name, type or value; the message says which and why."""
-
 
 def param(default, unit: str, doc: str, *, key: str | None = None, scale: float = 1.0,
           gt=None, ge=None, lt=None, le=None, choices=None, optional: bool = False):
@@ -56,6 +56,12 @@ def param(default, unit: str, doc: str, *, key: str | None = None, scale: float 
     if isinstance(default, float):
         default = default * scale
     return field(default=default, metadata=meta)
+
+
+# how the seepage force is carried between two pressure solves (granular_rt.coupling)
+PREDICTORS = ("hold", "trend")
+# air at 20 C and 1 atm: the default fluid, and the air of the workflow's sweeps
+AIR = {"name": "air", "density": 1.2, "viscosity_mPa_s": 0.018, "compressible": True}
 
 
 @dataclass(frozen=True)
@@ -73,18 +79,20 @@ class Grains:
 class Fluid:
     """The interstitial fluid (its flow is solved by granular_rt.fluid)."""
 
-    name: str = param("air", "-", "label written into output files")
-    density: float = param(1.2, "kg/m3", "fluid density rho_f (buoyancy)", gt=0.0, le=3e4)
-    viscosity: float = param(0.018, "mPa s", "dynamic viscosity mu", key="viscosity_mPa_s",
-                             scale=1e-3, gt=0.0, le=1e6)
-    compressible: bool = param(True, "-", "ideal gas (true) or incompressible liquid (false)")
+    name: str = param(AIR["name"], "-", "label written into output files")
+    density: float = param(AIR["density"], "kg/m3", "fluid density rho_f (buoyancy)",
+                           gt=0.0, le=3e4)
+    viscosity: float = param(AIR["viscosity_mPa_s"], "mPa s", "dynamic viscosity mu",
+                             key="viscosity_mPa_s", scale=1e-3, gt=0.0, le=1e6)
+    compressible: bool = param(AIR["compressible"], "-",
+                               "ideal gas (true) or incompressible liquid (false)")
     porosity_mapping: str = param("equivalent_3d", "-", "2D -> 3D solid fraction rule: "
                                   "equivalent_3d (s3 = 0.8574 s2^1.5) or hele_shaw "
-                                  "(s3 = 2 s2 / 3)", choices=("equivalent_3d", "hele_shaw"))
+                                  "(s3 = 2 s2 / 3)", choices=tuple(MAPPINGS))
     permeability_closure: str = param("carman_kozeny_stokes", "-", "permeability: "
                                       "carman_kozeny_stokes (Carman-Kozeny, Stokes drag when "
                                       "dilute) or carman_kozeny",
-                                      choices=("carman_kozeny_stokes", "carman_kozeny"))
+                                      choices=tuple(CLOSURES))
     porosity_max: float = param(0.99, "1", "porosity cap Phi_max of the pressure equation",
                                 gt=0.5, lt=1.0)
     pressure_initial: float = param(101325.0, "Pa", "initial absolute gas pressure P0 "
@@ -156,7 +164,7 @@ class Numerics:
         "0.01 and 0.003 holding the force; docs/fluid.md)", gt=0.0, le=1.0, optional=True)
     coupling_predictor: str = param(
         "trend", "-", "seepage force between fluid solves: 'hold' it, or follow its 'trend' "
-        "(per-grain rate over the last interval; docs/fluid.md)", choices=("hold", "trend"))
+        "(per-grain rate over the last interval; docs/fluid.md)", choices=PREDICTORS)
     pressure_tolerance: float = param(1e-8, "1", "relative residual of each pressure solve",
                                       gt=0.0, le=1e-3)
     threads: int | None = param(None, "1", "numba threads (null: all cores); results are "
@@ -224,12 +232,15 @@ def _yaml_key(f: dataclasses.Field) -> str:
     return f.metadata.get("key") or f.name
 
 
-def _type_name(f: dataclasses.Field) -> str:
-    base = {float: "a number", int: "an integer", bool: "true or false", str: "a string"}
-    t = f.type if isinstance(f.type, type) else eval(f.type)  # noqa: S307 (own annotations)
-    if hasattr(t, "__args__"):
-        t = next(a for a in t.__args__ if a is not type(None))
-    return base[t], t
+# a field's annotation (a string: `from __future__ import annotations`), without "| None"
+_VALUE_TYPES = {"float": (float, "a number"), "int": (int, "an integer"),
+                "bool": (bool, "true or false"), "str": (str, "a string")}
+
+
+def _value_type(f: dataclasses.Field) -> tuple[type, str]:
+    """A field's value type and how a message names it."""
+    name = f.type if isinstance(f.type, str) else f.type.__name__
+    return _VALUE_TYPES[name.removesuffix(" | None")]
 
 
 def _range_text(m: Mapping) -> str:
@@ -253,7 +264,7 @@ def _check_value(where: str, f: dataclasses.Field, value: Any):
         if m["optional"]:
             return None
         raise ConfigError(f"{where} = null: a value is required{unit}")
-    tname, t = _type_name(f)
+    t, tname = _value_type(f)
     if t is float and isinstance(value, str):
         # YAML 1.1 reads 1e-6 (no dot) as a string; a number is what anyone means by it
         try:

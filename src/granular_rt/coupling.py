@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .config import Config
+from .config import PREDICTORS, Config, Fluid, Numerics
 from .dem import DEM
 from .fluid import (
     CompressibleSolver,
@@ -51,6 +51,8 @@ _NO_RATE = np.zeros((0, 2))  # seepage_force without the trend
 # trend, the bound applies to the departure from the trend: see docs/fluid.md.
 DEFAULT_FORCE_CHANGE = {("hold", "gas"): 0.01, ("hold", "liquid"): 0.003,
                         ("trend", "gas"): 0.03, ("trend", "liquid"): 0.003}
+
+_FLUID, _NUMERICS = Fluid(), Numerics()  # the config's defaults
 
 
 @njit(cache=True, error_model="numpy")
@@ -150,17 +152,17 @@ class FluidModel:
     grain_diameter: the d in the permeability [m]; mapping / closure: names from
     :data:`granular_rt.fluid.MAPPINGS` / :data:`~granular_rt.fluid.CLOSURES`; phi_max: porosity
     cap [1]; p_initial: initial absolute pressure of a gas [Pa]; density: rho_f [kg/m3] (the
-    gas mass diagnostic).
+    gas mass diagnostic). The defaults are the config's (:class:`granular_rt.config.Fluid`).
     """
 
     viscosity: float
     compressible: bool
     grain_diameter: float
-    mapping: str = "equivalent_3d"
-    closure: str = "carman_kozeny_stokes"
-    phi_max: float = 0.99
-    p_initial: float = 101325.0
-    density: float = 1.2
+    mapping: str = _FLUID.porosity_mapping
+    closure: str = _FLUID.permeability_closure
+    phi_max: float = _FLUID.porosity_max
+    p_initial: float = _FLUID.pressure_initial
+    density: float = _FLUID.density
 
     @classmethod
     def from_config(cls, cfg: Config) -> FluidModel:
@@ -206,9 +208,10 @@ class FluidCoupling:
     """
 
     def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
-                 interval: int | None = None, max_travel: float = 0.05,
+                 interval: int | None = None, max_travel: float = _NUMERICS.coupling_max_travel,
                  max_force_change: float | None = None, max_interval: int = 200,
-                 rtol: float = 1e-8, predictor: str = "trend"):
+                 rtol: float = _NUMERICS.pressure_tolerance,
+                 predictor: str = _NUMERICS.coupling_predictor):
         box = dem.box
         if not (math.isclose(grid.width, box.width, rel_tol=1e-12)
                 and math.isclose(grid.height, box.height, rel_tol=1e-12)
@@ -216,8 +219,9 @@ class FluidCoupling:
             raise ValueError(f"pressure grid {grid.width} x {grid.height} m (periodic "
                              f"{grid.periodic_x}) does not cover the DEM box {box.width} x "
                              f"{box.height} m (periodic {box.periodic_x})")
-        if predictor not in ("hold", "trend"):
-            raise ValueError(f"coupling predictor {predictor!r}: must be 'hold' or 'trend'")
+        if predictor not in PREDICTORS:
+            raise ValueError(f"coupling predictor {predictor!r}: must be one of "
+                             f"{list(PREDICTORS)}")
         self.predictor = predictor
         if interval is not None and interval < 1:
             raise ValueError(f"coupling interval {interval}: must be >= 1 DEM step")

@@ -20,15 +20,15 @@ import netCDF4
 import numba
 import numpy as np
 
+from .atomic import atomic_path
 from .cf import TIME_ATTRS
 from .config import Config, config_json
+from .errors import FileError
 from .provenance import history, provenance
 
 __all__ = ["FileError", "FieldsFile", "GrainsFile", "complete", "is_complete", "describe",
-           "copy_records", "allow_concurrent_access",
-           "PART_SUFFIX"]
+           "copy_records", "allow_concurrent_access"]
 
-PART_SUFFIX = ".part"
 SCHEMA = "granular-rt fields 1"
 
 #: diagnostics written per record: name -> (units, long_name, dtype)
@@ -63,9 +63,6 @@ def allow_concurrent_access() -> None:
     Simulation; a program that only imports the library keeps its environment."""
     os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
 
-
-class FileError(ValueError):
-    """A file given to grt is missing, truncated or not what it should be."""
 
 
 @dataclass(frozen=True)
@@ -127,8 +124,7 @@ class FieldsFile:
     def create(cls, path: Path, cfg: Config, analysis: Grid, pressure: Grid,
                extra_attrs: dict) -> FieldsFile:
         path = Path(path)
-        tmp = path.with_name(path.name + ".tmp")
-        with netCDF4.Dataset(tmp, "w", format="NETCDF4") as ds:
+        with atomic_path(path) as tmp, netCDF4.Dataset(tmp, "w", format="NETCDF4") as ds:
             ds.createDimension("time", None)
             ds.createDimension("y", analysis.y.size)
             ds.createDimension("x", analysis.x.size)
@@ -158,12 +154,7 @@ class FieldsFile:
                 v.units = units
                 v.long_name = long_name
             ds.setncatts(_attrs(cfg, extra_attrs))
-        os.replace(tmp, path)
         return cls(path)
-
-    def n_records(self) -> int:
-        with netCDF4.Dataset(self.path, "r") as ds:
-            return len(ds.dimensions["time"])
 
     def append(self, time: float, solid_fraction: np.ndarray, pressure: np.ndarray,
                diagnostics: dict) -> int:
@@ -188,8 +179,7 @@ class GrainsFile:
     def create(cls, path: Path, cfg: Config, diameter: np.ndarray,
                extra_attrs: dict) -> GrainsFile:
         path = Path(path)
-        tmp = path.with_name(path.name + ".tmp")
-        with netCDF4.Dataset(tmp, "w", format="NETCDF4") as ds:
+        with atomic_path(path) as tmp, netCDF4.Dataset(tmp, "w", format="NETCDF4") as ds:
             ds.createDimension("time", None)
             ds.createDimension("grain", diameter.size)
             t = ds.createVariable("time", "f8", ("time",))
@@ -210,7 +200,6 @@ class GrainsFile:
                 v.units = units
                 v.long_name = long_name
             ds.setncatts(_attrs(cfg, extra_attrs))
-        os.replace(tmp, path)
         return cls(path)
 
     def append(self, time: float, pos: np.ndarray, vel: np.ndarray) -> int:
@@ -228,7 +217,6 @@ class GrainsFile:
 def copy_records(src: Path, dst: Path, n: int) -> None:
     """Write to ``dst`` (atomically) the file ``src`` cut to its first n records."""
     src, dst = Path(src), Path(dst)
-    tmp = dst.with_name(dst.name + ".tmp")
     try:
         with netCDF4.Dataset(src, "r") as a:
             have = len(a.dimensions["time"])
@@ -237,10 +225,10 @@ def copy_records(src: Path, dst: Path, n: int) -> None:
     if have < n:
         raise FileError(f"{src}: holds {have} records, the checkpoint needs {n}")
     if have == n:
-        shutil.copyfile(src, tmp)
-        os.replace(tmp, dst)
+        with atomic_path(dst) as tmp:
+            shutil.copyfile(src, tmp)
         return
-    with netCDF4.Dataset(src, "r") as a:
+    with atomic_path(dst) as tmp, netCDF4.Dataset(src, "r") as a:
         with netCDF4.Dataset(tmp, "w", format="NETCDF4") as b:
             for name, dim in a.dimensions.items():
                 b.createDimension(name, None if dim.isunlimited() else len(dim))
@@ -259,7 +247,6 @@ def copy_records(src: Path, dst: Path, n: int) -> None:
                 else:
                     v[:] = var[:]
             b.setncatts({k: a.getncattr(k) for k in a.ncattrs()})
-    os.replace(tmp, dst)
 
 
 def is_complete(path: Path) -> bool:
@@ -343,13 +330,12 @@ def write_atomic(ds, path: Path, encoding: dict | None = None) -> Path:
     overrides the default (zlib 4) per variable."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
     own = encoding or {}
     encoding = {name: own.get(name, {"zlib": True, "complevel": 4}) for name in ds.data_vars}
     for name in ds.coords:
         encoding[name] = {"_FillValue": None}
-    ds.to_netcdf(tmp, format="NETCDF4", encoding=encoding)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, format="NETCDF4", encoding=encoding)
     return path
 
 

@@ -17,22 +17,13 @@ import os
 from pathlib import Path
 
 from .config import Config, ConfigError, config_to_dict, load_run_config
+from .errors import AlreadyComplete, RunBusy
 
 __all__ = ["RunLock", "RunBusy", "AlreadyComplete", "check_new_run", "LOCK_NAME"]
 
 LOCK_NAME = "run.lock"
 
 
-class RunBusy(ConfigError):
-    """Another grt process holds the run directory."""
-
-
-class AlreadyComplete(Exception):
-    """The requested run is in the directory already, complete (nothing to do)."""
-
-    def __init__(self, fields: Path):
-        super().__init__(str(fields))
-        self.fields = fields
 
 
 class RunLock:
@@ -80,9 +71,9 @@ def check_new_run(cfg: Config, run_dir: Path) -> None:
     docstring); raises :class:`AlreadyComplete` when the same run is there, finished."""
     run_dir = Path(run_dir)
     if not str(run_dir).strip():
-        raise ConfigError("-o '': give a run directory")
+        raise ConfigError("run directory '': an empty path (give one)")
     if run_dir.exists() and not run_dir.is_dir():
-        raise ConfigError(f"-o {run_dir}: exists and is not a directory")
+        raise ConfigError(f"run directory {run_dir}: exists and is not a directory")
     if not run_dir.exists():
         return
     entries = sorted(p.name for p in run_dir.iterdir() if p.name != LOCK_NAME)
@@ -91,26 +82,26 @@ def check_new_run(cfg: Config, run_dir: Path) -> None:
     stored_path = run_dir / "config.yaml"
     if not stored_path.exists():
         shown = ", ".join(entries[:4]) + (", ..." if len(entries) > 4 else "")
-        raise ConfigError(f"-o {run_dir}: not empty and not a run directory (it holds "
+        raise ConfigError(f"run directory {run_dir}: not empty and not a run directory (it holds "
                           f"{shown}); choose an empty or new directory")
     RunLock(run_dir).acquire().release()  # a run directory in use is busy, whatever it holds
     try:
         stored = load_run_config(stored_path)
     except ConfigError as exc:
-        raise ConfigError(f"-o {run_dir}: holds a run whose config.yaml does not load "
+        raise ConfigError(f"run directory {run_dir}: holds a run whose config.yaml does not load "
                           f"({exc}); choose another directory") from None
     differ = _differences(config_to_dict(stored), config_to_dict(cfg))
     if differ:
         shown = ", ".join(differ[:5]) + (", ..." if len(differ) > 5 else "")
-        raise ConfigError(f"-o {run_dir}: holds another run (its config differs in {shown}); "
-                          "choose another directory")
+        raise ConfigError(f"run directory {run_dir}: holds another run (its config differs "
+                          f"in {shown}); choose another directory")
     fields = run_dir / "fields.nc"
     if fields.exists():
         from .io import is_complete
 
         if is_complete(fields):
             raise AlreadyComplete(fields)
-        raise ConfigError(f"-o {run_dir}: holds this run, but its fields.nc is not a complete "
-                          f"run's file; continue it with 'grt resume {run_dir}'")
-    raise ConfigError(f"-o {run_dir}: holds this run, not finished; continue it with "
+        raise ConfigError(f"run directory {run_dir}: holds this run, but its fields.nc is not "
+                          f"a complete run's file; continue it with 'grt resume {run_dir}'")
+    raise ConfigError(f"run directory {run_dir}: holds this run, not finished; continue it with "
                       f"'grt resume {run_dir}'")

@@ -26,14 +26,17 @@ import shutil
 import signal
 import time
 import zipfile
+from contextlib import ExitStack
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
+from .atomic import atomic_path, write_text
 from .config import Config, ConfigError, config_to_dict, config_yaml, load_config, load_run_config
 from .coupling import FluidCoupling
 from .dem import DEMError
+from .errors import RunError
 from .fluid import FluidError, PressureGrid, deposit
 from .io import (
     FieldsFile,
@@ -59,15 +62,6 @@ log = logging.getLogger("granular_rt.run")
 #: a record for run.log only (the caller reports it on the console in one line of its own)
 FILE_ONLY = {"file_only": True}
 
-
-class RunError(RuntimeError):
-    """The run stopped: a guard fired or a solve failed (the message says which)."""
-
-
-def _atomic_write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 class Simulation:
@@ -96,7 +90,6 @@ class Simulation:
         self.lock: RunLock | None = None  # the run directory's, held for the run's life
         self._session_start = time.perf_counter()
         self._last_checkpoint = self._session_start
-        self.output_seconds = 0.0  # wall time spent writing records and checkpoints [s]
 
     # -- files ---------------------------------------------------------------------------
     @property
@@ -174,7 +167,7 @@ class Simulation:
         check_new_run(cfg, run_dir)  # again, now that nobody else can write there
         _setup_log(run_dir)
         log.info("granular-rt %s: new run in %s", __version__, run_dir)
-        _atomic_write_text(run_dir / "config.yaml", config_yaml(cfg))
+        write_text(run_dir / "config.yaml", config_yaml(cfg))
         return cls._begin(cfg, run_dir, lock, state)
 
     @staticmethod
@@ -295,7 +288,7 @@ class Simulation:
             if cfg.output.grains_interval is not None:
                 copy_records(run_dir / "grains.nc.ckpt", sim.grains_part, sim.n_grain_records)
                 mark_incomplete(sim.grains_part)
-        _atomic_write_text(run_dir / "config.yaml",
+        write_text(run_dir / "config.yaml",
                            config_yaml(new))
         for name in ("fields.nc", "grains.nc"):
             (run_dir / name).unlink(missing_ok=True)
@@ -318,11 +311,6 @@ class Simulation:
 
     def _write_records(self) -> None:
         """Write the records due at the current step."""
-        t0 = time.perf_counter()
-        self._write_due_records()
-        self.output_seconds += time.perf_counter() - t0
-
-    def _write_due_records(self) -> None:
         dem = self.dem
         step = dem.step_count
         if self._field_step(self._next_field) <= step:
@@ -356,7 +344,6 @@ class Simulation:
         """Write the full state and the records so far (atomically, records first)."""
         t0 = time.perf_counter()
         self._checkpoint()
-        self.output_seconds += time.perf_counter() - t0
         self.last_checkpoint_seconds = time.perf_counter() - t0
 
     def _checkpoint(self) -> None:
@@ -373,19 +360,13 @@ class Simulation:
         copies = [(self.fields_part, rd / "fields.nc.ckpt")]
         if self.cfg.output.grains_interval is not None:
             copies.append((self.grains_part, rd / "grains.nc.ckpt"))
-        tmp = rd / "checkpoint.tmp.npz"
-        temporaries = [dst.with_name(dst.name + ".tmp") for _, dst in copies] + [tmp]
-        try:
-            for (src, _), part in zip(copies, temporaries, strict=False):
-                shutil.copyfile(src, part)
+        # the records' copies are renamed before the checkpoint that counts them (a failed
+        # write leaves the last good checkpoint and its copies alone)
+        with ExitStack() as stack:
+            tmp = stack.enter_context(atomic_path(self.checkpoint_path))
+            for src, dst in copies:
+                shutil.copyfile(src, stack.enter_context(atomic_path(dst)))
             np.savez(tmp, meta=np.array(json.dumps(meta)), **arrays)
-        except OSError:
-            for part in temporaries:  # (a failed checkpoint leaves the last good one alone)
-                part.unlink(missing_ok=True)
-            raise
-        for (_, dst), part in zip(copies, temporaries, strict=False):
-            os.replace(part, dst)
-        os.replace(tmp, self.checkpoint_path)
         self._last_checkpoint = time.perf_counter()
 
     def _output_error(self, exc: OSError) -> RunError:
@@ -534,13 +515,11 @@ def _check_writable(run_dir: Path) -> None:
 
 
 def _link_or_copy(src: Path, dst: Path) -> None:
-    tmp = dst.with_name(dst.name + ".tmp")
-    tmp.unlink(missing_ok=True)
-    try:
-        os.link(src, tmp)
-    except OSError:
-        shutil.copyfile(src, tmp)
-    os.replace(tmp, dst)
+    with atomic_path(dst) as tmp:
+        try:
+            os.link(src, tmp)
+        except OSError:
+            shutil.copyfile(src, tmp)
 
 
 def _setup_log(run_dir: Path) -> None:

@@ -127,28 +127,15 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
     ("colour: blue", "Additional properties are not allowed ('colour' was unexpected)"),
     ("analysis: {window_scan: {groups: [water], k_windows: [[0.3, 1]]}}",
      "analysis.window_scan.groups: 'water' is not a group"),
-    ("analysis: {window_scan: {groups: [air], k_windows: [[0.3, 1]], "
-     "by_group: {liquid_9uPas: {t_windows: [[0, 1]]}}}}",
-     "analysis.window_scan.by_group: 'liquid_9uPas' is not a group"),
-    ("air: {diameters_um: [80, 140], subgroups: {x: [210]}}",
-     "air.subgroups.x: [210] um are not among air.diameters_um [80, 140]"),
-    ("liquids: {viscosities_mPa_s: [0.018], diameter_um: 140, "
-     "t_window_by_viscosity: {'0.9': [0, 1]}}",
-     "liquids.t_window_by_viscosity: 0.9 mPa s is not among liquids.viscosities_mPa_s [0.018]"),
-    ("studies: {point: {fluid: air, diameter_um: 140}, variants: {nb: {analysis.n_boot: 5}}}",
-     "studies.variants.nb: analysis.n_boot cannot differ between variants (allowed: "
-     "analysis.band_d, analysis.cell_d, analysis.threshold, analysis.k_window, "
-     "analysis.t_window)"),
-    ("stages: {late: {run: fluid~air_viscosity~18_diameter~80_seed~0, times: [0.1]}}",
-     "stages.late.run: 'fluid~air_viscosity~18_diameter~80_seed~0' is not a run of this sweep"),
     ("stages: {late: {run: fluid~air_viscosity~18_diameter~140_seed~0, times: [0.01, 0.05]}}",
      "stages.late.times: 0.05 s is after the end of its run (0.03 s)"),
     ("companion: {name: wide, configfile: config/nowhere.yaml}",
      "companion.configfile: cannot read 'config/nowhere.yaml' (No such file or directory"),
 ])
 def test_a_bad_config_stops_before_any_job(override, message, tmp_path):
-    """Bad sweep keys (the schema) and bad run settings (the package's checks, reached through
-    the sweep's set) stop the workflow before any job."""
+    """Bad sweep keys (the schema), sweeps that do not fit together (granular_rt.sweep; each
+    of its checks is a unit test in tests/unit/test_sweep.py) and bad run settings (the
+    package's checks, reached through the sweep's set) stop the workflow before any job."""
     bad = tmp_path / "bad.yaml"
     bad.write_text(override + "\n")
     r = smk(out=tmp_path / "r", extra=[bad])

@@ -1,5 +1,5 @@
 # The environment of every rule when run with --use-conda (otherwise: the active Python, where
-# `pip install -e .` put granular-rt).
+# `pip install -e ".[workflow]"` put granular-rt).
 channels:
   - conda-forge
 dependencies:

@@ -8,35 +8,24 @@ rule reduce:
         f"{OUT}/logs/reduce/{{run}}.log",
     params:
         # the window reaches past the widest band analysed
-        below=max([25.0] + [float(b) + 5.0 for b in
-                            [AN.get("band_d", 10)] + list(_SYS.get("band_d", []) or [])]),
+        below=SWEEP.reduce_below(),
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=res("reduce", "mem_mb", 2000),
-        runtime=res("reduce", "runtime", 10),
-    retries: 1
     shell:
         "grt reduce {input:q} -o {output:q} --below {params.below:q} > {log:q} 2>&1"
 
 
 rule profiles:
     input:
-        lambda wc: reduced_of(wc.run),
+        lambda wc: SWEEP.reduced_of(wc.run),
     output:
         f"{OUT}/profiles/{{run}}.nc",
     log:
         f"{OUT}/logs/profiles/{{run}}.log",
     params:
-        options=lambda wc: profile_options(wc.run),
+        options=lambda wc: SWEEP.profile_options(wc.run),
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=res("profiles", "mem_mb", 1000),
-        runtime=res("profiles", "runtime", 10),
-    retries: 1
     shell:
         "grt profiles {input:q} -o {output:q} {params.options:q} > {log:q} 2>&1"
 
@@ -44,65 +33,50 @@ rule profiles:
 # the alternative analyses of analysis.systematics (another band, another analysis cell)
 rule profiles_alt:
     input:
-        lambda wc: reduced_of(wc.run),
+        lambda wc: SWEEP.reduced_of(wc.run),
     output:
         f"{OUT}/profiles/{{alt}}/{{run}}.nc",
     log:
         f"{OUT}/logs/profiles/{{alt}}/{{run}}.log",
     params:
-        options=lambda wc: profile_options(wc.run, wc.alt),
+        options=lambda wc: SWEEP.profile_options(wc.run, wc.alt),
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=res("profiles", "mem_mb", 1000),
-        runtime=res("profiles", "runtime", 10),
-    retries: 1
     shell:
         "grt profiles {input:q} -o {output:q} {params.options:q} > {log:q} 2>&1"
 
 
 rule spectra:
     input:
-        lambda wc: expand(f"{OUT}/profiles/{{run}}.nc", run=point_runs(wc.point)),
+        lambda wc: expand(f"{OUT}/profiles/{{run}}.nc", run=SWEEP.point_runs(wc.point)),
     output:
         f"{OUT}/spectra/{{point}}.nc",
     log:
         f"{OUT}/logs/spectra/{{point}}.log",
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=res("spectra", "mem_mb", 1000),
-        runtime=res("spectra", "runtime", 10),
-    retries: 1
     shell:
         "grt spectra {input:q} -o {output:q} > {log:q} 2>&1"
 
 
 rule spectra_alt:
     input:
-        lambda wc: expand(f"{OUT}/profiles/{wc.alt}/{{run}}.nc", run=point_runs(wc.point)),
+        lambda wc: expand(f"{OUT}/profiles/{wc.alt}/{{run}}.nc", run=SWEEP.point_runs(wc.point)),
     output:
         f"{OUT}/spectra/{{alt}}/{{point}}.nc",
     log:
         f"{OUT}/logs/spectra/{{alt}}/{{point}}.log",
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=res("spectra", "mem_mb", 1000),
-        runtime=res("spectra", "runtime", 10),
-    retries: 1
     shell:
         "grt spectra {input:q} -o {output:q} > {log:q} 2>&1"
 
 
 rule scaling:
     input:
-        nominal=lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
-        alternatives=lambda wc: [f"{OUT}/spectra/{alt}/{p}.nc" for alt in SYSTEMATICS
-                                 for p in ALL_GROUPS[wc.group]],
+        nominal=lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=SWEEP.all_groups[wc.group]),
+        alternatives=lambda wc: [f"{OUT}/spectra/{alt}/{p}.nc" for alt in SWEEP.systematics
+                                 for p in SWEEP.all_groups[wc.group]],
     output:
         table=f"{OUT}/scaling/{{group}}.csv",
         figure=report(f"{OUT}/figures/master_{{group}}.png", category="master curves",
@@ -110,18 +84,16 @@ rule scaling:
     log:
         f"{OUT}/logs/scaling/{{group}}.log",
     params:
-        window=lambda wc: group_k_window(wc.group),
-        n_boot=AN.get("n_boot", 100),
-        t_window=lambda wc: group_t_window(wc.group),
-        systematics=lambda wc: group_systematics(wc.group),
-        test=group_test(),
+        window=lambda wc: SWEEP.k_window_options(wc.group),
+        n_boot=SWEEP.n_boot,
+        t_window=lambda wc: SWEEP.t_window_options(wc.group),
+        systematics=lambda wc: SWEEP.systematic_options(wc.group),
+        test=SWEEP.test_options(),
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
     resources:
-        mem_mb=res("scaling", "mem_mb", 2000),
-        runtime=res("scaling", "runtime", 30),
-    retries: 1
+        mem_mb=SWEEP.resource("scaling", "mem_mb"),
+        runtime=SWEEP.resource("scaling", "runtime"),
     shell:
         "grt scaling {input.nominal:q} --group {wildcards.group:q} --table {output.table:q} "
         "--figure {output.figure:q} --n-boot {params.n_boot:q} {params.window:q} "
@@ -131,7 +103,7 @@ rule scaling:
 # the exponents of a group over several fit windows (analysis.window_scan)
 rule windows:
     input:
-        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
+        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=SWEEP.all_groups[wc.group]),
     output:
         csv=report(f"{OUT}/tables/windows_{{group}}.csv", category="exponents",
                    caption="../report/windows.rst"),
@@ -140,15 +112,13 @@ rule windows:
     log:
         f"{OUT}/logs/windows/{{group}}.log",
     params:
-        windows=lambda wc: scan_windows(wc.group),
-        n_boot=AN.get("n_boot", 100),
+        windows=lambda wc: SWEEP.scan_options(wc.group),
+        n_boot=SWEEP.n_boot,
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
     resources:
-        mem_mb=res("scaling", "mem_mb", 2000),
-        runtime=res("scaling", "runtime", 30),
-    retries: 1
+        mem_mb=SWEEP.resource("scaling", "mem_mb"),
+        runtime=SWEEP.resource("scaling", "runtime"),
     shell:
         "grt windows {input:q} --group {wildcards.group:q} --table {output.csv:q} "
         "--n-boot {params.n_boot:q} {params.windows:q} > {log:q} 2>&1"
@@ -157,7 +127,7 @@ rule windows:
 # each seed of a group fitted alone, and the scatter (analysis.seed_scatter)
 rule seeds:
     input:
-        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=ALL_GROUPS[wc.group]),
+        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=SWEEP.all_groups[wc.group]),
     output:
         csv=report(f"{OUT}/tables/seeds_{{group}}.csv", category="exponents",
                    caption="../report/seeds.rst"),
@@ -166,15 +136,13 @@ rule seeds:
     log:
         f"{OUT}/logs/seeds/{{group}}.log",
     params:
-        window=lambda wc: group_k_window(wc.group),
-        t_window=lambda wc: group_t_window(wc.group),
+        window=lambda wc: SWEEP.k_window_options(wc.group),
+        t_window=lambda wc: SWEEP.t_window_options(wc.group),
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
     resources:
-        mem_mb=res("scaling", "mem_mb", 2000),
-        runtime=res("scaling", "runtime", 30),
-    retries: 1
+        mem_mb=SWEEP.resource("scaling", "mem_mb"),
+        runtime=SWEEP.resource("scaling", "runtime"),
     shell:
         "grt seeds {input:q} --group {wildcards.group:q} --table {output.csv:q} "
         "{params.window:q} {params.t_window:q} > {log:q} 2>&1"
@@ -182,7 +150,7 @@ rule seeds:
 
 rule exponents:
     input:
-        expand(f"{OUT}/scaling/{{group}}.csv", group=GROUPS),
+        expand(f"{OUT}/scaling/{{group}}.csv", group=SWEEP.groups),
     output:
         csv=report(f"{OUT}/tables/exponents.csv", category="exponents",
                    caption="../report/exponents.rst"),
@@ -191,14 +159,9 @@ rule exponents:
     log:
         f"{OUT}/logs/exponents.log",
     params:
-        reference=reference_option(),
+        reference=SWEEP.reference_options(),
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=5,
-    retries: 1
     shell:
         "grt table {input:q} -o {output.csv:q} {params.reference:q} > {log:q} 2>&1"
 
@@ -206,7 +169,7 @@ rule exponents:
 # the studies: each variant's exponents beside the point's own, and the shifts
 rule sensitivity:
     input:
-        expand(f"{OUT}/scaling/{{group}}.csv", group=STUDY_GROUPS),
+        expand(f"{OUT}/scaling/{{group}}.csv", group=SWEEP.study_groups),
     output:
         csv=report(f"{OUT}/tables/sensitivity.csv", category="exponents",
                    caption="../report/sensitivity.rst"),
@@ -215,14 +178,9 @@ rule sensitivity:
     log:
         f"{OUT}/logs/sensitivity.log",
     params:
-        changes=sensitivity_changes(),
+        changes=SWEEP.change_options(),
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=5,
-    retries: 1
     shell:
         "grt table {input:q} -o {output.csv:q} --baseline study_base {params.changes:q} "
         "> {log:q} 2>&1"

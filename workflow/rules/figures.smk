@@ -8,18 +8,13 @@ rule snapshots:
         f"{OUT}/logs/snapshots/{{run}}.log",
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=res("snapshots", "mem_mb", 1000),
-        runtime=res("snapshots", "runtime", 10),
-    retries: 1
     shell:
         "grt plot snapshots {input:q} -o {output:q} > {log:q} 2>&1"
 
 
 rule fingers:
     input:
-        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=GROUPS[wc.group]),
+        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=SWEEP.groups[wc.group]),
     output:
         data=f"{OUT}/fingers/{{group}}.nc",
         figure=report(f"{OUT}/figures/size_invariance_{{group}}.png",
@@ -28,11 +23,6 @@ rule fingers:
         f"{OUT}/logs/fingers/{{group}}.log",
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=res("fingers", "mem_mb", 1000),
-        runtime=res("fingers", "runtime", 10),
-    retries: 1
     shell:
         "grt fingers {input:q} -o {output.data:q} --figure {output.figure:q} "
         "--group {wildcards.group:q} > {log:q} 2>&1"
@@ -41,7 +31,7 @@ rule fingers:
 # the runs of a size group side by side at the same times (seed 0 of each grain size)
 rule size_snapshots:
     input:
-        lambda wc: [f"{OUT}/runs/{point}_seed~0/fields.nc" for point in GROUPS[wc.group]],
+        lambda wc: [f"{OUT}/runs/{point}_seed~0/fields.nc" for point in SWEEP.groups[wc.group]],
     output:
         report(f"{OUT}/figures/sizes_{{group}}.png", category="size invariance",
                caption="../report/invariance.rst"),
@@ -51,31 +41,21 @@ rule size_snapshots:
         times=["--times", *AN["size_times"]] if AN.get("size_times") else [],
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=res("size_snapshots", "mem_mb", 2000),
-        runtime=res("size_snapshots", "runtime", 10),
-    retries: 1
     shell:
         "grt plot sizes {input:q} -o {output:q} {params.times:q} > {log:q} 2>&1"
 
 
 rule stages:
     input:
-        lambda wc: fields_of(STAGES[wc.name]["run"]),
+        lambda wc: SWEEP.fields_of(SWEEP.stages[wc.name]["run"]),
     output:
         report(f"{OUT}/figures/stages/{{name}}.png", category="snapshots",
                caption="../report/snapshots.rst"),
     log:
         f"{OUT}/logs/stages/{{name}}.log",
     params:
-        times=lambda wc: STAGES[wc.name]["times"],
+        times=lambda wc: SWEEP.stages[wc.name]["times"],
     conda:
         "../envs/granular-rt.yaml"
-    threads: 1
-    resources:
-        mem_mb=res("snapshots", "mem_mb", 1000),
-        runtime=res("snapshots", "runtime", 10),
-    retries: 1
     shell:
         "grt plot snapshots {input:q} --times {params.times:q} -o {output:q} > {log:q} 2>&1"

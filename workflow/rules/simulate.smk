@@ -8,16 +8,15 @@ rule simulate:
     log:
         f"{OUT}/logs/simulate/{{run}}.log",
     params:
-        sets=sets,
+        sets=lambda wc: SWEEP.set_options(wc.run),
         dir=lambda wc: f"{OUT}/runs/{wc.run}",
         config=lambda wc: f"{OUT}/runs/{wc.run}/config.yaml",
     conda:
         "../envs/granular-rt.yaml"
-    threads: res("simulate", "threads", 1)
+    threads: SWEEP.resource("simulate", "threads")
     resources:
-        mem_mb=res("simulate", "mem_mb", 2000),
-        runtime=res("simulate", "runtime", 60),
-    retries: 1
+        mem_mb=SWEEP.resource("simulate", "mem_mb"),
+        runtime=SWEEP.resource("simulate", "runtime"),
     shell:
         "if [ -f {params.config:q} ]; then grt resume {params.dir:q} -q; "
         "else grt simulate {input:q} {params.sets:q} --set numerics.threads={threads} "

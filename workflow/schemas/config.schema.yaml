@@ -208,7 +208,24 @@ properties:
         description: the companion sweep's config (relative to the working directory)
   resources:
     type: object
-    description: per-rule threads, mem_mb and runtime [min] (see profiles/slurm)
+    additionalProperties: false
+    description: the resources of the rules whose cost grows with the runs (every other
+      rule's are the profiles' default-resources and set-resources)
+    properties:
+      simulate:
+        type: object
+        additionalProperties: false
+        properties:
+          threads: {type: integer, minimum: 1, description: numba threads of a run}
+          mem_mb: {type: integer, minimum: 1}
+          runtime: {type: integer, minimum: 1, description: "[min]"}
+      scaling:
+        type: object
+        additionalProperties: false
+        description: the fits (rules scaling, windows and seeds)
+        properties:
+          mem_mb: {type: integer, minimum: 1}
+          runtime: {type: integer, minimum: 1, description: "[min]"}
   studies:
     type: object
     additionalProperties: false

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import defaults
+
 __all__ = ["DEFAULT_THRESHOLD", "pack_solid_fraction", "front_height"]
 
-DEFAULT_THRESHOLD = 0.5
+DEFAULT_THRESHOLD = defaults.THRESHOLD
 
 
 def pack_solid_fraction(mean_profile_t0: np.ndarray) -> float:

@@ -133,7 +133,7 @@ def profiles_from_images(directory: Path, *, grain_diameter: float, pixel_size: 
     frames, names = read_frames(directory)
     cell = grain_diameter if cell_size is None else cell_size
     if not (np.isfinite(cell) and cell > 0):
-        raise AnalysisError(f"--cell-size {cell:g}: must be a positive number (SI units)")
+        raise AnalysisError(f"cell size {cell:g}: must be a positive number (SI units)")
     factor = max(1, int(round(cell / pixel_size))) if pixel_size > 0 else 1
     frames = bin_frames(frames, factor)
     fields = frames_to_fields(frames, grain_diameter=grain_diameter,

@@ -19,13 +19,14 @@ import xarray as xr
 
 from ..cf import time_coord
 from ..provenance import file_attrs
+from . import defaults
 from .front import DEFAULT_THRESHOLD, front_height, pack_solid_fraction
 from .reduced import SolidFraction
 from .spectra import AnalysisError
 
 __all__ = ["DEFAULT_BAND", "profiles_from_fields", "cell_factor"]
 
-DEFAULT_BAND = 10.0  # [d]
+DEFAULT_BAND = defaults.BAND  # [d]
 
 
 def cell_factor(fields: xr.Dataset, cell: float | None, name: str = "fields") -> int:
@@ -33,7 +34,7 @@ def cell_factor(fields: xr.Dataset, cell: float | None, name: str = "fields") ->
     if cell is None:
         return 1
     if cell <= 0:
-        raise AnalysisError(f"--cell {cell:g}: must be > 0 (grain diameters)")
+        raise AnalysisError(f"analysis cell {cell:g}: must be > 0 (grain diameters)")
     d = float(fields.attrs["grain_diameter"])
     native = float(fields["x"].values[1] - fields["x"].values[0]) / d
     m = cell / native

@@ -28,14 +28,15 @@ import xarray as xr
 
 from ..cf import time_coord
 from ..provenance import file_attrs
+from . import defaults
 from .front import DEFAULT_THRESHOLD, front_height, pack_solid_fraction
 from .spectra import AnalysisError
 
 __all__ = ["reduce_fields", "SolidFraction", "REDUCED_SCHEMA", "WINDOW_BELOW", "WINDOW_ABOVE"]
 
 REDUCED_SCHEMA = "granular-rt reduced field 1"
-WINDOW_BELOW = 25.0  # [d] rows kept under the front
-WINDOW_ABOVE = 5.0  # [d] rows kept over it
+WINDOW_BELOW = defaults.WINDOW_BELOW  # [d] rows kept under the front
+WINDOW_ABOVE = defaults.WINDOW_ABOVE  # [d] rows kept over it
 _LEVELS = 254  # 8-bit steps of the stored window: signed bytes -127 .. 127 (-128: missing)
 
 

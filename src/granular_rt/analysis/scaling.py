@@ -66,6 +66,7 @@ from scipy.optimize import least_squares, minimize_scalar
 from scipy.stats import chi2 as chi2_dist
 
 from . import collapse as col
+from . import defaults
 from .binning import Curve, binned_group, check_spectra, grid_spacing
 from .local_exponent import Plateau, plateau
 from .spectra import AnalysisError
@@ -73,6 +74,7 @@ from .spectra import AnalysisError
 __all__ = ["Exponent", "ExponentTest", "ScalingResult", "fit_group", "restrict_times",
            "error_text", "LEVEL", "EXPONENTS"]
 
+DEFAULT_N_BOOT = defaults.N_BOOT
 LEVEL = 0.95  # confidence level of the consistent region and the tests
 BETA_SPAN = 1.5  # beta's times must span at least this factor
 EXPONENTS = ("zeta", "z", "gamma", "beta", "tau", "zeta_s", "kappa", "zeta_hdc")
@@ -506,7 +508,7 @@ def _threshold(null: np.ndarray, level: float) -> float:
     return float(np.sort(null)[::-1][min(need, null.size) - 1])
 
 
-def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = 100, seed: int = 0,
+def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = DEFAULT_N_BOOT, seed: int = 0,
               k_window: tuple[float, float] | None = None, bins_per_decade: int = 8,
               alternatives: dict | None = None, references: dict | None = None,
               level: float = LEVEL, progress=None) -> ScalingResult:

@@ -17,13 +17,11 @@ import numpy as np
 import xarray as xr
 
 from ..cf import time_coord
+from ..errors import AnalysisError
 from ..provenance import file_attrs
 
 __all__ = ["AnalysisError", "power_spectrum", "hann_window", "spectra_dataset"]
 
-
-class AnalysisError(ValueError):
-    """Input an analysis cannot use; the message says which file or variable and why."""
 
 
 def hann_window(n: int) -> np.ndarray:

@@ -12,11 +12,11 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
+from ..atomic import write_text
 from .scaling import ScalingResult, error_text
 
 __all__ = ["COLUMNS", "result_row", "scatter_row", "write_table", "write_rows", "read_table",
@@ -116,12 +116,6 @@ def read_table(path: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def _atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def _cell(row: dict, key: str) -> str:
     """"v +- stat +- sys" (errors to two digits, n/a where unknown), or "undetermined"."""
     v = _num(row, key)
@@ -203,7 +197,7 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
     w.writeheader()
     for r in rows:
         w.writerow({k: r.get(k, "") for k in COLUMNS})
-    _atomic(path, buf.getvalue())
+    write_text(path, buf.getvalue())
     ref = reference or {}
     tested = any(r.get("verdict") for r in rows)
     head = ["group", "zeta", "z", "(1+2 zeta)/z", "beta", "zeta_s", "kappa", "tau [s]",
@@ -245,8 +239,8 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
         md.append("| " + " | ".join(cells + blank) + " |")
         tex.append(" & ".join(cells + blank[:-1]) + r" \\")
     tex += [r"\hline", r"\end{tabular}"]
-    _atomic(path.with_suffix(".md"), "\n".join(md) + "\n")
-    _atomic(path.with_suffix(".tex"), "\n".join(tex) + "\n")
+    write_text(path.with_suffix(".md"), "\n".join(md) + "\n")
+    write_text(path.with_suffix(".tex"), "\n".join(tex) + "\n")
     return [path, path.with_suffix(".md"), path.with_suffix(".tex")]
 
 
@@ -300,7 +294,7 @@ def write_sensitivity(path: Path, rows: list[dict]) -> list[Path]:
     w.writeheader()
     for r in rows:
         w.writerow({k: _fmt(r.get(k, "")) for k in SENSITIVITY_COLUMNS})
-    _atomic(path, buf.getvalue())
+    write_text(path, buf.getvalue())
 
     def pm(r, key):
         v, e = r[key], r[f"{key}_err"]
@@ -325,6 +319,6 @@ def write_sensitivity(path: Path, rows: list[dict]) -> list[Path]:
         change = str(r["change"]).replace("_", "\\_")
         tex.append(f"{name} & {change} & " + " & ".join(f"${c}$" for c in cells) + r" \\")
     tex += [r"\hline", r"\end{tabular}"]
-    _atomic(path.with_suffix(".md"), "\n".join(md) + "\n")
-    _atomic(path.with_suffix(".tex"), "\n".join(tex) + "\n")
+    write_text(path.with_suffix(".md"), "\n".join(md) + "\n")
+    write_text(path.with_suffix(".tex"), "\n".join(tex) + "\n")
     return [path, path.with_suffix(".md"), path.with_suffix(".tex")]

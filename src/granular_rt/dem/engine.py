@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from ..errors import DEMError
 from .forces import elastic_energy
 from .integrate import BAD_NONFINITE, BAD_OUTSIDE, kick, kick_drift
 from .neighbors import (
@@ -37,9 +38,6 @@ from .stepping import STOP_BAD_STATE, STOP_OVERLAP, STOP_REBUILD, advance, step_
 
 __all__ = ["Box", "DEM", "DEMError", "sphere_mass", "sphere_inertia"]
 
-
-class DEMError(RuntimeError):
-    """A guard stopped the run; the message names the step, the grain and the value."""
 
 
 @dataclass(frozen=True)

@@ -2,10 +2,10 @@
 permeability closures, and the compressible (Crank-Nicolson) and incompressible (multigrid)
 pressure solvers. The coupling to the grains is :mod:`granular_rt.coupling`."""
 
+from ..errors import FluidError
 from .closures import CLOSURES, MAPPINGS, permeability, porosity_from_area_fraction
 from .compressible import ATMOSPHERE, CompressibleSolver
 from .deposition import GrainDeposit, deposit
-from .errors import FluidError
 from .grid import PressureGrid
 from .incompressible import IncompressibleSolver
 from .linear import SolveFailed

@@ -35,7 +35,9 @@ def _solid_fraction_3d(s2, mapping):
     s2 = max(s2, 0.0)
     if mapping == 0:
         return 0.8574 * s2 * math.sqrt(s2)
-    return (2.0 / 3.0) * s2
+    if mapping == 1:
+        return (2.0 / 3.0) * s2
+    return math.nan  # (an unknown code: the solve refuses the non-finite porosity)
 
 
 @njit(inline="always", cache=True)
@@ -62,7 +64,9 @@ def _permeability(phi, d, closure):
     ck = _carman_kozeny(phi, d)
     if closure == 0:
         return min(ck, _stokes(phi, d))
-    return ck
+    if closure == 1:
+        return ck
+    return math.nan  # (an unknown code: the solve refuses the non-finite permeability)
 
 
 @njit(cache=True)

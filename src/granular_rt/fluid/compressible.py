@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .errors import FluidError
+from ..errors import FluidError
 from .grid import PressureGrid
 from .linear import make_linear_solver
 from .operators import (

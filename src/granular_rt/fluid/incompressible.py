@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .errors import FluidError
+from ..errors import FluidError
 from .grid import PressureGrid
 from .linear import make_linear_solver
 from .operators import DirichletFaces, darcy_faces, divergence

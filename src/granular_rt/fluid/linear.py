@@ -13,16 +13,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator
 
+from ..errors import SolveFailed
+
 __all__ = ["AMGCG", "PyAMGSolver", "SolveFailed", "make_linear_solver", "METHODS"]
 
-
-class SolveFailed(RuntimeError):
-    """The iteration did not reach its tolerance: ``residual`` (relative) and the worst cell."""
-
-    def __init__(self, message, residual, cell):
-        super().__init__(message)
-        self.residual = residual
-        self.cell = cell
 
 
 class AMGCG:

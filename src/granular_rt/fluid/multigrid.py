@@ -400,7 +400,6 @@ class GeometricMultigrid:
         self._d, self._dfull, self._dinv, self._te, self._tn = (np.zeros(total)
                                                                 for _ in range(5))
         self._work = [np.zeros(total) for _ in range(7)]
-        self._nfx = ny * nx if grid.periodic_x else ny * (nx - 1)
         self.iterations = 0
         self.residual = 0.0
         self._loaded = False

@@ -1,0 +1,210 @@
+"""granular_rt.sweep: the runs, groups and job options of the workflow's sweep configs
+(each config read as ``snakemake --configfile`` reads it: config/config.yaml, the files
+merged over it, the schema's defaults filled in)."""
+
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+from snakemake.utils import update_config, validate
+
+from granular_rt.errors import SweepError
+from granular_rt.sweep import RunName, Sweep, drop_nulls, upas
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = str(ROOT / "config" / "example.yaml")
+SCHEMA = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
+
+
+def sweep_config(*files, extra: str = "") -> dict:
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    for f in files:
+        update_config(config, yaml.safe_load((ROOT / f).read_text()))
+    if extra:
+        update_config(config, yaml.safe_load(extra))
+    drop_nulls(config)
+    validate(config, SCHEMA)
+    return config
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return Sweep(sweep_config("config/paper.yaml"))
+
+
+def test_run_names_parse_and_format_both_ways():
+    for name in ("fluid~air_viscosity~18_diameter~140_seed~0",
+                 "study~width400_fluid~air_viscosity~18_diameter~210_seed~2",
+                 "fluid~liquid_viscosity~900_diameter~140"):
+        assert str(RunName.parse(name)) == name
+    run = RunName.parse("study~long_fluid~liquid_viscosity~73_diameter~140_seed~1")
+    assert (run.fluid, run.viscosity, run.diameter, run.seed, run.study) == (
+        "liquid", 73, 140, 1, "long")
+    assert run.point == "study~long_fluid~liquid_viscosity~73_diameter~140"
+    assert run.unprefixed == "fluid~liquid_viscosity~73_diameter~140_seed~1"
+    for bad in ("fluid~air_viscosity~18", "fluid~air_viscosity~1.8_diameter~140",
+                "fluid~air_viscosity~18_diameter~140_seed~0; rm -rf /"):
+        with pytest.raises(SweepError, match="is not a run or point name"):
+            RunName.parse(bad)
+    assert upas(0.073) == 73 and upas("0.9") == 900 and upas(0.018) == 18
+
+
+def test_the_default_sweep():
+    s = Sweep(sweep_config())
+    assert s.runs == [f"fluid~air_viscosity~18_diameter~{d}_seed~{k}"
+                      for d in (140, 210) for k in (0, 1)]
+    assert s.simulated == s.runs and not s.alias and not s.study_groups
+    assert s.groups == {"air": ["fluid~air_viscosity~18_diameter~140",
+                                "fluid~air_viscosity~18_diameter~210"]}
+    assert s.size_groups == ["air"]
+    # the air's properties are the package's (config.AIR), its grains polystyrene
+    settings = s.run_settings(s.runs[0])
+    assert settings["fluid.viscosity_mPa_s"] == 0.018 and settings["fluid.density"] == 1.2
+    assert settings["grains.density"] == 1050 and settings["domain.periodic_x"] is True
+    assert s.t_window_options("air") == ["--t-window", 0.03, 0.16]
+    assert s.k_window_options("air") == []
+    assert s.test_options() == ["--test-exponents", 0.75, 1.0, 0.75, "--test-name", "paper"]
+    assert s.reference_options() == ["--reference", "paper:zeta=0.75,z=1.0,beta=0.75"]
+    assert s.n_boot == 100 and s.reduce_below() == 25.0  # (band 20 d + 5 d)
+    assert s.profile_options(s.runs[0]) == ["--band", 10, "--threshold", 0.5, "--cell", 1]
+    assert s.profile_options(s.runs[0], "band5") == ["--band", 5, "--threshold", 0.5,
+                                                     "--cell", 1]
+    assert s.profile_options(s.runs[0], "cell0p5")[-1] == 0.5
+    assert s.resource("simulate", "mem_mb") == 2000 and s.resource("scaling", "runtime") == 30
+    assert s.companion_config("config/config.yaml") is None
+
+
+def test_the_papers_sweep_runs_and_aliases(paper):
+    sweep_runs = [r for r in paper.runs if not r.startswith("study~")]
+    assert len(sweep_runs) == 21  # 4 air sizes and 3 viscosities, 3 seeds
+    # studies.set makes a base variant with runs of its own; width200 at the sweep's width
+    # reuses the sweep's runs
+    assert len(paper.runs) == 21 + 12 * 2
+    assert paper.alias == {
+        f"study~width200_fluid~air_viscosity~18_diameter~140_seed~{k}":
+            f"fluid~air_viscosity~18_diameter~140_seed~{k}" for k in (0, 1)}
+    assert len(paper.simulated) == 43
+    assert paper.fields_of("study~width200_fluid~air_viscosity~18_diameter~140_seed~1") == \
+        "results/paper/runs/fluid~air_viscosity~18_diameter~140_seed~1/fields.nc"
+    assert list(paper.groups) == ["air", "air_fingering", "liquid_18uPas", "liquid_73uPas",
+                                  "liquid_900uPas", "liquids"]
+    assert sorted(RunName.parse(p).diameter for p in paper.groups["air_fingering"]) == [
+        80, 140, 210]
+    assert len(paper.study_groups) == 12 and "study_base" in paper.study_groups
+    assert paper.window_scan_groups == ["air_fingering", "air", "liquid_18uPas",
+                                        "liquid_73uPas", "liquid_900uPas"]
+
+
+def test_the_papers_run_settings_layer_in_order(paper):
+    liquid = paper.run_settings("fluid~liquid_viscosity~900_diameter~140_seed~1")
+    assert liquid["fluid.name"] == "liquid_900uPas" and liquid["fluid.compressible"] is False
+    assert liquid["fluid.viscosity_mPa_s"] == 0.9 and liquid["grains.density"] == 2500
+    assert liquid["contact.impact_speed"] == 0.1 and liquid["run.t_end"] == 0.48
+    assert liquid["numerics.coupling_predictor"] == "trend"
+    study = paper.run_settings("study~periodic_fluid~air_viscosity~18_diameter~140_seed~0")
+    assert study["domain.width_d"] == 100 and study["domain.periodic_x"] is True
+    assert study["run.t_end"] == 0.25  # the variant's over air.set's 0.12
+    assert paper.set_options("fluid~air_viscosity~18_diameter~80_seed~2")[:4] == [
+        "--set", "domain.width_d=200", "--set", "domain.height_d=245"]
+
+
+def test_the_papers_fit_options(paper):
+    # a liquid's own window, then its fluid's, then analysis.t_window (null here: none)
+    assert paper.t_window_options("liquid_73uPas") == ["--t-window", 0.06, 0.13]
+    assert paper.t_window_options("air_fingering") == ["--t-window", 0.03, 0.1]
+    assert paper.t_window_options("study_long") == ["--t-window", 0.03, 0.1]
+    assert paper.t_window_options("liquids") == []
+    systematics = paper.systematic_options("air_fingering")
+    assert systematics.count("--systematic") == 3 and len(systematics) == 3 * (2 + 3)
+    assert "results/paper/spectra/band20/fluid~air_viscosity~18_diameter~80.nc" in systematics
+    scan = paper.scan_options("liquid_900uPas")
+    assert scan.count("--k-window") == 3 and scan.count("--t-window") == 3
+    assert paper.change_options()[:2] == ["--change", "study_width200=domain.width_d = 200"]
+    assert paper.resource("simulate", "runtime") == 1440
+
+
+def test_an_analysis_only_variant_reads_its_base_runs():
+    s = Sweep(sweep_config(extra="studies: {point: {fluid: air, diameter_um: 140}, "
+                                 "variants: {band5: {analysis.band_d: 5}}}"))
+    run = "study~band5_fluid~air_viscosity~18_diameter~140_seed~0"  # (studies.seeds: 1)
+    assert s.alias[run] == "fluid~air_viscosity~18_diameter~140_seed~0"
+    assert s.profile_options(run)[:2] == ["--band", 5]
+    assert s.simulated == [r for r in s.runs if not r.startswith("study~")]
+
+
+def test_the_companion_is_read_as_snakemake_reads_a_configfile(paper):
+    companion = paper.companion_config(str(ROOT / "config" / "config.yaml"))
+    alone = sweep_config("config/paper_periodic.yaml")
+    # (the schema's defaults are filled by the companion's own validation)
+    validate(companion, SCHEMA)
+    assert companion.pop("output") == "results/paper_periodic"
+    alone.pop("output")
+    assert companion == alone
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("liquids: {viscosities_mPa_s: [0.018, 0.0181]}",
+     "liquids.viscosities_mPa_s: 0.018 and 0.0181 mPa s name one run"),
+    ("air: {diameters_um: [80, 140], subgroups: {x: [210]}}",
+     "air.subgroups.x: [210] um are not among air.diameters_um [80, 140]"),
+    ("liquids: {viscosities_mPa_s: [0.018], t_window_by_viscosity: {'0.9': [0, 1]}}",
+     "liquids.t_window_by_viscosity: 0.9 mPa s is not among liquids.viscosities_mPa_s"),
+    ("analysis: {window_scan: {groups: [water], k_windows: [[0.3, 1]]}}",
+     "analysis.window_scan.groups: 'water' is not a group (the groups: air)"),
+    ("analysis: {window_scan: {groups: [air], k_windows: [[0.3, 1]], "
+     "by_group: {liquid_9uPas: {t_windows: [[0, 1]]}}}}",
+     "analysis.window_scan.by_group: 'liquid_9uPas' is not a group"),
+    ("analysis: {seed_scatter: [air, nothing]}",
+     "analysis.seed_scatter: 'nothing' is not a group"),
+    ("studies: {point: {fluid: air, diameter_um: 140}, variants: {nb: {analysis.n_boot: 5}}}",
+     "studies.variants.nb: analysis.n_boot cannot differ between variants"),
+    ("studies: {point: {fluid: air, diameter_um: 80}, variants: {w: {domain.width_d: 50}}}",
+     "studies.point {'fluid': 'air', 'diameter_um': 80} is not a point of the sweep"),
+    ("stages: {late: {run: fluid~air_viscosity~18_diameter~80_seed~0, times: [0.1]}}",
+     "stages.late.run: 'fluid~air_viscosity~18_diameter~80_seed~0' is not a run"),
+    ("stages: {late: {run: fluid~air_viscosity~18_diameter~140_seed~0, times: [0.2]}}",
+     "stages.late.times: 0.2 s is after the end of its run (0.17 s)"),
+])
+def test_a_sweep_that_does_not_fit_together_is_refused(extra, message):
+    with pytest.raises(SweepError, match=re.escape(message)):
+        Sweep(sweep_config(extra=extra)).check(EXAMPLE)
+
+
+def test_a_companion_must_be_readable_and_single(tmp_path):
+    s = Sweep(sweep_config(extra=f"companion: {{name: x, configfile: {tmp_path}/no.yaml}}"))
+    with pytest.raises(SweepError, match="companion.configfile: cannot read .* \\(No such"):
+        s.companion_config(str(ROOT / "config" / "config.yaml"))
+    nested = tmp_path / "nested.yaml"
+    nested.write_text("companion: {name: y, configfile: other.yaml}\n")
+    s = Sweep(sweep_config(extra=f"companion: {{name: x, configfile: {nested}}}"))
+    with pytest.raises(SweepError, match="has a companion of its own"):
+        s.companion_config(str(ROOT / "config" / "config.yaml"))
+
+
+def test_a_runs_bad_settings_name_the_run():
+    s = Sweep(sweep_config(extra="air: {set: {grains.polydispersity: 0.7}}"))
+    with pytest.raises(SweepError, match="run fluid~air_viscosity~18_diameter~140_seed~0: "
+                                         "grains.polydispersity = 0.7: must be >= 0"):
+        s.check(EXAMPLE)
+
+
+def test_reduced_data_lists_the_missing_files(tmp_path):
+    s = Sweep(sweep_config(extra=f"reduced_data: {tmp_path}"))
+    missing = s.missing_reduced_data()
+    assert len(missing) == 4 and missing[0] == str(
+        tmp_path / "results" / "fluid~air_viscosity~18_diameter~140_seed~0.nc")
+    assert s.reduced_of(s.runs[0]) == missing[0]
+    with pytest.raises(SweepError, match="reduced_data: 4 run\\(s\\) have no reduced field"):
+        s.check(EXAMPLE)
+
+
+def test_the_schemas_analysis_defaults_are_the_packages():
+    """One home: the sweep schema's defaults of band, threshold and resamples are those of
+    granular_rt.analysis.defaults (which the CLI and granular_rt.sweep use)."""
+    from granular_rt.analysis import defaults
+
+    analysis = yaml.safe_load(Path(SCHEMA).read_text())["properties"]["analysis"]["properties"]
+    assert analysis["band_d"]["default"] == defaults.BAND
+    assert analysis["threshold"]["default"] == defaults.THRESHOLD
+    assert analysis["n_boot"]["default"] == defaults.N_BOOT
