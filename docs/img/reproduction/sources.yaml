@@ -13,5 +13,6 @@ stages_walled_early.png: results/paper/figures/stages/walled_early.png
 stages_walled_late.png: results/paper/figures/stages/walled_late.png
 stages_periodic.png: results/paper/figures/stages/periodic.png
 periodic_master_air.png: results/paper_periodic/figures/master_air.png
+periodic_master_air_fingering.png: results/paper_periodic/figures/master_air_fingering.png
 periodic_sizes_air.png: results/paper_periodic/figures/sizes_air.png
 periodic_size_invariance_air.png: results/paper_periodic/figures/size_invariance_air.png
