@@ -66,7 +66,8 @@ def run_case(fluid: str, n_grains: int, steps: int, threads: int, cache, warmup:
     solves = coupling.n_solves - solves0
     g = coupling.grid
     return {"fluid": fluid, "grains": dem.n_grains, "steps": steps,
-            "predictor": coupling.predictor, "max_force_change": coupling.max_force_change,
+            "predictor": coupling.predictor.mode,
+            "max_force_change": coupling.controller.max_force_change,
             "start_time": round(dem.time - steps * dem.dt, 6), "dt": dem.dt,
             "max_speed": round(float(np.abs(dem.vel).max()), 4),
             "pressure_cells": g.n_cells, "grid": f"{g.nx}x{g.ny}",

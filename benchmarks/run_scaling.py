@@ -49,7 +49,7 @@ def run(n_grains: int, steps: int, threads: int) -> dict:
         wall = time.perf_counter() - t0
         sim_t = dem.time - sim_t0
         t0 = time.perf_counter()
-        sim._next_field = 0  # force a record now (record 0 is due at step 0)
+        sim.field_schedule.next = 0  # force a record now (record 0 is due at step 0)
         sim._write_records()
         record_s = time.perf_counter() - t0
         sim.checkpoint()

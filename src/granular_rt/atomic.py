@@ -10,12 +10,13 @@ removed when the write fails.
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path", "write_text"]
+__all__ = ["atomic_path", "write_text", "link_or_copy"]
 
 # the mode a plain open() would give the file (mkstemp's own is 0600)
 _UMASK = os.umask(0)
@@ -46,3 +47,14 @@ def write_text(path: Path, text: str) -> None:
     """Write a text file atomically."""
     with atomic_path(path) as tmp:
         tmp.write_text(text)
+
+
+def link_or_copy(src: Path, dst: Path) -> None:
+    """``dst`` becomes a hard link of ``src`` (a copy where links are not possible),
+    atomically."""
+    with atomic_path(dst) as tmp:
+        tmp.unlink()  # (os.link makes the name)
+        try:
+            os.link(src, tmp)
+        except OSError:
+            shutil.copyfile(src, tmp)

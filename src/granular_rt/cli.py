@@ -106,7 +106,7 @@ def cmd_resume(args) -> int:
 
 
 def _run(sim, args) -> int:
-    from .simulation import RunError
+    from .errors import RunError
 
     try:
         code = sim.run(progress=not args.quiet)
@@ -114,7 +114,7 @@ def _run(sim, args) -> int:
         print(f"grt {args.command}: run stopped: {exc}", file=sys.stderr)
         return 1
     if code == 0:
-        print(f"{sim.fields_final}")
+        print(f"{sim.files.fields}")
     else:
         print(f"grt {args.command}: interrupted at t = {sim.dem.time:.6g} s; checkpoint "
               f"written, continue with: grt resume {sim.run_dir}", file=sys.stderr)

@@ -23,9 +23,9 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
-from .config import PREDICTORS, Config, Fluid, Numerics
+from .config import Config, Fluid, Numerics
+from .coupling_control import DEFAULT_FORCE_CHANGE, ForcePredictor, IntervalController
 from .dem import DEM
 from .fluid import (
     CompressibleSolver,
@@ -36,112 +36,16 @@ from .fluid import (
     porosity_from_area_fraction,
 )
 from .fluid.closures import porosity_and_conductivity, rule_codes
-from .fluid.deposition import GrainDeposit, cic_stencil
+from .fluid.deposition import GrainDeposit
 from .fluid.linear import SolveFailed
-from .fluid.operators import cell_gradient, gradient_at
+from .fluid.operators import cell_gradient
+from .seepage import force_densities, seepage_force
 
 __all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
 
 _NO_RATE = np.zeros((0, 2))  # seepage_force without the trend
 
-# default bounds of the seepage-force change between solves [buoyant weight], by predictor
-# and fluid, measured against a solve at every step (benchmarks/coupling_interval.py, six
-# seeds; docs/fluid.md). Holding the force: in a 0.9 mPa s liquid 0.01 slows a creeping
-# pack by 8 +- 2 %, 0.003 by 0.7 +- 1.8 %; in air 0.01 costs 0.8 +- 0.2 %. Following its
-# trend, the bound applies to the departure from the trend: see docs/fluid.md.
-DEFAULT_FORCE_CHANGE = {("hold", "gas"): 0.01, ("hold", "liquid"): 0.003,
-                        ("trend", "gas"): 0.03, ("trend", "liquid"): 0.003}
-
 _FLUID, _NUMERICS = Fluid(), Numerics()  # the config's defaults
-
-
-@njit(cache=True, error_model="numpy")
-def seepage_force(pos, vel, diameter, inv_mass, nx, ny, dx, dy, periodic_x,
-                  force_per_volume, drag_per_volume, rate_per_volume, out, out_drag, out_rate):
-    """Seepage force and its linearised self-drag per grain (and the force's trend);
-    returns the fastest drag relaxation rate max_i beta_i / m_i [1/s] (``inv_mass``: 1/m_i).
-
-    out_i = -V_i sum_c w_ic g_c + beta_i v_i and out_drag_i = beta_i = V_i sum_c w_ic b_c,
-    with g_c = grad(P)_c / (1 - Phi_c) [Pa/m] ((n_cells, 2)) and b_c = mu Phi_c / (kappa_c
-    (1 - Phi_c)) [Pa s/m2]: the DEM then applies out_i - beta_i v_i, which equals the seepage
-    force at the solve and follows the grain's own velocity changes until the next one.
-    With ``rate_per_volume`` (n_cells, 2) [Pa/m/s] not empty, also out_rate_i = -V_i sum_c
-    w_ic r_c [N/s], the trend of the pressure part at the grain."""
-    with_rate = rate_per_volume.shape[0] > 0
-    fastest = 0.0
-    for i in range(pos.shape[0]):
-        d = diameter[i]
-        v = math.pi * d * d * d / 6.0
-        c00, c10, c01, c11, w00, w10, w01, w11 = cic_stencil(
-            pos[i, 0], pos[i, 1], nx, ny, dx, dy, periodic_x)
-        gx = (w00 * force_per_volume[c00, 0] + w10 * force_per_volume[c10, 0]
-              + w01 * force_per_volume[c01, 0] + w11 * force_per_volume[c11, 0])
-        gy = (w00 * force_per_volume[c00, 1] + w10 * force_per_volume[c10, 1]
-              + w01 * force_per_volume[c01, 1] + w11 * force_per_volume[c11, 1])
-        beta = v * (w00 * drag_per_volume[c00] + w10 * drag_per_volume[c10]
-                    + w01 * drag_per_volume[c01] + w11 * drag_per_volume[c11])
-        out[i, 0] = -v * gx + beta * vel[i, 0]
-        out[i, 1] = -v * gy + beta * vel[i, 1]
-        out_drag[i] = beta
-        fastest = max(fastest, beta * inv_mass[i])
-        if with_rate:
-            out_rate[i, 0] = -v * (w00 * rate_per_volume[c00, 0]
-                                   + w10 * rate_per_volume[c10, 0]
-                                   + w01 * rate_per_volume[c01, 0]
-                                   + w11 * rate_per_volume[c11, 0])
-            out_rate[i, 1] = -v * (w00 * rate_per_volume[c00, 1]
-                                   + w10 * rate_per_volume[c10, 1]
-                                   + w01 * rate_per_volume[c01, 1]
-                                   + w11 * rate_per_volume[c11, 1])
-    return fastest
-
-
-@njit(cache=True)
-def _max_speed2(vel):
-    m = 0.0
-    for i in range(vel.shape[0]):
-        m = max(m, vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
-    return m
-
-
-@njit(cache=True)
-def _force_densities(pressure, nx, ny, dx, dy, periodic_x, porosity, conductivity,
-                     held_is_porosity, new, drag, previous, rate, dt_fluid, grain_volume,
-                     measure, trend):
-    """One pass over the cells after a solve: the seepage force density g = grad P / (1 -
-    Phi) (``new``; grad P cell-centred, :func:`~granular_rt.fluid.operators.gradient_at`)
-    and the self-drag density (held / K) / (1 - Phi) (``drag``; held: Phi for a gas, 1 for a
-    liquid); with ``measure`` the RMS over occupied cells of g minus what the predictor
-    expected (``previous``, plus ``rate`` dt_fluid with ``trend``); with ``trend`` the new
-    rate (g - previous) / dt_fluid. ``previous`` becomes g. Returns the RMS."""
-    s = 0.0
-    n = 0
-    for j in range(ny):
-        for i in range(nx):
-            c = j * nx + i
-            solid = 1.0 - porosity[c]
-            grad_x, grad_y = gradient_at(pressure, i, j, nx, ny, dx, dy, periodic_x)
-            gx = grad_x / solid
-            gy = grad_y / solid
-            new[c, 0] = gx
-            new[c, 1] = gy
-            held = porosity[c] if held_is_porosity else 1.0
-            drag[c] = (held / conductivity[c]) / solid
-            px = previous[c, 0]
-            py = previous[c, 1]
-            if measure and grain_volume[c] > 0.0:
-                ex = px + rate[c, 0] * dt_fluid if trend else px
-                ey = py + rate[c, 1] * dt_fluid if trend else py
-                a = gx - ex
-                b = gy - ey
-                s += a * a + b * b
-                n += 1
-            if trend:
-                rate[c, 0] = (gx - px) / dt_fluid
-                rate[c, 1] = (gy - py) / dt_fluid
-            previous[c, 0] = gx
-            previous[c, 1] = gy
-    return math.sqrt(s / n) if n else 0.0
 
 
 @dataclass(frozen=True)
@@ -207,6 +111,12 @@ class FluidCoupling:
     trend the force-change bound measures the departure from the predicted force.
     """
 
+    #: what a checkpoint holds (granular_rt.state): the last solve's fields and forces and
+    #: the counters (the controller's and the predictor's state are their own)
+    CHECKPOINT_STATE = (
+        "porosity", "_conductivity_now", "velocity", "_gradient", "_force_per_volume",
+        "_drag_per_volume", "_weight_density", "n_solves", "_last_dt_fluid", "solver_time")
+
     def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
                  interval: int | None = None, max_travel: float = _NUMERICS.coupling_max_travel,
                  max_force_change: float | None = None, max_interval: int = 200,
@@ -219,31 +129,19 @@ class FluidCoupling:
             raise ValueError(f"pressure grid {grid.width} x {grid.height} m (periodic "
                              f"{grid.periodic_x}) does not cover the DEM box {box.width} x "
                              f"{box.height} m (periodic {box.periodic_x})")
-        if predictor not in PREDICTORS:
-            raise ValueError(f"coupling predictor {predictor!r}: must be one of "
-                             f"{list(PREDICTORS)}")
-        self.predictor = predictor
-        if interval is not None and interval < 1:
-            raise ValueError(f"coupling interval {interval}: must be >= 1 DEM step")
-        self.dem = dem
-        self.model = model
-        self.grid = grid
-        self.fixed_interval = interval
-        self.max_travel = float(max_travel)
+        self.predictor = ForcePredictor(predictor)
         if max_force_change is None:  # measured defaults (docs/fluid.md)
             fluid = "gas" if model.compressible else "liquid"
             max_force_change = DEFAULT_FORCE_CHANGE[predictor, fluid]
-        self.max_force_change = float(max_force_change)
+        self.controller = IntervalController(interval, max_travel, max_force_change,
+                                             max_interval)
+        self.dem = dem
+        self.model = model
+        self.grid = grid
         volume = math.pi * dem.diameter**3 / 6.0
         # buoyant weight per grain volume [N/m3]: the scale of the seepage force per volume
         self._weight_density = (float(np.sum(dem.buoyant_mass)) / float(np.sum(volume))
                                 * float(np.hypot(*dem.gravity))) if dem.n_grains else 1.0
-        # the seepage force density g at the last solve and its rate over the last interval
-        # (n_cells, 2) [N/m3], [N/m3/s]: the force-change bound and the trend predictor
-        self._previous_force_density = None
-        self._force_density_rate = None
-        self.force_change = 0.0
-        self.max_interval = int(max_interval)
         self.deposit = GrainDeposit(grid)
         self._update_deposit()
         self.porosity, self._conductivity_now = model.porosity_and_conductivity(
@@ -259,13 +157,9 @@ class FluidCoupling:
         self._drag_per_volume = np.zeros(grid.n_cells)
         self.n_solves = 0
         self._last_dt_fluid = 0.0  # time between the last two solves [s] (0: none yet)
-        self.interval = interval if interval is not None else 1
-        self._last_interval = 1
-        self._steps_since_solve = 0
-        self.interval_reason = "fixed" if interval is not None else "start"
         self.solver_time = 0.0
         self._apply_seepage_force()
-        self._choose_interval()
+        self.controller.choose(dem, self.n_solves)
 
     @classmethod
     def from_config(cls, cfg: Config, dem: DEM) -> FluidCoupling:
@@ -305,14 +199,14 @@ class FluidCoupling:
         g = self.grid
         d = self.dem
         new = self._force_per_volume
-        previous = self._previous_force_density
-        first = previous is None
+        predictor = self.predictor
+        first = predictor.previous is None
         if first:
-            previous = self._previous_force_density = np.zeros_like(new)
-            self._force_density_rate = np.zeros_like(new)
+            predictor.previous = np.zeros_like(new)
+            predictor.rate = np.zeros_like(new)
         after_a_solve = not first and dt_fluid > 0.0
-        trend = after_a_solve and self.predictor == "trend"
-        measure = after_a_solve and self.fixed_interval is None
+        trend = after_a_solve and predictor.mode == "trend"
+        measure = after_a_solve and self.controller.adaptive
         # held between solves (the drag): the gas velocity (a gas's pressure answers a change
         # of the grains' motion by diffusion, slower than a step beyond the cell scale) or
         # the liquid's total volume flux (incompressible: the constraint answers at once).
@@ -320,24 +214,23 @@ class FluidCoupling:
         # predictor: the departure from the trend it predicted); the trend is the pressure
         # part's, -V_i sum_c w_ic (g_c - g_c,before) / dt_fluid at each grain (not the
         # self-drag's: that follows the grain's own velocity already)
-        change = _force_densities(self.solver.pressure, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
+        change = force_densities(self.solver.pressure, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
                                   self.porosity, self._conductivity_now,
                                   self.model.compressible, new, self._drag_per_volume,
-                                  previous, self._force_density_rate, float(dt_fluid),
-                                  self.deposit.grain_volume, measure, trend)
+                                 predictor.previous, predictor.rate, float(dt_fluid),
+                                 self.deposit.grain_volume, measure, trend)
         if measure:
-            self.force_change = change / self._weight_density
-        if trend:
-            rate = self._force_density_rate
-        else:
-            rate = _NO_RATE
-            d.external_force_rate[:] = 0.0
-        relaxation_rate = seepage_force(  # [1/s]
-            d.pos, d.vel, d.diameter, d.inv_mass, g.nx, g.ny, g.dx, g.dy, g.periodic_x, new,
-            self._drag_per_volume, rate, d.external_force, d.external_drag,
-            d.external_force_rate)
-        d.external_time = d.time
-        d.has_external_force = True
+            self.controller.measured(change / self._weight_density)
+        rate = predictor.rate if trend else _NO_RATE
+
+        def fill(force, drag, force_rate):
+            if not trend:
+                force_rate[:] = 0.0
+            return seepage_force(d.pos, d.vel, d.diameter, d.inv_mass, g.nx, g.ny, g.dx,
+                                 g.dy, g.periodic_x, new, self._drag_per_volume, rate, force,
+                                 drag, force_rate)
+
+        relaxation_rate = d.set_external_force(fill)  # [1/s]
         if relaxation_rate * d.dt > 0.5:
             raise FluidError(f"fluid drag at DEM step {d.step_count} (t = {d.time:.6g} s): "
                              f"relaxation time {1 / relaxation_rate:.3g} s is shorter than 2 "
@@ -356,28 +249,25 @@ class FluidCoupling:
         return self.model.density * self.solver.mass() / self.model.p_initial
 
     # -- time stepping ---------------------------------------------------------------------
-    def _choose_interval(self) -> None:
-        """The next interval: the largest that keeps (a) the fastest grain's travel below
-        max_travel d and (b) the change of the seepage force density between solves below
-        max_force_change of the grains' buoyant weight density, adapting the last interval
-        by the last change (at most doubling it); bounded by max_interval."""
-        if self.fixed_interval is not None:
-            self.interval = self.fixed_interval
-            return
-        d = self.dem
-        dt = d.dt
-        speed = math.sqrt(float(_max_speed2(d.vel)))
-        by_travel = (self.max_travel * d.d_ref / (speed * dt)) if speed > 0 else math.inf
-        if self.n_solves == 0:  # no change measured yet
-            by_force = math.inf
-        else:  # self.force_change, measured by _apply_seepage_force
-            ratio = self.max_force_change / self.force_change if self.force_change > 0 \
-                else 2.0
-            by_force = self._last_interval * min(2.0, ratio)
-        n = min(by_travel, by_force, float(self.max_interval))
-        self.interval = max(1, int(n))
-        self.interval_reason = ("grain travel" if n == by_travel else
-                                "force change" if n == by_force else "maximum")
+    # -- what the rest of the package reads ---------------------------------------------
+    def describe(self) -> str:
+        """The coupling in words (the files' ``coupling`` attribute and run.log)."""
+        c = self.controller
+        how = (f"fixed interval of {c.fixed} DEM steps" if c.fixed else
+               f"adaptive: grain travel <= {c.max_travel:g} d, seepage-force change <= "
+               f"{c.max_force_change:g} of the buoyant weight between solves")
+        return how + ("; the seepage force follows its trend between solves"
+                      if self.predictor.mode == "trend" else
+                      "; the seepage force is held between solves")
+
+    @property
+    def interval(self) -> int:
+        """DEM steps from the last solve to the next."""
+        return self.controller.interval
+
+    @property
+    def interval_reason(self) -> str:
+        return self.controller.reason
 
     def solve(self, dt_fluid: float) -> None:
         """Deposit the grains and bring the pressure to the DEM's time (dt_fluid [s] since
@@ -406,7 +296,7 @@ class FluidCoupling:
         self._last_dt_fluid = float(dt_fluid)
         self.n_solves += 1
         self._apply_seepage_force(float(dt_fluid))
-        self._choose_interval()
+        self.controller.choose(self.dem, self.n_solves)
         self.solver_time += time.perf_counter() - t0
 
     def advance(self, n_steps: int) -> None:
@@ -415,15 +305,13 @@ class FluidCoupling:
         the steps (advance(a); advance(b) solves where advance(a + b) would), so that
         output and checkpoints do not change the run."""
         left = int(n_steps)
+        control = self.controller
         while left > 0:
-            n = min(self.interval - self._steps_since_solve, left)
+            n = control.steps_to_solve(left)
             self.dem.step(n)
-            self._steps_since_solve += n
             left -= n
-            if self._steps_since_solve >= self.interval:
-                self._last_interval = self._steps_since_solve
-                self._steps_since_solve = 0
-                self.solve(self._last_interval * self.dem.dt)
+            if control.stepped(n):
+                self.solve(control.last_interval * self.dem.dt)
 
     def advance_to(self, t: float) -> None:
         """Advance until the DEM time reaches t [s] (to within one DEM step)."""

@@ -1,5 +1,7 @@
-"""A run directory's guard: one writer at a time, and nothing trusted before it is checked.
+"""A run directory: its files, and its guard (one writer at a time, nothing trusted before
+it is checked).
 
+- :class:`RunDirectory`: where each of a run's files lives (``docs/runs.md``).
 - :class:`RunLock`: an OS file lock (``fcntl.flock`` on ``run.lock``) held by a simulate or a
   resume for its whole life; a second writer stops at once, naming the holder's pid. The lock
   goes with the process (also on kill -9), so a stale ``run.lock`` file never blocks.
@@ -13,17 +15,58 @@ from __future__ import annotations
 
 import errno
 import fcntl
+import logging
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 from .config import Config, ConfigError, config_to_dict, load_run_config
 from .errors import AlreadyComplete, RunBusy
 
-__all__ = ["RunLock", "RunBusy", "AlreadyComplete", "check_new_run", "LOCK_NAME"]
+__all__ = ["RunDirectory", "RunLock", "RunBusy", "AlreadyComplete", "check_new_run",
+           "LOCK_NAME", "RUN_LOG", "FILE_ONLY", "log_to_run_dir"]
 
 LOCK_NAME = "run.lock"
+#: the log of runs: run.log in the run directory (:func:`log_to_run_dir`), and the console
+RUN_LOG = logging.getLogger("granular_rt.run")
+#: a record for run.log only (the caller reports it on the console in one line of its own)
+FILE_ONLY = {"file_only": True}
 
 
+def log_to_run_dir(run_dir: Path) -> None:
+    """Send the run log to ``run_dir``'s run.log (instead of any earlier run's)."""
+    handler = logging.FileHandler(RunDirectory(run_dir).log)
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+    for h in list(RUN_LOG.handlers):
+        if isinstance(h, logging.FileHandler):
+            RUN_LOG.removeHandler(h)
+            h.close()
+    RUN_LOG.addHandler(handler)
+    RUN_LOG.setLevel(logging.INFO)
+
+
+@dataclass(frozen=True)
+class RunDirectory:
+    """The files of a run directory: ``config.yaml`` (the effective configuration, written
+    first), ``run.log``, ``fields.nc.part`` while running and ``fields.nc`` once complete
+    (``grains.nc.part`` / ``grains.nc`` likewise if grains are recorded), ``checkpoint.npz``
+    and the records up to it (``fields.nc.ckpt``, ``grains.nc.ckpt``), ``run.lock``."""
+
+    path: Path
+
+    def __post_init__(self):
+        object.__setattr__(self, "path", Path(self.path))
+
+    config = property(lambda self: self.path / "config.yaml")
+    log = property(lambda self: self.path / "run.log")
+    lock = property(lambda self: self.path / LOCK_NAME)
+    fields_part = property(lambda self: self.path / "fields.nc.part")
+    fields = property(lambda self: self.path / "fields.nc")
+    fields_ckpt = property(lambda self: self.path / "fields.nc.ckpt")
+    grains_part = property(lambda self: self.path / "grains.nc.part")
+    grains = property(lambda self: self.path / "grains.nc")
+    grains_ckpt = property(lambda self: self.path / "grains.nc.ckpt")
+    checkpoint = property(lambda self: self.path / "checkpoint.npz")
 
 
 class RunLock:

@@ -1,16 +1,21 @@
-"""Capture and restore the complete numerical state of engine objects (checkpoints).
+"""Capture and restore the evolving state of the engine's objects (checkpoints).
 
-Every numpy array and every plain scalar attribute of an object is captured; other
-attributes (the box, the contact law, grids, solvers' workspaces) are rebuilt from the
-configuration when a run is resumed and must not carry state. Restoring overwrites the
-attributes of a freshly built object, so that the resumed run continues bit for bit.
+Each object declares what its state is: a class attribute ``CHECKPOINT_STATE``, the names of
+its attributes that evolve during a run and that a rebuild from the configuration would not
+give back (numpy arrays, plain scalars, or None). Nothing else is saved: workspaces,
+constants and what follows from the configuration are rebuilt when a run is resumed, so a
+buffer added to an object later does not become part of the checkpoint format by accident.
+Restoring overwrites the declared attributes of a freshly built object, so that the resumed
+run continues bit for bit.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["capture", "restore"]
+from .errors import FileError
+
+__all__ = ["capture", "restore", "declared_state"]
 
 _SCALARS = (bool, int, float, str, type(None), np.bool_, np.integer, np.floating)
 
@@ -25,22 +30,38 @@ def _plain(value):
     return value
 
 
+def declared_state(obj) -> tuple[str, ...]:
+    """The names ``obj``'s class declares as its state."""
+    names = getattr(type(obj), "CHECKPOINT_STATE", None)
+    if names is None:
+        raise TypeError(f"{type(obj).__name__} declares no CHECKPOINT_STATE")
+    return names
+
+
 def capture(obj, prefix: str, arrays: dict, scalars: dict) -> None:
-    """Add obj's arrays (as ``prefix/name``) and scalars (under ``prefix``) to the dicts."""
+    """Add obj's declared arrays (as ``prefix/name``) and scalars (under ``prefix``)."""
     own = {}
-    for name, value in vars(obj).items():
+    for name in declared_state(obj):
+        value = getattr(obj, name)
         if isinstance(value, np.ndarray):
             arrays[f"{prefix}/{name}"] = value
         elif isinstance(value, _SCALARS):
             own[name] = _plain(value)
+        else:
+            raise TypeError(f"{type(obj).__name__}.{name}: a {type(value).__name__} cannot be "
+                            f"checkpointed (arrays and plain scalars only)")
     scalars[prefix] = own
 
 
-def restore(obj, prefix: str, arrays, scalars: dict) -> None:
-    """Set obj's attributes from what :func:`capture` stored under ``prefix``."""
-    head = prefix + "/"
-    for key in arrays:
-        if key.startswith(head):
-            setattr(obj, key[len(head):], np.array(arrays[key]))
-    for name, value in scalars[prefix].items():
-        setattr(obj, name, value)
+def restore(obj, prefix: str, arrays, scalars: dict, path="checkpoint") -> None:
+    """Set obj's declared attributes from what :func:`capture` stored under ``prefix``
+    (entries a checkpoint holds beyond them, as older formats do, are left out)."""
+    own = scalars.get(prefix, {})
+    for name in declared_state(obj):
+        key = f"{prefix}/{name}"
+        if key in arrays:
+            setattr(obj, name, np.array(arrays[key]))
+        elif name in own:
+            setattr(obj, name, own[name])
+        else:
+            raise FileError(f"{path}: holds no {key} (a checkpoint of another version)")

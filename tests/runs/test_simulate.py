@@ -153,6 +153,50 @@ def test_kill_9_and_resume_is_bit_identical(reference, tmp_path):
     assert "resumed at step" in (run / "run.log").read_text()
 
 
+def _write_format_1(run: Path) -> None:
+    """Rewrite a run's checkpoint as the writer before declared state did: every numpy array
+    and plain scalar attribute of each component (scratch and configuration included), the
+    format named 'granular-rt checkpoint 1'."""
+    import json
+
+    from granular_rt.simulation import Simulation
+
+    sim = Simulation.resume(run)
+    sim.lock.release()
+    with np.load(run / "checkpoint.npz") as z:
+        meta = json.loads(str(z["meta"]))
+    arrays, scalars = {}, {}
+    plain = (bool, int, float, str, type(None), np.bool_, np.integer, np.floating)
+    for prefix, obj in sim.components.items():
+        own = {}
+        for name, value in vars(obj).items():
+            if isinstance(value, np.ndarray):
+                arrays[f"{prefix}/{name}"] = value
+            elif isinstance(value, plain):
+                own[name] = value.item() if isinstance(value, np.generic) else value
+        scalars[prefix] = own
+    meta.update(format="granular-rt checkpoint 1", scalars=scalars)
+    assert "dem/_chunk_speed2" in arrays and "dem" in scalars  # (more than the declared)
+    np.savez(run / "checkpoint.npz", meta=np.array(json.dumps(meta)), **arrays)
+
+
+def test_a_format_1_checkpoint_resumes_bit_identically(reference, tmp_path):
+    """Checkpoints written before the components declared their state hold every attribute;
+    resuming one reads the declared ones and ends bit-identical to the uninterrupted run."""
+    run = tmp_path / "run"
+    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
+            *_sets(SMALL + ["output.checkpoint_interval=0.2"]), "-o", str(run), "-q"]
+    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    _wait_for_checkpoint(run, proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    _write_format_1(run)
+    r = grt("resume", str(run), "-q")
+    assert r.returncode == 0, r.stderr
+    same = _same(reference / "fields.nc", run / "fields.nc", FIELDS)
+    assert all(same.values()), same
+
+
 def test_sigterm_writes_a_checkpoint_and_resume_finishes(reference, tmp_path):
     run = tmp_path / "run"
     args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
@@ -626,3 +670,17 @@ def test_the_fields_are_cf_and_a_plane_to_vtk(reference):
     assert grid.IsA("vtkImageData"), grid.GetClassName()  # (a sphere is a structured grid)
     x0, x1, y0, y1, z0, z1 = grid.GetBounds()
     assert z0 == z1 == 0.0 and 0.9 * width < x1 - x0 < width
+
+
+def test_run_simulates_once_and_returns_the_fields(reference, tmp_path):
+    """granular_rt.run: a run to its end, bit-identical to grt simulate's; called again on the
+    finished directory it returns the same file without simulating."""
+    import granular_rt
+
+    cfg = granular_rt.load_config(EXAMPLE, overrides=SMALL)
+    fields = granular_rt.run(cfg, tmp_path / "run")
+    assert fields == tmp_path / "run" / "fields.nc"
+    assert all(_same(reference / "fields.nc", fields, FIELDS).values())
+    mtime = fields.stat().st_mtime_ns
+    assert granular_rt.run(EXAMPLE, tmp_path / "run", overrides=SMALL) == fields
+    assert fields.stat().st_mtime_ns == mtime

@@ -85,7 +85,7 @@ def _cases():
         ("inf-value", [*sim, "--set", "run.t_end=inf"], 2, "t_end"),
         ("pack-suffix", ["pack", EXAMPLE, "-o", "{o}/pack.txt"], 2, ".npz"),
         # run directories
-        ("empty-output", ["simulate", EXAMPLE, "-q", "-o", ""], 2, "run directory ''"),
+        ("empty-output", ["simulate", EXAMPLE, "-q", "-o", ""], 2, "-o ''"),
         ("junk-run-dir", ["simulate", EXAMPLE, "-q", "-o", "{d}/junk_run"], 2, "junk_run"),
         ("output-under-file", ["simulate", EXAMPLE, "-q", "-o", "{d}/blocker/run"], 1,
          "blocker"),

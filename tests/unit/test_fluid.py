@@ -245,10 +245,10 @@ def test_the_force_change_bound_defaults_by_predictor_and_fluid():
                                               ("hold", True, 0.01), ("hold", False, 0.003)):
         model = FluidModel(viscosity=1e-3, compressible=compressible, grain_diameter=1e-4)
         coupling = FluidCoupling(_dem(50), model, grid, predictor=predictor)
-        assert coupling.max_force_change == expected
+        assert coupling.controller.max_force_change == expected
         assert FluidCoupling(_dem(50), model, grid, predictor=predictor,
-                             max_force_change=0.02).max_force_change == 0.02
-    assert FluidCoupling(_dem(50), model, grid).predictor == "trend"
+                             max_force_change=0.02).controller.max_force_change == 0.02
+    assert FluidCoupling(_dem(50), model, grid).predictor.mode == "trend"
 
 
 def test_automatic_interval_is_reported_and_bounded():
@@ -259,22 +259,23 @@ def test_automatic_interval_is_reported_and_bounded():
     assert coupling.interval_reason == "maximum"  # grains at rest, no history yet
     assert coupling.interval == 50
     dem.vel[:, 1] = -0.5  # fast grains: the travel bound holds
-    coupling._last_interval = 10**6
-    coupling.max_force_change = 1e9  # (not the force change)
+    control = coupling.controller
+    control.last_interval = 10**6
+    control.max_force_change = 1e9  # (not the force change)
     coupling.solve(dem.dt)
     assert coupling.interval_reason == "grain travel"
     # the fastest grain (0.5 m/s) travels at most max_travel d (d = 1e-4 m) between solves
-    assert coupling.max_travel == 0.05  # the default
+    assert control.max_travel == 0.05  # the default
     assert coupling.interval == int(0.05 * 1e-4 / (0.5 * dem.dt))
-    coupling.max_force_change = 0.01
+    control.max_force_change = 0.01
     # a steady force field lets the interval double, a changing one shrinks it
     dem.vel[:] = 0.0
-    coupling._last_interval = 10
+    control.last_interval = 10
     coupling.solve(dem.dt)
-    coupling._last_interval = 10
+    control.last_interval = 10
     coupling.solve(dem.dt)
     assert coupling.interval_reason == "force change"
-    assert coupling.force_change < coupling.max_force_change
+    assert control.force_change < control.max_force_change
     assert coupling.interval == 20
 
 
@@ -353,7 +354,7 @@ def test_with_the_trend_a_steadily_changing_force_counts_as_no_change():
         for step in (1, 2, 3):
             dem.vel[:, 1] = -0.01 * step
             coupling.solve(10 * dem.dt)
-        change[predictor] = coupling.force_change
+        change[predictor] = coupling.controller.force_change
     assert change["hold"] > 1e-3
     assert change["trend"] < 1e-6 * change["hold"]
 

@@ -72,6 +72,19 @@ class DEM:
     drag_rate : background damping rate [1/s] (preparation only; 0 for physics).
     """
 
+    #: what a checkpoint holds (granular_rt.state): the grains, the external force, the
+    #: Verlet list with its springs and chunks, the last force evaluation's diagnostics, the
+    #: counters. The rest follows from the configuration and from these
+    #: (:meth:`derive_list_arrays`), or is scratch that every step overwrites.
+    CHECKPOINT_STATE = (
+        "pos", "vel", "omega", "diameter", "radius", "mass", "inertia", "inv_mass",
+        "inv_inertia", "buoyant_mass", "external_force", "external_drag",
+        "external_force_rate", "external_time", "has_external_force", "vel_pred",
+        "omega_pred", "force", "torque", "wall_hist", "gravity", "grain_id", "time",
+        "step_count", "n_rebuilds", "n_sorts", "lag", "_lag_sorted", "nbr_start", "nbr_j",
+        "hist", "pos_build", "chunk_lo", "_cross_k", "_spill", "_chunk_overlap",
+        "_chunk_overlap_grain", "_chunk_wall_force")
+
     def __init__(self, pos, vel, omega, diameter, *, grain_density, fluid_density, box: Box,
                  law: ContactLaw, dt: float, gravity=(0.0, -9.81), skin: float,
                  max_overlap: float, threads: int | None = None, drag_rate: float = 0.0):
@@ -203,6 +216,16 @@ class DEM:
         return mask
 
     # -- stepping ------------------------------------------------------------------------
+    def set_external_force(self, fill):
+        """Let ``fill(force, drag, rate)`` write, in place and in the grains' current order,
+        the external force on each grain [N] (N, 2), its velocity coefficient [kg/s] (N,)
+        (the force is F - drag v) and its rate of change [N/s] (N, 2); they apply from the
+        current time on. Returns what ``fill`` returns."""
+        out = fill(self.external_force, self.external_drag, self.external_force_rate)
+        self.external_time = self.time
+        self.has_external_force = True
+        return out
+
     def _kick_drift(self, dt: float, kick_factor: float) -> tuple[bool, bool, float]:
         """Kick, drift and body forces; returns (a grain is bad, rebuild due, max speed^2)."""
         return kick_drift(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred,

@@ -95,6 +95,10 @@ class CompressibleSolver:
     """
 
     compressible = True
+    #: what a checkpoint holds (granular_rt.state): the pressure, the previous step's (the
+    #: extrapolation), the porosity and the last step's face fields and solid defect
+    CHECKPOINT_STATE = ("pressure", "_previous", "porosity", "_k_face", "_u_face",
+                        "_phi_half", "_psi")
 
     def __init__(self, grid: PressureGrid, porosity: np.ndarray, p_initial: float = ATMOSPHERE,
                  rtol: float = 1e-8, dirichlet: DirichletFaces | None = None,

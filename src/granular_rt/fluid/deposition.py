@@ -106,6 +106,9 @@ class GrainDeposit:
     ``velocity`` (n_cells, 2) [m/s].
     """
 
+    #: what a checkpoint holds (granular_rt.state): the last deposit
+    CHECKPOINT_STATE = ("grain_area", "grain_volume", "area_fraction", "velocity")
+
     def __init__(self, grid: PressureGrid):
         self.grid = grid
         n = grid.n_cells

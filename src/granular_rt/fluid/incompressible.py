@@ -54,6 +54,10 @@ class IncompressibleSolver:
     """
 
     compressible = False
+    #: what a checkpoint holds (granular_rt.state): the pressure, the solve before it (the
+    #: warm start's trend) and the last solve's coefficients, flux divergence and source
+    CHECKPOINT_STATE = ("pressure", "_previous_pressure", "_conductivity", "_source", "_t",
+                        "_u_face", "_div")
 
     def __init__(self, grid: PressureGrid, rtol: float = 1e-8,
                  dirichlet: DirichletFaces | None = None, method: str = "multigrid"):
@@ -68,6 +72,7 @@ class IncompressibleSolver:
         self._b = np.zeros(grid.n_cells)
         self._no_diagonal = np.zeros(grid.n_cells)
         self._source = None  # the volume source of the last solve per cell [m2/s] (None: 0)
+        self._conductivity = None  # kappa / mu of the last solve per cell [m2/(Pa s)]
 
     def solve(self, conductivity: np.ndarray, velocity: np.ndarray,
               source: np.ndarray | None = None, extrapolate: float = 0.0) -> np.ndarray:
