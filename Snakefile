@@ -6,7 +6,9 @@ from snakemake.utils import min_version
 min_version("9.0")
 
 
-DEFAULT_CONFIGFILE = "config/config.yaml"  # under every --configfile (snakemake merges them)
+DEFAULT_CONFIGFILE = (
+    "config/config.yaml"  # under every --configfile (snakemake merges them)
+)
 
 
 configfile: DEFAULT_CONFIGFILE
@@ -26,19 +28,39 @@ rule all:
         expand("{out}/tables/exponents.{ext}", out=OUT, ext=["csv", "md", "tex"]),
         expand("{out}/figures/master_{group}.png", out=OUT, group=SWEEP.groups),
         # (the figures of the fields themselves need the runs, not their reduced data)
-        expand("{out}/figures/snapshots/{run}.png", out=OUT,
-               run=[] if SWEEP.reduced_data else SWEEP.simulated),
-        expand("{out}/figures/size_invariance_{group}.png", out=OUT, group=SWEEP.size_groups),
-        expand("{out}/figures/sizes_{group}.png", out=OUT,
-               group=[] if SWEEP.reduced_data else SWEEP.size_groups),
+        expand(
+            "{out}/figures/snapshots/{run}.png",
+            out=OUT,
+            run=[] if SWEEP.reduced_data else SWEEP.simulated,
+        ),
+        expand(
+            "{out}/figures/size_invariance_{group}.png",
+            out=OUT,
+            group=SWEEP.size_groups,
+        ),
+        expand(
+            "{out}/figures/sizes_{group}.png",
+            out=OUT,
+            group=[] if SWEEP.reduced_data else SWEEP.size_groups,
+        ),
         expand("{out}/tables/sensitivity.{ext}", out=OUT, ext=["csv", "md", "tex"])
-        if SWEEP.study_groups else [],
-        expand("{out}/tables/windows_{group}.md", out=OUT, group=SWEEP.window_scan_groups),
+        if SWEEP.study_groups
+        else [],
+        expand(
+            "{out}/tables/windows_{group}.md", out=OUT, group=SWEEP.window_scan_groups
+        ),
         expand("{out}/tables/seeds_{group}.md", out=OUT, group=SWEEP.seed_groups),
-        expand("{out}/figures/stages/{name}.png", out=OUT,
-               name=[] if SWEEP.reduced_data else SWEEP.stages),
+        expand(
+            "{out}/figures/stages/{name}.png",
+            out=OUT,
+            name=[] if SWEEP.reduced_data else SWEEP.stages,
+        ),
         # every run's reduced field (kept, to re-analyse without simulating)
-        expand("{out}/reduced/{run}.nc", out=OUT, run=[] if SWEEP.reduced_data else SWEEP.simulated),
+        expand(
+            "{out}/reduced/{run}.nc",
+            out=OUT,
+            run=[] if SWEEP.reduced_data else SWEEP.simulated,
+        ),
         # (the companion's targets, once its module below has defined them)
         *([lambda wc: list(rules.companion_all.input)] if COMPANION_CONFIG else []),
 

@@ -28,8 +28,9 @@ def synthetic_fields(rng, d, times, width, height=64, front0=40.0):
     it carrying a Family-Vicsek surrogate profile."""
     from granular_rt import testing
 
-    prof = testing.family_vicsek_surrogate(rng, [d], times, n_points=width, n_replicates=1,
-                                           amplitude=1e-5)[0].density_profile.values
+    prof = testing.family_vicsek_surrogate(
+        rng, [d], times, n_points=width, n_replicates=1, amplitude=1e-5
+    )[0].density_profile.values
     y = np.arange(height) + 0.5  # [d]
     sf = np.empty((times.size, height, width), dtype=np.float32)
     for i in range(times.size):
@@ -38,9 +39,11 @@ def synthetic_fields(rng, d, times, width, height=64, front0=40.0):
         band = (y < front) & (y >= front - 10)
         col[band] = np.clip(prof[i] - 0.5 + 0.2, 0, 1)[None, :]
         sf[i] = col
-    return xr.Dataset({"solid_fraction": (("time", "y", "x"), sf)},
-                      coords={"time": times, "y": y * d, "x": (np.arange(width) + 0.5) * d},
-                      attrs={"grain_diameter": d, "periodic_x": 0})
+    return xr.Dataset(
+        {"solid_fraction": (("time", "y", "x"), sf)},
+        coords={"time": times, "y": y * d, "x": (np.arange(width) + 0.5) * d},
+        attrs={"grain_diameter": d, "periodic_x": 0},
+    )
 
 
 def main(argv=None) -> dict:
@@ -73,20 +76,28 @@ def main(argv=None) -> dict:
     res = fit_group(spectra, n_boot=args.n_boot)
     t_scal = time.perf_counter() - t0
     total = t_prof + t_spec + t_scal
-    print(f"{len(sizes) * args.runs_per_size} runs x {args.times} times x {args.width} "
-          f"points: profiles {t_prof:.1f} s, spectra {t_spec:.1f} s, scaling {t_scal:.1f} s "
-          f"({args.n_boot} bootstrap resamples), total {total:.1f} s; "
-          + "; ".join(f"{k} = {res.exponent(k).text()}" for k in ("zeta", "z", "beta")),
-          file=sys.stderr)
+    print(
+        f"{len(sizes) * args.runs_per_size} runs x {args.times} times x {args.width} "
+        f"points: profiles {t_prof:.1f} s, spectra {t_spec:.1f} s, scaling {t_scal:.1f} s "
+        f"({args.n_boot} bootstrap resamples), total {total:.1f} s; "
+        + "; ".join(f"{k} = {res.exponent(k).text()}" for k in ("zeta", "z", "beta")),
+        file=sys.stderr,
+    )
     sys.path.insert(0, str(Path(__file__).parent))
     from machine import machine_info
 
-    out = {"runs": len(sizes) * args.runs_per_size, "times": args.times,
-           "points": args.width, "profiles_seconds": round(t_prof, 2),
-           "spectra_seconds": round(t_spec, 2), "scaling_seconds": round(t_scal, 2),
-           "total_seconds": round(total, 2), "n_boot": args.n_boot,
-           **{k: res.exponent(k).value for k in ("zeta", "z", "beta")},
-           **machine_info(threads=1)}
+    out = {
+        "runs": len(sizes) * args.runs_per_size,
+        "times": args.times,
+        "points": args.width,
+        "profiles_seconds": round(t_prof, 2),
+        "spectra_seconds": round(t_spec, 2),
+        "scaling_seconds": round(t_scal, 2),
+        "total_seconds": round(total, 2),
+        "n_boot": args.n_boot,
+        **{k: res.exponent(k).value for k in ("zeta", "z", "beta")},
+        **machine_info(threads=1),
+    }
     print(json.dumps(out))
     return out
 

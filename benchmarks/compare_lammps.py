@@ -43,16 +43,28 @@ def write_lammps_data(path: Path, pos, diam, density, width, height):
     so the grain density gives the same masses as ours (checked in the log: total mass).
     """
     d = float(np.mean(diam))
-    lines = ["granular-rt pack", "", f"{len(pos)} atoms", "1 atom types",
-             f"0 {width:.17g} xlo xhi", f"0 {height:.17g} ylo yhi", f"{-d:.17g} {d:.17g} zlo zhi",
-             "", "Atoms # sphere", ""]
-    lines += [f"{i + 1} 1 {diam[i]:.17g} {density:.17g} {pos[i, 0]:.17g} {pos[i, 1]:.17g} 0.0"
-              for i in range(len(pos))]
+    lines = [
+        "granular-rt pack",
+        "",
+        f"{len(pos)} atoms",
+        "1 atom types",
+        f"0 {width:.17g} xlo xhi",
+        f"0 {height:.17g} ylo yhi",
+        f"{-d:.17g} {d:.17g} zlo zhi",
+        "",
+        "Atoms # sphere",
+        "",
+    ]
+    lines += [
+        f"{i + 1} 1 {diam[i]:.17g} {density:.17g} {pos[i, 0]:.17g} {pos[i, 1]:.17g} 0.0"
+        for i in range(len(pos))
+    ]
     path.write_text("\n".join(lines) + "\n")
 
 
-def run_lammps(n_grains: int, steps: int, threads: int, cache: Path,
-               skin: float | None = None) -> dict:
+def run_lammps(
+    n_grains: int, steps: int, threads: int, cache: Path, skin: float | None = None
+) -> dict:
     """Run the LAMMPS twin; returns its throughput and total mass."""
     from granular_rt.dem import sphere_mass
     from granular_rt.packing import contact_law_from_config
@@ -73,29 +85,42 @@ def run_lammps(n_grains: int, steps: int, threads: int, cache: Path,
     with tempfile.TemporaryDirectory() as tmp:
         data = Path(tmp) / "pack.data"
         write_lammps_data(data, pos, diam, cfg.grains.density, width, height)
-        variables = dict(data=data, kn=law.k_n, kt=law.k_t, gn=gn,
-                         gt=gn * law.tangential_damping_ratio, gnw=gnw,
-                         gtw=gnw * law.tangential_damping_ratio, mu=law.friction, dt=dt,
-                         steps=steps, W=width, H=height, skin=cfg.numerics.skin * d)
-        cmd = [lmp, "-in", str(HERE / "lammps_dem.in"), "-log", str(Path(tmp) / "log"),
-               "-nocite"]
+        variables = dict(
+            data=data,
+            kn=law.k_n,
+            kt=law.k_t,
+            gn=gn,
+            gt=gn * law.tangential_damping_ratio,
+            gnw=gnw,
+            gtw=gnw * law.tangential_damping_ratio,
+            mu=law.friction,
+            dt=dt,
+            steps=steps,
+            W=width,
+            H=height,
+            skin=cfg.numerics.skin * d,
+        )
+        cmd = [lmp, "-in", str(HERE / "lammps_dem.in"), "-log", str(Path(tmp) / "log"), "-nocite"]
         for k, v in variables.items():
             cmd += ["-var", k, str(v)]
         env = {"OMP_NUM_THREADS": str(threads), "PATH": "/usr/bin:/bin"}
         if threads > 1:
             cmd = ["mpirun", "--allow-run-as-root", "-np", str(threads), *cmd]
         out = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True).stdout
-    loop = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+)",
-                     out)
+    loop = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+)", out)
     if loop is None:
         raise RuntimeError(f"no 'Loop time' in LAMMPS output:\n{out[-2000:]}")
     seconds = float(loop.group(1))
-    mass_rows = re.findall(r"^\s+\d+\s+(\d+)\s+([0-9.eE+-]+)\s+([0-9.eE+-]+)\s*$", out,
-                           re.MULTILINE)
+    mass_rows = re.findall(
+        r"^\s+\d+\s+(\d+)\s+([0-9.eE+-]+)\s+([0-9.eE+-]+)\s*$", out, re.MULTILINE
+    )
     total_mass = float(mass_rows[0][1]) if mass_rows else float("nan")
-    return {"seconds": seconds, "particle_steps_per_second": round(len(pos) * steps / seconds),
-            "total_mass": total_mass,
-            "our_total_mass": float(np.sum(sphere_mass(diam, cfg.grains.density)))}
+    return {
+        "seconds": seconds,
+        "particle_steps_per_second": round(len(pos) * steps / seconds),
+        "total_mass": total_mass,
+        "our_total_mass": float(np.sum(sphere_mass(diam, cfg.grains.density))),
+    }
 
 
 def main(argv=None) -> dict:
@@ -112,20 +137,34 @@ def main(argv=None) -> dict:
     skin = ["--skin", str(args.skin)] if args.skin else []
     ours_ps, theirs_ps, ratios = [], [], []
     for _ in range(args.pairs):
-        mine = ours.main(["--grains", str(args.grains), "--steps", str(args.steps),
-                          "--threads", str(args.threads), "--cache", str(args.cache), *skin])
+        mine = ours.main(
+            [
+                "--grains",
+                str(args.grains),
+                "--steps",
+                str(args.steps),
+                "--threads",
+                str(args.threads),
+                "--cache",
+                str(args.cache),
+                *skin,
+            ]
+        )
         theirs = run_lammps(args.grains, args.steps, args.threads, args.cache, args.skin)
         ours_ps.append(mine["particle_steps_per_second"])
         theirs_ps.append(theirs["particle_steps_per_second"])
         ratios.append(ours_ps[-1] / theirs_ps[-1])
     result = {
-        "grains": mine["grains"], "steps": args.steps, "threads": args.threads,
+        "grains": mine["grains"],
+        "steps": args.steps,
+        "threads": args.threads,
         "pairs": args.pairs,
         "granular_rt_particle_steps_per_second": round(float(np.median(ours_ps))),
         "lammps_particle_steps_per_second": round(float(np.median(theirs_ps))),
         "speedup": round(float(np.median(ratios)), 2),
         "speedup_range": [round(min(ratios), 2), round(max(ratios), 2)],
-        "granular_rt_all": ours_ps, "lammps_all": theirs_ps,
+        "granular_rt_all": ours_ps,
+        "lammps_all": theirs_ps,
         "mass_check": round(theirs["total_mass"] / theirs["our_total_mass"], 6),
         "skin_d": mine["skin_d"],
     }

@@ -30,19 +30,35 @@ import time
 import numpy as np
 
 
-def run(fluid: str, seed: int, eps: float | None = None, travel: float | None = None,
-        every_step: bool = False, predictor: str = "hold") -> dict:
+def run(
+    fluid: str,
+    seed: int,
+    eps: float | None = None,
+    travel: float | None = None,
+    every_step: bool = False,
+    predictor: str = "hold",
+) -> dict:
     from granular_rt.config import load_config
     from granular_rt.coupling import FluidCoupling
     from granular_rt.packing import prepare_pack
 
-    numerics = {"threads": 1, "coupling_max_travel": 0.5 if travel is None else travel,
-                "coupling_predictor": predictor}
-    data = {"domain": {"width_d": 60, "height_d": 60, "pack_height_d": 25},
-            "run": {"seed": seed}, "numerics": numerics}
+    numerics = {
+        "threads": 1,
+        "coupling_max_travel": 0.5 if travel is None else travel,
+        "coupling_predictor": predictor,
+    }
+    data = {
+        "domain": {"width_d": 60, "height_d": 60, "pack_height_d": 25},
+        "run": {"seed": seed},
+        "numerics": numerics,
+    }
     if fluid == "liquid":
-        data["fluid"] = {"name": "liquid", "density": 1000.0, "viscosity_mPa_s": 0.9,
-                         "compressible": False}
+        data["fluid"] = {
+            "name": "liquid",
+            "density": 1000.0,
+            "viscosity_mPa_s": 0.9,
+            "compressible": False,
+        }
         data["grains"] = {"density": 2500.0}
     if every_step:
         numerics["coupling_interval"] = 1
@@ -54,10 +70,18 @@ def run(fluid: str, seed: int, eps: float | None = None, travel: float | None = 
     t0 = time.perf_counter()
     coupling.advance_to(0.03 if fluid == "air" else 0.06)
     lowest = np.sort(dem.pos[:, 1])[:50].mean() / cfg.grains.diameter
-    return {"fluid": fluid, "seed": seed, "eps": eps, "travel": travel, "predictor": predictor,
-            "mean_vy": float(dem.vel[:, 1].mean()), "front_d": float(lowest),
-            "solves": coupling.n_solves, "steps": dem.step_count,
-            "seconds": round(time.perf_counter() - t0, 2)}
+    return {
+        "fluid": fluid,
+        "seed": seed,
+        "eps": eps,
+        "travel": travel,
+        "predictor": predictor,
+        "mean_vy": float(dem.vel[:, 1].mean()),
+        "front_d": float(lowest),
+        "solves": coupling.n_solves,
+        "steps": dem.step_count,
+        "seconds": round(time.perf_counter() - t0, 2),
+    }
 
 
 def _mean_se(values):
@@ -68,18 +92,35 @@ def _mean_se(values):
 
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--eps", type=float, nargs="*", default=[0.003, 0.01, 0.03],
-                    help="force-change bounds to test (grain travel unbound)")
-    ap.add_argument("--travel", type=float, nargs="*", default=[],
-                    help="grain-travel bounds [d] to test (eps at its default)")
+    ap.add_argument(
+        "--eps",
+        type=float,
+        nargs="*",
+        default=[0.003, 0.01, 0.03],
+        help="force-change bounds to test (grain travel unbound)",
+    )
+    ap.add_argument(
+        "--travel",
+        type=float,
+        nargs="*",
+        default=[],
+        help="grain-travel bounds [d] to test (eps at its default)",
+    )
     ap.add_argument("--seeds", type=int, nargs="+", default=[1])
-    ap.add_argument("--fluids", nargs="+", default=["air", "liquid"],
-                    choices=["air", "liquid"])
-    ap.add_argument("--predictor", nargs="+", default=["hold"], choices=["hold", "trend"],
-                    help="seepage force between solves (numerics.coupling_predictor)")
+    ap.add_argument("--fluids", nargs="+", default=["air", "liquid"], choices=["air", "liquid"])
+    ap.add_argument(
+        "--predictor",
+        nargs="+",
+        default=["hold"],
+        choices=["hold", "trend"],
+        help="seepage force between solves (numerics.coupling_predictor)",
+    )
     args = ap.parse_args(argv)
-    settings = [{**s, "predictor": p} for p in args.predictor
-                for s in ([{"eps": e} for e in args.eps] + [{"travel": t} for t in args.travel])]
+    settings = [
+        {**s, "predictor": p}
+        for p in args.predictor
+        for s in ([{"eps": e} for e in args.eps] + [{"travel": t} for t in args.travel])
+    ]
     runs, summary = [], []
     for fluid in args.fluids:
         refs = {s: run(fluid, s, every_step=True) for s in args.seeds}
@@ -90,16 +131,25 @@ def main(argv=None) -> dict:
             vy = [m["mean_vy"] / refs[m["seed"]]["mean_vy"] - 1.0 for m in mine]
             front = [m["front_d"] - refs[m["seed"]]["front_d"] for m in mine]
             solves = [m["solves"] / refs[m["seed"]]["solves"] for m in mine]
-            row = {"fluid": fluid, **setting, "seeds": len(mine),
-                   "vy_error": _mean_se(vy), "front_error_d": _mean_se(front),
-                   "solves_per_step": round(statistics.fmean(solves), 4)}
+            row = {
+                "fluid": fluid,
+                **setting,
+                "seeds": len(mine),
+                "vy_error": _mean_se(vy),
+                "front_error_d": _mean_se(front),
+                "solves_per_step": round(statistics.fmean(solves), 4),
+            }
             summary.append(row)
-            label = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}"
-                              for k, v in setting.items())
-            print(f"{fluid:6s} {label:20s} mean vy {100 * row['vy_error'][0]:+.1f} +- "
-                  f"{100 * row['vy_error'][1]:.1f} %, front {row['front_error_d'][0]:+.3f} +- "
-                  f"{row['front_error_d'][1]:.3f} d, {row['solves_per_step']:.4f} solves per "
-                  f"step ({len(mine)} seeds)", file=sys.stderr)
+            label = ", ".join(
+                f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in setting.items()
+            )
+            print(
+                f"{fluid:6s} {label:20s} mean vy {100 * row['vy_error'][0]:+.1f} +- "
+                f"{100 * row['vy_error'][1]:.1f} %, front {row['front_error_d'][0]:+.3f} +- "
+                f"{row['front_error_d'][1]:.3f} d, {row['solves_per_step']:.4f} solves per "
+                f"step ({len(mine)} seeds)",
+                file=sys.stderr,
+            )
     result = {"summary": summary, "runs": runs}
     print(json.dumps(result))
     return result

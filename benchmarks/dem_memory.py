@@ -34,13 +34,21 @@ def main(argv=None) -> dict:
     from granular_rt.packing import dem_from_config, deposit_pack
 
     layers = args.grains / (1.03 * args.width)
-    cfg = load_config({"domain": {"width_d": args.width, "height_d": 2.5 * layers + 10,
-                                  "pack_height_d": layers},
-                       "numerics": {"threads": args.threads}})
+    cfg = load_config(
+        {
+            "domain": {
+                "width_d": args.width,
+                "height_d": 2.5 * layers + 10,
+                "pack_height_d": layers,
+            },
+            "numerics": {"threads": args.threads},
+        }
+    )
     d = cfg.grains.diameter
     t0 = time.perf_counter()
-    pos, diam = deposit_pack(np.random.default_rng(0), width=args.width * d, d=d, p=0.1,
-                             n_grains=args.grains)
+    pos, diam = deposit_pack(
+        np.random.default_rng(0), width=args.width * d, d=d, p=0.1, n_grains=args.grains
+    )
     pos[:, 1] = cfg.domain.height_d * d - pos[:, 1]
     deposit_s = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -51,8 +59,11 @@ def main(argv=None) -> dict:
     step_s = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     result = {
-        "grains": dem.n_grains, "steps": args.steps, "threads": args.threads,
-        "deposit_seconds": round(deposit_s, 2), "dem_build_seconds": round(build_s, 2),
+        "grains": dem.n_grains,
+        "steps": args.steps,
+        "threads": args.threads,
+        "deposit_seconds": round(deposit_s, 2),
+        "dem_build_seconds": round(build_s, 2),
         "step_seconds": round(step_s, 2),
         "particle_steps_per_second": round(dem.n_grains * args.steps / step_s),
         "model_bytes_per_grain": round(dem.memory_bytes() / dem.n_grains, 1),

@@ -30,8 +30,18 @@ HERE = Path(__file__).resolve().parent
 
 
 def _command(grains: int, steps: int, threads: int, cache: Path) -> list[str]:
-    return [sys.executable, str(HERE / "dem_throughput.py"), "--grains", str(grains),
-            "--steps", str(steps), "--threads", str(threads), "--cache", str(cache)]
+    return [
+        sys.executable,
+        str(HERE / "dem_throughput.py"),
+        "--grains",
+        str(grains),
+        "--steps",
+        str(steps),
+        "--threads",
+        str(threads),
+        "--cache",
+        str(cache),
+    ]
 
 
 def _throughput(stdout: str) -> float:
@@ -40,15 +50,18 @@ def _throughput(stdout: str) -> float:
 
 def throughput(grains: int, steps: int, threads: int, cache: Path) -> float:
     """Particle-steps per second of one dem_throughput run in its own process."""
-    out = subprocess.run(_command(grains, steps, threads, cache), capture_output=True,
-                         text=True, check=True).stdout
+    out = subprocess.run(
+        _command(grains, steps, threads, cache), capture_output=True, text=True, check=True
+    ).stdout
     return _throughput(out)
 
 
 def side_by_side(grains: int, steps: int, copies: int, cache: Path) -> float:
     """Summed particle-steps per second of ``copies`` one-thread runs started together."""
-    procs = [subprocess.Popen(_command(grains, steps, 1, cache), stdout=subprocess.PIPE,
-                              text=True) for _ in range(copies)]
+    procs = [
+        subprocess.Popen(_command(grains, steps, 1, cache), stdout=subprocess.PIPE, text=True)
+        for _ in range(copies)
+    ]
     outs = [p.communicate()[0] for p in procs]
     if any(p.returncode for p in procs):
         raise RuntimeError("a side-by-side run failed")
@@ -74,7 +87,9 @@ def main(argv=None) -> dict:
     ratios = [b / a for a, b in zip(one, many, strict=True)]
     ceiling = [c / a for a, c in zip(one, apart, strict=True)]
     result = {
-        "grains": args.grains, "steps": args.steps, "threads": args.threads,
+        "grains": args.grains,
+        "steps": args.steps,
+        "threads": args.threads,
         "pairs": args.pairs,
         "one_thread_particle_steps_per_second": round(float(np.median(one))),
         "threads_particle_steps_per_second": round(float(np.median(many))),
@@ -84,7 +99,8 @@ def main(argv=None) -> dict:
         "side_by_side_over_one_thread": round(float(np.median(ceiling)), 2),
         "side_by_side_range": [round(min(ceiling), 2), round(max(ceiling), 2)],
         "parallel_efficiency": round(float(np.median(many) / np.median(apart)), 3),
-        "one_thread_all": [round(x) for x in one], "threads_all": [round(x) for x in many],
+        "one_thread_all": [round(x) for x in one],
+        "threads_all": [round(x) for x in many],
         "side_by_side_all": [round(x) for x in apart],
     }
     print(json.dumps(result))

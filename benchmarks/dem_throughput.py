@@ -31,16 +31,21 @@ def standard_config(n_grains: int, threads: int, skin: float | None = None):
     from granular_rt.config import load_config
 
     pack_height_d = n_grains / (WIDTH_D * 1.03)  # random disk packs: ~1.03 grains per d^2
-    return load_config({
-        "domain": {"width_d": WIDTH_D, "height_d": 2.5 * pack_height_d + 10,
-                   "pack_height_d": pack_height_d},
-        # k_n from the pack's weight alone, as the standard case defines it (the impact
-        # criterion would make the contacts ~30x stiffer here)
-        "contact": {"restitution": 0.5, "friction": 0.5, "impact_speed": 0.0},
-        "numerics": {"threads": threads, **({"skin": skin} if skin else {})},
-        "packing": {"settle_tolerance": 1e-6},
-        "run": {"seed": 1},
-    })
+    return load_config(
+        {
+            "domain": {
+                "width_d": WIDTH_D,
+                "height_d": 2.5 * pack_height_d + 10,
+                "pack_height_d": pack_height_d,
+            },
+            # k_n from the pack's weight alone, as the standard case defines it (the impact
+            # criterion would make the contacts ~30x stiffer here)
+            "contact": {"restitution": 0.5, "friction": 0.5, "impact_speed": 0.0},
+            "numerics": {"threads": threads, **({"skin": skin} if skin else {})},
+            "packing": {"settle_tolerance": 1e-6},
+            "run": {"seed": 1},
+        }
+    )
 
 
 def build_pack(n_grains: int, cache: Path | None):

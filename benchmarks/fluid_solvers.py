@@ -48,8 +48,11 @@ def time_solver(kind, n, n_solves, rng, method="multigrid"):
     from granular_rt.fluid import CompressibleSolver, IncompressibleSolver, PressureGrid
 
     grid = PressureGrid(n, n, CELL, CELL)
-    model = FluidModel(viscosity=1.8e-5 if kind == "compressible" else 9e-4,
-                       compressible=kind == "compressible", grain_diameter=D)
+    model = FluidModel(
+        viscosity=1.8e-5 if kind == "compressible" else 9e-4,
+        compressible=kind == "compressible",
+        grain_diameter=D,
+    )
     phi, vel = fields(n, rng)
     k = model.permeability(phi) / model.viscosity
     if kind == "compressible":
@@ -71,33 +74,45 @@ def time_solver(kind, n, n_solves, rng, method="multigrid"):
         iterations.append(solver.linear.iterations)
         phi, vel, k = phi_new, vel_new, k_new
     warm = statistics.median(times[1:])
-    return {"cells": n * n, "cold_seconds": round(times[0], 5), "seconds": round(warm, 5),
-            "ns_per_unknown": round(1e9 * warm / (n * n), 1),
-            "iterations": statistics.median(iterations[1:]),
-            "kappa_contrast": float(f"{k.max() / k.min():.3g}")}
+    return {
+        "cells": n * n,
+        "cold_seconds": round(times[0], 5),
+        "seconds": round(warm, 5),
+        "ns_per_unknown": round(1e9 * warm / (n * n), 1),
+        "iterations": statistics.median(iterations[1:]),
+        "kappa_contrast": float(f"{k.max() / k.min():.3g}"),
+    }
 
 
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[64, 128, 256, 512])
     ap.add_argument("--solves", type=int, default=10)
-    ap.add_argument("--method", default="multigrid", choices=["multigrid", "pyamg"],
-                    help="linear solver (pyamg: the library alternative, for comparison)")
+    ap.add_argument(
+        "--method",
+        default="multigrid",
+        choices=["multigrid", "pyamg"],
+        help="linear solver (pyamg: the library alternative, for comparison)",
+    )
     args = ap.parse_args(argv)
     rng = np.random.default_rng(0)
     time_solver("incompressible", 16, 2, rng, args.method)  # JIT compilation
     time_solver("compressible", 16, 2, rng, args.method)
-    result = {"method": args.method, "machine": f"{platform.processor() or platform.machine()}"
-                                                f", {platform.python_version()}"}
+    result = {
+        "method": args.method,
+        "machine": f"{platform.processor() or platform.machine()}, {platform.python_version()}",
+    }
     for kind in ("incompressible", "compressible"):
         rows = [time_solver(kind, n, args.solves, rng, args.method) for n in args.sizes]
         for r in rows:
-            print(f"{kind:15s} {r['cells']:7d} cells: warm {1e3 * r['seconds']:8.2f} ms "
-                  f"({r['ns_per_unknown']:6.1f} ns/unknown, {r['iterations']} it), cold "
-                  f"{1e3 * r['cold_seconds']:8.2f} ms", file=sys.stderr)
+            print(
+                f"{kind:15s} {r['cells']:7d} cells: warm {1e3 * r['seconds']:8.2f} ms "
+                f"({r['ns_per_unknown']:6.1f} ns/unknown, {r['iterations']} it), cold "
+                f"{1e3 * r['cold_seconds']:8.2f} ms",
+                file=sys.stderr,
+            )
         per = [r["ns_per_unknown"] for r in rows]
-        result[kind] = {"sizes": rows, "per_unknown_ratio_max_min": round(max(per) / min(per),
-                                                                           2)}
+        result[kind] = {"sizes": rows, "per_unknown_ratio_max_min": round(max(per) / min(per), 2)}
     print(json.dumps(result))
     return result
 

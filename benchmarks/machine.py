@@ -34,6 +34,12 @@ def machine_info(threads: int | None = None) -> dict:
         numba_version = numba.__version__
     except ImportError:
         numba_version = None
-    return {"cpu": model, "caches": caches, "cpus": os.cpu_count(),
-            "threads_used": threads, "machine": platform.machine(),
-            "python": platform.python_version(), "numba": numba_version}
+    return {
+        "cpu": model,
+        "caches": caches,
+        "cpus": os.cpu_count(),
+        "threads_used": threads,
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+        "numba": numba_version,
+    }

@@ -34,9 +34,17 @@ def run(n_grains: int, steps: int, threads: int) -> dict:
     numba.set_num_threads(threads)
     width = 400.0 * (n_grains / 1e5) ** 0.5
     pack = n_grains / (1.03 * width)
-    cfg = load_config({"domain": {"width_d": round(width, 3), "height_d": round(2 * pack, 3),
-                                  "pack_height_d": round(pack, 3)},
-                       "numerics": {"threads": threads}, "run": {"seed": 1}})
+    cfg = load_config(
+        {
+            "domain": {
+                "width_d": round(width, 3),
+                "height_d": round(2 * pack, 3),
+                "pack_height_d": round(pack, 3),
+            },
+            "numerics": {"threads": threads},
+            "run": {"seed": 1},
+        }
+    )
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         sim = Simulation.start(cfg, Path(tmp) / "run")
@@ -56,19 +64,26 @@ def run(n_grains: int, steps: int, threads: int) -> dict:
         checkpoint_s = sim.last_checkpoint_seconds
         wall_per_sim_s = wall / sim_t
         out = cfg.output
-        share = (record_s / (out.field_interval * wall_per_sim_s)
-                 + checkpoint_s / out.checkpoint_interval)
-        return {"grains": dem.n_grains, "width_d": round(width, 1),
-                "pressure_cells": sim.coupling.grid.n_cells,
-                "analysis_cells": sim.analysis_grid.n_cells, "steps": dem.step_count - s0,
-                "dt": dem.dt, "particle_steps_per_second": round(dem.n_grains * steps / wall),
-                "wall_seconds_per_simulated_second": round(wall_per_sim_s, 1),
-                "fluid_solves": sim.coupling.n_solves,
-                "record_seconds": round(record_s, 4),
-                "checkpoint_seconds": round(checkpoint_s, 3),
-                "output_share_default_cadence": round(share, 4),
-                "start_seconds": round(start_s, 1),
-                "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)}
+        share = (
+            record_s / (out.field_interval * wall_per_sim_s)
+            + checkpoint_s / out.checkpoint_interval
+        )
+        return {
+            "grains": dem.n_grains,
+            "width_d": round(width, 1),
+            "pressure_cells": sim.coupling.grid.n_cells,
+            "analysis_cells": sim.analysis_grid.n_cells,
+            "steps": dem.step_count - s0,
+            "dt": dem.dt,
+            "particle_steps_per_second": round(dem.n_grains * steps / wall),
+            "wall_seconds_per_simulated_second": round(wall_per_sim_s, 1),
+            "fluid_solves": sim.coupling.n_solves,
+            "record_seconds": round(record_s, 4),
+            "checkpoint_seconds": round(checkpoint_s, 3),
+            "output_share_default_cadence": round(share, 4),
+            "start_seconds": round(start_s, 1),
+            "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024),
+        }
 
 
 def main(argv=None) -> dict:
@@ -81,15 +96,20 @@ def main(argv=None) -> dict:
     for n in args.grains:
         r = run(n, args.steps, args.threads)
         rows.append(r)
-        print(f"{r['grains']:7d} grains: {r['particle_steps_per_second'] / 1e6:.1f} M "
-              f"particle-steps/s, {r['wall_seconds_per_simulated_second']:.0f} s per "
-              f"simulated s, record {1e3 * r['record_seconds']:.1f} ms, checkpoint "
-              f"{1e3 * r['checkpoint_seconds']:.0f} ms, output share "
-              f"{100 * r['output_share_default_cadence']:.2f} %, peak "
-              f"{r['peak_rss_mb']} MB", file=sys.stderr)
-    result = {"threads": args.threads, "runs": rows,
-              "machine": f"{platform.processor() or platform.machine()}, "
-                         f"{platform.python_version()}"}
+        print(
+            f"{r['grains']:7d} grains: {r['particle_steps_per_second'] / 1e6:.1f} M "
+            f"particle-steps/s, {r['wall_seconds_per_simulated_second']:.0f} s per "
+            f"simulated s, record {1e3 * r['record_seconds']:.1f} ms, checkpoint "
+            f"{1e3 * r['checkpoint_seconds']:.0f} ms, output share "
+            f"{100 * r['output_share_default_cadence']:.2f} %, peak "
+            f"{r['peak_rss_mb']} MB",
+            file=sys.stderr,
+        )
+    result = {
+        "threads": args.threads,
+        "runs": rows,
+        "machine": f"{platform.processor() or platform.machine()}, {platform.python_version()}",
+    }
     print(json.dumps(result))
     return result
 

@@ -43,9 +43,11 @@ def main(argv=None):
 
     t0 = time.perf_counter()
     dem, info = prepare_pack(cfg)
-    print(f"pack: {info.n_grains} grains, solid fraction {info.solid_fraction:.3f}, "
-          f"k_n = {info.k_n:.3g} N/m, dt = {info.dt:.3g} s, settled in {info.settle_steps} "
-          f"steps ({time.perf_counter() - t0:.1f} s)")
+    print(
+        f"pack: {info.n_grains} grains, solid fraction {info.solid_fraction:.3f}, "
+        f"k_n = {info.k_n:.3g} N/m, dt = {info.dt:.3g} s, settled in {info.settle_steps} "
+        f"steps ({time.perf_counter() - t0:.1f} s)"
+    )
 
     coupling = None if args.dry else FluidCoupling.from_config(cfg, dem)
     n_frames = 4
@@ -60,24 +62,36 @@ def main(argv=None):
             coupling.advance(n)
         frames.append((dem.time, dem.pos.copy()))
     wall = time.perf_counter() - t0
-    print(f"run: {dem.step_count} steps to t = {dem.time * 1e3:.2f} ms in {wall:.1f} s "
-          f"({dem.n_grains * dem.step_count / wall / 1e6:.1f} million particle-steps/s), "
-          f"max overlap {dem.max_overlap() / d:.4f} d")
+    print(
+        f"run: {dem.step_count} steps to t = {dem.time * 1e3:.2f} ms in {wall:.1f} s "
+        f"({dem.n_grains * dem.step_count / wall / 1e6:.1f} million particle-steps/s), "
+        f"max overlap {dem.max_overlap() / d:.4f} d"
+    )
     if coupling is not None:
         p = coupling.pressure
-        print(f"fluid ({cfg.fluid.name}): grid {coupling.grid.nx} x {coupling.grid.ny}, "
-              f"{coupling.n_solves} solves (last interval {coupling.interval} steps: "
-              f"{coupling.interval_reason}), {100 * coupling.solver_time / wall:.0f} % of "
-              f"the wall time; pressure range {p.max() - p.min():.3g} Pa")
+        print(
+            f"fluid ({cfg.fluid.name}): grid {coupling.grid.nx} x {coupling.grid.ny}, "
+            f"{coupling.n_solves} solves (last interval {coupling.interval} steps: "
+            f"{coupling.interval_reason}), {100 * coupling.solver_time / wall:.0f} % of "
+            f"the wall time; pressure range {p.max() - p.min():.3g} Pa"
+        )
 
     args.output.mkdir(parents=True, exist_ok=True)
     w, h = cfg.domain.width_d, cfg.domain.height_d
     fig, axes = plt.subplots(1, n_frames, figsize=(3.2 * n_frames, 3.2 * h / w + 0.6))
     for ax, (t, pos) in zip(axes, frames, strict=True):
-        ax.add_collection(EllipseCollection(dem.diameter / d, dem.diameter / d, 0.0,
-                                            units="xy", offsets=pos / d,
-                                            offset_transform=ax.transData,
-                                            facecolors="white", edgecolors="none"))
+        ax.add_collection(
+            EllipseCollection(
+                dem.diameter / d,
+                dem.diameter / d,
+                0.0,
+                units="xy",
+                offsets=pos / d,
+                offset_transform=ax.transData,
+                facecolors="white",
+                edgecolors="none",
+            )
+        )
         ax.set_facecolor("black")
         ax.set_xlim(0, w)
         ax.set_ylim(0, h)

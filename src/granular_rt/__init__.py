@@ -24,18 +24,28 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 
 #: public name -> the module that defines it
 _API = {
-    "Config": "config", "load_config": "config",
-    "Simulation": "simulation", "run": "simulation",
-    "DEM": "dem", "Box": "dem", "ContactLaw": "dem",
-    "FluidModel": "coupling", "FluidCoupling": "coupling",
+    "Config": "config",
+    "load_config": "config",
+    "Simulation": "simulation",
+    "run": "simulation",
+    "DEM": "dem",
+    "Box": "dem",
+    "ContactLaw": "dem",
+    "FluidModel": "coupling",
+    "FluidCoupling": "coupling",
     "reduce_fields": "analysis.reduced",
     "profiles_from_fields": "analysis.profiles",
     "profiles_from_images": "analysis.images",
     "spectra_dataset": "analysis.spectra",
     "fit_group": "analysis.scaling",
-    "GrtError": "errors", "InputError": "errors", "ConfigError": "errors",
-    "FileError": "errors", "AnalysisError": "errors", "RunError": "errors",
-    "DEMError": "errors", "FluidError": "errors",
+    "GrtError": "errors",
+    "InputError": "errors",
+    "ConfigError": "errors",
+    "FileError": "errors",
+    "AnalysisError": "errors",
+    "RunError": "errors",
+    "DEMError": "errors",
+    "FluidError": "errors",
 }
 
 __all__ = ["__version__", *_API]

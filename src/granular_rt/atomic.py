@@ -29,8 +29,9 @@ def atomic_path(path: Path) -> Iterator[Path]:
     when the block ends without an error, removed otherwise. Nested blocks rename innermost
     first: for a group of files whose last one refers to the others, open that one first."""
     path = Path(path)
-    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.",
-                                suffix=f".tmp{path.suffix}")
+    fd, name = tempfile.mkstemp(
+        dir=path.parent, prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}"
+    )
     try:
         os.fchmod(fd, 0o666 & ~_UMASK)
     finally:

@@ -40,8 +40,9 @@ FORMAT_1_NAMES = {
 }
 
 
-def write_checkpoint(path: Path, components: dict, meta: dict,
-                     copies: list[tuple[Path, Path]]) -> None:
+def write_checkpoint(
+    path: Path, components: dict, meta: dict, copies: list[tuple[Path, Path]]
+) -> None:
     """Write ``components``' state (name -> object) and ``meta`` to ``path``, and each
     (source, copy) of ``copies``. The copies are renamed into place before the checkpoint
     that counts their records, and a failed write leaves the last good checkpoint and its

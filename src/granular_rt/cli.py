@@ -51,8 +51,7 @@ def _load(args):
 
 def cmd_config(args) -> int:
     cfg = _load(args)
-    print(json.dumps(json.loads(config_json(cfg)), indent=2) if args.json
-          else describe_config(cfg))
+    print(json.dumps(json.loads(config_json(cfg)), indent=2) if args.json else describe_config(cfg))
     return 0
 
 
@@ -70,12 +69,20 @@ def cmd_pack(args) -> int:
         dem, info = prepare_pack(cfg, progress=progress)
     out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(out) as tmp:  # a finished file appears only when complete
-        np.savez(tmp, pos=dem.pos, vel=dem.vel, omega=dem.omega, diameter=dem.diameter,
-                 config_json=config_json(cfg))
-    print(f"{info.n_grains} grains, solid fraction {info.solid_fraction:.3f}, k_n = "
-          f"{info.k_n:.4g} N/m, dt = {info.dt:.4g} s (t_c = {info.contact_time:.4g} s), "
-          f"settled in {info.settle_steps} steps, max overlap {info.max_overlap:.4f} d, "
-          f"{time.perf_counter() - t0:.1f} s -> {out}")
+        np.savez(
+            tmp,
+            pos=dem.pos,
+            vel=dem.vel,
+            omega=dem.omega,
+            diameter=dem.diameter,
+            config_json=config_json(cfg),
+        )
+    print(
+        f"{info.n_grains} grains, solid fraction {info.solid_fraction:.3f}, k_n = "
+        f"{info.k_n:.4g} N/m, dt = {info.dt:.4g} s (t_c = {info.contact_time:.4g} s), "
+        f"settled in {info.settle_steps} steps, max overlap {info.max_overlap:.4f} d, "
+        f"{time.perf_counter() - t0:.1f} s -> {out}"
+    )
     return 0
 
 
@@ -90,8 +97,9 @@ def cmd_simulate(args) -> int:
     try:
         sim = Simulation.start(cfg, Path(args.output), progress=not args.quiet)
     except AlreadyComplete as done:
-        print(f"grt simulate: {args.output} holds this run, complete; nothing to do",
-              file=sys.stderr)
+        print(
+            f"grt simulate: {args.output} holds this run, complete; nothing to do", file=sys.stderr
+        )
         print(done.fields)
         return 0
     return _run(sim, args)
@@ -116,8 +124,11 @@ def _run(sim, args) -> int:
     if code == 0:
         print(f"{sim.files.fields}")
     else:
-        print(f"grt {args.command}: interrupted at t = {sim.dem.time:.6g} s; checkpoint "
-              f"written, continue with: grt resume {sim.run_dir}", file=sys.stderr)
+        print(
+            f"grt {args.command}: interrupted at t = {sim.dem.time:.6g} s; checkpoint "
+            f"written, continue with: grt resume {sim.run_dir}",
+            file=sys.stderr,
+        )
     return code
 
 
@@ -125,8 +136,10 @@ def _console_log(quiet: bool) -> None:
     import logging
 
     log = logging.getLogger("granular_rt.run")
-    if not any(isinstance(h, logging.StreamHandler) and not isinstance(h, logging.FileHandler)
-               for h in log.handlers):
+    if not any(
+        isinstance(h, logging.StreamHandler) and not isinstance(h, logging.FileHandler)
+        for h in log.handlers
+    ):
         h = logging.StreamHandler(sys.stderr)
         h.setFormatter(logging.Formatter("%(message)s"))
         h.addFilter(lambda record: not getattr(record, "file_only", False))
@@ -164,9 +177,11 @@ def _complete_fields(path: Path, allow: bool):
     fields = open_input(path, "a fields.nc of grt simulate or a reduced.nc")
     if int(fields.attrs.get("complete", 1)) != 1:
         if not allow:
-            raise FileError(f"{path}: marked incomplete (complete = 0: a run still going, "
-                            "or stopped before its end); --allow-incomplete analyses what it "
-                            "holds, and marks the output incomplete")
+            raise FileError(
+                f"{path}: marked incomplete (complete = 0: a run still going, "
+                "or stopped before its end); --allow-incomplete analyses what it "
+                "holds, and marks the output incomplete"
+            )
         fields.attrs["complete"] = 0
     return fields
 
@@ -176,8 +191,9 @@ def cmd_profiles(args) -> int:
     from .io import write_atomic
 
     fields = _complete_fields(Path(args.fields), args.allow_incomplete)
-    out = profiles_from_fields(fields, band=args.band, threshold=args.threshold,
-                               name=str(args.fields), cell=args.cell)
+    out = profiles_from_fields(
+        fields, band=args.band, threshold=args.threshold, name=str(args.fields), cell=args.cell
+    )
     print(write_atomic(out, Path(args.output)))
     return 0
 
@@ -199,10 +215,15 @@ def cmd_profiles_from_images(args) -> int:
     from .analysis.images import profiles_from_images
     from .io import write_atomic
 
-    out = profiles_from_images(Path(args.directory), grain_diameter=args.grain_diameter,
-                               pixel_size=args.pixel_size, frame_rate=args.frame_rate,
-                               band=args.band, threshold=args.threshold,
-                               cell_size=args.cell_size)
+    out = profiles_from_images(
+        Path(args.directory),
+        grain_diameter=args.grain_diameter,
+        pixel_size=args.pixel_size,
+        frame_rate=args.frame_rate,
+        band=args.band,
+        threshold=args.threshold,
+        cell_size=args.cell_size,
+    )
     print(write_atomic(out, Path(args.output)))
     return 0
 
@@ -212,8 +233,7 @@ def cmd_spectra(args) -> int:
     from .io import open_input, write_atomic
 
     profiles = [open_input(Path(p), "a profiles.nc") for p in args.profiles]
-    out = spectra_dataset(profiles, names=[str(p) for p in args.profiles],
-                          periodic=args.periodic)
+    out = spectra_dataset(profiles, names=[str(p) for p in args.profiles], periodic=args.periodic)
     print(write_atomic(out, Path(args.output)))
     return 0
 
@@ -232,8 +252,10 @@ def _alternatives(args, n_files, t_window) -> dict:
     for item in args.systematic or []:
         choice, files = item[0], item[1:]
         if len(files) != n_files:
-            raise FileError(f"--systematic {choice}: {len(files)} files for a group of "
-                            f"{n_files} (one per file of the group, in its order)")
+            raise FileError(
+                f"--systematic {choice}: {len(files)} files for a group of "
+                f"{n_files} (one per file of the group, in its order)"
+            )
         out.setdefault(choice, []).append(_open_group(files, t_window))
     return out
 
@@ -248,25 +270,41 @@ def _references(args) -> dict:
 
 
 def _summary(group, res) -> str:
-    lines = [f"{group}: " + "; ".join(f"{k} = {res.exponent(k).text()}"
-                                      for k in ("zeta", "z", "gamma", "beta", "tau"))]
-    lines.append(f"  collapse quality {res.collapse_quality:.3g} (coverage "
-                 f"{res.coverage:.2f}); zeta_s = {res.zeta_s.text()}; kappa = "
-                 f"{res.kappa.text()}; zeta_hdc = {res.zeta_hdc.text()}")
+    lines = [
+        f"{group}: "
+        + "; ".join(
+            f"{k} = {res.exponent(k).text()}" for k in ("zeta", "z", "gamma", "beta", "tau")
+        )
+    ]
+    lines.append(
+        f"  collapse quality {res.collapse_quality:.3g} (coverage "
+        f"{res.coverage:.2f}); zeta_s = {res.zeta_s.text()}; kappa = "
+        f"{res.kappa.text()}; zeta_hdc = {res.zeta_hdc.text()}"
+    )
     p = res.plateau
-    lines.append(f"  plateau: {p.value:.3f} over {p.decades:.2g} decade (X in "
-                 f"[{p.x_lo:.3g}, {p.x_hi:.3g}])" if p.found else f"  plateau: {p.reason}")
+    lines.append(
+        f"  plateau: {p.value:.3f} over {p.decades:.2g} decade (X in [{p.x_lo:.3g}, {p.x_hi:.3g}])"
+        if p.found
+        else f"  plateau: {p.reason}"
+    )
     for key in ("zeta", "z", "gamma", "beta", "zeta_s", "kappa"):
         e = res.exponent(key)
         if e.sys_parts:
-            lines.append(f"  {key} systematic parts: " + ", ".join(
-                f"{c} {v:.3g}" for c, v in e.sys_parts.items()))
+            lines.append(
+                f"  {key} systematic parts: "
+                + ", ".join(f"{c} {v:.3g}" for c, v in e.sys_parts.items())
+            )
     for t in res.tests.values():
-        collapse = (f"collapse p = {t.p_collapse:.3g}, rejected by {t.rejected:.0%} of the "
-                    "resamples" if math.isfinite(t.rejected) else "collapse test n/a")
-        lines.append(f"  test {t.name} (zeta {t.zeta:g}, z {t.z:g}, beta {t.beta:.3g}): "
-                     f"quality {t.quality:.3g} against {t.quality_best:.3g} at the best; "
-                     f"{collapse}; with total errors {t.verdict}")
+        collapse = (
+            f"collapse p = {t.p_collapse:.3g}, rejected by {t.rejected:.0%} of the resamples"
+            if math.isfinite(t.rejected)
+            else "collapse test n/a"
+        )
+        lines.append(
+            f"  test {t.name} (zeta {t.zeta:g}, z {t.z:g}, beta {t.beta:.3g}): "
+            f"quality {t.quality:.3g} against {t.quality_best:.3g} at the best; "
+            f"{collapse}; with total errors {t.verdict}"
+        )
     for n in res.notes:
         lines.append(f"  note: {n}")
     return "\n".join(lines)
@@ -283,10 +321,15 @@ def cmd_scaling(args) -> int:
     window = tuple(args.k_window) if args.k_window else None
     bar = work_bar("resamples and variants")
     try:
-        res = fit_group(spectra, names=[str(p) for p in args.spectra], n_boot=args.n_boot,
-                        k_window=window, references=_references(args),
-                        alternatives=_alternatives(args, len(spectra), args.t_window),
-                        progress=bar.step if bar else None)
+        res = fit_group(
+            spectra,
+            names=[str(p) for p in args.spectra],
+            n_boot=args.n_boot,
+            k_window=window,
+            references=_references(args),
+            alternatives=_alternatives(args, len(spectra), args.t_window),
+            progress=bar.step if bar else None,
+        )
     finally:
         if bar:
             bar.close()
@@ -314,11 +357,16 @@ def cmd_windows(args) -> int:
     rows = []
     for k_window in args.k_window:
         for t_window in args.t_window or [None]:
-            label = (f"{group} dk {k_window[0]:g}-{k_window[1]:g}"
-                     + (f" t {t_window[0]:g}-{t_window[1]:g} s" if t_window else ""))
+            label = f"{group} dk {k_window[0]:g}-{k_window[1]:g}" + (
+                f" t {t_window[0]:g}-{t_window[1]:g} s" if t_window else ""
+            )
             try:
-                res = fit_group(_open_group(args.spectra, t_window), names=names,
-                                n_boot=args.n_boot, k_window=tuple(k_window))
+                res = fit_group(
+                    _open_group(args.spectra, t_window),
+                    names=names,
+                    n_boot=args.n_boot,
+                    k_window=tuple(k_window),
+                )
             except AnalysisError as exc:  # a window with no fit is a result too
                 rows.append({"group": label, "status": "failed", "reasons": f"no fit: {exc}"})
                 print(f"{label}: no fit: {exc}", file=sys.stderr)
@@ -342,15 +390,18 @@ def cmd_seeds(args) -> int:
     group = args.group or Path(args.spectra[0]).stem
     n = {ds.sizes["replicate"] for ds in spectra}
     if len(n) != 1:
-        raise FileError(f"the files hold {sorted(n)} replicates: seeds are fitted alone only "
-                        "where every file has the same seeds")
+        raise FileError(
+            f"the files hold {sorted(n)} replicates: seeds are fitted alone only "
+            "where every file has the same seeds"
+        )
     window = tuple(args.k_window) if args.k_window else None
     rows = []
     for r in range(n.pop()):
         label = f"{group} seed {r}"
         try:
-            res = fit_group([ds.isel(replicate=[r]) for ds in spectra], names=names,
-                            n_boot=0, k_window=window)
+            res = fit_group(
+                [ds.isel(replicate=[r]) for ds in spectra], names=names, n_boot=0, k_window=window
+            )
         except AnalysisError as exc:
             rows.append({"group": label, "status": "failed", "reasons": f"no fit: {exc}"})
             continue
@@ -375,16 +426,24 @@ def cmd_fingers(args) -> int:
         print(plot_size_invariance(inv, Path(args.figure), group=args.group or ""))
     for name in ("front_rise_d", "wavelength_d"):
         spread = invariance_spread(inv[name].values)
-        print(f"{name}: spread across sizes (max - min) / mean: median "
-              f"{np.nanmedian(spread):.3f} over {spread.size} times", file=sys.stderr)
+        print(
+            f"{name}: spread across sizes (max - min) / mean: median "
+            f"{np.nanmedian(spread):.3f} over {spread.size} times",
+            file=sys.stderr,
+        )
     return 0
 
 
 def _band_options(p) -> None:
-    p.add_argument("--band", type=float, default=defaults.BAND,
-                   help="band height under the front [d]")
-    p.add_argument("--threshold", type=float, default=defaults.THRESHOLD,
-                   help="front: fraction of the pack's solid fraction (0..1)")
+    p.add_argument(
+        "--band", type=float, default=defaults.BAND, help="band height under the front [d]"
+    )
+    p.add_argument(
+        "--threshold",
+        type=float,
+        default=defaults.THRESHOLD,
+        help="front: fraction of the pack's solid fraction (0..1)",
+    )
 
 
 def cmd_table(args) -> int:
@@ -399,8 +458,10 @@ def cmd_table(args) -> int:
         except (UnicodeDecodeError, csv.Error) as exc:
             raise FileError(f"{p}: not a CSV table ({exc})") from None
         if not got or any(not r.get("group") for r in got):
-            raise FileError(f"{p}: not an exponent table of grt scaling (no 'group' column, "
-                            "or rows without one)")
+            raise FileError(
+                f"{p}: not an exponent table of grt scaling (no 'group' column, "
+                "or rows without one)"
+            )
         rows += got
     groups = [r["group"] for r in rows]
     if len(set(groups)) != len(groups):
@@ -447,130 +508,225 @@ class _Version(argparse.Action):
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
-    ap.add_argument("--debug", action="store_true",
-                    help="show the traceback of an error (grt --debug COMMAND ...)")
-    ap.add_argument("--version", action=_Version, nargs=0,
-                    help="the package's version and its source tree's commit")
+    ap.add_argument(
+        "--debug",
+        action="store_true",
+        help="show the traceback of an error (grt --debug COMMAND ...)",
+    )
+    ap.add_argument(
+        "--version",
+        action=_Version,
+        nargs=0,
+        help="the package's version and its source tree's commit",
+    )
     sub = ap.add_subparsers(dest="command", required=True)
-    for name, func, help_ in (("config", cmd_config, "validate and print a configuration"),
-                              ("pack", cmd_pack, "build the initial pack (t = 0 state)")):
+    for name, func, help_ in (
+        ("config", cmd_config, "validate and print a configuration"),
+        ("pack", cmd_pack, "build the initial pack (t = 0 state)"),
+    ):
         p = sub.add_parser(name, help=help_)
         p.add_argument("config", help="YAML configuration file")
-        p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
-                       help="override a key (repeatable)")
+        p.add_argument(
+            "--set",
+            action="append",
+            metavar="SECTION.KEY=VALUE",
+            help="override a key (repeatable)",
+        )
         p.set_defaults(func=func)
-    sub.choices["config"].add_argument("--json", action="store_true",
-                                       help="print the effective configuration as JSON")
+    sub.choices["config"].add_argument(
+        "--json", action="store_true", help="print the effective configuration as JSON"
+    )
     sub.choices["pack"].add_argument("-o", "--output", required=True, help="PACK.npz")
-    sub.choices["pack"].add_argument("-q", "--quiet", action="store_true",
-                                     help="no progress bar")
+    sub.choices["pack"].add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p = sub.add_parser("simulate", help="run the experiment's protocol to t_end")
     p.add_argument("config", help="YAML configuration file")
-    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
-                   help="override a key (repeatable)")
+    p.add_argument(
+        "--set", action="append", metavar="SECTION.KEY=VALUE", help="override a key (repeatable)"
+    )
     p.add_argument("-o", "--output", required=True, help="run directory")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser("resume", help="continue a run from its last checkpoint")
     p.add_argument("run_dir", help="run directory")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
-    p.add_argument("--t-end", type=float, metavar="T",
-                   help="a new end time [s], later than the run's present time: extends a "
-                        "finished run, or moves the end of an unfinished one")
+    p.add_argument(
+        "--t-end",
+        type=float,
+        metavar="T",
+        help="a new end time [s], later than the run's present time: extends a "
+        "finished run, or moves the end of an unfinished one",
+    )
     p.set_defaults(func=cmd_resume)
     p = sub.add_parser("plot", help="figures: snapshots of a run, or of runs of several sizes")
-    p.add_argument("kind", choices=["snapshots", "sizes"],
-                   help="snapshots: one run at several times; sizes: several runs (one per "
-                        "grain size, columns) at the same --times (rows)")
+    p.add_argument(
+        "kind",
+        choices=["snapshots", "sizes"],
+        help="snapshots: one run at several times; sizes: several runs (one per "
+        "grain size, columns) at the same --times (rows)",
+    )
     p.add_argument("file", nargs="+", help="RUN_DIR/fields.nc (sizes: several)")
     p.add_argument("-o", "--output", required=True, help="FIG.png (or .pdf, .svg)")
-    p.add_argument("--times", type=float, nargs="+", metavar="T",
-                   help="times [s] of the panels (default: --n evenly spaced records)")
+    p.add_argument(
+        "--times",
+        type=float,
+        nargs="+",
+        metavar="T",
+        help="times [s] of the panels (default: --n evenly spaced records)",
+    )
     p.add_argument("--n", type=int, default=4, help="number of panels without --times")
     p.set_defaults(func=cmd_plot)
     p = sub.add_parser("profiles", help="density profiles under the detachment front")
     p.add_argument("fields", help="RUN_DIR/fields.nc, or its reduced.nc (grt reduce)")
     p.add_argument("-o", "--output", required=True, help="profiles.nc")
     _band_options(p)
-    p.add_argument("--cell", type=float, metavar="D",
-                   help="analysis cell [d]: a multiple of the field's cell (block means; "
-                        "default: the field's)")
-    p.add_argument("--allow-incomplete", action="store_true",
-                   help="analyse a file marked incomplete (the output is marked so)")
+    p.add_argument(
+        "--cell",
+        type=float,
+        metavar="D",
+        help="analysis cell [d]: a multiple of the field's cell (block means; "
+        "default: the field's)",
+    )
+    p.add_argument(
+        "--allow-incomplete",
+        action="store_true",
+        help="analyse a file marked incomplete (the output is marked so)",
+    )
     p.set_defaults(func=cmd_profiles)
-    p = sub.add_parser("reduce", help="the solid fraction near the front, all records, "
-                       "compact: what re-analyses need (docs/analysis.md)")
+    p = sub.add_parser(
+        "reduce",
+        help="the solid fraction near the front, all records, "
+        "compact: what re-analyses need (docs/analysis.md)",
+    )
     p.add_argument("fields", help="RUN_DIR/fields.nc")
     p.add_argument("-o", "--output", required=True, help="reduced.nc")
-    p.add_argument("--below", type=float, default=25.0, metavar="D",
-                   help="rows kept under the front [d]")
-    p.add_argument("--above", type=float, default=5.0, metavar="D",
-                   help="rows kept over the front [d]")
-    p.add_argument("--allow-incomplete", action="store_true",
-                   help="reduce a file marked incomplete (the output is marked so)")
+    p.add_argument(
+        "--below", type=float, default=25.0, metavar="D", help="rows kept under the front [d]"
+    )
+    p.add_argument(
+        "--above", type=float, default=5.0, metavar="D", help="rows kept over the front [d]"
+    )
+    p.add_argument(
+        "--allow-incomplete",
+        action="store_true",
+        help="reduce a file marked incomplete (the output is marked so)",
+    )
     p.set_defaults(func=cmd_reduce)
     p = sub.add_parser("profiles-from-images", help="profiles from a grey-value image sequence")
     p.add_argument("directory", help="folder of PNG or TIFF images (sorted by name)")
     p.add_argument("--grain-diameter", type=float, required=True, help="d [m]")
     p.add_argument("--pixel-size", type=float, required=True, help="[m]")
     p.add_argument("--frame-rate", type=float, required=True, help="[Hz]")
-    p.add_argument("--cell-size", type=float,
-                   help="average pixels into cells of about this size [m] first (default: "
-                        "the grain diameter, as in the simulations' fields)")
+    p.add_argument(
+        "--cell-size",
+        type=float,
+        help="average pixels into cells of about this size [m] first (default: "
+        "the grain diameter, as in the simulations' fields)",
+    )
     p.add_argument("-o", "--output", required=True, help="profiles.nc")
     _band_options(p)
     p.set_defaults(func=cmd_profiles_from_images)
     p = sub.add_parser("spectra", help="power spectra of profiles, averaged over replicates")
     p.add_argument("profiles", nargs="+", help="profiles.nc files (replicates)")
     p.add_argument("-o", "--output", required=True, help="spectra.nc")
-    p.add_argument("--periodic", action=argparse.BooleanOptionalAction, default=None,
-                   help="the profiles are periodic in x (no window) or not (Hann window); "
-                        "default: the files' periodic attribute")
+    p.add_argument(
+        "--periodic",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="the profiles are periodic in x (no window) or not (Hann window); "
+        "default: the files' periodic attribute",
+    )
     p.set_defaults(func=cmd_spectra)
     p = sub.add_parser("scaling", help="Family-Vicsek exponents of a group of spectra")
     p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
     p.add_argument("--group", help="the group's name in the table (default: first file)")
     p.add_argument("--table", help="exponents.csv (.md and .tex are written beside it)")
     p.add_argument("--figure", help="FIG.png: spectra and the master curve")
-    p.add_argument("--k-window", type=float, nargs=2, metavar=("DK_LO", "DK_HI"),
-                   help="zeta fit window in d k (default: automatic, 3 k_c .. the cut)")
-    p.add_argument("--t-window", type=float, nargs=2, metavar=("T_LO", "T_HI"),
-                   help="use the times T_LO <= t <= T_HI [s] only (default: all)")
+    p.add_argument(
+        "--k-window",
+        type=float,
+        nargs=2,
+        metavar=("DK_LO", "DK_HI"),
+        help="zeta fit window in d k (default: automatic, 3 k_c .. the cut)",
+    )
+    p.add_argument(
+        "--t-window",
+        type=float,
+        nargs=2,
+        metavar=("T_LO", "T_HI"),
+        help="use the times T_LO <= t <= T_HI [s] only (default: all)",
+    )
     p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
-    p.add_argument("--systematic", nargs="+", action="append", metavar=("CHOICE", "FILE"),
-                   help="the same runs analysed otherwise (say the band under the front): "
-                        "CHOICE then one spectra.nc per file of the group, in its order; "
-                        "repeatable; each choice's largest shift enters the systematic error")
-    p.add_argument("--test-exponents", type=float, nargs="+", metavar="V",
-                   help="ZETA Z [BETA, default ZETA / Z]: are these exponents consistent with "
-                        "the group? (collapse test and verdict in the table)")
-    p.add_argument("--test-name", default="test", help="the tested exponents' name (e.g. "
-                   "paper)")
+    p.add_argument(
+        "--systematic",
+        nargs="+",
+        action="append",
+        metavar=("CHOICE", "FILE"),
+        help="the same runs analysed otherwise (say the band under the front): "
+        "CHOICE then one spectra.nc per file of the group, in its order; "
+        "repeatable; each choice's largest shift enters the systematic error",
+    )
+    p.add_argument(
+        "--test-exponents",
+        type=float,
+        nargs="+",
+        metavar="V",
+        help="ZETA Z [BETA, default ZETA / Z]: are these exponents consistent with "
+        "the group? (collapse test and verdict in the table)",
+    )
+    p.add_argument("--test-name", default="test", help="the tested exponents' name (e.g. paper)")
     p.set_defaults(func=cmd_scaling)
-    p = sub.add_parser("windows", help="Family-Vicsek exponents of a group over several fit "
-                       "windows (one table row each)")
+    p = sub.add_parser(
+        "windows",
+        help="Family-Vicsek exponents of a group over several fit windows (one table row each)",
+    )
     p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
     p.add_argument("--group", help="the group's name (default: first file)")
     p.add_argument("--table", required=True, help="windows.csv (.md and .tex beside it)")
-    p.add_argument("--k-window", type=float, nargs=2, action="append", required=True,
-                   metavar=("DK_LO", "DK_HI"), help="a zeta fit window in d k (repeatable)")
-    p.add_argument("--t-window", type=float, nargs=2, action="append",
-                   metavar=("T_LO", "T_HI"), help="a time window [s] (repeatable; default: "
-                   "all times)")
+    p.add_argument(
+        "--k-window",
+        type=float,
+        nargs=2,
+        action="append",
+        required=True,
+        metavar=("DK_LO", "DK_HI"),
+        help="a zeta fit window in d k (repeatable)",
+    )
+    p.add_argument(
+        "--t-window",
+        type=float,
+        nargs=2,
+        action="append",
+        metavar=("T_LO", "T_HI"),
+        help="a time window [s] (repeatable; default: all times)",
+    )
     p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
     p.set_defaults(func=cmd_windows)
-    p = sub.add_parser("seeds", help="the exponents of each seed (replicate) alone, and their "
-                       "scatter from seed to seed")
+    p = sub.add_parser(
+        "seeds",
+        help="the exponents of each seed (replicate) alone, and their scatter from seed to seed",
+    )
     p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
     p.add_argument("--group", help="the group's name (default: first file)")
     p.add_argument("--table", required=True, help="seeds.csv (.md and .tex beside it)")
-    p.add_argument("--k-window", type=float, nargs=2, metavar=("DK_LO", "DK_HI"),
-                   help="the zeta slope's window in d k (default: automatic)")
-    p.add_argument("--t-window", type=float, nargs=2, metavar=("T_LO", "T_HI"),
-                   help="use the times T_LO <= t <= T_HI [s] only (default: all)")
+    p.add_argument(
+        "--k-window",
+        type=float,
+        nargs=2,
+        metavar=("DK_LO", "DK_HI"),
+        help="the zeta slope's window in d k (default: automatic)",
+    )
+    p.add_argument(
+        "--t-window",
+        type=float,
+        nargs=2,
+        metavar=("T_LO", "T_HI"),
+        help="use the times T_LO <= t <= T_HI [s] only (default: all)",
+    )
     p.set_defaults(func=cmd_seeds)
-    p = sub.add_parser("fingers", help="front rise and finger wavelength in units of d, per "
-                       "grain size (size invariance)")
+    p = sub.add_parser(
+        "fingers",
+        help="front rise and finger wavelength in units of d, per grain size (size invariance)",
+    )
     p.add_argument("spectra", nargs="+", help="spectra.nc files, one per grain size")
     p.add_argument("-o", "--output", required=True, help="size_invariance.nc")
     p.add_argument("--figure", help="FIG.png: both quantities versus time")
@@ -579,14 +735,24 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("table", help="merge exponent tables (one row per group)")
     p.add_argument("tables", nargs="+", help="exponents .csv files")
     p.add_argument("-o", "--output", required=True, help="exponents.csv (.md, .tex beside it)")
-    p.add_argument("--baseline", metavar="GROUP",
-                   help="a sensitivity table instead: each group's shift of zeta, z and beta "
-                        "from this group's")
-    p.add_argument("--change", action="append", metavar="GROUP=TEXT",
-                   help="with --baseline: what a group changes (repeatable)")
-    p.add_argument("--reference", metavar="NAME:zeta=V,z=V,beta=V",
-                   help="published values to compare with: a row of them and a column of "
-                        "each group's shift from them in units of its errors (.md, .tex)")
+    p.add_argument(
+        "--baseline",
+        metavar="GROUP",
+        help="a sensitivity table instead: each group's shift of zeta, z and beta "
+        "from this group's",
+    )
+    p.add_argument(
+        "--change",
+        action="append",
+        metavar="GROUP=TEXT",
+        help="with --baseline: what a group changes (repeatable)",
+    )
+    p.add_argument(
+        "--reference",
+        metavar="NAME:zeta=V,z=V,beta=V",
+        help="published values to compare with: a row of them and a column of "
+        "each group's shift from them in units of its errors (.md, .tex)",
+    )
     p.set_defaults(func=cmd_table)
     p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")
     p.add_argument("file", help="FILE.nc")

@@ -71,10 +71,16 @@ class FluidModel:
     @classmethod
     def from_config(cls, cfg: Config) -> FluidModel:
         f = cfg.fluid
-        return cls(viscosity=f.viscosity, compressible=f.compressible,
-                   grain_diameter=cfg.grains.diameter, mapping=f.porosity_mapping,
-                   closure=f.permeability_closure, phi_max=f.porosity_max,
-                   p_initial=f.pressure_initial, density=f.density)
+        return cls(
+            viscosity=f.viscosity,
+            compressible=f.compressible,
+            grain_diameter=cfg.grains.diameter,
+            mapping=f.porosity_mapping,
+            closure=f.permeability_closure,
+            phi_max=f.porosity_max,
+            p_initial=f.pressure_initial,
+            density=f.density,
+        )
 
     def porosity(self, area_fraction):
         return porosity_from_area_fraction(area_fraction, self.mapping, self.phi_max)
@@ -86,8 +92,16 @@ class FluidModel:
         phi = np.empty_like(s2)
         conductivity = np.empty_like(s2)
         mapping, closure = rule_codes(self.mapping, self.closure)
-        porosity_and_conductivity(s2, mapping, self.phi_max, self.grain_diameter, closure,
-                                  self.viscosity, phi, conductivity)
+        porosity_and_conductivity(
+            s2,
+            mapping,
+            self.phi_max,
+            self.grain_diameter,
+            closure,
+            self.viscosity,
+            phi,
+            conductivity,
+        )
         return phi, conductivity
 
     def permeability(self, porosity):
@@ -114,38 +128,66 @@ class FluidCoupling:
     #: what a checkpoint holds (granular_rt.state): the last solve's fields and forces and
     #: the counters (the controller's and the predictor's state are their own)
     CHECKPOINT_STATE = (
-        "porosity", "_conductivity_now", "velocity", "_gradient", "_force_per_volume",
-        "_drag_per_volume", "_weight_density", "n_solves", "_last_dt_fluid", "solver_time")
+        "porosity",
+        "_conductivity_now",
+        "velocity",
+        "_gradient",
+        "_force_per_volume",
+        "_drag_per_volume",
+        "_weight_density",
+        "n_solves",
+        "_last_dt_fluid",
+        "solver_time",
+    )
 
-    def __init__(self, dem: DEM, model: FluidModel, grid: PressureGrid, *,
-                 interval: int | None = None, max_travel: float = _NUMERICS.coupling_max_travel,
-                 max_force_change: float | None = None, max_interval: int = 200,
-                 rtol: float = _NUMERICS.pressure_tolerance,
-                 predictor: str = _NUMERICS.coupling_predictor):
+    def __init__(
+        self,
+        dem: DEM,
+        model: FluidModel,
+        grid: PressureGrid,
+        *,
+        interval: int | None = None,
+        max_travel: float = _NUMERICS.coupling_max_travel,
+        max_force_change: float | None = None,
+        max_interval: int = 200,
+        rtol: float = _NUMERICS.pressure_tolerance,
+        predictor: str = _NUMERICS.coupling_predictor,
+    ):
         box = dem.box
-        if not (math.isclose(grid.width, box.width, rel_tol=1e-12)
-                and math.isclose(grid.height, box.height, rel_tol=1e-12)
-                and grid.periodic_x == box.periodic_x):
-            raise ValueError(f"pressure grid {grid.width} x {grid.height} m (periodic "
-                             f"{grid.periodic_x}) does not cover the DEM box {box.width} x "
-                             f"{box.height} m (periodic {box.periodic_x})")
+        if not (
+            math.isclose(grid.width, box.width, rel_tol=1e-12)
+            and math.isclose(grid.height, box.height, rel_tol=1e-12)
+            and grid.periodic_x == box.periodic_x
+        ):
+            raise ValueError(
+                f"pressure grid {grid.width} x {grid.height} m (periodic "
+                f"{grid.periodic_x}) does not cover the DEM box {box.width} x "
+                f"{box.height} m (periodic {box.periodic_x})"
+            )
         self.predictor = ForcePredictor(predictor)
         if max_force_change is None:  # measured defaults (docs/fluid.md)
             fluid = "gas" if model.compressible else "liquid"
             max_force_change = DEFAULT_FORCE_CHANGE[predictor, fluid]
-        self.controller = IntervalController(interval, max_travel, max_force_change,
-                                             max_interval)
+        self.controller = IntervalController(interval, max_travel, max_force_change, max_interval)
         self.dem = dem
         self.model = model
         self.grid = grid
         volume = math.pi * dem.diameter**3 / 6.0
         # buoyant weight per grain volume [N/m3]: the scale of the seepage force per volume
-        self._weight_density = (float(np.sum(dem.buoyant_mass)) / float(np.sum(volume))
-                                * float(np.hypot(*dem.gravity))) if dem.n_grains else 1.0
+        self._weight_density = (
+            (
+                float(np.sum(dem.buoyant_mass))
+                / float(np.sum(volume))
+                * float(np.hypot(*dem.gravity))
+            )
+            if dem.n_grains
+            else 1.0
+        )
         self.deposit = GrainDeposit(grid)
         self._update_deposit()
         self.porosity, self._conductivity_now = model.porosity_and_conductivity(
-            self.deposit.area_fraction)
+            self.deposit.area_fraction
+        )
         self.velocity = self.deposit.velocity.copy()
         if model.compressible:
             self.solver = CompressibleSolver(grid, self.porosity, model.p_initial, rtol=rtol)
@@ -165,12 +207,19 @@ class FluidCoupling:
     def from_config(cls, cfg: Config, dem: DEM) -> FluidCoupling:
         """The coupling a config asks for, on the DEM's box."""
         n = cfg.numerics
-        grid = PressureGrid.for_box(dem.box.width, dem.box.height,
-                                    n.pressure_cell * cfg.grains.diameter, dem.box.periodic_x)
-        return cls(dem, FluidModel.from_config(cfg), grid, interval=n.coupling_interval,
-                   max_travel=n.coupling_max_travel,
-                   max_force_change=n.coupling_max_force_change, rtol=n.pressure_tolerance,
-                   predictor=n.coupling_predictor)
+        grid = PressureGrid.for_box(
+            dem.box.width, dem.box.height, n.pressure_cell * cfg.grains.diameter, dem.box.periodic_x
+        )
+        return cls(
+            dem,
+            FluidModel.from_config(cfg),
+            grid,
+            interval=n.coupling_interval,
+            max_travel=n.coupling_max_travel,
+            max_force_change=n.coupling_max_force_change,
+            rtol=n.pressure_tolerance,
+            predictor=n.coupling_predictor,
+        )
 
     # -- grid <-> grains ---------------------------------------------------------------
     def _update_deposit(self) -> None:
@@ -189,8 +238,7 @@ class FluidCoupling:
     def pressure_gradient(self) -> np.ndarray:
         """Cell-centred pressure gradient (n_cells, 2) [Pa/m]."""
         g = self.grid
-        cell_gradient(self.solver.pressure, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
-                      self._gradient)
+        cell_gradient(self.solver.pressure, g.nx, g.ny, g.dx, g.dy, g.periodic_x, self._gradient)
         return self._gradient
 
     def _apply_seepage_force(self, dt_fluid: float = 0.0) -> None:
@@ -214,11 +262,25 @@ class FluidCoupling:
         # predictor: the departure from the trend it predicted); the trend is the pressure
         # part's, -V_i sum_c w_ic (g_c - g_c,before) / dt_fluid at each grain (not the
         # self-drag's: that follows the grain's own velocity already)
-        change = force_densities(self.solver.pressure, g.nx, g.ny, g.dx, g.dy, g.periodic_x,
-                                  self.porosity, self._conductivity_now,
-                                  self.model.compressible, new, self._drag_per_volume,
-                                 predictor.previous, predictor.rate, float(dt_fluid),
-                                 self.deposit.grain_volume, measure, trend)
+        change = force_densities(
+            self.solver.pressure,
+            g.nx,
+            g.ny,
+            g.dx,
+            g.dy,
+            g.periodic_x,
+            self.porosity,
+            self._conductivity_now,
+            self.model.compressible,
+            new,
+            self._drag_per_volume,
+            predictor.previous,
+            predictor.rate,
+            float(dt_fluid),
+            self.deposit.grain_volume,
+            measure,
+            trend,
+        )
         if measure:
             self.controller.measured(change / self._weight_density)
         rate = predictor.rate if trend else _NO_RATE
@@ -226,15 +288,31 @@ class FluidCoupling:
         def fill(force, drag, force_rate):
             if not trend:
                 force_rate[:] = 0.0
-            return seepage_force(d.pos, d.vel, d.diameter, d.inv_mass, g.nx, g.ny, g.dx,
-                                 g.dy, g.periodic_x, new, self._drag_per_volume, rate, force,
-                                 drag, force_rate)
+            return seepage_force(
+                d.pos,
+                d.vel,
+                d.diameter,
+                d.inv_mass,
+                g.nx,
+                g.ny,
+                g.dx,
+                g.dy,
+                g.periodic_x,
+                new,
+                self._drag_per_volume,
+                rate,
+                force,
+                drag,
+                force_rate,
+            )
 
         relaxation_rate = d.set_external_force(fill)  # [1/s]
         if relaxation_rate * d.dt > 0.5:
-            raise FluidError(f"fluid drag at DEM step {d.step_count} (t = {d.time:.6g} s): "
-                             f"relaxation time {1 / relaxation_rate:.3g} s is shorter than 2 "
-                             f"DEM steps (dt = {d.dt:.3g} s); lower numerics.dt")
+            raise FluidError(
+                f"fluid drag at DEM step {d.step_count} (t = {d.time:.6g} s): "
+                f"relaxation time {1 / relaxation_rate:.3g} s is shorter than 2 "
+                f"DEM steps (dt = {d.dt:.3g} s); lower numerics.dt"
+            )
 
     def fluid_velocity(self) -> np.ndarray:
         """Interstitial fluid velocity per cell from Darcy, v = u - kappa grad P / (mu Phi)
@@ -253,12 +331,17 @@ class FluidCoupling:
     def describe(self) -> str:
         """The coupling in words (the files' ``coupling`` attribute and run.log)."""
         c = self.controller
-        how = (f"fixed interval of {c.fixed} DEM steps" if c.fixed else
-               f"adaptive: grain travel <= {c.max_travel:g} d, seepage-force change <= "
-               f"{c.max_force_change:g} of the buoyant weight between solves")
-        return how + ("; the seepage force follows its trend between solves"
-                      if self.predictor.mode == "trend" else
-                      "; the seepage force is held between solves")
+        how = (
+            f"fixed interval of {c.fixed} DEM steps"
+            if c.fixed
+            else f"adaptive: grain travel <= {c.max_travel:g} d, seepage-force change <= "
+            f"{c.max_force_change:g} of the buoyant weight between solves"
+        )
+        return how + (
+            "; the seepage force follows its trend between solves"
+            if self.predictor.mode == "trend"
+            else "; the seepage force is held between solves"
+        )
 
     @property
     def interval(self) -> int:
@@ -274,22 +357,24 @@ class FluidCoupling:
         the last solve), then update the seepage forces."""
         t0 = time.perf_counter()
         self._update_deposit()
-        phi_new, conductivity_new = self.model.porosity_and_conductivity(
-            self.deposit.area_fraction)
+        phi_new, conductivity_new = self.model.porosity_and_conductivity(self.deposit.area_fraction)
         vel_new = self.deposit.velocity
         try:
             if self.model.compressible:
                 phi_half = 0.5 * (self.porosity + phi_new)
-                self.solver.step(dt_fluid, phi_new, self._conductivity(phi_half),
-                                 0.5 * (self.velocity + vel_new))
+                self.solver.step(
+                    dt_fluid, phi_new, self._conductivity(phi_half), 0.5 * (self.velocity + vel_new)
+                )
             else:
                 # warm start along the last two solutions' trend, scaled to this interval
-                trend = (min(dt_fluid / self._last_dt_fluid, 2.0)
-                         if self._last_dt_fluid > 0.0 else 0.0)
+                trend = (
+                    min(dt_fluid / self._last_dt_fluid, 2.0) if self._last_dt_fluid > 0.0 else 0.0
+                )
                 self.solver.solve(conductivity_new, vel_new, extrapolate=trend)
         except (SolveFailed, FluidError) as exc:
-            raise FluidError(f"fluid solve at DEM step {self.dem.step_count} (t = "
-                             f"{self.dem.time:.6g} s): {exc}") from None
+            raise FluidError(
+                f"fluid solve at DEM step {self.dem.step_count} (t = {self.dem.time:.6g} s): {exc}"
+            ) from None
         self.porosity = phi_new
         self._conductivity_now = conductivity_new
         self.velocity[:] = vel_new

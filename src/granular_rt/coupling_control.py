@@ -16,8 +16,12 @@ __all__ = ["IntervalController", "ForcePredictor", "DEFAULT_FORCE_CHANGE"]
 # seeds; docs/fluid.md). Holding the force: in a 0.9 mPa s liquid 0.01 slows a creeping
 # pack by 8 +- 2 %, 0.003 by 0.7 +- 1.8 %; in air 0.01 costs 0.8 +- 0.2 %. Following its
 # trend, the bound applies to the departure from the trend: see docs/fluid.md.
-DEFAULT_FORCE_CHANGE = {("hold", "gas"): 0.01, ("hold", "liquid"): 0.003,
-                        ("trend", "gas"): 0.03, ("trend", "liquid"): 0.003}
+DEFAULT_FORCE_CHANGE = {
+    ("hold", "gas"): 0.01,
+    ("hold", "liquid"): 0.003,
+    ("trend", "gas"): 0.03,
+    ("trend", "liquid"): 0.003,
+}
 
 
 class ForcePredictor:
@@ -45,11 +49,11 @@ class IntervalController:
     (adapting the last interval by the last change, at most doubling it), at most
     ``max_interval``."""
 
-    CHECKPOINT_STATE = ("interval", "last_interval", "steps_since_solve", "reason",
-                        "force_change")
+    CHECKPOINT_STATE = ("interval", "last_interval", "steps_since_solve", "reason", "force_change")
 
-    def __init__(self, fixed: int | None, max_travel: float, max_force_change: float,
-                 max_interval: int):
+    def __init__(
+        self, fixed: int | None, max_travel: float, max_force_change: float, max_interval: int
+    ):
         if fixed is not None and fixed < 1:
             raise ValueError(f"coupling interval {fixed}: must be >= 1 DEM step")
         self.fixed = fixed
@@ -81,13 +85,13 @@ class IntervalController:
         if n_solves == 0:  # no change measured yet
             by_force = math.inf
         else:
-            ratio = self.max_force_change / self.force_change if self.force_change > 0 \
-                else 2.0
+            ratio = self.max_force_change / self.force_change if self.force_change > 0 else 2.0
             by_force = self.last_interval * min(2.0, ratio)
         n = min(by_travel, by_force, float(self.max_interval))
         self.interval = max(1, int(n))
-        self.reason = ("grain travel" if n == by_travel else
-                       "force change" if n == by_force else "maximum")
+        self.reason = (
+            "grain travel" if n == by_travel else "force change" if n == by_force else "maximum"
+        )
 
     def steps_to_solve(self, left: int) -> int:
         """How many of ``left`` steps to take before the next solve (or all of them)."""

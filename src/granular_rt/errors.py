@@ -7,9 +7,20 @@ key, file, step or cell and says what is allowed; none names a command-line flag
 messages serve the library, the CLI and the workflow.
 """
 
-__all__ = ["GrtError", "InputError", "ConfigError", "SweepError", "FileError",
-           "AnalysisError", "RunBusy", "RunError", "DEMError", "FluidError", "SolveFailed",
-           "AlreadyComplete"]
+__all__ = [
+    "GrtError",
+    "InputError",
+    "ConfigError",
+    "SweepError",
+    "FileError",
+    "AnalysisError",
+    "RunBusy",
+    "RunError",
+    "DEMError",
+    "FluidError",
+    "SolveFailed",
+    "AlreadyComplete",
+]
 
 
 class GrtError(Exception):

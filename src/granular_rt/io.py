@@ -26,18 +26,32 @@ from .config import Config, config_json
 from .errors import FileError
 from .provenance import history, provenance
 
-__all__ = ["FileError", "FieldsFile", "GrainsFile", "complete", "is_complete", "describe",
-           "copy_records", "allow_concurrent_access"]
+__all__ = [
+    "FileError",
+    "FieldsFile",
+    "GrainsFile",
+    "complete",
+    "is_complete",
+    "describe",
+    "copy_records",
+    "allow_concurrent_access",
+]
 
 SCHEMA = "granular-rt fields 1"
 
 #: diagnostics written per record: name -> (units, long_name, dtype)
 DIAGNOSTICS = {
-    "kinetic_energy": ("J m-1", "translational and rotational kinetic energy of the grains "
-                                "per metre of cell depth", "f8"),
+    "kinetic_energy": (
+        "J m-1",
+        "translational and rotational kinetic energy of the grains per metre of cell depth",
+        "f8",
+    ),
     "max_overlap": ("1", "largest contact overlap in mean grain diameters", "f8"),
-    "fluid_mass": ("kg/m", "gas mass per metre of cell depth (compressible runs; NaN for "
-                           "liquids)", "f8"),
+    "fluid_mass": (
+        "kg/m",
+        "gas mass per metre of cell depth (compressible runs; NaN for liquids)",
+        "f8",
+    ),
     "n_grains": ("1", "number of grains", "i4"),
     "wall_time": ("s", "wall-clock time of the run when the record was written", "f8"),
     "coupling_interval": ("1", "DEM steps per fluid solve at the record", "i4"),
@@ -62,7 +76,6 @@ def allow_concurrent_access() -> None:
     run from appending to it, nor a run stop a reader. Called by the grt command and by a
     Simulation; a program that only imports the library keeps its environment."""
     os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
-
 
 
 @dataclass(frozen=True)
@@ -121,8 +134,9 @@ class FieldsFile:
         self.path = Path(path)
 
     @classmethod
-    def create(cls, path: Path, cfg: Config, analysis: Grid, pressure: Grid,
-               extra_attrs: dict) -> FieldsFile:
+    def create(
+        cls, path: Path, cfg: Config, analysis: Grid, pressure: Grid, extra_attrs: dict
+    ) -> FieldsFile:
         path = Path(path)
         with atomic_path(path) as tmp, netCDF4.Dataset(tmp, "w", format="NETCDF4") as ds:
             ds.createDimension("time", None)
@@ -133,22 +147,34 @@ class FieldsFile:
             t = ds.createVariable("time", "f8", ("time",))
             t.setncatts({**TIME_ATTRS, "long_name": "time since the release of the pack"})
             _coord(ds, "y", analysis.y, "m", "height of the analysis cell centre")
-            _coord(ds, "x", analysis.x, "m", "horizontal position of the analysis cell "
-                   "centre")
+            _coord(ds, "x", analysis.x, "m", "horizontal position of the analysis cell centre")
             _coord(ds, "y_p", pressure.y, "m", "height of the pressure cell centre")
-            _coord(ds, "x_p", pressure.x, "m", "horizontal position of the pressure cell "
-                   "centre")
+            _coord(ds, "x_p", pressure.x, "m", "horizontal position of the pressure cell centre")
             ny, nx = analysis.y.size, analysis.x.size
-            sf = ds.createVariable("solid_fraction", "f4", ("time", "y", "x"), zlib=True,
-                                   complevel=4, chunksizes=(1, ny, nx))
+            sf = ds.createVariable(
+                "solid_fraction",
+                "f4",
+                ("time", "y", "x"),
+                zlib=True,
+                complevel=4,
+                chunksizes=(1, ny, nx),
+            )
             sf.units = "1"
             sf.long_name = "2D area fraction of grains (cloud-in-cell deposit of disk areas)"
-            p = ds.createVariable("pressure", "f4", ("time", "y_p", "x_p"), zlib=True,
-                                  complevel=4, chunksizes=(1, pressure.y.size,
-                                                           pressure.x.size))
+            p = ds.createVariable(
+                "pressure",
+                "f4",
+                ("time", "y_p", "x_p"),
+                zlib=True,
+                complevel=4,
+                chunksizes=(1, pressure.y.size, pressure.x.size),
+            )
             p.units = "Pa"
-            p.long_name = ("absolute gas pressure" if cfg.fluid.compressible else
-                           "liquid pressure minus hydrostatic")
+            p.long_name = (
+                "absolute gas pressure"
+                if cfg.fluid.compressible
+                else "liquid pressure minus hydrostatic"
+            )
             for name, (units, long_name, dtype) in DIAGNOSTICS.items():
                 v = ds.createVariable(name, dtype, ("time",))
                 v.units = units
@@ -156,8 +182,9 @@ class FieldsFile:
             ds.setncatts(_attrs(cfg, extra_attrs))
         return cls(path)
 
-    def append(self, time: float, solid_fraction: np.ndarray, pressure: np.ndarray,
-               diagnostics: dict) -> int:
+    def append(
+        self, time: float, solid_fraction: np.ndarray, pressure: np.ndarray, diagnostics: dict
+    ) -> int:
         """Append one record; returns the number of records now in the file."""
         with _open_for_append(self.path) as ds:
             k = len(ds.dimensions["time"])
@@ -176,8 +203,7 @@ class GrainsFile:
         self.path = Path(path)
 
     @classmethod
-    def create(cls, path: Path, cfg: Config, diameter: np.ndarray,
-               extra_attrs: dict) -> GrainsFile:
+    def create(cls, path: Path, cfg: Config, diameter: np.ndarray, extra_attrs: dict) -> GrainsFile:
         path = Path(path)
         with atomic_path(path) as tmp, netCDF4.Dataset(tmp, "w", format="NETCDF4") as ds:
             ds.createDimension("time", None)
@@ -191,12 +217,20 @@ class GrainsFile:
             d.units = "m"
             d.long_name = "grain diameter"
             d[:] = diameter
-            for name, long_name, units in (("x", "grain centre, horizontal", "m"),
-                                           ("y", "grain centre, height", "m"),
-                                           ("u", "grain velocity, horizontal", "m/s"),
-                                           ("v", "grain velocity, vertical", "m/s")):
-                v = ds.createVariable(name, "f4", ("time", "grain"), zlib=True, complevel=4,
-                                      chunksizes=(1, diameter.size))
+            for name, long_name, units in (
+                ("x", "grain centre, horizontal", "m"),
+                ("y", "grain centre, height", "m"),
+                ("u", "grain velocity, horizontal", "m/s"),
+                ("v", "grain velocity, vertical", "m/s"),
+            ):
+                v = ds.createVariable(
+                    name,
+                    "f4",
+                    ("time", "grain"),
+                    zlib=True,
+                    complevel=4,
+                    chunksizes=(1, diameter.size),
+                )
                 v.units = units
                 v.long_name = long_name
             ds.setncatts(_attrs(cfg, extra_attrs))
@@ -285,39 +319,61 @@ def describe(path: Path) -> str:
     try:
         ds = netCDF4.Dataset(path, "r")
     except OSError as exc:
-        raise FileError(f"{path}: not a readable NetCDF file ({exc.strerror or exc}); it may "
-                        "be truncated or of another format") from None
+        raise FileError(
+            f"{path}: not a readable NetCDF file ({exc.strerror or exc}); it may "
+            "be truncated or of another format"
+        ) from None
     with ds:
         attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
         if "granular_rt_version" not in attrs:
-            raise FileError(f"{path}: a NetCDF file, but not one written by granular-rt (no "
-                            "granular_rt_version attribute)")
+            raise FileError(
+                f"{path}: a NetCDF file, but not one written by granular-rt (no "
+                "granular_rt_version attribute)"
+            )
         lines = [f"{path}"]
         n_time = len(ds.dimensions["time"]) if "time" in ds.dimensions else 0
-        state = "complete" if int(attrs.get("complete", 1)) == 1 else (
-            "INCOMPLETE (a run still going, or interrupted: resume it with grt resume)")
+        state = (
+            "complete"
+            if int(attrs.get("complete", 1)) == 1
+            else ("INCOMPLETE (a run still going, or interrupted: resume it with grt resume)")
+        )
         lines.append(f"  state: {state}")
         if n_time and "time" in ds.variables:
             t = ds["time"][:]
             lines.append(f"  records: {n_time}, t = {float(t[0]):.6g} .. {float(t[-1]):.6g} s")
-        lines.append("  dimensions: " + ", ".join(f"{k} = {len(v)}"
-                                                  for k, v in ds.dimensions.items()))
+        lines.append(
+            "  dimensions: " + ", ".join(f"{k} = {len(v)}" for k, v in ds.dimensions.items())
+        )
         lines.append("  variables:")
         for name, var in ds.variables.items():
             units = getattr(var, "units", "")
-            lines.append(f"    {name}({', '.join(var.dimensions)}) [{units}] "
-                         f"{getattr(var, 'long_name', '')}")
+            lines.append(
+                f"    {name}({', '.join(var.dimensions)}) [{units}] {getattr(var, 'long_name', '')}"
+            )
         lines.append("  provenance:")
-        for key in ("granular_rt_version", "created", "finished", "fluid", "viscosity",
-                    "compressible", "grain_diameter", "porosity_mapping",
-                    "permeability_closure", "seed", "coupling", "grid_pressure",
-                    "grid_analysis"):
+        for key in (
+            "granular_rt_version",
+            "created",
+            "finished",
+            "fluid",
+            "viscosity",
+            "compressible",
+            "grain_diameter",
+            "porosity_mapping",
+            "permeability_closure",
+            "seed",
+            "coupling",
+            "grid_pressure",
+            "grid_analysis",
+        ):
             if key in attrs:
                 lines.append(f"    {key}: {attrs[key]}")
         if "wall_time_total" in attrs:
             wall = float(attrs["wall_time_total"])
-            cost = (f"  cost: {wall:.1f} s wall, {int(attrs.get('n_dem_steps', 0))} DEM steps, "
-                    f"{int(attrs.get('n_fluid_solves', 0))} fluid solves")
+            cost = (
+                f"  cost: {wall:.1f} s wall, {int(attrs.get('n_dem_steps', 0))} DEM steps, "
+                f"{int(attrs.get('n_fluid_solves', 0))} fluid solves"
+            )
             if "fluid_wall_time" in attrs:  # (runs of older versions lack it)
                 fluid = float(attrs["fluid_wall_time"])
                 cost += f" taking {fluid:.1f} s ({100 * fluid / max(wall, 1e-9):.0f} %)"
@@ -350,5 +406,4 @@ def open_input(path: Path, what: str):
         with xr.open_dataset(path) as ds:
             return ds.load()
     except (OSError, ValueError) as exc:
-        raise FileError(f"{path}: not a readable NetCDF file ({exc}); {what} expected") \
-            from None
+        raise FileError(f"{path}: not a readable NetCDF file ({exc}); {what} expected") from None

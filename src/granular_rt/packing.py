@@ -194,8 +194,9 @@ def deposit(radii, x_random, side_random, width, periodic, height_target, cs, nc
         x = r + x_random[i] * (width - 2.0 * r)
         if periodic:
             x = x_random[i] * width
-        y, j = _drop(x, 1e300, r, -1, pos, radii, head, nxt, ncx, ncy, cs_x, width, periodic,
-                     colmax)
+        y, j = _drop(
+            x, 1e300, r, -1, pos, radii, head, nxt, ncx, ncy, cs_x, width, periodic, colmax
+        )
         for _ in range(10000):
             if j < 0:
                 break
@@ -203,13 +204,15 @@ def deposit(radii, x_random, side_random, width, periodic, height_target, cs, nc
             s = 1.0 if dx > 0.0 else -1.0
             if dx == 0.0:
                 s = 1.0 if side_random[i] > 0.5 else -1.0
-            x, y, kind, k = _roll(x, y, r, j, s, pos, radii, head, nxt, ncx, ncy, cs_x,
-                                  width, periodic)
+            x, y, kind, k = _roll(
+                x, y, r, j, s, pos, radii, head, nxt, ncx, ncy, cs_x, width, periodic
+            )
             if kind == 1 or kind == 2:
                 break
             if kind == 3:
-                y, j = _drop(x, y, r, j, pos, radii, head, nxt, ncx, ncy, cs_x, width,
-                             periodic, colmax)
+                y, j = _drop(
+                    x, y, r, j, pos, radii, head, nxt, ncx, ncy, cs_x, width, periodic, colmax
+                )
                 continue
             # resting on j and k: stable if the centre lies between them
             dj = _dx(pos[j, 0], x, width, periodic)
@@ -233,9 +236,16 @@ def deposit(radii, x_random, side_random, width, periodic, height_target, cs, nc
     return pos[:placed], placed
 
 
-def deposit_pack(rng: np.random.Generator, *, width: float, d: float, p: float,
-                 height: float | None = None, n_grains: int | None = None,
-                 periodic: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def deposit_pack(
+    rng: np.random.Generator,
+    *,
+    width: float,
+    d: float,
+    p: float,
+    height: float | None = None,
+    n_grains: int | None = None,
+    periodic: bool = False,
+) -> tuple[np.ndarray, np.ndarray]:
     """A sedimented pack on a floor at y = 0 [m]: either ``n_grains`` grains, or grains up to
     ``height`` (those reaching above it are removed, leaving a flat top).
 
@@ -255,8 +265,16 @@ def deposit_pack(rng: np.random.Generator, *, width: float, d: float, p: float,
     total_area = float(np.sum(np.pi * diam**2 / 4))
     h_bound = total_area / (0.5 * width) + (height or 0.0) + 10 * cs
     ncy = int(h_bound / cs) + 4
-    pos, placed = deposit(0.5 * diam, x_random, side_random, width, periodic,
-                          float(height) if height is not None else -1.0, cs, ncy)
+    pos, placed = deposit(
+        0.5 * diam,
+        x_random,
+        side_random,
+        width,
+        periodic,
+        float(height) if height is not None else -1.0,
+        cs,
+        ncy,
+    )
     diam = diam[:placed]
     if height is not None:
         keep = pos[:, 1] + 0.5 * diam <= height
@@ -271,8 +289,15 @@ def deposit_pack(rng: np.random.Generator, *, width: float, d: float, p: float,
 # 2. settling with the DEM
 
 
-def settle(dem: DEM, *, gravity: float, tolerance: float, max_time: float,
-           check_every: int = 200, progress=None) -> int:
+def settle(
+    dem: DEM,
+    *,
+    gravity: float,
+    tolerance: float,
+    max_time: float,
+    check_every: int = 200,
+    progress=None,
+) -> int:
     """Step ``dem`` until its kinetic energy per grain falls below tolerance * m g d.
 
     Returns the number of steps taken; raises DEMError after ``max_time`` [s] of
@@ -299,9 +324,11 @@ def settle(dem: DEM, *, gravity: float, tolerance: float, max_time: float,
             progress(done)
         if steps * dem.dt > max_time:
             ke = dem.kinetic_energy() / (dem.n_grains * m_ref * gravity * dem.d_ref)
-            raise DEMError(f"settling did not converge: after {steps * dem.dt:.3g} s "
-                           f"(packing.settle_max_time) the kinetic energy per grain is "
-                           f"{ke:.3g} m g d, above packing.settle_tolerance = {tolerance:g}")
+            raise DEMError(
+                f"settling did not converge: after {steps * dem.dt:.3g} s "
+                f"(packing.settle_max_time) the kinetic energy per grain is "
+                f"{ke:.3g} m g d, above packing.settle_tolerance = {tolerance:g}"
+            )
 
 
 @dataclass(frozen=True)
@@ -333,43 +360,68 @@ def contact_law_from_config(cfg: Config) -> tuple[ContactLaw, float, float]:
     d = g.diameter
     m_b = float(sphere_mass(np.array(d), g.density - cfg.fluid.density))
     k_n = c.normal_stiffness or max(
-        stiffness_for_overlap(buoyant_weight=m_b * cfg.run.gravity,
-                              n_layers=cfg.domain.pack_height_d, diameter=d,
-                              overlap_target=c.overlap_target),
-        stiffness_for_impact(mass=float(sphere_mass(np.array(d * (1 + g.polydispersity)),
-                                                    g.density)),
-                             speed=impact_speed(cfg), diameter=d,
-                             overlap_target=c.impact_overlap))
+        stiffness_for_overlap(
+            buoyant_weight=m_b * cfg.run.gravity,
+            n_layers=cfg.domain.pack_height_d,
+            diameter=d,
+            overlap_target=c.overlap_target,
+        ),
+        stiffness_for_impact(
+            mass=float(sphere_mass(np.array(d * (1 + g.polydispersity)), g.density)),
+            speed=impact_speed(cfg),
+            diameter=d,
+            overlap_target=c.impact_overlap,
+        ),
+    )
     e_w = c.wall_restitution if c.wall_restitution is not None else c.restitution
     mu_w = c.wall_friction if c.wall_friction is not None else c.friction
-    law = ContactLaw.from_targets(k_n=k_n, restitution=c.restitution, friction=c.friction,
-                                  wall_restitution=e_w, wall_friction=mu_w,
-                                  tangential_stiffness_ratio=c.tangential_stiffness_ratio)
+    law = ContactLaw.from_targets(
+        k_n=k_n,
+        restitution=c.restitution,
+        friction=c.friction,
+        wall_restitution=e_w,
+        wall_friction=mu_w,
+        tangential_stiffness_ratio=c.tangential_stiffness_ratio,
+    )
     m_min = float(sphere_mass(np.array(d * (1 - g.polydispersity)), g.density))
-    t_c = min(contact_time(k_n, 0.5 * m_min, c.restitution),
-              contact_time(k_n, m_min, e_w))
+    t_c = min(contact_time(k_n, 0.5 * m_min, c.restitution), contact_time(k_n, m_min, e_w))
     limit = t_c / cfg.numerics.steps_per_contact
     dt = cfg.numerics.dt if cfg.numerics.dt is not None else limit
     if dt > limit * (1 + 1e-12):
         from .config import ConfigError
-        raise ConfigError(f"numerics.dt = {dt:g}: must be <= t_c / steps_per_contact = "
-                          f"{limit:.4g} s (contact time t_c = {t_c:.4g} s of the lightest "
-                          "pair, for accuracy and stability)")
+
+        raise ConfigError(
+            f"numerics.dt = {dt:g}: must be <= t_c / steps_per_contact = "
+            f"{limit:.4g} s (contact time t_c = {t_c:.4g} s of the lightest "
+            "pair, for accuracy and stability)"
+        )
     return law, dt, t_c
 
 
-def dem_from_config(cfg: Config, pos, diameter, *, gravity_sign: float = -1.0,
-                    drag_rate: float = 0.0) -> DEM:
+def dem_from_config(
+    cfg: Config, pos, diameter, *, gravity_sign: float = -1.0, drag_rate: float = 0.0
+) -> DEM:
     """A DEM of the config's cell, contact law and numerics for the given grains."""
     d = cfg.grains.diameter
     law, dt, _ = contact_law_from_config(cfg)
     box = Box(cfg.domain.width_d * d, cfg.domain.height_d * d, cfg.domain.periodic_x)
     n = len(pos)
-    return DEM(pos, np.zeros((n, 2)), np.zeros(n), diameter,
-               grain_density=cfg.grains.density, fluid_density=cfg.fluid.density, box=box,
-               law=law, dt=dt, gravity=(0.0, gravity_sign * cfg.run.gravity),
-               skin=cfg.numerics.skin * d, max_overlap=cfg.numerics.max_overlap * d,
-               threads=cfg.numerics.threads, drag_rate=drag_rate)
+    return DEM(
+        pos,
+        np.zeros((n, 2)),
+        np.zeros(n),
+        diameter,
+        grain_density=cfg.grains.density,
+        fluid_density=cfg.fluid.density,
+        box=box,
+        law=law,
+        dt=dt,
+        gravity=(0.0, gravity_sign * cfg.run.gravity),
+        skin=cfg.numerics.skin * d,
+        max_overlap=cfg.numerics.max_overlap * d,
+        threads=cfg.numerics.threads,
+        drag_rate=drag_rate,
+    )
 
 
 def settle_drag_rate(cfg: Config, law: ContactLaw) -> float:
@@ -381,8 +433,9 @@ def settle_drag_rate(cfg: Config, law: ContactLaw) -> float:
     return cfg.packing.settle_damping * 2.0 * omega_1
 
 
-def prepare_pack(cfg: Config, *, n_grains: int | None = None,
-                 progress=None) -> tuple[DEM, PackInfo]:
+def prepare_pack(
+    cfg: Config, *, n_grains: int | None = None, progress=None
+) -> tuple[DEM, PackInfo]:
     """The state at t = 0: a sedimented pack turned over and settled against the top wall.
 
     The pack fills ``domain.pack_height_d``, or holds exactly ``n_grains`` grains if given.
@@ -393,25 +446,42 @@ def prepare_pack(cfg: Config, *, n_grains: int | None = None,
     dom = cfg.domain
     rng = np.random.default_rng(cfg.run.seed)
     if n_grains is None:
-        pos, diam = deposit_pack(rng, width=dom.width_d * d, d=d,
-                                 p=cfg.grains.polydispersity, height=dom.pack_height_d * d,
-                                 periodic=dom.periodic_x)
+        pos, diam = deposit_pack(
+            rng,
+            width=dom.width_d * d,
+            d=d,
+            p=cfg.grains.polydispersity,
+            height=dom.pack_height_d * d,
+            periodic=dom.periodic_x,
+        )
     else:
-        pos, diam = deposit_pack(rng, width=dom.width_d * d, d=d,
-                                 p=cfg.grains.polydispersity, n_grains=n_grains,
-                                 periodic=dom.periodic_x)
+        pos, diam = deposit_pack(
+            rng,
+            width=dom.width_d * d,
+            d=d,
+            p=cfg.grains.polydispersity,
+            n_grains=n_grains,
+            periodic=dom.periodic_x,
+        )
     top = float(np.max(pos[:, 1] + 0.5 * diam)) if len(pos) else 0.0
     if top >= dom.height_d * d:
         from .config import ConfigError
-        raise ConfigError(f"domain.height_d = {dom.height_d:g}: the pack of {len(pos)} grains "
-                          f"is {top / d:.1f} d tall and does not fit")
+
+        raise ConfigError(
+            f"domain.height_d = {dom.height_d:g}: the pack of {len(pos)} grains "
+            f"is {top / d:.1f} d tall and does not fit"
+        )
     solid = float(np.sum(np.pi * diam**2 / 4) / (dom.width_d * d * top))
     pos[:, 1] = dom.height_d * d - pos[:, 1]  # turn the cell over
     law, dt, t_c = contact_law_from_config(cfg)
-    dem = dem_from_config(cfg, pos, diam, gravity_sign=+1.0,
-                          drag_rate=settle_drag_rate(cfg, law))
-    steps = settle(dem, gravity=cfg.run.gravity, tolerance=cfg.packing.settle_tolerance,
-                   max_time=cfg.packing.settle_max_time, progress=progress)
+    dem = dem_from_config(cfg, pos, diam, gravity_sign=+1.0, drag_rate=settle_drag_rate(cfg, law))
+    steps = settle(
+        dem,
+        gravity=cfg.run.gravity,
+        tolerance=cfg.packing.settle_tolerance,
+        max_time=cfg.packing.settle_max_time,
+        progress=progress,
+    )
     max_ov = dem.max_overlap() / d
     dem.drag_rate = 0.0
     dem.vel[:] = 0.0
@@ -419,6 +489,13 @@ def prepare_pack(cfg: Config, *, n_grains: int | None = None,
     dem.set_gravity((0.0, -cfg.run.gravity))
     dem.time = 0.0
     dem.step_count = 0
-    info = PackInfo(n_grains=dem.n_grains, k_n=law.k_n, dt=dt, contact_time=t_c,
-                    settle_steps=steps, solid_fraction=solid, max_overlap=max_ov)
+    info = PackInfo(
+        n_grains=dem.n_grains,
+        k_n=law.k_n,
+        dt=dt,
+        contact_time=t_c,
+        settle_steps=steps,
+        solid_fraction=solid,
+        max_overlap=max_ov,
+    )
     return dem, info

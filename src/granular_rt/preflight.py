@@ -9,8 +9,7 @@ from pathlib import Path
 from .config import Config
 from .errors import ConfigError
 
-__all__ = ["check_size", "check_writable", "available_memory", "BYTES_PER_GRAIN",
-           "BYTES_PER_CELL"]
+__all__ = ["check_size", "check_writable", "available_memory", "BYTES_PER_GRAIN", "BYTES_PER_CELL"]
 
 #: a conservative peak memory per grain and per grid cell [bytes] (the DEM holds ~410 bytes a
 #: grain and peaks at 0.58 GB for 10^6 grains; packing and fluid add less than as much again)
@@ -26,19 +25,26 @@ def check_size(cfg: Config) -> None:
     _, dt, _ = contact_law_from_config(cfg)
     steps = cfg.run.t_end / dt
     if steps > cfg.numerics.max_steps:
-        raise ConfigError(f"run.t_end = {cfg.run.t_end:g} s at dt = {dt:.3g} s is {steps:.3g} "
-                          f"DEM steps, above numerics.max_steps = {cfg.numerics.max_steps:g} "
-                          "(raise it to run that long)")
+        raise ConfigError(
+            f"run.t_end = {cfg.run.t_end:g} s at dt = {dt:.3g} s is {steps:.3g} "
+            f"DEM steps, above numerics.max_steps = {cfg.numerics.max_steps:g} "
+            "(raise it to run that long)"
+        )
     dom = cfg.domain
     grains = dom.width_d * dom.pack_height_d * 1.05  # a 2D solid fraction of ~0.82
-    cells = dom.width_d * dom.height_d * (1.0 / cfg.output.analysis_cell ** 2
-                                          + 2.0 / cfg.numerics.pressure_cell ** 2)
+    cells = (
+        dom.width_d
+        * dom.height_d
+        * (1.0 / cfg.output.analysis_cell**2 + 2.0 / cfg.numerics.pressure_cell**2)
+    )
     need = grains * BYTES_PER_GRAIN + cells * BYTES_PER_CELL
     free = available_memory()
     if free is not None and need > 0.9 * free:
-        raise ConfigError(f"domain {dom.width_d:g} d x {dom.height_d:g} d ({grains:.3g} grains): "
-                          f"the run needs ~{need / 2**30:.3g} GiB, {free / 2**30:.3g} GiB are "
-                          "free here")
+        raise ConfigError(
+            f"domain {dom.width_d:g} d x {dom.height_d:g} d ({grains:.3g} grains): "
+            f"the run needs ~{need / 2**30:.3g} GiB, {free / 2**30:.3g} GiB are "
+            "free here"
+        )
 
 
 def available_memory() -> float | None:

@@ -16,9 +16,15 @@ def time_bar(total: float, start: float, enabled: bool = True):
     from tqdm import tqdm
 
     # the rate (and so the ETA) of the last few updates: a run slows as its pack moves
-    return tqdm(total=total, initial=start, unit="s", unit_scale=False, smoothing=0.05,
-                bar_format="{l_bar}{bar}| t = {n:.4f}/{total:.4f} s [{elapsed}<{remaining}"
-                           "{postfix}]", file=sys.stderr)
+    return tqdm(
+        total=total,
+        initial=start,
+        unit="s",
+        unit_scale=False,
+        smoothing=0.05,
+        bar_format="{l_bar}{bar}| t = {n:.4f}/{total:.4f} s [{elapsed}<{remaining}{postfix}]",
+        file=sys.stderr,
+    )
 
 
 class WorkBar:
@@ -27,8 +33,9 @@ class WorkBar:
     def __init__(self, what: str, total: int = 1, unit: str = ""):
         from tqdm import tqdm
 
-        self.bar = tqdm(total=total, unit=unit, desc=what, file=sys.stderr, leave=False,
-                        smoothing=0.1)
+        self.bar = tqdm(
+            total=total, unit=unit, desc=what, file=sys.stderr, leave=False, smoothing=0.1
+        )
 
     def step(self, done: int, total: int) -> None:
         """``done`` of ``total`` units are finished."""
@@ -44,8 +51,7 @@ class WorkBar:
         self.bar.close()
 
 
-def work_bar(what: str, enabled: bool = True, total: int = 1,
-             unit: str = "") -> WorkBar | None:
+def work_bar(what: str, enabled: bool = True, total: int = 1, unit: str = "") -> WorkBar | None:
     """A :class:`WorkBar`, or None off a terminal."""
     return WorkBar(what, total, unit) if enabled and sys.stderr.isatty() else None
 

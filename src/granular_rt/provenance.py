@@ -19,12 +19,18 @@ def source_commit() -> str:
     "unknown" outside a git checkout (an installed wheel: its version says which)."""
     src = Path(__file__).resolve().parent
     try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=src, capture_output=True,
-                              text=True, timeout=10)
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=src, capture_output=True, text=True, timeout=10
+        )
         if head.returncode != 0:
             return "unknown"
-        dirty = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=src,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--", "."],
+            cwd=src,
+            capture_output=True,
+            text=True,
+            timeout=10,
+        ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     return head.stdout.strip() + ("+dirty" if dirty else "")
@@ -35,8 +41,12 @@ def provenance(threads: int | None = None) -> dict:
     used; None: not a run)."""
     import numba
 
-    out = {"granular_rt_version": __version__, "granular_rt_commit": source_commit(),
-           "python": platform.python_version(), "numba": numba.__version__}
+    out = {
+        "granular_rt_version": __version__,
+        "granular_rt_commit": source_commit(),
+        "python": platform.python_version(),
+        "numba": numba.__version__,
+    }
     if threads is not None:
         out["numba_threads"] = int(threads)
     return out
@@ -54,7 +64,10 @@ def history(previous: str, step: str) -> str:
 
 def file_attrs(title: str, previous: dict, step: str) -> dict:
     """CF-1.8 identification of an analysis file made from ``previous``'s attributes."""
-    return {"Conventions": "CF-1.8", "title": title,
-            "source": "granular-rt analysis",
-            "history": history(str(previous.get("history", "")), step),
-            **provenance()}
+    return {
+        "Conventions": "CF-1.8",
+        "title": title,
+        "source": "granular-rt analysis",
+        "history": history(str(previous.get("history", "")), step),
+        **provenance(),
+    }

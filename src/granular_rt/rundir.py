@@ -23,8 +23,17 @@ from pathlib import Path
 from .config import Config, ConfigError, config_to_dict, load_run_config
 from .errors import AlreadyComplete, RunBusy
 
-__all__ = ["RunDirectory", "RunLock", "RunBusy", "AlreadyComplete", "check_new_run",
-           "LOCK_NAME", "RUN_LOG", "FILE_ONLY", "log_to_run_dir"]
+__all__ = [
+    "RunDirectory",
+    "RunLock",
+    "RunBusy",
+    "AlreadyComplete",
+    "check_new_run",
+    "LOCK_NAME",
+    "RUN_LOG",
+    "FILE_ONLY",
+    "log_to_run_dir",
+]
 
 LOCK_NAME = "run.lock"
 #: the log of runs: run.log in the run directory (:func:`log_to_run_dir`), and the console
@@ -84,8 +93,10 @@ class RunLock:
             holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
             os.close(fd)
             if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise RunBusy(f"{self.path.parent}: in use by another grt process (pid "
-                              f"{holder}); wait for it to end, or stop it first") from None
+                raise RunBusy(
+                    f"{self.path.parent}: in use by another grt process (pid "
+                    f"{holder}); wait for it to end, or stop it first"
+                ) from None
             raise
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
@@ -125,26 +136,36 @@ def check_new_run(cfg: Config, run_dir: Path) -> None:
     stored_path = run_dir / "config.yaml"
     if not stored_path.exists():
         shown = ", ".join(entries[:4]) + (", ..." if len(entries) > 4 else "")
-        raise ConfigError(f"run directory {run_dir}: not empty and not a run directory (it holds "
-                          f"{shown}); choose an empty or new directory")
+        raise ConfigError(
+            f"run directory {run_dir}: not empty and not a run directory (it holds "
+            f"{shown}); choose an empty or new directory"
+        )
     RunLock(run_dir).acquire().release()  # a run directory in use is busy, whatever it holds
     try:
         stored = load_run_config(stored_path)
     except ConfigError as exc:
-        raise ConfigError(f"run directory {run_dir}: holds a run whose config.yaml does not load "
-                          f"({exc}); choose another directory") from None
+        raise ConfigError(
+            f"run directory {run_dir}: holds a run whose config.yaml does not load "
+            f"({exc}); choose another directory"
+        ) from None
     differ = _differences(config_to_dict(stored), config_to_dict(cfg))
     if differ:
         shown = ", ".join(differ[:5]) + (", ..." if len(differ) > 5 else "")
-        raise ConfigError(f"run directory {run_dir}: holds another run (its config differs "
-                          f"in {shown}); choose another directory")
+        raise ConfigError(
+            f"run directory {run_dir}: holds another run (its config differs "
+            f"in {shown}); choose another directory"
+        )
     fields = run_dir / "fields.nc"
     if fields.exists():
         from .io import is_complete
 
         if is_complete(fields):
             raise AlreadyComplete(fields)
-        raise ConfigError(f"run directory {run_dir}: holds this run, but its fields.nc is not "
-                          f"a complete run's file; continue it with 'grt resume {run_dir}'")
-    raise ConfigError(f"run directory {run_dir}: holds this run, not finished; continue it with "
-                      f"'grt resume {run_dir}'")
+        raise ConfigError(
+            f"run directory {run_dir}: holds this run, but its fields.nc is not "
+            f"a complete run's file; continue it with 'grt resume {run_dir}'"
+        )
+    raise ConfigError(
+        f"run directory {run_dir}: holds this run, not finished; continue it with "
+        f"'grt resume {run_dir}'"
+    )

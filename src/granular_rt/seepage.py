@@ -16,8 +16,23 @@ __all__ = ["seepage_force", "force_densities", "max_speed2"]
 
 
 @njit(cache=True, error_model="numpy")
-def seepage_force(pos, vel, diameter, inv_mass, nx, ny, dx, dy, periodic_x,
-                  force_per_volume, drag_per_volume, rate_per_volume, out, out_drag, out_rate):
+def seepage_force(
+    pos,
+    vel,
+    diameter,
+    inv_mass,
+    nx,
+    ny,
+    dx,
+    dy,
+    periodic_x,
+    force_per_volume,
+    drag_per_volume,
+    rate_per_volume,
+    out,
+    out_drag,
+    out_rate,
+):
     """Seepage force and its linearised self-drag per grain (and the force's trend);
     returns the fastest drag relaxation rate max_i beta_i / m_i [1/s] (``inv_mass``: 1/m_i).
 
@@ -33,26 +48,43 @@ def seepage_force(pos, vel, diameter, inv_mass, nx, ny, dx, dy, periodic_x,
         d = diameter[i]
         v = math.pi * d * d * d / 6.0
         c00, c10, c01, c11, w00, w10, w01, w11 = cic_stencil(
-            pos[i, 0], pos[i, 1], nx, ny, dx, dy, periodic_x)
-        gx = (w00 * force_per_volume[c00, 0] + w10 * force_per_volume[c10, 0]
-              + w01 * force_per_volume[c01, 0] + w11 * force_per_volume[c11, 0])
-        gy = (w00 * force_per_volume[c00, 1] + w10 * force_per_volume[c10, 1]
-              + w01 * force_per_volume[c01, 1] + w11 * force_per_volume[c11, 1])
-        beta = v * (w00 * drag_per_volume[c00] + w10 * drag_per_volume[c10]
-                    + w01 * drag_per_volume[c01] + w11 * drag_per_volume[c11])
+            pos[i, 0], pos[i, 1], nx, ny, dx, dy, periodic_x
+        )
+        gx = (
+            w00 * force_per_volume[c00, 0]
+            + w10 * force_per_volume[c10, 0]
+            + w01 * force_per_volume[c01, 0]
+            + w11 * force_per_volume[c11, 0]
+        )
+        gy = (
+            w00 * force_per_volume[c00, 1]
+            + w10 * force_per_volume[c10, 1]
+            + w01 * force_per_volume[c01, 1]
+            + w11 * force_per_volume[c11, 1]
+        )
+        beta = v * (
+            w00 * drag_per_volume[c00]
+            + w10 * drag_per_volume[c10]
+            + w01 * drag_per_volume[c01]
+            + w11 * drag_per_volume[c11]
+        )
         out[i, 0] = -v * gx + beta * vel[i, 0]
         out[i, 1] = -v * gy + beta * vel[i, 1]
         out_drag[i] = beta
         fastest = max(fastest, beta * inv_mass[i])
         if with_rate:
-            out_rate[i, 0] = -v * (w00 * rate_per_volume[c00, 0]
-                                   + w10 * rate_per_volume[c10, 0]
-                                   + w01 * rate_per_volume[c01, 0]
-                                   + w11 * rate_per_volume[c11, 0])
-            out_rate[i, 1] = -v * (w00 * rate_per_volume[c00, 1]
-                                   + w10 * rate_per_volume[c10, 1]
-                                   + w01 * rate_per_volume[c01, 1]
-                                   + w11 * rate_per_volume[c11, 1])
+            out_rate[i, 0] = -v * (
+                w00 * rate_per_volume[c00, 0]
+                + w10 * rate_per_volume[c10, 0]
+                + w01 * rate_per_volume[c01, 0]
+                + w11 * rate_per_volume[c11, 0]
+            )
+            out_rate[i, 1] = -v * (
+                w00 * rate_per_volume[c00, 1]
+                + w10 * rate_per_volume[c10, 1]
+                + w01 * rate_per_volume[c01, 1]
+                + w11 * rate_per_volume[c11, 1]
+            )
     return fastest
 
 
@@ -66,9 +98,25 @@ def max_speed2(vel):
 
 
 @njit(cache=True)
-def force_densities(pressure, nx, ny, dx, dy, periodic_x, porosity, conductivity,
-                     held_is_porosity, new, drag, previous, rate, dt_fluid, grain_volume,
-                     measure, trend):
+def force_densities(
+    pressure,
+    nx,
+    ny,
+    dx,
+    dy,
+    periodic_x,
+    porosity,
+    conductivity,
+    held_is_porosity,
+    new,
+    drag,
+    previous,
+    rate,
+    dt_fluid,
+    grain_volume,
+    measure,
+    trend,
+):
     """One pass over the cells after a solve: the seepage force density g = grad P / (1 -
     Phi) (``new``; grad P cell-centred, :func:`~granular_rt.fluid.operators.gradient_at`)
     and the self-drag density (held / K) / (1 - Phi) (``drag``; held: Phi for a gas, 1 for a

@@ -51,8 +51,6 @@ __all__ = ["Simulation", "run", "RunError", "SEGMENT_STEPS"]
 SEGMENT_STEPS = 500
 
 
-
-
 class Simulation:
     """One run in its directory. Build with :meth:`start` or :meth:`resume`, then
     :meth:`run`."""
@@ -66,8 +64,9 @@ class Simulation:
         self.coupling = coupling
         d = cfg.grains.diameter
         w, h = cfg.domain.width_d * d, cfg.domain.height_d * d
-        self.analysis_grid = PressureGrid.for_box(w, h, cfg.output.analysis_cell * d,
-                                                  cfg.domain.periodic_x)
+        self.analysis_grid = PressureGrid.for_box(
+            w, h, cfg.output.analysis_cell * d, cfg.domain.periodic_x
+        )
         self.end_step = int(round(cfg.run.t_end / dem.dt))
         self.n_field_records = 0
         self.n_grain_records = 0
@@ -88,15 +87,24 @@ class Simulation:
     def components(self) -> dict:
         """What a checkpoint holds the state of, by name."""
         c = self.coupling
-        return {"dem": self.dem, "coupling": c, "solver": c.solver, "deposit": c.deposit,
-                "interval": c.controller, "predictor": c.predictor}
+        return {
+            "dem": self.dem,
+            "coupling": c,
+            "solver": c.solver,
+            "deposit": c.deposit,
+            "interval": c.controller,
+            "predictor": c.predictor,
+        }
 
     def _extra_attrs(self) -> dict:
         g = self.coupling.grid
         a = self.analysis_grid
-        return {"grid_pressure": f"{g.nx} x {g.ny} cells of {g.dx:.6g} x {g.dy:.6g} m",
-                "grid_analysis": f"{a.nx} x {a.ny} cells of {a.dx:.6g} x {a.dy:.6g} m",
-                "coupling": self.coupling.describe(), "dem_time_step": self.dem.dt}
+        return {
+            "grid_pressure": f"{g.nx} x {g.ny} cells of {g.dx:.6g} x {g.dy:.6g} m",
+            "grid_analysis": f"{a.nx} x {a.ny} cells of {a.dx:.6g} x {a.dy:.6g} m",
+            "coupling": self.coupling.describe(),
+            "dem_time_step": self.dem.dt,
+        }
 
     # -- start / resume ------------------------------------------------------------------
     @classmethod
@@ -137,21 +145,41 @@ class Simulation:
         (:meth:`_prepare`'s, made here if None); the run directory holds its config.yaml
         already, and ``lock``."""
         dem, info, coupling, seconds = state or cls._prepare(cfg)
-        log.info("pack: %d grains, 2D solid fraction %.3f, k_n = %.4g N/m, dt = %.4g s, "
-                 "settled in %d steps (%.1f s)", info.n_grains, info.solid_fraction, info.k_n,
-                 info.dt, info.settle_steps, seconds)
+        log.info(
+            "pack: %d grains, 2D solid fraction %.3f, k_n = %.4g N/m, dt = %.4g s, "
+            "settled in %d steps (%.1f s)",
+            info.n_grains,
+            info.solid_fraction,
+            info.k_n,
+            info.dt,
+            info.settle_steps,
+            seconds,
+        )
         sim = cls(cfg, run_dir, dem, coupling)
         sim.lock = lock
         g = coupling.grid
-        log.info("fluid: %s (%s), pressure grid %d x %d, coupling %s", cfg.fluid.name,
-                 "compressible" if cfg.fluid.compressible else "incompressible", g.nx, g.ny,
-                 coupling.describe())
-        FieldsFile.create(sim.files.fields_part, cfg, Grid(sim.analysis_grid.x,
-                                                           sim.analysis_grid.y),
-                          Grid(g.x, g.y), sim._extra_attrs())
+        log.info(
+            "fluid: %s (%s), pressure grid %d x %d, coupling %s",
+            cfg.fluid.name,
+            "compressible" if cfg.fluid.compressible else "incompressible",
+            g.nx,
+            g.ny,
+            coupling.describe(),
+        )
+        FieldsFile.create(
+            sim.files.fields_part,
+            cfg,
+            Grid(sim.analysis_grid.x, sim.analysis_grid.y),
+            Grid(g.x, g.y),
+            sim._extra_attrs(),
+        )
         if sim.grain_schedule is not None:
-            GrainsFile.create(sim.files.grains_part, cfg,
-                              dem.diameter[np.argsort(dem.grain_id)], sim._extra_attrs())
+            GrainsFile.create(
+                sim.files.grains_part,
+                cfg,
+                dem.diameter[np.argsort(dem.grain_id)],
+                sim._extra_attrs(),
+            )
         sim._write_records()
         sim.checkpoint()
         return sim
@@ -178,8 +206,10 @@ class Simulation:
             # stopped before its first checkpoint (while its pack was built): nothing was
             # computed that a new start from the stored config would not give again
             log_to_run_dir(files.path)
-            log.info("no checkpoint: the run stopped before its first one; starting it again "
-                     "from its config.yaml")
+            log.info(
+                "no checkpoint: the run stopped before its first one; starting it again "
+                "from its config.yaml"
+            )
             return cls._begin(cfg, files.path, lock)
         log_to_run_dir(files.path)
         dem = dem_from_config(cfg, arrays["dem/pos"], arrays["dem/diameter"])
@@ -198,8 +228,12 @@ class Simulation:
         copy_records(files.fields_ckpt, files.fields_part, sim.n_field_records)
         if sim.grain_schedule is not None:
             copy_records(files.grains_ckpt, files.grains_part, sim.n_grain_records)
-        log.info("resumed at step %d (t = %.6g s) with %d records", dem.step_count, dem.time,
-                 sim.n_field_records)
+        log.info(
+            "resumed at step %d (t = %.6g s) with %d records",
+            dem.step_count,
+            dem.time,
+            sim.n_field_records,
+        )
         return sim
 
     @classmethod
@@ -211,8 +245,10 @@ class Simulation:
         now = sim.dem.time
         if not t_end > now + 0.5 * sim.dem.dt:
             state = "finished" if files.fields.exists() else "checkpointed"
-            raise ConfigError(f"--t-end {t_end:g} s: the run is {state} at t = {now:.6g} s; "
-                              f"a new end must be later")
+            raise ConfigError(
+                f"--t-end {t_end:g} s: the run is {state} at t = {now:.6g} s; "
+                f"a new end must be later"
+            )
         if math.isclose(t_end, cfg.run.t_end, rel_tol=1e-12):
             return sim
         data = config_to_dict(cfg)
@@ -229,8 +265,12 @@ class Simulation:
         write_text(files.config, config_yaml(new))
         files.fields.unlink(missing_ok=True)
         files.grains.unlink(missing_ok=True)
-        log.info("end of the run moved from t = %.6g s to %.6g s (at t = %.6g s now)",
-                 cfg.run.t_end, t_end, now)
+        log.info(
+            "end of the run moved from t = %.6g s to %.6g s (at t = %.6g s now)",
+            cfg.run.t_end,
+            t_end,
+            now,
+        )
         # the state is the same; only the end (and the config that records it) moved
         sim.cfg = new
         sim.end_step = int(round(t_end / sim.dem.dt))
@@ -253,19 +293,23 @@ class Simulation:
         dem = self.dem
         step = dem.step_count
         if self.field_schedule.due(step):
-            diag = {"kinetic_energy": dem.kinetic_energy(),
-                    "max_overlap": dem.max_overlap() / self.cfg.grains.diameter,
-                    "fluid_mass": self.coupling.fluid_mass(),
-                    "n_grains": dem.n_grains,
-                    "wall_time": self.wall_time(),
-                    "coupling_interval": self.coupling.interval}
+            diag = {
+                "kinetic_energy": dem.kinetic_energy(),
+                "max_overlap": dem.max_overlap() / self.cfg.grains.diameter,
+                "fluid_mass": self.coupling.fluid_mass(),
+                "n_grains": dem.n_grains,
+                "wall_time": self.wall_time(),
+                "coupling_interval": self.coupling.interval,
+            }
             self.n_field_records = FieldsFile(self.files.fields_part).append(
-                dem.time, self.solid_fraction(), self.coupling.pressure, diag)
+                dem.time, self.solid_fraction(), self.coupling.pressure, diag
+            )
             self.field_schedule.next += 1
         if self.grain_schedule is not None and self.grain_schedule.due(step):
             order = np.argsort(dem.grain_id)
             self.n_grain_records = GrainsFile(self.files.grains_part).append(
-                dem.time, dem.pos[order], dem.vel[order])
+                dem.time, dem.pos[order], dem.vel[order]
+            )
             self.grain_schedule.next += 1
 
     def _next_stop(self) -> int:
@@ -286,10 +330,16 @@ class Simulation:
         copies = [(files.fields_part, files.fields_ckpt)]
         if self.grain_schedule is not None:
             copies.append((files.grains_part, files.grains_ckpt))
-        write_checkpoint(files.checkpoint, self.components,
-                         {"n_field_records": self.n_field_records,
-                          "n_grain_records": self.n_grain_records,
-                          "wall_time": self.wall_time()}, copies)
+        write_checkpoint(
+            files.checkpoint,
+            self.components,
+            {
+                "n_field_records": self.n_field_records,
+                "n_grain_records": self.n_grain_records,
+                "wall_time": self.wall_time(),
+            },
+            copies,
+        )
         self._last_checkpoint = time.perf_counter()
 
     def _output_error(self, exc: OSError) -> RunError:
@@ -300,9 +350,11 @@ class Simulation:
             log.error("stopped: writing output failed (%s)", what, extra=FILE_ONLY)
         except OSError:
             pass
-        return RunError(f"writing output failed ({what}). The last checkpoint and the "
-                        f"records up to it are kept in {self.run_dir}; free space, then "
-                        f"'grt resume {self.run_dir}'")
+        return RunError(
+            f"writing output failed ({what}). The last checkpoint and the "
+            f"records up to it are kept in {self.run_dir}; free space, then "
+            f"'grt resume {self.run_dir}'"
+        )
 
     def _checkpoint_or_stop(self) -> None:
         try:
@@ -335,35 +387,48 @@ class Simulation:
                     self.coupling.advance(stop - dem.step_count)
                 except (DEMError, FluidError) as exc:
                     log.error("stopped: %s", exc, extra=FILE_ONLY)
-                    raise RunError(f"{exc}. The last checkpoint (step <= {dem.step_count}) "
-                                   f"and the {self.n_field_records} records written so far "
-                                   f"are kept in {self.run_dir}") from None
+                    raise RunError(
+                        f"{exc}. The last checkpoint (step <= {dem.step_count}) "
+                        f"and the {self.n_field_records} records written so far "
+                        f"are kept in {self.run_dir}"
+                    ) from None
                 try:
                     self._write_records()
                 except OSError as exc:
                     raise self._output_error(exc) from None
                 if bar is not None:
-                    rate = (dem.step_count - s_before) / max(time.perf_counter() - w_before,
-                                                             1e-9)
+                    rate = (dem.step_count - s_before) / max(time.perf_counter() - w_before, 1e-9)
                     bar.set_postfix_str(f"{rate:,.0f} steps/s", refresh=False)
                     bar.update(dem.time - t_before)
                 if self._stop_signal is not None:
                     self._checkpoint_or_stop()
                     name = signal.Signals(self._stop_signal).name
-                    log.warning("%s: checkpoint written at step %d (t = %.6g s); continue "
-                                "with 'grt resume %s'", name, dem.step_count, dem.time,
-                                self.run_dir)
+                    log.warning(
+                        "%s: checkpoint written at step %d (t = %.6g s); continue "
+                        "with 'grt resume %s'",
+                        name,
+                        dem.step_count,
+                        dem.time,
+                        self.run_dir,
+                    )
                     return 128 + int(self._stop_signal)
-                if time.perf_counter() - self._last_checkpoint \
-                        >= self.cfg.output.checkpoint_interval:
+                if (
+                    time.perf_counter() - self._last_checkpoint
+                    >= self.cfg.output.checkpoint_interval
+                ):
                     self._checkpoint_or_stop()
             if bar is not None:
                 bar.close()  # before the closing messages
                 bar = None
             self._checkpoint_or_stop()
-            complete(files.fields_part, files.fields, wall_time_total=self.wall_time(),
-                     fluid_wall_time=self.coupling.solver_time,
-                     n_fluid_solves=self.coupling.n_solves, n_dem_steps=dem.step_count)
+            complete(
+                files.fields_part,
+                files.fields,
+                wall_time_total=self.wall_time(),
+                fluid_wall_time=self.coupling.solver_time,
+                n_fluid_solves=self.coupling.n_solves,
+                n_dem_steps=dem.step_count,
+            )
             finals = [(files.fields, files.fields_ckpt)]
             if self.grain_schedule is not None:
                 complete(files.grains_part, files.grains)
@@ -373,11 +438,17 @@ class Simulation:
             # just as it ended), resume rebuilds it from them at once
             for final, ckpt in finals:
                 link_or_copy(final, ckpt)
-            log.info("complete: t = %.6g s in %d steps and %d fluid solves, %.1f s wall (the "
-                     "fluid %.1f s, %.0f %%) -> %s", dem.time, dem.step_count,
-                     self.coupling.n_solves, self.wall_time(), self.coupling.solver_time,
-                     100 * self.coupling.solver_time / max(self.wall_time(), 1e-9),
-                     files.fields)
+            log.info(
+                "complete: t = %.6g s in %d steps and %d fluid solves, %.1f s wall (the "
+                "fluid %.1f s, %.0f %%) -> %s",
+                dem.time,
+                dem.step_count,
+                self.coupling.n_solves,
+                self.wall_time(),
+                self.coupling.solver_time,
+                100 * self.coupling.solver_time / max(self.wall_time(), 1e-9),
+                files.fields,
+            )
             return 0
         finally:
             if bar is not None:
@@ -402,6 +473,8 @@ def run(cfg, run_dir: Path, *, overrides=(), progress: bool = False) -> Path:
         return Path(done.fields)
     code = sim.run(progress=progress)
     if code:
-        raise RunError(f"interrupted by {signal.Signals(code - 128).name} at t = "
-                       f"{sim.dem.time:.6g} s; continue with Simulation.resume({str(run_dir)!r})")
+        raise RunError(
+            f"interrupted by {signal.Signals(code - 128).name} at t = "
+            f"{sim.dem.time:.6g} s; continue with Simulation.resume({str(run_dir)!r})"
+        )
     return sim.files.fields

@@ -48,8 +48,10 @@ def capture(obj, prefix: str, arrays: dict, scalars: dict) -> None:
         elif isinstance(value, _SCALARS):
             own[name] = _plain(value)
         else:
-            raise TypeError(f"{type(obj).__name__}.{name}: a {type(value).__name__} cannot be "
-                            f"checkpointed (arrays and plain scalars only)")
+            raise TypeError(
+                f"{type(obj).__name__}.{name}: a {type(value).__name__} cannot be "
+                f"checkpointed (arrays and plain scalars only)"
+            )
     scalars[prefix] = own
 
 

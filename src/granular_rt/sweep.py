@@ -31,15 +31,19 @@ VARIANT_ANALYSIS_KEYS = ("band_d", "cell_d", "threshold", "k_window", "t_window"
 REDUCE_MARGIN = 5.0
 # the resources of the rules whose cost grows with the sweep's runs, unless its config's
 # resources: section sets them (every other rule's come from the profiles)
-RESOURCES = {"simulate": {"threads": 1, "mem_mb": 2000, "runtime": 60},
-             "scaling": {"mem_mb": 2000, "runtime": 30}}
+RESOURCES = {
+    "simulate": {"threads": 1, "mem_mb": 2000, "runtime": 60},
+    "scaling": {"mem_mb": 2000, "runtime": 30},
+}
 
 # the grammar of the names (the workflow's wildcard constraints are these patterns)
 POINT_PATTERN = r"(?:study~[A-Za-z0-9]+_)?fluid~[a-z]+_viscosity~\d+_diameter~\d+"
 RUN_PATTERN = POINT_PATTERN + r"_seed~\d+"
-_NAME = re.compile(r"(?:study~(?P<study>[A-Za-z0-9]+)_)?fluid~(?P<fluid>[a-z]+)"
-                   r"_viscosity~(?P<viscosity>\d+)_diameter~(?P<diameter>\d+)"
-                   r"(?:_seed~(?P<seed>\d+))?")
+_NAME = re.compile(
+    r"(?:study~(?P<study>[A-Za-z0-9]+)_)?fluid~(?P<fluid>[a-z]+)"
+    r"_viscosity~(?P<viscosity>\d+)_diameter~(?P<diameter>\d+)"
+    r"(?:_seed~(?P<seed>\d+))?"
+)
 
 
 def upas(mpa_s) -> int:
@@ -61,11 +65,17 @@ class RunName:
     def parse(cls, name: str) -> RunName:
         m = _NAME.fullmatch(name)
         if m is None:
-            raise SweepError(f"{name!r} is not a run or point name "
-                             f"(fluid~F_viscosity~MU_diameter~D[_seed~S])")
+            raise SweepError(
+                f"{name!r} is not a run or point name (fluid~F_viscosity~MU_diameter~D[_seed~S])"
+            )
         seed = m["seed"]
-        return cls(m["fluid"], int(m["viscosity"]), int(m["diameter"]),
-                   None if seed is None else int(seed), m["study"])
+        return cls(
+            m["fluid"],
+            int(m["viscosity"]),
+            int(m["diameter"]),
+            None if seed is None else int(seed),
+            m["study"],
+        )
 
     @property
     def point(self) -> str:
@@ -115,18 +125,24 @@ class Sweep:
         self.study_base = self._point_name(self.study["point"]) if self.study else None
         if self.study:
             if not any(RunName.parse(r).point == self.study_base for r in self.runs):
-                raise SweepError(f"studies.point {self.study['point']} is not a point of the "
-                                 f"sweep ({self.study_base} is not among its runs)")
+                raise SweepError(
+                    f"studies.point {self.study['point']} is not a point of the "
+                    f"sweep ({self.study_base} is not among its runs)"
+                )
             for v in self.variants:
-                self.runs += [f"study~{v}_{self.study_base}_seed~{s}"
-                              for s in range(self.study.get("seeds", 1))]
+                self.runs += [
+                    f"study~{v}_{self.study_base}_seed~{s}"
+                    for s in range(self.study.get("seeds", 1))
+                ]
         self.points = sorted({RunName.parse(r).point for r in self.runs})
         systematics = self.analysis.get("systematics") or {}
         self.systematic_bands = list(systematics.get("band_d", []) or [])
         # the same runs analysed otherwise: ALT -> (choice, analysis overrides)
-        self.systematics = {f"{choice}{_tag(v)}": (choice, {key: v})
-                            for key, choice in (("band_d", "band"), ("cell_d", "cell"))
-                            for v in systematics.get(key, []) or []}
+        self.systematics = {
+            f"{choice}{_tag(v)}": (choice, {key: v})
+            for key, choice in (("band_d", "band"), ("cell_d", "cell"))
+            for v in systematics.get(key, []) or []
+        }
         self.groups = self._groups()
         self.liquid_t_windows = self._liquid_t_windows()
         # groups whose points differ in grain size: the size-invariance figures
@@ -142,10 +158,13 @@ class Sweep:
         self.window_scan = scan
         self.window_scan_by_group = dict(scan.get("by_group", {}) or {})
         self.window_scan_groups = list(scan.get("groups", []))
-        self.window_scan_groups += [g for g in self.window_scan_by_group
-                                    if g not in self.window_scan_groups]
-        for key, groups in (("groups", scan.get("groups", [])),
-                            ("by_group", self.window_scan_by_group)):
+        self.window_scan_groups += [
+            g for g in self.window_scan_by_group if g not in self.window_scan_groups
+        ]
+        for key, groups in (
+            ("groups", scan.get("groups", [])),
+            ("by_group", self.window_scan_by_group),
+        ):
             self._check_groups(f"analysis.window_scan.{key}", groups)
         self.seed_groups = list(self.analysis.get("seed_scatter", []) or [])
         self._check_groups("analysis.seed_scatter", self.seed_groups)
@@ -156,17 +175,23 @@ class Sweep:
     # -- the runs ----------------------------------------------------------------------
     def _sweep_runs(self) -> list[str]:
         seeds = range(self.config["seeds"])
-        runs = [f"fluid~air_viscosity~{upas(AIR['viscosity_mPa_s'])}_diameter~{int(d)}_seed~{s}"
-                for d in self.config["air"]["diameters_um"] for s in seeds]
+        runs = [
+            f"fluid~air_viscosity~{upas(AIR['viscosity_mPa_s'])}_diameter~{int(d)}_seed~{s}"
+            for d in self.config["air"]["diameters_um"]
+            for s in seeds
+        ]
         liquids = self.config["liquids"]
         named = {}
         for mu in liquids["viscosities_mPa_s"]:
             if upas(mu) in named:
-                raise SweepError(f"liquids.viscosities_mPa_s: {named[upas(mu)]} and {mu} mPa s "
-                                 f"name one run")
+                raise SweepError(
+                    f"liquids.viscosities_mPa_s: {named[upas(mu)]} and {mu} mPa s name one run"
+                )
             named[upas(mu)] = mu
-            runs += [f"fluid~liquid_viscosity~{upas(mu)}_diameter~"
-                     f"{int(liquids['diameter_um'])}_seed~{s}" for s in seeds]
+            runs += [
+                f"fluid~liquid_viscosity~{upas(mu)}_diameter~{int(liquids['diameter_um'])}_seed~{s}"
+                for s in seeds
+            ]
         return runs
 
     @staticmethod
@@ -179,13 +204,14 @@ class Sweep:
         for v, keys in self.variants.items():
             for k in keys:
                 if k.startswith("analysis.") and k[9:] not in VARIANT_ANALYSIS_KEYS:
-                    raise SweepError(f"studies.variants.{v}: {k} cannot differ between "
-                                     f"variants (allowed: {allowed})")
+                    raise SweepError(
+                        f"studies.variants.{v}: {k} cannot differ between "
+                        f"variants (allowed: {allowed})"
+                    )
 
     def analysis_only(self, variant: str) -> bool:
         """Whether a study's variant only re-analyses its point's runs."""
-        return variant != "base" and all(k.startswith("analysis.")
-                                         for k in self.variants[variant])
+        return variant != "base" and all(k.startswith("analysis.") for k in self.variants[variant])
 
     def _aliases(self) -> dict[str, str]:
         """Study runs that are another run: an analysis-only variant's are its base's, and a
@@ -220,16 +246,20 @@ class Sweep:
         """A run's reduced field: in reduced_data (DIR/NAME/RUN.nc, NAME the output folder's
         last part) when set, else the sweep's own."""
         if self.reduced_data:
-            return os.path.join(self.reduced_data, os.path.basename(os.path.normpath(self.out)),
-                                f"{self.source_run(run)}.nc")
+            return os.path.join(
+                self.reduced_data,
+                os.path.basename(os.path.normpath(self.out)),
+                f"{self.source_run(run)}.nc",
+            )
         return f"{self.out}/reduced/{self.source_run(run)}.nc"
 
     def missing_reduced_data(self) -> list[str]:
         """The reduced fields reduced_data lacks (none when it is not set)."""
         if not self.reduced_data:
             return []
-        return sorted({self.reduced_of(r) for r in self.runs
-                       if not os.path.exists(self.reduced_of(r))})
+        return sorted(
+            {self.reduced_of(r) for r in self.runs if not os.path.exists(self.reduced_of(r))}
+        )
 
     def run_settings(self, name: str) -> dict:
         """The section.key -> value overrides of a run (sweep, fluid, point, study, variant),
@@ -239,26 +269,36 @@ class Sweep:
         settings["grains.diameter_um"] = run.diameter
         settings["run.seed"] = run.seed
         if run.fluid == "air":
-            settings.update({"fluid.name": AIR["name"], "fluid.compressible": True,
-                             "fluid.viscosity_mPa_s": AIR["viscosity_mPa_s"],
-                             "fluid.density": AIR["density"],
-                             "grains.density": self.config["air"]["grain_density"]})
+            settings.update(
+                {
+                    "fluid.name": AIR["name"],
+                    "fluid.compressible": True,
+                    "fluid.viscosity_mPa_s": AIR["viscosity_mPa_s"],
+                    "fluid.density": AIR["density"],
+                    "grains.density": self.config["air"]["grain_density"],
+                }
+            )
             settings.update(self.config["air"].get("set", {}) or {})
         else:
             liquids = self.config["liquids"]
-            settings.update({"fluid.name": f"liquid_{run.viscosity}uPas",
-                             "fluid.compressible": False,
-                             "fluid.viscosity_mPa_s": run.viscosity / 1000,
-                             "fluid.density": liquids["fluid_density"],
-                             "grains.density": liquids["grain_density"]})
+            settings.update(
+                {
+                    "fluid.name": f"liquid_{run.viscosity}uPas",
+                    "fluid.compressible": False,
+                    "fluid.viscosity_mPa_s": run.viscosity / 1000,
+                    "fluid.density": liquids["fluid_density"],
+                    "grains.density": liquids["grain_density"],
+                }
+            )
             settings.update(liquids.get("set", {}) or {})
             for key, extra in (liquids.get("set_by_viscosity", {}) or {}).items():
                 if upas(key) == run.viscosity:
                     settings.update(extra or {})
         if run.study is not None:
             settings.update(self.study_set)
-            settings.update({k: v for k, v in self.variants[run.study].items()
-                             if not k.startswith("analysis.")})
+            settings.update(
+                {k: v for k, v in self.variants[run.study].items() if not k.startswith("analysis.")}
+            )
         return settings
 
     def set_options(self, run: str) -> list[str]:
@@ -274,16 +314,19 @@ class Sweep:
 
         for r in self.simulated:
             try:
-                load_config(base_config,
-                            overrides=[f"{k}={v}" for k, v in self.run_settings(r).items()])
+                load_config(
+                    base_config, overrides=[f"{k}={v}" for k, v in self.run_settings(r).items()]
+                )
             except ConfigError as exc:
                 raise SweepError(f"run {r}: {exc}") from None
         self._check_stages()
         missing = self.missing_reduced_data()
         if missing:
-            raise SweepError(f"reduced_data: {len(missing)} run(s) have no reduced field, e.g. "
-                             f"{missing[0]} (make them with the sweep itself, or drop "
-                             f"reduced_data)")
+            raise SweepError(
+                f"reduced_data: {len(missing)} run(s) have no reduced field, e.g. "
+                f"{missing[0]} (make them with the sweep itself, or drop "
+                f"reduced_data)"
+            )
 
     # -- the analysis of each run --------------------------------------------------------
     def analysis_value(self, run: str, key: str, default):
@@ -295,15 +338,19 @@ class Sweep:
 
     def profile_options(self, run: str, alt: str | None = None) -> list:
         """grt profiles' options of a run (alt: one of its alternative analyses)."""
+
         def value(key, default):
             if alt is not None and key in self.systematics[alt][1]:
                 return self.systematics[alt][1][key]
             return self.analysis_value(run, key, default)
 
         cell = value("cell_d", None)
-        return (["--band", value("band_d", defaults.BAND),
-                 "--threshold", value("threshold", defaults.THRESHOLD)]
-                + (["--cell", cell] if cell is not None else []))
+        return [
+            "--band",
+            value("band_d", defaults.BAND),
+            "--threshold",
+            value("threshold", defaults.THRESHOLD),
+        ] + (["--cell", cell] if cell is not None else [])
 
     def reduce_below(self) -> float:
         """grt reduce --below: the reduced window reaches past the widest band analysed."""
@@ -324,10 +371,10 @@ class Sweep:
         for name, chosen in (self.config["air"].get("subgroups", {}) or {}).items():
             missing = sorted(set(chosen) - set(sizes))
             if missing:
-                raise SweepError(f"air.subgroups.{name}: {missing} um are not among "
-                                 f"air.diameters_um {sizes}")
-            groups[f"air_{name}"] = [p for p in air
-                                     if RunName.parse(p).diameter in set(chosen)]
+                raise SweepError(
+                    f"air.subgroups.{name}: {missing} um are not among air.diameters_um {sizes}"
+                )
+            groups[f"air_{name}"] = [p for p in air if RunName.parse(p).diameter in set(chosen)]
         liquid = [p for p in self.points if p.startswith("fluid~liquid")]
         for p in liquid:
             groups[f"liquid_{RunName.parse(p).viscosity}uPas"] = [p]
@@ -341,16 +388,20 @@ class Sweep:
         windows = {}
         for key, window in (liquids.get("t_window_by_viscosity") or {}).items():
             if upas(key) not in {upas(m) for m in liquids["viscosities_mPa_s"]}:
-                raise SweepError(f"liquids.t_window_by_viscosity: {key} mPa s is not among "
-                                 f"liquids.viscosities_mPa_s {liquids['viscosities_mPa_s']}")
+                raise SweepError(
+                    f"liquids.t_window_by_viscosity: {key} mPa s is not among "
+                    f"liquids.viscosities_mPa_s {liquids['viscosities_mPa_s']}"
+                )
             windows[f"liquid_{upas(key)}uPas"] = list(window)
         return windows
 
     def _check_groups(self, key: str, groups) -> None:
         for g in groups:
             if g not in self.all_groups:
-                raise SweepError(f"{key}: {g!r} is not a group (the groups: "
-                                 f"{', '.join(sorted(self.all_groups))})")
+                raise SweepError(
+                    f"{key}: {g!r} is not a group (the groups: "
+                    f"{', '.join(sorted(self.all_groups))})"
+                )
 
     def _variant_value(self, group: str, key: str):
         """A study group's own analysis.<key> (None: not set by its variant)."""
@@ -368,8 +419,11 @@ class Sweep:
         window = self._variant_value(group, "t_window")
         if window is None and group in self.liquid_t_windows:
             window = self.liquid_t_windows[group]
-        window = (window or (self.config.get(fluid, {}) or {}).get("t_window")
-                  or self.analysis.get("t_window"))
+        window = (
+            window
+            or (self.config.get(fluid, {}) or {}).get("t_window")
+            or self.analysis.get("t_window")
+        )
         return ["--t-window", *window] if window else []
 
     def k_window_options(self, group: str) -> list:
@@ -380,9 +434,15 @@ class Sweep:
 
     def systematic_options(self, group: str) -> list[str]:
         """--systematic options of a group's fit: one per alternative analysis."""
-        return [a for alt, (choice, _) in self.systematics.items()
-                for a in ("--systematic", choice,
-                          *(f"{self.out}/spectra/{alt}/{p}.nc" for p in self.all_groups[group]))]
+        return [
+            a
+            for alt, (choice, _) in self.systematics.items()
+            for a in (
+                "--systematic",
+                choice,
+                *(f"{self.out}/spectra/{alt}/{p}.nc" for p in self.all_groups[group]),
+            )
+        ]
 
     def test_options(self) -> list:
         """--test-exponents of every group's fit: analysis.reference's zeta, z (and beta)."""
@@ -402,35 +462,48 @@ class Sweep:
 
     def change_options(self) -> list[str]:
         """grt table --change of every study variant: what it changes."""
-        return [a for v in self.variants if v != "base"
-                for a in ("--change", "study_{}={}".format(
-                    v, ", ".join(f"{k} = {val}" for k, val in self.variants[v].items())))]
+        return [
+            a
+            for v in self.variants
+            if v != "base"
+            for a in (
+                "--change",
+                "study_{}={}".format(
+                    v, ", ".join(f"{k} = {val}" for k, val in self.variants[v].items())
+                ),
+            )
+        ]
 
     def scan_options(self, group: str) -> list:
         """grt windows' --k-window and --t-window options of a group of the window scan."""
         own = self.window_scan_by_group.get(group, {}) or {}
         k_windows = own.get("k_windows", self.window_scan.get("k_windows", []))
         t_windows = own.get("t_windows", self.window_scan.get("t_windows", []))
-        return ([a for lo, hi in k_windows for a in ("--k-window", lo, hi)]
-                + [a for lo, hi in t_windows for a in ("--t-window", lo, hi)])
+        return [a for lo, hi in k_windows for a in ("--k-window", lo, hi)] + [
+            a for lo, hi in t_windows for a in ("--t-window", lo, hi)
+        ]
 
     def resource(self, rule: str, key: str):
         """resources.<rule>.<key> of the sweep config, else :data:`RESOURCES`'s
         (``rule``: simulate or scaling; mem_mb [MB], runtime [min], threads)."""
-        own = ((self.config.get("resources") or {}).get(rule, {}) or {})
+        own = (self.config.get("resources") or {}).get(rule, {}) or {}
         return own.get(key, RESOURCES[rule][key])
 
     # -- figures and the companion -------------------------------------------------------
     def _check_stages(self) -> None:
         for name, stage in self.stages.items():
             if stage["run"] not in self.runs:
-                raise SweepError(f"stages.{name}.run: {stage['run']!r} is not a run of this "
-                                 f"sweep (its runs: {', '.join(self.runs[:3])}, ...; a "
-                                 f"study's runs are study~VARIANT_<point>_seed~S)")
+                raise SweepError(
+                    f"stages.{name}.run: {stage['run']!r} is not a run of this "
+                    f"sweep (its runs: {', '.join(self.runs[:3])}, ...; a "
+                    f"study's runs are study~VARIANT_<point>_seed~S)"
+                )
             t_end = self.run_settings(stage["run"]).get("run.t_end")  # (None: the base's)
             if t_end is not None and max(stage["times"]) > float(t_end):
-                raise SweepError(f"stages.{name}.times: {max(stage['times']):g} s is after "
-                                 f"the end of its run ({float(t_end):g} s)")
+                raise SweepError(
+                    f"stages.{name}.times: {max(stage['times']):g} s is after "
+                    f"the end of its run ({float(t_end):g} s)"
+                )
 
     def companion_config(self, default_configfile: str) -> dict | None:
         """The companion's config (a second sweep made by the same command, in
@@ -447,14 +520,18 @@ class Sweep:
             with open(path) as f:
                 own = yaml.safe_load(f)
         except OSError as exc:
-            raise SweepError(f"companion.configfile: cannot read {path!r} ({exc.strerror}; "
-                             f"the path is relative to the working directory)") from None
+            raise SweepError(
+                f"companion.configfile: cannot read {path!r} ({exc.strerror}; "
+                f"the path is relative to the working directory)"
+            ) from None
         if not isinstance(own, dict):
-            raise SweepError(f"companion.configfile: {path} is not a mapping of sweep keys "
-                             f"(config/config.yaml)")
+            raise SweepError(
+                f"companion.configfile: {path} is not a mapping of sweep keys (config/config.yaml)"
+            )
         if "companion" in own:
-            raise SweepError(f"companion.configfile: {path} has a companion of its own "
-                             f"(one level only)")
+            raise SweepError(
+                f"companion.configfile: {path} has a companion of its own (one level only)"
+            )
         merged = copy.deepcopy(own)
         with open(default_configfile) as f:
             update_config(merged, yaml.safe_load(f))

@@ -28,30 +28,57 @@ from numba import njit
 
 from .cf import time_coord
 
-__all__ = ["edwards_wilkinson", "single_step", "fractional_brownian",
-           "family_vicsek_surrogate", "profile_dataset", "fv_spectrum"]
+__all__ = [
+    "edwards_wilkinson",
+    "single_step",
+    "fractional_brownian",
+    "family_vicsek_surrogate",
+    "profile_dataset",
+    "fv_spectrum",
+]
 
 
-def profile_dataset(profiles: np.ndarray, times, dx: float, grain_diameter: float,
-                    periodic: bool, **attrs) -> xr.Dataset:
+def profile_dataset(
+    profiles: np.ndarray, times, dx: float, grain_diameter: float, periodic: bool, **attrs
+) -> xr.Dataset:
     """A profiles.nc-schema dataset from an array (time, x)."""
     profiles = np.asarray(profiles, dtype=np.float64)
     n = profiles.shape[-1]
     ds = xr.Dataset(
-        {"density_profile": (("time", "x"), profiles,
-                             {"units": "1", "long_name": "profile under the front"})},
-        coords={"time": time_coord(times, "time"),
-                "x": ("x", (np.arange(n) + 0.5) * dx,
-                      {"units": "m", "long_name": "horizontal position"})},
-        attrs={"grain_diameter": float(grain_diameter), "periodic": int(periodic), **attrs})
+        {
+            "density_profile": (
+                ("time", "x"),
+                profiles,
+                {"units": "1", "long_name": "profile under the front"},
+            )
+        },
+        coords={
+            "time": time_coord(times, "time"),
+            "x": (
+                "x",
+                (np.arange(n) + 0.5) * dx,
+                {"units": "m", "long_name": "horizontal position"},
+            ),
+        },
+        attrs={"grain_diameter": float(grain_diameter), "periodic": int(periodic), **attrs},
+    )
     return ds
 
 
 # -- Edwards-Wilkinson ------------------------------------------------------------------------
 
-def edwards_wilkinson(rng: np.random.Generator, length: int, times, *, n_replicates: int = 1,
-                      nu: float = 1.0, noise: float = 1.0, grain_diameter: float = 1.0,
-                      lattice: bool = True) -> list[xr.Dataset]:
+
+def edwards_wilkinson(
+    rng: np.random.Generator,
+    length: int,
+    times,
+    *,
+    n_replicates: int = 1,
+    nu: float = 1.0,
+    noise: float = 1.0,
+    grain_diameter: float = 1.0,
+    lattice: bool = True,
+) -> list[xr.Dataset]:
     """dh/dt = nu lap(h) + eta on a periodic lattice of ``length`` sites, from h = 0 at t = 0.
 
     <eta(x,t) eta(x',t')> = noise delta delta; the lattice Laplacian's modes decay at
@@ -78,20 +105,30 @@ def edwards_wilkinson(rng: np.random.Generator, length: int, times, *, n_replica
             dt = t - t_prev
             decay = np.exp(-lam * dt)
             with np.errstate(divide="ignore", invalid="ignore"):
-                var = np.where(lam > 0, noise * length * (1 - decay**2) / (2 * lam),
-                               noise * length * dt)
+                var = np.where(
+                    lam > 0, noise * length * (1 - decay**2) / (2 * lam), noise * length * dt
+                )
             xi = rng.standard_normal(m.size) + 1j * rng.standard_normal(m.size)
             xi[~real_only] /= np.sqrt(2.0)
             xi[real_only] = xi[real_only].real
             hk = hk * decay + np.sqrt(var) * xi
             rows.append(np.fft.irfft(hk, n=length))
             t_prev = t
-        out.append(profile_dataset(np.array(rows), times, grain_diameter, grain_diameter,
-                                   True, model="edwards_wilkinson"))
+        out.append(
+            profile_dataset(
+                np.array(rows),
+                times,
+                grain_diameter,
+                grain_diameter,
+                True,
+                model="edwards_wilkinson",
+            )
+        )
     return out
 
 
 # -- single-step model (KPZ) ---------------------------------------------------------------
+
 
 @njit(cache=True)
 def _single_step_sweeps(h, n_sweeps, seed):
@@ -105,8 +142,14 @@ def _single_step_sweeps(h, n_sweeps, seed):
             h[i] += 2
 
 
-def single_step(rng: np.random.Generator, length: int, times, *, n_replicates: int = 1,
-                grain_diameter: float = 1.0) -> list[xr.Dataset]:
+def single_step(
+    rng: np.random.Generator,
+    length: int,
+    times,
+    *,
+    n_replicates: int = 1,
+    grain_diameter: float = 1.0,
+) -> list[xr.Dataset]:
     """The single-step model on a periodic lattice (length even), from the flat zig-zag start;
     one time unit = ``length`` random-sequential update attempts; ``times`` are integers."""
     if length % 2:
@@ -123,12 +166,21 @@ def single_step(rng: np.random.Generator, length: int, times, *, n_replicates: i
             _single_step_sweeps(h, int(t - t_prev), int(rng.integers(2**31 - 1)))
             rows.append(h.astype(np.float64))
             t_prev = t
-        out.append(profile_dataset(np.array(rows), times.astype(np.float64), grain_diameter,
-                                   grain_diameter, True, model="single_step"))
+        out.append(
+            profile_dataset(
+                np.array(rows),
+                times.astype(np.float64),
+                grain_diameter,
+                grain_diameter,
+                True,
+                model="single_step",
+            )
+        )
     return out
 
 
 # -- fractional Brownian profiles -----------------------------------------------------------
+
 
 def _fgn(rng, n, hurst, size):
     """Fractional Gaussian noise, exact (Davies-Harte circulant embedding)."""
@@ -146,26 +198,41 @@ def _fgn(rng, n, hurst, size):
     return w[:, :n].real
 
 
-def fractional_brownian(rng: np.random.Generator, length: int, hurst: float, *,
-                        n_profiles: int = 10, n_replicates: int = 1, dx: float = 1.0,
-                        grain_diameter: float = 1.0, amplitude: float = 1.0
-                        ) -> list[xr.Dataset]:
+def fractional_brownian(
+    rng: np.random.Generator,
+    length: int,
+    hurst: float,
+    *,
+    n_profiles: int = 10,
+    n_replicates: int = 1,
+    dx: float = 1.0,
+    grain_diameter: float = 1.0,
+    amplitude: float = 1.0,
+) -> list[xr.Dataset]:
     """``n_profiles`` independent fBm profiles per replicate (as ``time`` = 0, 1, ...), not
     periodic: their spectrum is ~ k^-(1+2H) and a non-windowed FFT sees the end-to-end jump."""
     out = []
     for _ in range(n_replicates):
         inc = _fgn(rng, length, hurst, n_profiles)
         prof = amplitude * np.cumsum(inc, axis=1)
-        out.append(profile_dataset(prof, np.arange(n_profiles, dtype=np.float64), dx,
-                                   grain_diameter, False, model="fractional_brownian",
-                                   hurst=hurst))
+        out.append(
+            profile_dataset(
+                prof,
+                np.arange(n_profiles, dtype=np.float64),
+                dx,
+                grain_diameter,
+                False,
+                model="fractional_brownian",
+                hurst=hurst,
+            )
+        )
     return out
 
 
 # -- Family-Vicsek surrogate ---------------------------------------------------------------
 
-def fv_spectrum(k, t, d, *, zeta, z, tau, amplitude=1e-6, low_k_exponent=0.0,
-                spectral_zeta=None):
+
+def fv_spectrum(k, t, d, *, zeta, z, tau, amplitude=1e-6, low_k_exponent=0.0, spectral_zeta=None):
     """S(k, t) = C (dk)^-(1+2 zeta) g(u), u = d k (t / tau)^(1/z), with
     g(u) = u^(a+m) / (1 + u^(a+m)), a = 1 + 2 zeta, m = ``low_k_exponent``: above the crossover
     (u >> 1) S ~ k^-(1+2 zeta); below it S is flat (m = 0) or rises as k^m (m > 0, a peak at
@@ -182,11 +249,21 @@ def fv_spectrum(k, t, d, *, zeta, z, tau, amplitude=1e-6, low_k_exponent=0.0,
     return amplitude * d * dk ** (-a) * g
 
 
-def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_points: int = 512,
-                            zeta: float = 0.75, z: float = 1.0, tau: float = 0.01,
-                            n_replicates: int = 4, periodic: bool = False,
-                            amplitude: float = 1e-6, low_k_exponent: float = 0.0,
-                            spectral_zeta: float | None = None) -> list[xr.Dataset]:
+def family_vicsek_surrogate(
+    rng: np.random.Generator,
+    diameters,
+    times,
+    *,
+    n_points: int = 512,
+    zeta: float = 0.75,
+    z: float = 1.0,
+    tau: float = 0.01,
+    n_replicates: int = 4,
+    periodic: bool = False,
+    amplitude: float = 1e-6,
+    low_k_exponent: float = 0.0,
+    spectral_zeta: float | None = None,
+) -> list[xr.Dataset]:
     """Gaussian profiles with the Family-Vicsek spectrum of :func:`fv_spectrum`, ``n_points``
     cells of one grain diameter, for each grain size [m] (several sizes collapse in units of d:
     the same tau for all), independent at each time [s]. Not periodic (the default) means cut
@@ -202,9 +279,17 @@ def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_poi
             rows = []
             for t in times:
                 s = np.zeros(k.size)
-                s[1:] = fv_spectrum(k[1:], t, d, zeta=zeta, z=z, tau=tau, amplitude=amplitude,
-                                    low_k_exponent=low_k_exponent,
-                                    spectral_zeta=spectral_zeta)
+                s[1:] = fv_spectrum(
+                    k[1:],
+                    t,
+                    d,
+                    zeta=zeta,
+                    z=z,
+                    tau=tau,
+                    amplitude=amplitude,
+                    low_k_exponent=low_k_exponent,
+                    spectral_zeta=spectral_zeta,
+                )
                 # one-sided S with sum S dk = variance: |F_m|^2 = S 2 pi N / (c_m dx)
                 c = np.full(k.size, 2.0)
                 c[0] = 1.0
@@ -218,9 +303,19 @@ def family_vicsek_surrogate(rng: np.random.Generator, diameters, times, *, n_poi
                     xi[-1] = xi[-1].real * np.sqrt(2.0)
                 prof = np.fft.irfft(np.sqrt(mag2) * xi, n=n_big)  # E|fft(prof)_m|^2 = mag2
                 rows.append(prof[:n_points] if not periodic else prof)
-            out.append(profile_dataset(np.array(rows) + 0.5, times, d, d, periodic,
-                                       model="family_vicsek_surrogate", zeta=zeta, z=z,
-                                       tau=tau, low_k_exponent=low_k_exponent,
-                                       **({} if spectral_zeta is None else
-                                          {"spectral_zeta": spectral_zeta})))
+            out.append(
+                profile_dataset(
+                    np.array(rows) + 0.5,
+                    times,
+                    d,
+                    d,
+                    periodic,
+                    model="family_vicsek_surrogate",
+                    zeta=zeta,
+                    z=z,
+                    tau=tau,
+                    low_k_exponent=low_k_exponent,
+                    **({} if spectral_zeta is None else {"spectral_zeta": spectral_zeta}),
+                )
+            )
     return out

@@ -19,9 +19,15 @@ from .test_simulate import EXAMPLE, _render_disks, _sets
 
 pytestmark = pytest.mark.slow
 
-RUN = ["domain.width_d=100", "domain.height_d=120", "domain.pack_height_d=60",
-       "numerics.threads=1", "run.t_end=0.08", "output.field_interval=0.005",
-       "output.grains_interval=0.005"]
+RUN = [
+    "domain.width_d=100",
+    "domain.height_d=120",
+    "domain.pack_height_d=60",
+    "numerics.threads=1",
+    "run.t_end=0.08",
+    "output.field_interval=0.005",
+    "output.grains_interval=0.005",
+]
 WINDOW = dict(k_window=(0.3, 1.0), n_boot=50)  # a fixed slope window, the same for both
 PIXELS_PER_D = 4
 
@@ -35,8 +41,9 @@ def _camera(run: Path, out: Path) -> Path:
         d = float(f.attrs["grain_diameter"])
         width, height = float(f.x[-1] + f.x[0]), float(f.y[-1] + f.y[0])
         for i in range(g.sizes["time"]):
-            img = _render_disks(g.x.values[i], g.y.values[i], g.diameter.values, width,
-                                height, d / PIXELS_PER_D)
+            img = _render_disks(
+                g.x.values[i], g.y.values[i], g.diameter.values, width, height, d / PIXELS_PER_D
+            )
             iio.imwrite(out / f"frame_{i:04d}.png", img)
     return out
 
@@ -45,8 +52,12 @@ def test_camera_images_give_the_field_exponents(tmp_path):
     fields_profiles, camera_profiles = [], []
     for seed in (0, 1):
         run = tmp_path / f"run{seed}"
-        assert main(["simulate", str(EXAMPLE), *_sets(RUN + [f"run.seed={seed}"]), "-o",
-                     str(run), "-q"]) == 0
+        assert (
+            main(
+                ["simulate", str(EXAMPLE), *_sets(RUN + [f"run.seed={seed}"]), "-o", str(run), "-q"]
+            )
+            == 0
+        )
         prof = tmp_path / f"fields{seed}.nc"
         assert main(["profiles", str(run / "fields.nc"), "-o", str(prof)]) == 0
         fields_profiles.append(prof)
@@ -54,9 +65,23 @@ def test_camera_images_give_the_field_exponents(tmp_path):
             d = float(f.attrs["grain_diameter"])
         frames = _camera(run, tmp_path / f"cam{seed}")
         cam = tmp_path / f"camera{seed}.nc"
-        assert main(["profiles-from-images", str(frames), "--grain-diameter", str(d),
-                     "--pixel-size", str(d / PIXELS_PER_D), "--frame-rate", "200", "-o",
-                     str(cam)]) == 0
+        assert (
+            main(
+                [
+                    "profiles-from-images",
+                    str(frames),
+                    "--grain-diameter",
+                    str(d),
+                    "--pixel-size",
+                    str(d / PIXELS_PER_D),
+                    "--frame-rate",
+                    "200",
+                    "-o",
+                    str(cam),
+                ]
+            )
+            == 0
+        )
         camera_profiles.append(cam)
     results = {}
     for name, profiles in (("fields", fields_profiles), ("camera", camera_profiles)):

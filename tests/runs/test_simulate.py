@@ -16,9 +16,15 @@ from granular_rt.cli import main
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "config" / "example.yaml"
 # a small coupled run in air: ~300 grains, ~90,000 steps, ~3 s
-SMALL = ["domain.width_d=30", "domain.height_d=30", "domain.pack_height_d=10",
-         "numerics.threads=1", "run.t_end=0.06", "output.field_interval=0.005",
-         "output.grains_interval=0.02"]
+SMALL = [
+    "domain.width_d=30",
+    "domain.height_d=30",
+    "domain.pack_height_d=10",
+    "numerics.threads=1",
+    "run.t_end=0.06",
+    "output.field_interval=0.005",
+    "output.grains_interval=0.02",
+]
 
 
 def _sets(items):
@@ -26,18 +32,26 @@ def _sets(items):
 
 
 def grt(*args):
-    return subprocess.run([sys.executable, "-m", "granular_rt.cli", *args],
-                          capture_output=True, text=True, cwd=ROOT)
+    return subprocess.run(
+        [sys.executable, "-m", "granular_rt.cli", *args], capture_output=True, text=True, cwd=ROOT
+    )
 
 
 def _same(a: Path, b: Path, names):
     with xr.open_dataset(a) as x, xr.open_dataset(b) as y:
-        return {n: bool(np.array_equal(x[n].values, y[n].values, equal_nan=True))
-                for n in names}
+        return {n: bool(np.array_equal(x[n].values, y[n].values, equal_nan=True)) for n in names}
 
 
-FIELDS = ["time", "solid_fraction", "pressure", "kinetic_energy", "max_overlap", "fluid_mass",
-          "n_grains", "coupling_interval"]
+FIELDS = [
+    "time",
+    "solid_fraction",
+    "pressure",
+    "kinetic_energy",
+    "max_overlap",
+    "fluid_mass",
+    "n_grains",
+    "coupling_interval",
+]
 
 
 @pytest.fixture(scope="module")
@@ -54,8 +68,16 @@ def test_fields_file_schema_and_provenance(reference):
         d = ds.attrs["grain_diameter"]
         assert d == pytest.approx(140e-6)
         assert ds.attrs["complete"] == 1 and ds.attrs["compressible"] == 1
-        for key in ("fluid", "viscosity", "porosity_mapping", "permeability_closure", "seed",
-                    "config_json", "granular_rt_version", "created"):
+        for key in (
+            "fluid",
+            "viscosity",
+            "porosity_mapping",
+            "permeability_closure",
+            "seed",
+            "config_json",
+            "granular_rt_version",
+            "created",
+        ):
             assert key in ds.attrs
         assert ds.sizes["time"] == 13  # t = 0, 0.005, ..., 0.06
         np.testing.assert_allclose(ds.time, np.arange(13) * 0.005, atol=2e-6)
@@ -70,8 +92,12 @@ def test_fields_file_schema_and_provenance(reference):
             if name.endswith("_bounds"):  # (CF: a coordinate's bounds take its attributes)
                 assert ds[name.removesuffix("_bounds")].attrs["bounds"] == name
                 continue
-            assert "units" in ds[name].attrs or name in ("time",) or \
-                "units" in ds[name].encoding or ds[name].attrs.get("units") is not None
+            assert (
+                "units" in ds[name].attrs
+                or name in ("time",)
+                or "units" in ds[name].encoding
+                or ds[name].attrs.get("units") is not None
+            )
             assert "long_name" in ds[name].attrs
         assert np.all(np.isfinite(ds.pressure)) and float(ds.pressure.min()) > 9e4
         assert int(ds.n_grains[0]) == int(ds.n_grains[-1]) > 200
@@ -96,8 +122,11 @@ def test_info_describes_a_run_and_refuses_bad_files(reference, tmp_path, capsys)
     # what the run cost, the fluid's part of it included
     import re
 
-    m = re.search(r"cost: ([\d.]+) s wall, (\d+) DEM steps, (\d+) fluid solves taking "
-                  r"([\d.]+) s", out)
+    m = re.search(
+        r"cost: ([\d.]+) s wall, (\d+) DEM steps, (\d+) fluid solves taking "
+        r"([\d.]+) s",
+        out,
+    )
     assert m, out
     wall, steps, solves, fluid = float(m[1]), int(m[2]), int(m[3]), float(m[4])
     assert 0 < solves <= steps and 0.0 < fluid < wall
@@ -136,8 +165,17 @@ def _wait_for_checkpoint(run: Path, proc, timeout=120):
 
 def test_kill_9_and_resume_is_bit_identical(reference, tmp_path):
     run = tmp_path / "run"
-    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
-            *_sets(SMALL + ["output.checkpoint_interval=0.2"]), "-o", str(run), "-q"]
+    args = [
+        sys.executable,
+        "-m",
+        "granular_rt.cli",
+        "simulate",
+        str(EXAMPLE),
+        *_sets(SMALL + ["output.checkpoint_interval=0.2"]),
+        "-o",
+        str(run),
+        "-q",
+    ]
     proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     _wait_for_checkpoint(run, proc)
     time.sleep(0.3)  # somewhere after it
@@ -184,8 +222,17 @@ def test_a_format_1_checkpoint_resumes_bit_identically(reference, tmp_path):
     """Checkpoints written before the components declared their state hold every attribute;
     resuming one reads the declared ones and ends bit-identical to the uninterrupted run."""
     run = tmp_path / "run"
-    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
-            *_sets(SMALL + ["output.checkpoint_interval=0.2"]), "-o", str(run), "-q"]
+    args = [
+        sys.executable,
+        "-m",
+        "granular_rt.cli",
+        "simulate",
+        str(EXAMPLE),
+        *_sets(SMALL + ["output.checkpoint_interval=0.2"]),
+        "-o",
+        str(run),
+        "-q",
+    ]
     proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     _wait_for_checkpoint(run, proc)
     proc.send_signal(signal.SIGKILL)
@@ -199,8 +246,17 @@ def test_a_format_1_checkpoint_resumes_bit_identically(reference, tmp_path):
 
 def test_sigterm_writes_a_checkpoint_and_resume_finishes(reference, tmp_path):
     run = tmp_path / "run"
-    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
-            *_sets(SMALL + ["output.checkpoint_interval=1000"]), "-o", str(run), "-q"]
+    args = [
+        sys.executable,
+        "-m",
+        "granular_rt.cli",
+        "simulate",
+        str(EXAMPLE),
+        *_sets(SMALL + ["output.checkpoint_interval=1000"]),
+        "-o",
+        str(run),
+        "-q",
+    ]
     proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     t0 = time.time()
     while not (run / "fields.nc.part").exists() and time.time() - t0 < 60:
@@ -221,9 +277,14 @@ def test_sigterm_writes_a_checkpoint_and_resume_finishes(reference, tmp_path):
 def test_a_guard_stops_the_run_and_keeps_what_was_written(tmp_path):
     run = tmp_path / "run"
     # contacts 1000x too soft for their time step: the overlap guard fires at the first impact
-    r = grt("simulate", str(EXAMPLE), *_sets(SMALL + ["contact.normal_stiffness=0.05",
-                                                       "numerics.dt=1e-6"]),
-            "-o", str(run), "-q")
+    r = grt(
+        "simulate",
+        str(EXAMPLE),
+        *_sets(SMALL + ["contact.normal_stiffness=0.05", "numerics.dt=1e-6"]),
+        "-o",
+        str(run),
+        "-q",
+    )
     assert r.returncode == 1, r.stderr
     assert "run stopped" in r.stderr and "overlap" in r.stderr and "Traceback" not in r.stderr
     assert not (run / "fields.nc").exists()
@@ -241,18 +302,24 @@ def test_a_run_directory_is_checked_before_it_is_trusted(reference, tmp_path):
     r = grt("simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(reference), "-q")
     assert r.returncode == 0 and "complete; nothing to do" in r.stderr, r.stderr
     assert fields.stat().st_mtime_ns == before
-    r = grt("simulate", str(EXAMPLE), *_sets(SMALL + ["run.t_end=0.05"]), "-o",
-            str(reference), "-q")
-    assert r.returncode == 2 and "holds another run (its config differs in run.t_end)" \
-        in r.stderr and "Traceback" not in r.stderr
+    r = grt(
+        "simulate", str(EXAMPLE), *_sets(SMALL + ["run.t_end=0.05"]), "-o", str(reference), "-q"
+    )
+    assert (
+        r.returncode == 2
+        and "holds another run (its config differs in run.t_end)" in r.stderr
+        and "Traceback" not in r.stderr
+    )
     junk = tmp_path / "junk"
     junk.mkdir()
     (junk / "fields.nc").write_text("x\n")
     r = grt("simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(junk), "-q")
-    assert r.returncode == 2 and "not empty and not a run directory (it holds fields.nc)" \
-        in r.stderr
-    assert (junk / "fields.nc").read_text() == "x\n" and sorted(junk.iterdir()) == \
-        [junk / "fields.nc"]
+    assert (
+        r.returncode == 2 and "not empty and not a run directory (it holds fields.nc)" in r.stderr
+    )
+    assert (junk / "fields.nc").read_text() == "x\n" and sorted(junk.iterdir()) == [
+        junk / "fields.nc"
+    ]
     unfinished = tmp_path / "unfinished"
     unfinished.mkdir()
     (unfinished / "config.yaml").write_text((reference / "config.yaml").read_text())
@@ -271,17 +338,32 @@ def test_one_writer_at_a_time(tmp_path):
     import time
 
     run = tmp_path / "run"
-    first = subprocess.Popen([sys.executable, "-m", "granular_rt.cli", "simulate",
-                              str(EXAMPLE), *_sets(SMALL), "-o", str(run), "-q"],
-                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True)
+    first = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "granular_rt.cli",
+            "simulate",
+            str(EXAMPLE),
+            *_sets(SMALL),
+            "-o",
+            str(run),
+            "-q",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     t0 = time.time()
     while not (run / "run.lock").exists() or not (run / "run.lock").read_text().strip():
         assert time.time() - t0 < 60 and first.poll() is None
         time.sleep(0.05)
     try:
-        for args in (["simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(run), "-q"],
-                     ["resume", str(run), "-q"]):
+        for args in (
+            ["simulate", str(EXAMPLE), *_sets(SMALL), "-o", str(run), "-q"],
+            ["resume", str(run), "-q"],
+        ):
             r = grt(*args)
             assert r.returncode == 2, r.stderr
             assert f"in use by another grt process (pid {first.pid})" in r.stderr, r.stderr
@@ -305,8 +387,7 @@ def test_resume_of_a_broken_checkpoint_is_a_clear_error(reference, tmp_path):
     assert r.returncode == 2 and "not a run directory" in r.stderr
 
 
-def test_a_run_stopped_while_its_pack_was_built_is_started_again_by_resume(reference,
-                                                                          tmp_path):
+def test_a_run_stopped_while_its_pack_was_built_is_started_again_by_resume(reference, tmp_path):
     """Killed between writing config.yaml and the first checkpoint (the pack's settling
     takes seconds to minutes): resume starts the run from its stored config, and the result
     is the uninterrupted run's, bit for bit, whatever a stale partial file held."""
@@ -325,8 +406,17 @@ def test_a_run_stopped_while_its_pack_was_built_is_started_again_by_resume(refer
 
 def test_resume_with_truncated_records_is_a_clear_error(tmp_path):
     run = tmp_path / "run"
-    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
-            *_sets(SMALL + ["output.checkpoint_interval=0.2"]), "-o", str(run), "-q"]
+    args = [
+        sys.executable,
+        "-m",
+        "granular_rt.cli",
+        "simulate",
+        str(EXAMPLE),
+        *_sets(SMALL + ["output.checkpoint_interval=0.2"]),
+        "-o",
+        str(run),
+        "-q",
+    ]
     proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     _wait_for_checkpoint(run, proc)
     proc.send_signal(signal.SIGKILL)
@@ -379,8 +469,17 @@ def test_bad_config_exits_2_before_any_output(override, message, tmp_path):
 
 def test_readable_while_running(tmp_path):
     run = tmp_path / "run"
-    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
-            *_sets(SMALL), "-o", str(run), "-q"]
+    args = [
+        sys.executable,
+        "-m",
+        "granular_rt.cli",
+        "simulate",
+        str(EXAMPLE),
+        *_sets(SMALL),
+        "-o",
+        str(run),
+        "-q",
+    ]
     proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     seen = 0
     try:
@@ -400,12 +499,24 @@ def test_readable_while_running(tmp_path):
     assert seen >= 2
 
 
-
-
 def test_plot_snapshots(reference, tmp_path):
     fig = tmp_path / "snap.png"
-    assert main(["plot", "snapshots", str(reference / "fields.nc"), "-o", str(fig),
-                 "--times", "0", "0.03", "0.06"]) == 0
+    assert (
+        main(
+            [
+                "plot",
+                "snapshots",
+                str(reference / "fields.nc"),
+                "-o",
+                str(fig),
+                "--times",
+                "0",
+                "0.03",
+                "0.06",
+            ]
+        )
+        == 0
+    )
     assert fig.stat().st_size > 20_000
     r = grt("plot", "snapshots", str(reference / "fields.nc"), "-o", str(fig), "--times", "1")
     assert r.returncode == 2 and "outside the file's" in r.stderr
@@ -480,14 +591,28 @@ def test_profiles_from_images_match_the_fields(reference, tmp_path):
     tifffile.imwrite(tmp_path / "tif" / "stack.tif", (sf * 65535).round().astype(np.uint16))
     (tmp_path / "png").mkdir()
     for i, frame in enumerate(sf):
-        iio.imwrite(tmp_path / "png" / f"frame_{i:04d}.png", (frame * 255).round()
-                    .astype(np.uint8))
+        iio.imwrite(tmp_path / "png" / f"frame_{i:04d}.png", (frame * 255).round().astype(np.uint8))
     rate = 1.0 / float(ds.time[1] - ds.time[0])
     want = profiles_from_fields(ds.assign(solid_fraction=ds.solid_fraction.clip(0, 1)))
     for kind, tol in (("tif", 1e-4), ("png", 3e-3)):
         out = tmp_path / f"{kind}.nc"
-        assert main(["profiles-from-images", str(tmp_path / kind), "--grain-diameter", str(d),
-                     "--pixel-size", str(d), "--frame-rate", str(rate), "-o", str(out)]) == 0
+        assert (
+            main(
+                [
+                    "profiles-from-images",
+                    str(tmp_path / kind),
+                    "--grain-diameter",
+                    str(d),
+                    "--pixel-size",
+                    str(d),
+                    "--frame-rate",
+                    str(rate),
+                    "-o",
+                    str(out),
+                ]
+            )
+            == 0
+        )
         with xr.open_dataset(out) as got:
             assert got.sizes["time"] == want.sizes["time"]
             np.testing.assert_allclose(got.density_profile, want.density_profile, atol=tol)
@@ -503,9 +628,23 @@ def test_profiles_from_images_match_the_fields(reference, tmp_path):
         img = _render_disks(g.x.values[i], g.y.values[i], g.diameter.values, w, h, d / 4)
         iio.imwrite(tmp_path / "cam" / f"f{i}.png", img)
     out = tmp_path / "cam.nc"
-    assert main(["profiles-from-images", str(tmp_path / "cam"), "--grain-diameter", str(d),
-                 "--pixel-size", str(d / 4), "--frame-rate", str(1.0 / 0.02), "-o",
-                 str(out)]) == 0
+    assert (
+        main(
+            [
+                "profiles-from-images",
+                str(tmp_path / "cam"),
+                "--grain-diameter",
+                str(d),
+                "--pixel-size",
+                str(d / 4),
+                "--frame-rate",
+                str(1.0 / 0.02),
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     with xr.open_dataset(out) as cam:
         fronts = want.front_height.sel(time=cam.time.values, method="nearest").values
         # point-sampled disks against cloud-in-cell cells of 1 d: measured <= 1.3 d apart
@@ -513,12 +652,32 @@ def test_profiles_from_images_match_the_fields(reference, tmp_path):
 
 
 def test_profiles_from_images_refuses_bad_input(tmp_path):
-    r = grt("profiles-from-images", str(tmp_path), "--grain-diameter", "1e-4",
-            "--pixel-size", "1e-5", "--frame-rate", "100", "-o", str(tmp_path / "p.nc"))
+    r = grt(
+        "profiles-from-images",
+        str(tmp_path),
+        "--grain-diameter",
+        "1e-4",
+        "--pixel-size",
+        "1e-5",
+        "--frame-rate",
+        "100",
+        "-o",
+        str(tmp_path / "p.nc"),
+    )
     assert r.returncode == 2 and "no PNG or TIFF images" in r.stderr
     (tmp_path / "a.png").write_bytes(b"not a png")
-    r = grt("profiles-from-images", str(tmp_path), "--grain-diameter", "1e-4",
-            "--pixel-size", "1e-5", "--frame-rate", "100", "-o", str(tmp_path / "p.nc"))
+    r = grt(
+        "profiles-from-images",
+        str(tmp_path),
+        "--grain-diameter",
+        "1e-4",
+        "--pixel-size",
+        "1e-5",
+        "--frame-rate",
+        "100",
+        "-o",
+        str(tmp_path / "p.nc"),
+    )
     assert r.returncode == 2 and "cannot read the image" in r.stderr
     # frames whose grey values mean different things: 8 and 16 bits, grey and RGBA
     import imageio.v3 as iio
@@ -526,8 +685,18 @@ def test_profiles_from_images_refuses_bad_input(tmp_path):
     for mixed in (np.full((20, 20), 60000, np.uint16), np.full((20, 20, 4), 200, np.uint8)):
         iio.imwrite(tmp_path / "a.png", np.full((20, 20), 100, np.uint8))
         iio.imwrite(tmp_path / "b.png", mixed)
-        r = grt("profiles-from-images", str(tmp_path), "--grain-diameter", "1e-4",
-                "--pixel-size", "1e-5", "--frame-rate", "100", "-o", str(tmp_path / "p.nc"))
+        r = grt(
+            "profiles-from-images",
+            str(tmp_path),
+            "--grain-diameter",
+            "1e-4",
+            "--pixel-size",
+            "1e-5",
+            "--frame-rate",
+            "100",
+            "-o",
+            str(tmp_path / "p.nc"),
+        )
         assert r.returncode == 2 and "the first is 8-bit grey" in r.stderr, r.stderr
 
 
@@ -543,8 +712,7 @@ def test_a_complete_run_whose_fields_were_removed_is_rebuilt_by_resume(reference
     assert (run / "grains.nc").exists()
 
 
-def test_a_finished_run_extended_with_t_end_equals_one_run_to_the_later_end(reference,
-                                                                             tmp_path):
+def test_a_finished_run_extended_with_t_end_equals_one_run_to_the_later_end(reference, tmp_path):
     """grt resume --t-end: a run to 0.03 s, finished, then extended to 0.06 s, has the same
     fields and grain records, bit for bit, as the reference run straight to 0.06 s."""
     import re
@@ -562,13 +730,15 @@ def test_a_finished_run_extended_with_t_end_equals_one_run_to_the_later_end(refe
     # not later than now: refused, nothing changed
     r = grt("resume", str(run), "--t-end", "0.02")
     assert r.returncode == 2
-    assert re.search(r"--t-end 0.02 s: the run is finished at t = 0\.030\d* s; a new end "
-                     r"must be later", r.stderr), r.stderr
+    assert re.search(
+        r"--t-end 0.02 s: the run is finished at t = 0\.030\d* s; a new end "
+        r"must be later",
+        r.stderr,
+    ), r.stderr
     assert (run / "fields.nc").exists()
     assert main(["resume", str(run), "--t-end", "0.06", "-q"]) == 0
     assert yaml.safe_load((run / "config.yaml").read_text())["run"]["t_end"] == 0.06
-    assert _same(run / "fields.nc", reference / "fields.nc", FIELDS) == \
-        dict.fromkeys(FIELDS, True)
+    assert _same(run / "fields.nc", reference / "fields.nc", FIELDS) == dict.fromkeys(FIELDS, True)
     # grain records every 0.02 s: the first run's last one, at its end (0.03 s), stays
     with xr.open_dataset(run / "grains.nc") as a, xr.open_dataset(reference / "grains.nc") as b:
         assert np.allclose(a.time.values, [0, 0.02, 0.03, 0.04, 0.06], atol=1e-5)
@@ -603,15 +773,43 @@ def test_a_liquid_run_extended_is_bit_identical_to_one_run(tmp_path, predictor):
     """The incompressible solver's warm start follows the trend of its last two solutions,
     and the trend predictor the seepage force's: that state is checkpointed, so a liquid
     run extended from its end (0.01 -> 0.02 s) equals one run to 0.02 s bit for bit."""
-    liquid = ["fluid.name=water", "fluid.compressible=false", "fluid.viscosity_mPa_s=0.9",
-              "fluid.density=1000", "grains.density=2500", "output.grains_interval=null",
-              f"numerics.coupling_predictor={predictor}"]
+    liquid = [
+        "fluid.name=water",
+        "fluid.compressible=false",
+        "fluid.viscosity_mPa_s=0.9",
+        "fluid.density=1000",
+        "grains.density=2500",
+        "output.grains_interval=null",
+        f"numerics.coupling_predictor={predictor}",
+    ]
     base = [s for s in SMALL if not s.startswith(("run.t_end", "output.grains_interval"))]
     one, two = tmp_path / "one", tmp_path / "two"
-    assert main(["simulate", str(EXAMPLE), *_sets(base + liquid + ["run.t_end=0.02"]),
-                 "-o", str(one), "-q"]) == 0
-    assert main(["simulate", str(EXAMPLE), *_sets(base + liquid + ["run.t_end=0.01"]),
-                 "-o", str(two), "-q"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                str(EXAMPLE),
+                *_sets(base + liquid + ["run.t_end=0.02"]),
+                "-o",
+                str(one),
+                "-q",
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "simulate",
+                str(EXAMPLE),
+                *_sets(base + liquid + ["run.t_end=0.01"]),
+                "-o",
+                str(two),
+                "-q",
+            ]
+        )
+        == 0
+    )
     assert main(["resume", str(two), "--t-end", "0.02", "-q"]) == 0
     assert _same(one / "fields.nc", two / "fields.nc", FIELDS) == dict.fromkeys(FIELDS, True)
 
@@ -624,8 +822,12 @@ def test_a_full_disk_stops_the_run_in_one_line_and_loses_nothing(reference, tmp_
 
     tiny = tmp_path / "tiny"
     tiny.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=600k", "tmpfs", str(tiny)],
-                      capture_output=True).returncode != 0:
+    if (
+        subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", "size=600k", "tmpfs", str(tiny)], capture_output=True
+        ).returncode
+        != 0
+    ):
         pytest.skip("cannot mount a tmpfs here (not root)")
     try:
         run = tiny / "run"
@@ -652,8 +854,14 @@ def test_the_fields_are_cf_and_a_plane_to_vtk(reference):
 
     path = reference / "fields.nc"
     with netCDF4.Dataset(path) as ds:
-        for key in ("Conventions", "title", "history", "source", "granular_rt_commit",
-                    "numba_threads"):
+        for key in (
+            "Conventions",
+            "title",
+            "history",
+            "source",
+            "granular_rt_commit",
+            "numba_threads",
+        ):
             assert key in ds.ncattrs(), key
         assert ds["kinetic_energy"].units == "J m-1"
         assert ds["n_grains"].dtype == np.int32 and ds["time"].standard_name == "time"

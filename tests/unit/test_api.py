@@ -15,7 +15,9 @@ def test_every_public_name_resolves():
 
 
 def test_importing_the_package_loads_no_engine():
-    code = ("import sys, granular_rt; "
-            "print(sorted(m for m in ('numba', 'xarray', 'scipy') if m in sys.modules))")
+    code = (
+        "import sys, granular_rt; "
+        "print(sorted(m for m in ('numba', 'xarray', 'scipy') if m in sys.modules))"
+    )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr

@@ -27,8 +27,9 @@ def test_bad_config_exits_2_with_message_and_no_output(capsys, tmp_path):
 
 def test_pack_writes_complete_file(tmp_path):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("domain:\n  width_d: 20\n  height_d: 20\n  pack_height_d: 6\n"
-                   "numerics:\n  threads: 1\n")
+    cfg.write_text(
+        "domain:\n  width_d: 20\n  height_d: 20\n  pack_height_d: 6\nnumerics:\n  threads: 1\n"
+    )
     out = tmp_path / "sub" / "pack.npz"
     assert main(["pack", str(cfg), "-o", str(out)]) == 0
     data = np.load(out)
@@ -46,15 +47,28 @@ def test_pack_shows_the_settling_on_a_terminal(tmp_path):
     import termios
 
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("domain:\n  width_d: 40\n  height_d: 40\n  pack_height_d: 20\n"
-                   "numerics:\n  threads: 1\n")
+    cfg.write_text(
+        "domain:\n  width_d: 40\n  height_d: 40\n  pack_height_d: 20\nnumerics:\n  threads: 1\n"
+    )
     outputs = []
     for quiet in ([], ["-q"]):
         parent, child = pty.openpty()
         fcntl.ioctl(child, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 100, 0, 0))
-        r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "pack", str(cfg), "-o",
-                            str(tmp_path / "p.npz"), *quiet], stderr=child,
-                           stdout=subprocess.PIPE, timeout=300)
+        r = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "granular_rt.cli",
+                "pack",
+                str(cfg),
+                "-o",
+                str(tmp_path / "p.npz"),
+                *quiet,
+            ],
+            stderr=child,
+            stdout=subprocess.PIPE,
+            timeout=300,
+        )
         os.close(child)
         seen = b""
         while True:
@@ -77,16 +91,20 @@ def test_version_names_the_package_version_and_commit():
 
     from granular_rt import __version__
 
-    r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "--version"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "granular_rt.cli", "--version"], capture_output=True, text=True
+    )
     assert r.returncode == 0
     commit = r"([0-9a-f]{40}(\+dirty)?|unknown)"
     assert re.fullmatch(rf"grt {re.escape(__version__)} \(commit {commit}\)\n", r.stdout), r.stdout
 
 
 def test_console_script_runs():
-    r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "config", "/nonexistent.yaml"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "granular_rt.cli", "config", "/nonexistent.yaml"],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "cannot read config file" in r.stderr
 
 
@@ -97,10 +115,23 @@ def test_a_config_that_cannot_run_at_t0_is_a_config_error_and_leaves_nothing(tmp
 
     root = Path(__file__).resolve().parents[2]
     run = tmp_path / "run"
-    r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "simulate",
-                        str(root / "config" / "example.yaml"), "--set",
-                        "grains.diameter_um=0.001", "-o", str(run), "-q"],
-                       capture_output=True, text=True, cwd=root)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "granular_rt.cli",
+            "simulate",
+            str(root / "config" / "example.yaml"),
+            "--set",
+            "grains.diameter_um=0.001",
+            "-o",
+            str(run),
+            "-q",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=root,
+    )
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "the configuration cannot run: at t = 0" in r.stderr and "numerics.dt" in r.stderr
     assert not run.exists()
@@ -118,8 +149,12 @@ def test_faults_of_the_machine_and_bad_outputs_are_one_line(tmp_path):
     blocker.write_text("x")
 
     def grt(*args):
-        return subprocess.run([sys.executable, "-m", "granular_rt.cli", *args],
-                              capture_output=True, text=True, cwd=root)
+        return subprocess.run(
+            [sys.executable, "-m", "granular_rt.cli", *args],
+            capture_output=True,
+            text=True,
+            cwd=root,
+        )
 
     r = grt("simulate", example, "-o", str(blocker / "run"), "-q")
     assert r.returncode == 1 and "Traceback" not in r.stderr
@@ -140,13 +175,30 @@ def test_runs_out_of_reach_are_refused_before_any_work(tmp_path):
 
     root = Path(__file__).resolve().parents[2]
     example = str(root / "config" / "example.yaml")
-    for sets, message in ((["numerics.dt=1e-15"], "above numerics.max_steps"),
-                          (["domain.width_d=100000", "domain.height_d=10000",
-                            "domain.pack_height_d=5000"], "GiB are free here")):
+    for sets, message in (
+        (["numerics.dt=1e-15"], "above numerics.max_steps"),
+        (
+            ["domain.width_d=100000", "domain.height_d=10000", "domain.pack_height_d=5000"],
+            "GiB are free here",
+        ),
+    ):
         run = tmp_path / "run"
-        r = subprocess.run([sys.executable, "-m", "granular_rt.cli", "simulate", example,
-                            *[a for s in sets for a in ("--set", s)], "-o", str(run), "-q"],
-                           capture_output=True, text=True, cwd=root)
+        r = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "granular_rt.cli",
+                "simulate",
+                example,
+                *[a for s in sets for a in ("--set", s)],
+                "-o",
+                str(run),
+                "-q",
+            ],
+            capture_output=True,
+            text=True,
+            cwd=root,
+        )
         assert r.returncode == 2 and message in r.stderr, r.stderr
         assert not run.exists()
 
@@ -154,8 +206,10 @@ def test_runs_out_of_reach_are_refused_before_any_work(tmp_path):
 def test_importing_the_library_leaves_hdf5_locking_alone():
     """Only grt and a Simulation switch HDF5's file locks off (they read and append run files
     side by side); a program that imports the analysis keeps its environment."""
-    code = ("import os, granular_rt.io, granular_rt.analysis.scaling; "
-            "print(os.environ.get('HDF5_USE_FILE_LOCKING'))")
+    code = (
+        "import os, granular_rt.io, granular_rt.analysis.scaling; "
+        "print(os.environ.get('HDF5_USE_FILE_LOCKING'))"
+    )
     env = {k: v for k, v in __import__("os").environ.items() if k != "HDF5_USE_FILE_LOCKING"}
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert r.stdout.strip() == "None", r.stderr

@@ -37,8 +37,10 @@ def test_describe_lists_every_key_with_unit():
 
 
 BAD = [
-    ({"grains": {"diamter_um": 80}},
-     "grains.diamter_um: unknown key (did you mean 'diameter_um'?)"),
+    (
+        {"grains": {"diamter_um": 80}},
+        "grains.diamter_um: unknown key (did you mean 'diameter_um'?)",
+    ),
     ({"grain": {}}, "grain: unknown section (did you mean 'grains'?)"),
     ({"grains": {"diameter_um": -5}}, "grains.diameter_um = -5: must be > 0"),
     ({"grains": {"diameter_um": 0}}, "grains.diameter_um = 0: must be > 0"),
@@ -58,8 +60,10 @@ BAD = [
     ({"contact": {"overlap_target": 0.2}}, "contact.overlap_target = 0.2: must be > 0 and <= 0.05"),
     ({"contact": {"normal_stiffness": -3}}, "contact.normal_stiffness = -3: must be > 0"),
     ({"numerics": {"steps_per_contact": 5}}, "numerics.steps_per_contact = 5: must be >= 20"),
-    ({"numerics": {"steps_per_contact": 20.5}},
-     "numerics.steps_per_contact = 20.5: must be an integer"),
+    (
+        {"numerics": {"steps_per_contact": 20.5}},
+        "numerics.steps_per_contact = 20.5: must be an integer",
+    ),
     ({"numerics": {"threads": 0}}, "numerics.threads = 0: must be >= 1"),
     ({"numerics": {"dt": 0}}, "numerics.dt = 0: must be > 0"),
     ({"run": {"t_end": 0}}, "run.t_end = 0: must be > 0"),
@@ -116,8 +120,9 @@ def test_exponent_without_a_dot_is_a_number():
 _CONFIG = Path(__file__).resolve().parents[2] / "config"
 
 
-@pytest.mark.parametrize("path", [_CONFIG / "example.yaml", *sorted(_CONFIG.glob("paper/*.yaml"))],
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "path", [_CONFIG / "example.yaml", *sorted(_CONFIG.glob("paper/*.yaml"))], ids=lambda p: p.name
+)
 def test_shipped_configs_load_and_derive_a_time_step(path):
     from granular_rt.packing import contact_law_from_config
 
@@ -148,16 +153,23 @@ def test_a_run_config_written_before_a_key_existed_keeps_its_old_behaviour(tmp_p
         load_run_config(old)
 
 
-@pytest.mark.parametrize("content, message", [
-    (b"", "empty; a run's config sets at least its grains"),
-    (b"# nothing but a comment\n", "empty"),
-    (bytes(range(256)), "not a UTF-8 text file"),
-    ("grains: {density: 1}\n".encode("utf-16"), "not a UTF-8 text file"),
-    (b"grains:\n  density: 1\n  density: 2\n", "the key 'density' is given twice (first on "
-                                                "line 2)"),
-    (b"grains:\n  a: &x [1, 2, 3]\n  b: [*x, *x, *x]\n", "an alias (*x); a config has no "
-                                                         "aliases"),
-])
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"", "empty; a run's config sets at least its grains"),
+        (b"# nothing but a comment\n", "empty"),
+        (bytes(range(256)), "not a UTF-8 text file"),
+        ("grains: {density: 1}\n".encode("utf-16"), "not a UTF-8 text file"),
+        (
+            b"grains:\n  density: 1\n  density: 2\n",
+            "the key 'density' is given twice (first on line 2)",
+        ),
+        (
+            b"grains:\n  a: &x [1, 2, 3]\n  b: [*x, *x, *x]\n",
+            "an alias (*x); a config has no aliases",
+        ),
+    ],
+)
 def test_config_files_that_are_not_configs_are_refused(tmp_path, content, message):
     path = tmp_path / "bad.yaml"
     path.write_bytes(content)

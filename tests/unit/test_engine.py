@@ -84,11 +84,16 @@ def test_list_companions_match_their_definitions():
         inv_m_eff = dem.inv_mass[owner] + dem.inv_mass[dem.nbr_j]
         gamma = law.damp / np.sqrt(inv_m_eff)
         np.testing.assert_allclose(dem._pair_damp[:, 0], gamma, rtol=1e-14)
-        np.testing.assert_allclose(dem._pair_damp[:, 1],
-                                   1 / (1 + 0.5 * dem.dt * gamma * inv_m_eff), rtol=1e-14)
+        np.testing.assert_allclose(
+            dem._pair_damp[:, 1], 1 / (1 + 0.5 * dem.dt * gamma * inv_m_eff), rtol=1e-14
+        )
         x, y, r, s = dem.pos_build[:, 0], dem.pos_build[:, 1], dem.radius, dem.skin
-        near = np.c_[y - r < s, y + r > box.height - s,
-                     (x - r < s) & (not periodic), (x + r > box.width - s) & (not periodic)]
+        near = np.c_[
+            y - r < s,
+            y + r > box.height - s,
+            (x - r < s) & (not periodic),
+            (x + r > box.width - s) & (not periodic),
+        ]
         np.testing.assert_array_equal(mask, near @ (1 << np.arange(4)))
         assert near[:, 0].any() and near[:, 2].any() != periodic
         np.testing.assert_array_equal(dem.wall_grains, np.flatnonzero(near.any(axis=1)))
@@ -108,8 +113,9 @@ def test_compiled_step_loop_equals_the_kernels_step_by_step():
     rng = np.random.default_rng(8)
     dems = []
     for _ in range(2):
-        dem = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam, threads=2,
-                       gravity=(0.0, -9.81))
+        dem = make_dem(
+            pos, vel, law=law, dt=_dt(), box=box, diameter=diam, threads=2, gravity=(0.0, -9.81)
+        )
         dem.drag_rate = 5.0
         dem.external_force[:] = rng.normal(0, 1e-7, (dem.n_grains, 2))
         dem.external_force_rate[:] = rng.normal(0, 1e-4, (dem.n_grains, 2))
@@ -131,13 +137,20 @@ def test_compiled_step_loop_equals_the_kernels_step_by_step():
         by_hand._contact_forces(by_hand.dt, speed2)
     from granular_rt.dem.integrate import kick
 
-    kick(by_hand.vel, by_hand.omega, by_hand.force, by_hand.torque, by_hand.inv_mass,
-         by_hand.inv_inertia, 0.5 * by_hand.dt, by_hand.chunk_lo)
+    kick(
+        by_hand.vel,
+        by_hand.omega,
+        by_hand.force,
+        by_hand.torque,
+        by_hand.inv_mass,
+        by_hand.inv_inertia,
+        0.5 * by_hand.dt,
+        by_hand.chunk_lo,
+    )
     assert compiled.n_rebuilds == by_hand.n_rebuilds > 3
     assert compiled.step_count == by_hand.step_count == n and compiled.time == by_hand.time
     for name in ("pos", "vel", "omega", "force", "torque", "hist", "wall_hist"):
-        np.testing.assert_array_equal(getattr(compiled, name), getattr(by_hand, name),
-                                      err_msg=name)
+        np.testing.assert_array_equal(getattr(compiled, name), getattr(by_hand, name), err_msg=name)
 
 
 def test_contact_count_and_chunks_weight_the_contacts():
@@ -149,11 +162,11 @@ def test_contact_count_and_chunks_weight_the_contacts():
     pos[:450] *= np.array([1.0, 0.5])  # the lower half squeezed: overlaps there only
     pos[:450, 1] += 0.02 * D  # keep the squeezed grains off the floor
     dem = make_dem(pos, vel, law=make_law(k_n=1e3), dt=_dt(), box=box, diameter=diam)
-    count = contacts_per_grain(dem.pos, dem.radius, dem.nbr_start, dem.nbr_j, box.width,
-                               False)
+    count = contacts_per_grain(dem.pos, dem.radius, dem.nbr_start, dem.nbr_j, box.width, False)
     owner = np.repeat(np.arange(dem.n_grains), np.diff(dem.nbr_start))
     gap = np.hypot(*(dem.pos[dem.nbr_j] - dem.pos[owner]).T) - (
-        dem.radius[owner] + dem.radius[dem.nbr_j])
+        dem.radius[owner] + dem.radius[dem.nbr_j]
+    )
     expected = np.bincount(owner[gap < 0], minlength=dem.n_grains)
     np.testing.assert_array_equal(count, expected)
     assert count.sum() > 100
@@ -172,8 +185,16 @@ def test_one_pass_list_and_its_overflow_fallback_agree(monkeypatch):
 
     pos, vel, diam, box = _random_gas(width=22 * D)  # spacing 1.1 d: ~4 partners
     dem = make_dem(pos, vel, law=make_law(k_n=1e3), dt=_dt(), box=box, diameter=diam)
-    args = (dem.pos, dem.radius, dem.skin, box.width, False, dem.grid, dem._cell_start,
-            dem._cell_grains)
+    args = (
+        dem.pos,
+        dem.radius,
+        dem.skin,
+        box.width,
+        False,
+        dem.grid,
+        dem._cell_start,
+        dem._cell_grains,
+    )
     start, nbr_j, counts = neighbors.build_neighbour_list(*args)
     assert 1 < counts.max() <= neighbors._TABLE_CAPACITY
     monkeypatch.setattr(neighbors, "_TABLE_CAPACITY", 1)
@@ -245,8 +266,11 @@ def test_guard_overlap_names_grain_and_value():
     law = make_law(e=0.5, mu=0.5, k_n=1e3)
     pos = [[4.5e-3, 5e-3], [5.5e-3 + 1e-6, 5e-3]]
     dem = make_dem(pos, [[5.0, 0.0], [-5.0, 0.0]], law=law, dt=_dt(), max_overlap=0.05 * D)
-    with pytest.raises(DEMError, match=r"grain \d has an overlap of 0\.\d+ d, above the "
-                                       r"allowed 0\.05 d \(numerics\.max_overlap\)") as err:
+    with pytest.raises(
+        DEMError,
+        match=r"grain \d has an overlap of 0\.\d+ d, above the "
+        r"allowed 0\.05 d \(numerics\.max_overlap\)",
+    ) as err:
         dem.step(200)
     # it stopped at the first step above the guard, and says which
     assert f"step {dem.step_count} " in str(err.value) and dem.step_count < 200
@@ -278,11 +302,12 @@ def test_resorting_keeps_the_physics_and_the_history():
     assert mixed.n_sorts == 1 and not np.array_equal(mixed.grain_id, np.arange(400))
     # same pairs and the same springs, under the new numbering
     plain.rebuild()
+
     def pairs(dem):
         own = np.repeat(np.arange(dem.n_grains), np.diff(dem.nbr_start))
         a, b = dem.grain_id[own], dem.grain_id[dem.nbr_j]
-        return {(min(p, q), max(p, q)): tuple(h) for p, q, h in zip(a, b, dem.hist,
-                                                                    strict=True)}
+        return {(min(p, q), max(p, q)): tuple(h) for p, q, h in zip(a, b, dem.hist, strict=True)}
+
     assert pairs(plain) == pairs(mixed)
     plain.step(100)
     mixed.step(100)
@@ -307,8 +332,7 @@ def test_a_restored_state_steps_bit_for_bit(old_format):
     arrays, scalars = {}, {}
     capture(original, "dem", arrays, scalars)
     if old_format:
-        for name in ("nbr_owner", "_active", "_pair_damp", "wall_grains", "_wall_mask",
-                     "_wall_lo"):
+        for name in ("nbr_owner", "_active", "_pair_damp", "wall_grains", "_wall_mask", "_wall_lo"):
             del arrays[f"dem/{name}"]
     copy = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam)  # list of t = 0
     restore(copy, "dem", arrays, scalars)

@@ -47,8 +47,12 @@ def test_deposition_conserves_area_volume_and_momentum(periodic):
     momentum = (dep.velocity * dep.grain_volume[:, None]).sum(axis=0)
     np.testing.assert_allclose(momentum, (vol[:, None] * vel).sum(axis=0), rtol=1e-10)
     # interpolation of a linear field is exact away from walls (bilinear weights)
-    inner = (pos[:, 0] > g.dx) & (pos[:, 0] < g.width - g.dx) & (pos[:, 1] > g.dy) \
+    inner = (
+        (pos[:, 0] > g.dx)
+        & (pos[:, 0] < g.width - g.dx)
+        & (pos[:, 1] > g.dy)
         & (pos[:, 1] < g.height - g.dy)
+    )
     x, y = np.meshgrid(g.x, g.y)
     field = (3.0 * x + 2.0 * y).ravel()
     got = interpolate(g, field, pos[inner])
@@ -57,8 +61,9 @@ def test_deposition_conserves_area_volume_and_momentum(periodic):
 
 def test_mappings_and_closures_values():
     # the mapping sends 2D hexagonal packing onto fcc
-    assert 1 - porosity_from_area_fraction(np.pi / (2 * np.sqrt(3))) == pytest.approx(0.7405,
-                                                                                    abs=2e-4)
+    assert 1 - porosity_from_area_fraction(np.pi / (2 * np.sqrt(3))) == pytest.approx(
+        0.7405, abs=2e-4
+    )
     assert porosity_from_area_fraction(0.6, "hele_shaw") == pytest.approx(0.6)
     assert porosity_from_area_fraction(0.0) == pytest.approx(0.99)  # the cap
     phi = 0.36
@@ -91,8 +96,14 @@ def test_compiled_closures_equal_their_closed_forms(mapping, closure):
     kappa_ref = np.minimum(ck, stokes) if closure == "carman_kozeny_stokes" else ck
     np.testing.assert_allclose(permeability(phi, D, closure), kappa_ref, rtol=1e-14)
     mu = 0.9e-3
-    model = FluidModel(viscosity=mu, compressible=False, grain_diameter=D, mapping=mapping,
-                       closure=closure, phi_max=0.97)
+    model = FluidModel(
+        viscosity=mu,
+        compressible=False,
+        grain_diameter=D,
+        mapping=mapping,
+        closure=closure,
+        phi_max=0.97,
+    )
     phi_one, cond_one = model.porosity_and_conductivity(s2.ravel())
     np.testing.assert_array_equal(phi_one, model.porosity(s2.ravel()))
     np.testing.assert_array_equal(cond_one, model.permeability(phi_one) / mu)
@@ -144,8 +155,9 @@ def test_multigrid_matches_a_direct_solve(periodic, shape):
     b0 = b - b.mean()
     x0, _, _ = GeometricMultigrid(g, rtol=1e-10).solve(np.zeros(g.n_cells), t, b0, pin=True)
     assert abs(x0.mean()) < 1e-12 * np.abs(x0).max()
-    assert np.linalg.norm(FaceMatrix(g).assemble(np.zeros(g.n_cells), t) @ x0 - b0) \
-        < 1e-8 * np.linalg.norm(b0)
+    assert np.linalg.norm(
+        FaceMatrix(g).assemble(np.zeros(g.n_cells), t) @ x0 - b0
+    ) < 1e-8 * np.linalg.norm(b0)
 
 
 @pytest.mark.parametrize("periodic", [False, True])
@@ -197,13 +209,33 @@ def _dem(n=20):
     rng = np.random.default_rng(2)
     k = int(np.ceil(np.sqrt(n)))  # a jittered lattice 4-5 d apart: no contacts
     i, j = np.divmod(np.arange(n), k)
-    pos = np.c_[(0.1 + 0.8 * (i + 0.5 + 0.1 * rng.uniform(-1, 1, n)) / k) * box.width,
-                (0.1 + 0.8 * (j + 0.5 + 0.1 * rng.uniform(-1, 1, n)) / k) * box.height]
-    law = ContactLaw.from_targets(k_n=10.0, restitution=0.5, friction=0.5, wall_restitution=0.5,
-                                  wall_friction=0.5, tangential_stiffness_ratio=2 / 7)
-    return DEM(pos, np.zeros((n, 2)), np.zeros(n), np.full(n, 1e-4), grain_density=2500,
-               fluid_density=1000, box=box, law=law, dt=1e-6, gravity=(0, -9.81),
-               skin=3e-5, max_overlap=5e-6, threads=1)
+    pos = np.c_[
+        (0.1 + 0.8 * (i + 0.5 + 0.1 * rng.uniform(-1, 1, n)) / k) * box.width,
+        (0.1 + 0.8 * (j + 0.5 + 0.1 * rng.uniform(-1, 1, n)) / k) * box.height,
+    ]
+    law = ContactLaw.from_targets(
+        k_n=10.0,
+        restitution=0.5,
+        friction=0.5,
+        wall_restitution=0.5,
+        wall_friction=0.5,
+        tangential_stiffness_ratio=2 / 7,
+    )
+    return DEM(
+        pos,
+        np.zeros((n, 2)),
+        np.zeros(n),
+        np.full(n, 1e-4),
+        grain_density=2500,
+        fluid_density=1000,
+        box=box,
+        law=law,
+        dt=1e-6,
+        gravity=(0, -9.81),
+        skin=3e-5,
+        max_overlap=5e-6,
+        threads=1,
+    )
 
 
 def test_coupling_rejects_a_grid_that_is_not_the_box():
@@ -233,29 +265,37 @@ def test_seepage_force_balances_the_grid_force_cell_by_cell():
     dilute = coupling.porosity[coupling.deposit.grain_volume > 0].min() > 0.93
     assert dilute
     inv_phi = interpolate(grid, 1.0 / coupling.porosity, dem.pos)
-    np.testing.assert_allclose(dem.external_drag, 3 * np.pi * 1e-3 * 1e-4 * inv_phi,
-                               rtol=1e-12)
+    np.testing.assert_allclose(dem.external_drag, 3 * np.pi * 1e-3 * 1e-4 * inv_phi, rtol=1e-12)
 
 
 def test_the_force_change_bound_defaults_by_predictor_and_fluid():
     """The measured accuracy (docs/fluid.md): following the trend, 0.03 in a gas and 0.003
     in a liquid; holding the force, 0.01 and 0.003; a value set is kept."""
     grid = PressureGrid(25, 25, 4e-4, 4e-4)
-    for predictor, compressible, expected in (("trend", True, 0.03), ("trend", False, 0.003),
-                                              ("hold", True, 0.01), ("hold", False, 0.003)):
+    for predictor, compressible, expected in (
+        ("trend", True, 0.03),
+        ("trend", False, 0.003),
+        ("hold", True, 0.01),
+        ("hold", False, 0.003),
+    ):
         model = FluidModel(viscosity=1e-3, compressible=compressible, grain_diameter=1e-4)
         coupling = FluidCoupling(_dem(50), model, grid, predictor=predictor)
         assert coupling.controller.max_force_change == expected
-        assert FluidCoupling(_dem(50), model, grid, predictor=predictor,
-                             max_force_change=0.02).controller.max_force_change == 0.02
+        assert (
+            FluidCoupling(
+                _dem(50), model, grid, predictor=predictor, max_force_change=0.02
+            ).controller.max_force_change
+            == 0.02
+        )
     assert FluidCoupling(_dem(50), model, grid).predictor.mode == "trend"
 
 
 def test_automatic_interval_is_reported_and_bounded():
     dem = _dem(200)
     model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
-    coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), max_interval=50,
-                             predictor="hold")
+    coupling = FluidCoupling(
+        dem, model, PressureGrid(25, 25, 4e-4, 4e-4), max_interval=50, predictor="hold"
+    )
     assert coupling.interval_reason == "maximum"  # grains at rest, no history yet
     assert coupling.interval == 50
     dem.vel[:, 1] = -0.5  # fast grains: the travel bound holds
@@ -279,17 +319,25 @@ def test_automatic_interval_is_reported_and_bounded():
     assert coupling.interval == 20
 
 
-@pytest.mark.parametrize("bad, match", [
-    ({"numerics": {"pressure_cell": 0.5}}, r"numerics.pressure_cell = 0.5: must be >= 1"),
-    ({"fluid": {"porosity_mapping": "cubic"}}, r"fluid.porosity_mapping = 'cubic': must be one"),
-    ({"fluid": {"permeability_closure": "ergun"}}, "fluid.permeability_closure"),
-    ({"fluid": {"porosity_max": 1.0}}, r"fluid.porosity_max = 1.0: must be > 0.5 and < 1"),
-    ({"fluid": {"pressure_initial": -1.0}}, "fluid.pressure_initial = -1.0: must be > 0"),
-    ({"numerics": {"coupling_interval": 0}}, "numerics.coupling_interval = 0: must be >= 1"),
-    ({"numerics": {"pressure_tolerance": 0.1}}, "numerics.pressure_tolerance"),
-    ({"domain": {"width_d": 5, "periodic_x": True}, "numerics": {"pressure_cell": 2.5}},
-     "needs at least 3 pressure cells"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        ({"numerics": {"pressure_cell": 0.5}}, r"numerics.pressure_cell = 0.5: must be >= 1"),
+        (
+            {"fluid": {"porosity_mapping": "cubic"}},
+            r"fluid.porosity_mapping = 'cubic': must be one",
+        ),
+        ({"fluid": {"permeability_closure": "ergun"}}, "fluid.permeability_closure"),
+        ({"fluid": {"porosity_max": 1.0}}, r"fluid.porosity_max = 1.0: must be > 0.5 and < 1"),
+        ({"fluid": {"pressure_initial": -1.0}}, "fluid.pressure_initial = -1.0: must be > 0"),
+        ({"numerics": {"coupling_interval": 0}}, "numerics.coupling_interval = 0: must be >= 1"),
+        ({"numerics": {"pressure_tolerance": 0.1}}, "numerics.pressure_tolerance"),
+        (
+            {"domain": {"width_d": 5, "periodic_x": True}, "numerics": {"pressure_cell": 2.5}},
+            "needs at least 3 pressure cells",
+        ),
+    ],
+)
 def test_bad_fluid_config_is_refused(bad, match):
     with pytest.raises(ConfigError, match=match):
         load_config(bad)
@@ -301,9 +349,12 @@ def test_a_failed_solve_in_a_coupled_run_names_step_residual_and_cell():
     model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
     coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), interval=3)
     coupling.solver.linear.maxiter = 1
-    with pytest.raises(FluidError, match=r"fluid solve at DEM step 3 \(t = 3e-06 s\): no "
-                                         r"convergence after 1 iterations: relative residual "
-                                         r"\S+ > 1e-08 \(largest in cell \d+\)"):
+    with pytest.raises(
+        FluidError,
+        match=r"fluid solve at DEM step 3 \(t = 3e-06 s\): no "
+        r"convergence after 1 iterations: relative residual "
+        r"\S+ > 1e-08 \(largest in cell \d+\)",
+    ):
         coupling.advance(3)
 
 
@@ -317,8 +368,9 @@ def test_the_trend_predictor_follows_the_seepage_force_between_solves():
     for predictor in ("hold", "trend"):
         dem = _dem(200)
         dem.vel[:] = rng.normal(0, 0.01, dem.vel.shape)
-        coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), interval=5,
-                                 predictor=predictor)
+        coupling = FluidCoupling(
+            dem, model, PressureGrid(25, 25, 4e-4, 4e-4), interval=5, predictor=predictor
+        )
         first = dem.external_force - dem.external_drag[:, None] * dem.vel
         dem.vel[:] = rng.normal(0, 0.01, dem.vel.shape)  # the flow changes
         dem.time += 5 * dem.dt
@@ -326,8 +378,12 @@ def test_the_trend_predictor_follows_the_seepage_force_between_solves():
         second = dem.external_force - dem.external_drag[:, None] * dem.vel
         assert np.abs(second - first).max() > 1e-3 * np.abs(first).max()
         expected_rate = (second - first) / (5 * dem.dt) if predictor == "trend" else 0.0
-        np.testing.assert_allclose(dem.external_force_rate, expected_rate, rtol=1e-9,
-                                   atol=1e-9 * np.abs(second - first).max() / dem.dt)
+        np.testing.assert_allclose(
+            dem.external_force_rate,
+            expected_rate,
+            rtol=1e-9,
+            atol=1e-9 * np.abs(second - first).max() / dem.dt,
+        )
         assert dem.external_time == dem.time
         # the DEM applies it: the force evaluated 3 steps after the solve has moved on by
         # 3 dt times the rate (positions and velocities unchanged, so contacts cancel)
@@ -336,9 +392,12 @@ def test_the_trend_predictor_follows_the_seepage_force_between_solves():
         dem.time += 3 * dem.dt
         dem._evaluate_forces()
         moved = dem.force - at_solve
-        np.testing.assert_allclose(moved, np.broadcast_to(3 * dem.dt * expected_rate,
-                                                          moved.shape),
-                                   rtol=1e-6, atol=1e-12 * np.abs(at_solve).max())
+        np.testing.assert_allclose(
+            moved,
+            np.broadcast_to(3 * dem.dt * expected_rate, moved.shape),
+            rtol=1e-6,
+            atol=1e-12 * np.abs(at_solve).max(),
+        )
 
 
 def test_with_the_trend_a_steadily_changing_force_counts_as_no_change():
@@ -349,8 +408,14 @@ def test_with_the_trend_a_steadily_changing_force_counts_as_no_change():
     change = {}
     for predictor in ("hold", "trend"):
         dem = _dem(200)
-        coupling = FluidCoupling(dem, model, PressureGrid(25, 25, 4e-4, 4e-4), interval=None,
-                                 predictor=predictor, max_interval=50)
+        coupling = FluidCoupling(
+            dem,
+            model,
+            PressureGrid(25, 25, 4e-4, 4e-4),
+            interval=None,
+            predictor=predictor,
+            max_interval=50,
+        )
         for step in (1, 2, 3):
             dem.vel[:, 1] = -0.01 * step
             coupling.solve(10 * dem.dt)

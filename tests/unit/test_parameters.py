@@ -27,12 +27,18 @@ def test_elastic_limits():
 
 
 def test_law_and_stiffness():
-    law = ContactLaw.from_targets(k_n=10.0, restitution=0.5, friction=0.3,
-                                  wall_restitution=0.9, wall_friction=0.0,
-                                  tangential_stiffness_ratio=2.0 / 7.0)
+    law = ContactLaw.from_targets(
+        k_n=10.0,
+        restitution=0.5,
+        friction=0.3,
+        wall_restitution=0.9,
+        wall_friction=0.0,
+        tangential_stiffness_ratio=2.0 / 7.0,
+    )
     assert law.k_t == pytest.approx(20.0 / 7.0)
     assert law.damp == pytest.approx(2.0 * damping_ratio(0.5) * math.sqrt(10.0))
     assert law.tangential_damping_ratio == pytest.approx(2.0 / 7.0)  # same damping ratio
-    k = stiffness_for_overlap(buoyant_weight=1e-8, n_layers=100, diameter=1e-4,
-                              overlap_target=0.005)
+    k = stiffness_for_overlap(
+        buoyant_weight=1e-8, n_layers=100, diameter=1e-4, overlap_target=0.005
+    )
     assert k == pytest.approx(2.5 * 100 * 1e-8 / (0.005 * 1e-4))

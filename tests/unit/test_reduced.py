@@ -58,8 +58,9 @@ def test_an_analysis_cell_is_a_block_mean_of_the_fields_cells(fields):
     np.testing.assert_allclose(coarse.front_height, fine.front_height)
     # a uniform band gives the same mean either way; here the band's sine survives
     # averaging pairs within a few percent
-    np.testing.assert_allclose(coarse.density_profile.mean("x"),
-                               fine.density_profile.mean("x"), atol=0.02)
+    np.testing.assert_allclose(
+        coarse.density_profile.mean("x"), fine.density_profile.mean("x"), atol=0.02
+    )
     with pytest.raises(AnalysisError, match="not a multiple of the field's 1 d"):
         profiles_from_fields(fields, cell=1.5)
 
@@ -82,8 +83,10 @@ def test_an_incomplete_run_is_analysed_only_when_asked(fields, tmp_path, capsys)
     grt reduce unless --allow-incomplete, and then the output says so."""
     src = write_atomic(fields.assign_attrs(complete=0), tmp_path / "fields.nc")
     prof = tmp_path / "p.nc"
-    for cmd in (["profiles", str(src), "-o", str(prof)],
-                ["reduce", str(src), "-o", str(tmp_path / "r.nc")]):
+    for cmd in (
+        ["profiles", str(src), "-o", str(prof)],
+        ["reduce", str(src), "-o", str(tmp_path / "r.nc")],
+    ):
         assert main(cmd) == 2
         assert "marked incomplete" in capsys.readouterr().err
         assert main(cmd + ["--allow-incomplete"]) == 0

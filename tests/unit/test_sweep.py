@@ -34,17 +34,27 @@ def paper():
 
 
 def test_run_names_parse_and_format_both_ways():
-    for name in ("fluid~air_viscosity~18_diameter~140_seed~0",
-                 "study~width400_fluid~air_viscosity~18_diameter~210_seed~2",
-                 "fluid~liquid_viscosity~900_diameter~140"):
+    for name in (
+        "fluid~air_viscosity~18_diameter~140_seed~0",
+        "study~width400_fluid~air_viscosity~18_diameter~210_seed~2",
+        "fluid~liquid_viscosity~900_diameter~140",
+    ):
         assert str(RunName.parse(name)) == name
     run = RunName.parse("study~long_fluid~liquid_viscosity~73_diameter~140_seed~1")
     assert (run.fluid, run.viscosity, run.diameter, run.seed, run.study) == (
-        "liquid", 73, 140, 1, "long")
+        "liquid",
+        73,
+        140,
+        1,
+        "long",
+    )
     assert run.point == "study~long_fluid~liquid_viscosity~73_diameter~140"
     assert run.unprefixed == "fluid~liquid_viscosity~73_diameter~140_seed~1"
-    for bad in ("fluid~air_viscosity~18", "fluid~air_viscosity~1.8_diameter~140",
-                "fluid~air_viscosity~18_diameter~140_seed~0; rm -rf /"):
+    for bad in (
+        "fluid~air_viscosity~18",
+        "fluid~air_viscosity~1.8_diameter~140",
+        "fluid~air_viscosity~18_diameter~140_seed~0; rm -rf /",
+    ):
         with pytest.raises(SweepError, match="is not a run or point name"):
             RunName.parse(bad)
     assert upas(0.073) == 73 and upas("0.9") == 900 and upas(0.018) == 18
@@ -52,11 +62,13 @@ def test_run_names_parse_and_format_both_ways():
 
 def test_the_default_sweep():
     s = Sweep(sweep_config())
-    assert s.runs == [f"fluid~air_viscosity~18_diameter~{d}_seed~{k}"
-                      for d in (140, 210) for k in (0, 1)]
+    assert s.runs == [
+        f"fluid~air_viscosity~18_diameter~{d}_seed~{k}" for d in (140, 210) for k in (0, 1)
+    ]
     assert s.simulated == s.runs and not s.alias and not s.study_groups
-    assert s.groups == {"air": ["fluid~air_viscosity~18_diameter~140",
-                                "fluid~air_viscosity~18_diameter~210"]}
+    assert s.groups == {
+        "air": ["fluid~air_viscosity~18_diameter~140", "fluid~air_viscosity~18_diameter~210"]
+    }
     assert s.size_groups == ["air"]
     # the air's properties are the package's (config.AIR), its grains polystyrene
     settings = s.run_settings(s.runs[0])
@@ -68,8 +80,7 @@ def test_the_default_sweep():
     assert s.reference_options() == ["--reference", "paper:zeta=0.75,z=1.0,beta=0.75"]
     assert s.n_boot == 100 and s.reduce_below() == 25.0  # (band 20 d + 5 d)
     assert s.profile_options(s.runs[0]) == ["--band", 10, "--threshold", 0.5, "--cell", 1]
-    assert s.profile_options(s.runs[0], "band5") == ["--band", 5, "--threshold", 0.5,
-                                                     "--cell", 1]
+    assert s.profile_options(s.runs[0], "band5") == ["--band", 5, "--threshold", 0.5, "--cell", 1]
     assert s.profile_options(s.runs[0], "cell0p5")[-1] == 0.5
     assert s.resource("simulate", "mem_mb") == 2000 and s.resource("scaling", "runtime") == 30
     assert s.companion_config("config/config.yaml") is None
@@ -81,19 +92,34 @@ def test_the_papers_sweep_runs_and_aliases(paper):
     # studies.set makes a base variant with runs of its own; width200 at the sweep's width
     # reuses the sweep's runs
     assert len(paper.runs) == 21 + 12 * 2
-    assert paper.alias == {
-        f"study~width200_fluid~air_viscosity~18_diameter~140_seed~{k}":
-            f"fluid~air_viscosity~18_diameter~140_seed~{k}" for k in (0, 1)}
+    point = "fluid~air_viscosity~18_diameter~140"
+    assert paper.alias == {f"study~width200_{point}_seed~{k}": f"{point}_seed~{k}" for k in (0, 1)}
     assert len(paper.simulated) == 43
-    assert paper.fields_of("study~width200_fluid~air_viscosity~18_diameter~140_seed~1") == \
-        "results/paper/runs/fluid~air_viscosity~18_diameter~140_seed~1/fields.nc"
-    assert list(paper.groups) == ["air", "air_fingering", "liquid_18uPas", "liquid_73uPas",
-                                  "liquid_900uPas", "liquids"]
+    assert (
+        paper.fields_of("study~width200_fluid~air_viscosity~18_diameter~140_seed~1")
+        == "results/paper/runs/fluid~air_viscosity~18_diameter~140_seed~1/fields.nc"
+    )
+    assert list(paper.groups) == [
+        "air",
+        "air_fingering",
+        "liquid_18uPas",
+        "liquid_73uPas",
+        "liquid_900uPas",
+        "liquids",
+    ]
     assert sorted(RunName.parse(p).diameter for p in paper.groups["air_fingering"]) == [
-        80, 140, 210]
+        80,
+        140,
+        210,
+    ]
     assert len(paper.study_groups) == 12 and "study_base" in paper.study_groups
-    assert paper.window_scan_groups == ["air_fingering", "air", "liquid_18uPas",
-                                        "liquid_73uPas", "liquid_900uPas"]
+    assert paper.window_scan_groups == [
+        "air_fingering",
+        "air",
+        "liquid_18uPas",
+        "liquid_73uPas",
+        "liquid_900uPas",
+    ]
 
 
 def test_the_papers_run_settings_layer_in_order(paper):
@@ -106,7 +132,11 @@ def test_the_papers_run_settings_layer_in_order(paper):
     assert study["domain.width_d"] == 100 and study["domain.periodic_x"] is True
     assert study["run.t_end"] == 0.25  # the variant's over air.set's 0.12
     assert paper.set_options("fluid~air_viscosity~18_diameter~80_seed~2")[:4] == [
-        "--set", "domain.width_d=200", "--set", "domain.height_d=245"]
+        "--set",
+        "domain.width_d=200",
+        "--set",
+        "domain.height_d=245",
+    ]
 
 
 def test_the_papers_fit_options(paper):
@@ -125,8 +155,12 @@ def test_the_papers_fit_options(paper):
 
 
 def test_an_analysis_only_variant_reads_its_base_runs():
-    s = Sweep(sweep_config(extra="studies: {point: {fluid: air, diameter_um: 140}, "
-                                 "variants: {band5: {analysis.band_d: 5}}}"))
+    s = Sweep(
+        sweep_config(
+            extra="studies: {point: {fluid: air, diameter_um: 140}, "
+            "variants: {band5: {analysis.band_d: 5}}}"
+        )
+    )
     run = "study~band5_fluid~air_viscosity~18_diameter~140_seed~0"  # (studies.seeds: 1)
     assert s.alias[run] == "fluid~air_viscosity~18_diameter~140_seed~0"
     assert s.profile_options(run)[:2] == ["--band", 5]
@@ -143,29 +177,53 @@ def test_the_companion_is_read_as_snakemake_reads_a_configfile(paper):
     assert companion == alone
 
 
-@pytest.mark.parametrize("extra, message", [
-    ("liquids: {viscosities_mPa_s: [0.018, 0.0181]}",
-     "liquids.viscosities_mPa_s: 0.018 and 0.0181 mPa s name one run"),
-    ("air: {diameters_um: [80, 140], subgroups: {x: [210]}}",
-     "air.subgroups.x: [210] um are not among air.diameters_um [80, 140]"),
-    ("liquids: {viscosities_mPa_s: [0.018], t_window_by_viscosity: {'0.9': [0, 1]}}",
-     "liquids.t_window_by_viscosity: 0.9 mPa s is not among liquids.viscosities_mPa_s"),
-    ("analysis: {window_scan: {groups: [water], k_windows: [[0.3, 1]]}}",
-     "analysis.window_scan.groups: 'water' is not a group (the groups: air)"),
-    ("analysis: {window_scan: {groups: [air], k_windows: [[0.3, 1]], "
-     "by_group: {liquid_9uPas: {t_windows: [[0, 1]]}}}}",
-     "analysis.window_scan.by_group: 'liquid_9uPas' is not a group"),
-    ("analysis: {seed_scatter: [air, nothing]}",
-     "analysis.seed_scatter: 'nothing' is not a group"),
-    ("studies: {point: {fluid: air, diameter_um: 140}, variants: {nb: {analysis.n_boot: 5}}}",
-     "studies.variants.nb: analysis.n_boot cannot differ between variants"),
-    ("studies: {point: {fluid: air, diameter_um: 80}, variants: {w: {domain.width_d: 50}}}",
-     "studies.point {'fluid': 'air', 'diameter_um': 80} is not a point of the sweep"),
-    ("stages: {late: {run: fluid~air_viscosity~18_diameter~80_seed~0, times: [0.1]}}",
-     "stages.late.run: 'fluid~air_viscosity~18_diameter~80_seed~0' is not a run"),
-    ("stages: {late: {run: fluid~air_viscosity~18_diameter~140_seed~0, times: [0.2]}}",
-     "stages.late.times: 0.2 s is after the end of its run (0.17 s)"),
-])
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (
+            "liquids: {viscosities_mPa_s: [0.018, 0.0181]}",
+            "liquids.viscosities_mPa_s: 0.018 and 0.0181 mPa s name one run",
+        ),
+        (
+            "air: {diameters_um: [80, 140], subgroups: {x: [210]}}",
+            "air.subgroups.x: [210] um are not among air.diameters_um [80, 140]",
+        ),
+        (
+            "liquids: {viscosities_mPa_s: [0.018], t_window_by_viscosity: {'0.9': [0, 1]}}",
+            "liquids.t_window_by_viscosity: 0.9 mPa s is not among liquids.viscosities_mPa_s",
+        ),
+        (
+            "analysis: {window_scan: {groups: [water], k_windows: [[0.3, 1]]}}",
+            "analysis.window_scan.groups: 'water' is not a group (the groups: air)",
+        ),
+        (
+            "analysis: {window_scan: {groups: [air], k_windows: [[0.3, 1]], "
+            "by_group: {liquid_9uPas: {t_windows: [[0, 1]]}}}}",
+            "analysis.window_scan.by_group: 'liquid_9uPas' is not a group",
+        ),
+        (
+            "analysis: {seed_scatter: [air, nothing]}",
+            "analysis.seed_scatter: 'nothing' is not a group",
+        ),
+        (
+            "studies: {point: {fluid: air, diameter_um: 140}, "
+            "variants: {nb: {analysis.n_boot: 5}}}",
+            "studies.variants.nb: analysis.n_boot cannot differ between variants",
+        ),
+        (
+            "studies: {point: {fluid: air, diameter_um: 80}, variants: {w: {domain.width_d: 50}}}",
+            "studies.point {'fluid': 'air', 'diameter_um': 80} is not a point of the sweep",
+        ),
+        (
+            "stages: {late: {run: fluid~air_viscosity~18_diameter~80_seed~0, times: [0.1]}}",
+            "stages.late.run: 'fluid~air_viscosity~18_diameter~80_seed~0' is not a run",
+        ),
+        (
+            "stages: {late: {run: fluid~air_viscosity~18_diameter~140_seed~0, times: [0.2]}}",
+            "stages.late.times: 0.2 s is after the end of its run (0.17 s)",
+        ),
+    ],
+)
 def test_a_sweep_that_does_not_fit_together_is_refused(extra, message):
     with pytest.raises(SweepError, match=re.escape(message)):
         Sweep(sweep_config(extra=extra)).check(EXAMPLE)
@@ -184,8 +242,11 @@ def test_a_companion_must_be_readable_and_single(tmp_path):
 
 def test_a_runs_bad_settings_name_the_run():
     s = Sweep(sweep_config(extra="air: {set: {grains.polydispersity: 0.7}}"))
-    with pytest.raises(SweepError, match="run fluid~air_viscosity~18_diameter~140_seed~0: "
-                                         "grains.polydispersity = 0.7: must be >= 0"):
+    with pytest.raises(
+        SweepError,
+        match="run fluid~air_viscosity~18_diameter~140_seed~0: "
+        "grains.polydispersity = 0.7: must be >= 0",
+    ):
         s.check(EXAMPLE)
 
 
@@ -193,7 +254,8 @@ def test_reduced_data_lists_the_missing_files(tmp_path):
     s = Sweep(sweep_config(extra=f"reduced_data: {tmp_path}"))
     missing = s.missing_reduced_data()
     assert len(missing) == 4 and missing[0] == str(
-        tmp_path / "results" / "fluid~air_viscosity~18_diameter~140_seed~0.nc")
+        tmp_path / "results" / "fluid~air_viscosity~18_diameter~140_seed~0.nc"
+    )
     assert s.reduced_of(s.runs[0]) == missing[0]
     with pytest.raises(SweepError, match="reduced_data: 4 run\\(s\\) have no reduced field"):
         s.check(EXAMPLE)

@@ -1,6 +1,5 @@
 """The coupled grains + fluid against known answers."""
 
-
 import numpy as np
 import pytest
 
@@ -12,22 +11,45 @@ from granular_rt.fluid.deposition import interpolate
 from granular_rt.packing import prepare_pack
 
 G = 9.81
-LAW = ContactLaw.from_targets(k_n=10.0, restitution=0.5, friction=0.5, wall_restitution=0.5,
-                              wall_friction=0.5, tangential_stiffness_ratio=2 / 7)
+LAW = ContactLaw.from_targets(
+    k_n=10.0,
+    restitution=0.5,
+    friction=0.5,
+    wall_restitution=0.5,
+    wall_friction=0.5,
+    tangential_stiffness_ratio=2 / 7,
+)
 
 
 def _dem(pos, d, rho_g, rho_f, box, dt):
     n = len(pos)
-    return DEM(pos, np.zeros((n, 2)), np.zeros(n), np.full(n, d), grain_density=rho_g,
-               fluid_density=rho_f, box=box, law=LAW, dt=dt, gravity=(0.0, -G),
-               skin=0.3 * d, max_overlap=0.05 * d, threads=1)
+    return DEM(
+        pos,
+        np.zeros((n, 2)),
+        np.zeros(n),
+        np.full(n, d),
+        grain_density=rho_g,
+        fluid_density=rho_f,
+        box=box,
+        law=LAW,
+        dt=dt,
+        gravity=(0.0, -G),
+        skin=0.3 * d,
+        max_overlap=0.05 * d,
+        threads=1,
+    )
 
 
 def test_closed_cell_conserves_gas_mass_and_grains():
     """A pack falling in air in a closed cell: sum(Phi P dA) is constant to 1e-10 relative at
     every solve, and no grain is lost, while the pressure really does change."""
-    cfg = load_config({"domain": {"width_d": 30, "height_d": 40, "pack_height_d": 15},
-                       "run": {"seed": 1}, "numerics": {"threads": 1}})
+    cfg = load_config(
+        {
+            "domain": {"width_d": 30, "height_d": 40, "pack_height_d": 15},
+            "run": {"seed": 1},
+            "numerics": {"threads": 1},
+        }
+    )
     dem, _ = prepare_pack(cfg)
     n0 = dem.n_grains
     coupling = FluidCoupling.from_config(cfg, dem)
@@ -60,8 +82,7 @@ def test_single_grain_settles_at_closure_terminal_velocity(cell_d):
     d, rho_g, rho_f, mu = 140e-6, 2500.0, 1000.0, 1e-3
     width = height = 80 * d
     box = Box(width, height)
-    dem = _dem(np.array([[0.5 * width + 0.3 * d, 0.9 * height]]), d, rho_g, rho_f, box,
-               dt=5e-6)
+    dem = _dem(np.array([[0.5 * width + 0.3 * d, 0.9 * height]]), d, rho_g, rho_f, box, dt=5e-6)
     grid = PressureGrid.for_box(width, height, cell_d * d)
     model = FluidModel(viscosity=mu, compressible=False, grain_diameter=d)
     coupling = FluidCoupling(dem, model, grid)

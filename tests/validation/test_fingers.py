@@ -14,8 +14,9 @@ from granular_rt.analysis.spectra import AnalysisError, spectra_dataset
 from granular_rt.testing import profile_dataset
 
 
-def fingers(rng, d, wavelength_d, width_d=200, times=(0.01, 0.02, 0.03), rise_d=(0, 2, 5),
-            noise=0.02):
+def fingers(
+    rng, d, wavelength_d, width_d=200, times=(0.01, 0.02, 0.03), rise_d=(0, 2, 5), noise=0.02
+):
     """Profiles of sinusoidal fingers (solid fraction 0.4 +- 0.3) on an x grid of cells of
     d, with a front that rises by rise_d grain diameters."""
     x = (np.arange(width_d) + 0.5) * d
@@ -32,8 +33,7 @@ def test_the_wavelength_of_sinusoidal_fingers_is_recovered(wavelength_d):
     """Within 2 %: the Hann window spreads the peak symmetrically over the neighbouring
     modes, and the noise (2 % of the amplitude) adds ~0.1 % of the power up to the cut."""
     rng = np.random.default_rng(1)
-    sp = spectra_dataset([fingers(rng, 140e-6, wavelength_d), fingers(rng, 140e-6,
-                                                                       wavelength_d)])
+    sp = spectra_dataset([fingers(rng, 140e-6, wavelength_d), fingers(rng, 140e-6, wavelength_d)])
     lam = finger_wavelength(sp).values / 140e-6
     np.testing.assert_allclose(lam, wavelength_d, rtol=0.02)
 
@@ -67,10 +67,18 @@ def test_runs_whose_records_fall_a_step_apart_share_their_times():
     """Runs of different d have different time steps: their records at 'the same' time differ
     by a fraction of a step, and still count as one time."""
     rng = np.random.default_rng(5)
-    a = spectra_dataset([fingers(rng, 80e-6, 20, times=(0.0, 0.005, 0.01)),
-                         fingers(rng, 80e-6, 20, times=(0.0, 0.005, 0.01))])
-    b = spectra_dataset([fingers(rng, 570e-6, 20, times=(0.0, 0.0050003, 0.0099998)),
-                         fingers(rng, 570e-6, 20, times=(0.0, 0.0050003, 0.0099998))])
+    a = spectra_dataset(
+        [
+            fingers(rng, 80e-6, 20, times=(0.0, 0.005, 0.01)),
+            fingers(rng, 80e-6, 20, times=(0.0, 0.005, 0.01)),
+        ]
+    )
+    b = spectra_dataset(
+        [
+            fingers(rng, 570e-6, 20, times=(0.0, 0.0050003, 0.0099998)),
+            fingers(rng, 570e-6, 20, times=(0.0, 0.0050003, 0.0099998)),
+        ]
+    )
     inv = size_invariance([a, b])
     assert inv.sizes["time"] == 3
 

@@ -28,8 +28,7 @@ def test_uniform_bed_carries_carman_kozeny_flux():
     phi = 0.36
     kappa = float(carman_kozeny(phi, D))
     dp = 250.0
-    solver = IncompressibleSolver(grid, dirichlet=DirichletFaces.on_walls(grid, bottom=dp,
-                                                                          top=0.0))
+    solver = IncompressibleSolver(grid, dirichlet=DirichletFaces.on_walls(grid, bottom=dp, top=0.0))
     solver.solve(np.full(grid.n_cells, kappa / MU), np.zeros((grid.n_cells, 2)))
     flux = solver.face_flux()[grid.face_axis == 1].reshape(grid.ny - 1, grid.nx)
     expected = kappa * dp / (MU * grid.height) * grid.dx  # per face (width dx)
@@ -50,14 +49,12 @@ def test_grain_bed_carries_carman_kozeny_flux():
     x, y = np.meshgrid(xs, ys)
     pos = np.c_[x.ravel(), y.ravel()]
     dep = deposit(grid, pos, np.zeros_like(pos), np.full(len(pos), D))
-    model = FluidModel(viscosity=MU, compressible=False, grain_diameter=D,
-                       closure="carman_kozeny")
+    model = FluidModel(viscosity=MU, compressible=False, grain_diameter=D, closure="carman_kozeny")
     phi = model.porosity(dep.area_fraction)
     inner = phi.reshape(grid.ny, grid.nx)[1:-1]
     assert np.ptp(inner) < 1e-12  # uniform away from the bottom and top walls
     dp = 100.0
-    solver = IncompressibleSolver(grid, dirichlet=DirichletFaces.on_walls(grid, bottom=dp,
-                                                                          top=0.0))
+    solver = IncompressibleSolver(grid, dirichlet=DirichletFaces.on_walls(grid, bottom=dp, top=0.0))
     solver.solve(model.permeability(phi) / MU, np.zeros((grid.n_cells, 2)))
     q = solver.boundary_outflow()[: grid.nx].sum() / grid.width  # through the bottom [m/s]
     expected = -float(carman_kozeny(inner[0, 0], D)) * dp / (MU * grid.height)
@@ -90,20 +87,27 @@ def test_compressible_steady_flow_follows_p_squared_law():
     grid = PressureGrid(40, 1, 2 * D, 2 * D)
     phi, kappa, mu = 0.36, 1.2e-11, 1.8e-5
     p1, p2 = 1.3e5, 1.0e5
-    solver = CompressibleSolver(grid, np.full(grid.n_cells, phi), p2, rtol=1e-12,
-                                dirichlet=DirichletFaces.on_walls(grid, left=p1, right=p2))
+    solver = CompressibleSolver(
+        grid,
+        np.full(grid.n_cells, phi),
+        p2,
+        rtol=1e-12,
+        dirichlet=DirichletFaces.on_walls(grid, left=p1, right=p2),
+    )
     t_diff = grid.width**2 * mu * phi / (kappa * p2)
     for _ in range(400):
-        solver.step(0.01 * t_diff, np.full(grid.n_cells, phi), np.full(grid.n_cells, kappa / mu),
-                    np.zeros((grid.n_cells, 2)))
+        solver.step(
+            0.01 * t_diff,
+            np.full(grid.n_cells, phi),
+            np.full(grid.n_cells, kappa / mu),
+            np.zeros((grid.n_cells, 2)),
+        )
     p = solver.pressure
-    np.testing.assert_allclose(p, np.sqrt(p1**2 - (p1**2 - p2**2) * grid.x / grid.width),
-                               rtol=5e-3)
+    np.testing.assert_allclose(p, np.sqrt(p1**2 - (p1**2 - p2**2) * grid.x / grid.width), rtol=5e-3)
     # mass flux between the two middle cells
     i = grid.nx // 2
     mass_flux = kappa / mu * 0.5 * (p[i - 1] + p[i]) * (p[i - 1] - p[i]) / grid.dx
-    assert mass_flux == pytest.approx(kappa * (p1**2 - p2**2) / (2 * mu * grid.width),
-                                      rel=5e-3)
+    assert mass_flux == pytest.approx(kappa * (p1**2 - p2**2) / (2 * mu * grid.width), rel=5e-3)
 
 
 def _manufactured(n):

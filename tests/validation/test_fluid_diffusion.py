@@ -31,8 +31,13 @@ def step_response(x, t, dp, n_terms=2000):
 
 def run_column(n_cells, dt, t_start, t_end, dp, *, exact_start=True, record=()):
     grid = PressureGrid(n_cells, 1, L / n_cells, L / n_cells)
-    solver = CompressibleSolver(grid, np.full(n_cells, PHI), P0, rtol=1e-12,
-                                dirichlet=DirichletFaces.on_walls(grid, left=P0 + dp))
+    solver = CompressibleSolver(
+        grid,
+        np.full(n_cells, PHI),
+        P0,
+        rtol=1e-12,
+        dirichlet=DirichletFaces.on_walls(grid, left=P0 + dp),
+    )
     if exact_start:
         solver.pressure = P0 + step_response(grid.x, t_start, dp)
     n_steps = int(round((t_end - t_start) / dt))
@@ -59,7 +64,7 @@ def test_step_history_matches_fourier_series():
     # and the history at a point mid-column (the pressure signal arriving)
     mid = grid.nx // 2
     seen = np.array([hist[t][mid] for t in times])
-    want = step_response(grid.x[mid:mid + 1], np.array(times), dp)
+    want = step_response(grid.x[mid : mid + 1], np.array(times), dp)
     np.testing.assert_allclose(seen, want, atol=0.01 * dp)
 
 

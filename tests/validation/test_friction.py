@@ -29,8 +29,9 @@ def test_sliding_sphere_decelerates_then_rolls_at_five_sevenths(mu):
     dt = contact_time(k_n, m, 0.5) / 20
     v0 = 0.1
     y_eq = 0.5 * D - m * G / k_n  # resting overlap under its weight
-    dem = make_dem([[2e-3, y_eq]], [[v0, 0.0]], law=law, dt=dt, gravity=(0.0, -G),
-                   box=Box(5e-2, 1e-2))
+    dem = make_dem(
+        [[2e-3, y_eq]], [[v0, 0.0]], law=law, dt=dt, gravity=(0.0, -G), box=Box(5e-2, 1e-2)
+    )
     t_slide = 2.0 / 7.0 * v0 / (mu * G)  # analytic end of sliding
     times, speeds = [], []
     while dem.time < 2.5 * t_slide:
@@ -50,19 +51,41 @@ def test_sliding_sphere_decelerates_then_rolls_at_five_sevenths(mu):
 
 
 @settings(max_examples=300, deadline=None)
-@given(delta=st.floats(-1e-6, 1e-4), p_n=st.floats(-1.0, 1.0), p_t=st.floats(-1.0, 1.0),
-       v_t=st.floats(-1.0, 1.0), xi=st.floats(-1e-3, 1e-3), f_old=st.floats(-1.0, 1.0),
-       mu=st.floats(0.0, 2.0), e=st.floats(0.05, 1.0), k_n=st.floats(1e-1, 1e5))
+@given(
+    delta=st.floats(-1e-6, 1e-4),
+    p_n=st.floats(-1.0, 1.0),
+    p_t=st.floats(-1.0, 1.0),
+    v_t=st.floats(-1.0, 1.0),
+    xi=st.floats(-1e-3, 1e-3),
+    f_old=st.floats(-1.0, 1.0),
+    mu=st.floats(0.0, 2.0),
+    e=st.floats(0.05, 1.0),
+    k_n=st.floats(1e-1, 1e5),
+)
 def test_tangential_force_within_coulomb_limit(delta, p_n, p_t, v_t, xi, f_old, mu, e, k_n):
     law = make_law(e=e, mu=mu, k_n=k_n)
     m_eff = 0.5 * grain_mass()
     gamma_n = law.damp * math.sqrt(m_eff)
     dt = contact_time(k_n, m_eff, e) / 20
     inv_den = 1.0 / (1.0 + 0.5 * dt * gamma_n / m_eff)
-    f_n, f_t, xi_new = contact_law(delta, p_n, p_t, v_t, xi, f_old, 1.0 / m_eff, gamma_n,
-                                   inv_den, law.k_n, law.k_t, 1.0 / law.k_t,
-                                   law.tangential_damping_ratio,
-                                   mu, dt, dt)
+    f_n, f_t, xi_new = contact_law(
+        delta,
+        p_n,
+        p_t,
+        v_t,
+        xi,
+        f_old,
+        1.0 / m_eff,
+        gamma_n,
+        inv_den,
+        law.k_n,
+        law.k_t,
+        1.0 / law.k_t,
+        law.tangential_damping_ratio,
+        mu,
+        dt,
+        dt,
+    )
     assert abs(f_t) <= mu * max(f_n, 0.0) * (1 + 1e-12) + 1e-300
     if delta <= 0.0:
         assert f_t == 0.0 and xi_new == 0.0

@@ -23,9 +23,11 @@ def _fields(fronts_d, nx=64, ny=100, pack=0.8, below=0.05, seed=0):
         under = (y < f * D) & (y >= (f - 10) * D)
         col[under] = below + 0.1 * (1 + np.sin(2 * np.pi * 4 * x / (nx * D)))
         sf[i] = col + 0.001 * rng.standard_normal((ny, nx))
-    return xr.Dataset({"solid_fraction": (("time", "y", "x"), sf.astype(np.float32))},
-                      coords={"time": np.arange(len(fronts_d)) * 0.01, "y": y, "x": x},
-                      attrs={"grain_diameter": D, "periodic_x": 0})
+    return xr.Dataset(
+        {"solid_fraction": (("time", "y", "x"), sf.astype(np.float32))},
+        coords={"time": np.arange(len(fronts_d)) * 0.01, "y": y, "x": x},
+        attrs={"grain_diameter": D, "periodic_x": 0},
+    )
 
 
 def test_front_is_found_where_the_pack_ends():
@@ -67,12 +69,15 @@ def test_times_whose_band_leaves_the_cell_are_dropped():
     assert p.sizes["time"] == 2 and p.attrs["dropped_times"] == "0.02"
 
 
-@pytest.mark.parametrize("mutate, message", [
-    (lambda d: d.rename(solid_fraction="phi"), "no variable solid_fraction"),
-    (lambda d: xr.Dataset(d.data_vars, coords=d.coords), "no attribute grain_diameter"),
-    (lambda d: d.isel(time=[0]), "a profile series needs >= 2"),
-    (lambda d: d.assign_coords(time=[0.02, 0.01, 0.0]), "time is not increasing"),
-])
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (lambda d: d.rename(solid_fraction="phi"), "no variable solid_fraction"),
+        (lambda d: xr.Dataset(d.data_vars, coords=d.coords), "no attribute grain_diameter"),
+        (lambda d: d.isel(time=[0]), "a profile series needs >= 2"),
+        (lambda d: d.assign_coords(time=[0.02, 0.01, 0.0]), "time is not increasing"),
+    ],
+)
 def test_bad_fields_are_refused(mutate, message):
     with pytest.raises(AnalysisError, match=message):
         profiles_from_fields(mutate(_fields([70, 65, 60])))

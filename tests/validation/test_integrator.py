@@ -63,8 +63,7 @@ def test_free_fall_is_exact():
     law = make_law()
     x0, y0, vx0, vy0 = 4e-3, 8e-3, 0.01, 0.2
     dt = 1e-5
-    dem = make_dem([[x0, y0]], [[vx0, vy0]], law=law, dt=dt, gravity=(0.0, g),
-                   box=Box(1e-2, 1e-2))
+    dem = make_dem([[x0, y0]], [[vx0, vy0]], law=law, dt=dt, gravity=(0.0, g), box=Box(1e-2, 1e-2))
     errors = []
     for _ in range(20):
         dem.step(10)

@@ -25,8 +25,9 @@ G = 9.81
 
 def small_config(contact=None, **domain):
     dom = {"width_d": 40, "height_d": 60, "pack_height_d": 20, **domain}
-    return load_config({"domain": dom, "numerics": {"threads": 1}, "run": {"seed": 7},
-                        "contact": contact or {}})
+    return load_config(
+        {"domain": dom, "numerics": {"threads": 1}, "run": {"seed": 7}, "contact": contact or {}}
+    )
 
 
 def _gaps(pos, diam, width, periodic):
@@ -44,8 +45,9 @@ def test_deposition_is_dense_random_and_overlap_free(periodic):
     cfg = small_config(periodic_x=periodic)
     d = cfg.grains.diameter
     width = cfg.domain.width_d * d
-    pos, diam = deposit_pack(np.random.default_rng(1), width=width, d=d, p=0.1,
-                             height=20 * d, periodic=periodic)
+    pos, diam = deposit_pack(
+        np.random.default_rng(1), width=width, d=d, p=0.1, height=20 * d, periodic=periodic
+    )
     gaps = _gaps(pos, diam, width, periodic)
     assert gaps.min() > -1e-9 * d  # touching, never overlapping
     # each grain rests on two supports: ~4 contacts per grain on average (isostatic)
@@ -63,15 +65,25 @@ def test_settled_pack_bottom_wall_carries_buoyant_weight(side):
     if side == "periodic":
         cfg = small_config(periodic_x=True)
     else:
-        cfg = load_config({"domain": {"width_d": 40, "height_d": 60, "pack_height_d": 20},
-                           "contact": {"wall_friction": 0.0},
-                           "numerics": {"threads": 1}, "run": {"seed": 7}})
+        cfg = load_config(
+            {
+                "domain": {"width_d": 40, "height_d": 60, "pack_height_d": 20},
+                "contact": {"wall_friction": 0.0},
+                "numerics": {"threads": 1},
+                "run": {"seed": 7},
+            }
+        )
     d = cfg.grains.diameter
-    pos, diam = deposit_pack(np.random.default_rng(2), width=cfg.domain.width_d * d, d=d,
-                             p=0.1, height=20 * d, periodic=cfg.domain.periodic_x)
+    pos, diam = deposit_pack(
+        np.random.default_rng(2),
+        width=cfg.domain.width_d * d,
+        d=d,
+        p=0.1,
+        height=20 * d,
+        periodic=cfg.domain.periodic_x,
+    )
     law, _, _ = contact_law_from_config(cfg)
-    dem = dem_from_config(cfg, pos, diam, gravity_sign=-1.0,
-                          drag_rate=settle_drag_rate(cfg, law))
+    dem = dem_from_config(cfg, pos, diam, gravity_sign=-1.0, drag_rate=settle_drag_rate(cfg, law))
     settle(dem, gravity=G, tolerance=1e-6, max_time=0.2)
     # the settling drag would carry part of the weight of a creeping pack: switch it off
     # and average the wall force over ~100 contact times, several periods of the pack's
@@ -111,9 +123,15 @@ def test_prepare_pack_turns_the_cell_over():
 def test_pack_fixed_by_seed():
     a, _ = prepare_pack(small_config())
     b, _ = prepare_pack(small_config())
-    c, _ = prepare_pack(load_config({"domain": {"width_d": 40, "height_d": 60,
-                                                "pack_height_d": 20},
-                                     "numerics": {"threads": 1}, "run": {"seed": 8}}))
+    c, _ = prepare_pack(
+        load_config(
+            {
+                "domain": {"width_d": 40, "height_d": 60, "pack_height_d": 20},
+                "numerics": {"threads": 1},
+                "run": {"seed": 8},
+            }
+        )
+    )
     assert np.array_equal(a.pos, b.pos) and np.array_equal(a.diameter, b.diameter)
     assert a.n_grains != c.n_grains or not np.array_equal(a.pos, c.pos)
 
@@ -131,10 +149,21 @@ def test_impact_stiffness_bounds_the_overlap_of_a_grain_hitting_the_floor(e):
     v = impact_speed(cfg)
     assert v == pytest.approx(np.sqrt(2 * G * 40 * d))  # free fall across the 40 d gap
     big = d * (1 + cfg.grains.polydispersity)
-    dem = DEM(np.array([[20 * d, 0.5 * big + 1e-3 * d]]), np.array([[0.0, -v]]), np.zeros(1),
-              np.array([big]), grain_density=cfg.grains.density, fluid_density=0.0,
-              box=Box(40 * d, 60 * d), law=law, dt=dt, gravity=(0.0, 0.0), skin=0.3 * d,
-              max_overlap=0.05 * d, threads=1)
+    dem = DEM(
+        np.array([[20 * d, 0.5 * big + 1e-3 * d]]),
+        np.array([[0.0, -v]]),
+        np.zeros(1),
+        np.array([big]),
+        grain_density=cfg.grains.density,
+        fluid_density=0.0,
+        box=Box(40 * d, 60 * d),
+        law=law,
+        dt=dt,
+        gravity=(0.0, 0.0),
+        skin=0.3 * d,
+        max_overlap=0.05 * d,
+        threads=1,
+    )
     deepest = 0.0
     for _ in range(200):
         dem.step(1)

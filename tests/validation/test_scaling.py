@@ -28,33 +28,47 @@ def _group(make, seed):
 
 
 def _fv_group(seed, low_k_exponent=0.0, periodic=False, n_points=1024, n_replicates=6):
-    return _group(lambda rng, d: testing.family_vicsek_surrogate(
-        rng, [d], TIMES, n_points=n_points, n_replicates=n_replicates, periodic=periodic,
-        low_k_exponent=low_k_exponent), seed)
+    return _group(
+        lambda rng, d: testing.family_vicsek_surrogate(
+            rng,
+            [d],
+            TIMES,
+            n_points=n_points,
+            n_replicates=n_replicates,
+            periodic=periodic,
+            low_k_exponent=low_k_exponent,
+        ),
+        seed,
+    )
 
 
 def _shifted(truth):
     """Exponents 0.2 away from the truth, in zeta and in z (beta = zeta / z with them)."""
     zeta, z, _ = truth
     return {f"zeta{s:+.1f}": (zeta + s, z, (zeta + s) / z) for s in (-0.2, 0.2)} | {
-        f"z{s:+.1f}": (zeta, z + s, zeta / (z + s)) for s in (-0.2, 0.2)}
+        f"z{s:+.1f}": (zeta, z + s, zeta / (z + s)) for s in (-0.2, 0.2)
+    }
 
 
 @pytest.fixture(scope="module")
 def ew():
     # the continuum's dispersion (exact Family-Vicsek): the lattice's bends the spectra near
     # the cut (testing.edwards_wilkinson)
-    group = _group(lambda rng, d: testing.edwards_wilkinson(
-        rng, 1024, np.geomspace(10, 3000, 12), n_replicates=8, grain_diameter=d,
-        lattice=False), 11)
+    group = _group(
+        lambda rng, d: testing.edwards_wilkinson(
+            rng, 1024, np.geomspace(10, 3000, 12), n_replicates=8, grain_diameter=d, lattice=False
+        ),
+        11,
+    )
     return fit_group(group, n_boot=40, references={"truth": (0.5, 2.0, 0.25)})
 
 
 @pytest.fixture(scope="module")
 def kpz():
     times = np.unique(np.geomspace(50, 8000, 12).astype(int))
-    group = _group(lambda rng, d: testing.single_step(rng, 1024, times, n_replicates=8,
-                                                      grain_diameter=d), 0)
+    group = _group(
+        lambda rng, d: testing.single_step(rng, 1024, times, n_replicates=8, grain_diameter=d), 0
+    )
     return fit_group(group, n_boot=40, references={"truth": (0.5, 1.5, 1 / 3)})
 
 
@@ -131,9 +145,21 @@ def test_anomalous_scaling_is_told_apart():
     the global zeta, the slope above k_c zeta_s, and kappa the branches' motion (measured:
     0.495, 0.985, -0.96)."""
     rng = np.random.default_rng(31)
-    group = [spectra_dataset(testing.family_vicsek_surrogate(
-        rng, [d], np.geomspace(0.02, 1.0, 16), n_points=1024, n_replicates=6, zeta=0.5,
-        low_k_exponent=2.0, spectral_zeta=1.0)) for d in SIZES]
+    group = [
+        spectra_dataset(
+            testing.family_vicsek_surrogate(
+                rng,
+                [d],
+                np.geomspace(0.02, 1.0, 16),
+                n_points=1024,
+                n_replicates=6,
+                zeta=0.5,
+                low_k_exponent=2.0,
+                spectral_zeta=1.0,
+            )
+        )
+        for d in SIZES
+    ]
     r = fit_group(group, n_boot=20)
     assert r.zeta.value == pytest.approx(0.5, abs=0.05)
     assert r.z.value == pytest.approx(1.0, abs=0.1)
@@ -176,8 +202,9 @@ def test_bin_positions_are_the_mean_log_k_of_their_modes():
     give its exponent; at the centres of their edges they read it too shallow (the issue:
     0.706 for 0.75 in cells 100-200 d wide)."""
     n = 150
-    ds = spectra_dataset(testing.fractional_brownian(np.random.default_rng(0), n, 0.5,
-                                                     n_profiles=3, n_replicates=3))
+    ds = spectra_dataset(
+        testing.fractional_brownian(np.random.default_rng(0), n, 0.5, n_profiles=3, n_replicates=3)
+    )
     k = ds["k"].values
     for zeta in (0.75, 1.0):
         s = np.zeros(k.size)
@@ -239,8 +266,13 @@ def test_collapse_quality_separates_right_from_wrong_exponents():
     data = col.collapse_data(curves)
     best = col.best_point(data)
     assert best.quality < 2.0
-    for zeta, z, factor in ((0.75, 1.3, 1.3), (0.75, 0.75, 1.3), (0.5, 1.0, 2.0),
-                            (1.0, 1.0, 2.0), (0.5, 2.0, 4.0)):
+    for zeta, z, factor in (
+        (0.75, 1.3, 1.3),
+        (0.75, 0.75, 1.3),
+        (0.5, 1.0, 2.0),
+        (1.0, 1.0, 2.0),
+        (0.5, 2.0, 4.0),
+    ):
         assert col.quality(data, zeta, z) > factor * best.quality, (zeta, z)
 
 
@@ -287,8 +319,12 @@ def test_a_group_with_one_time_or_bad_spectra_is_refused():
 
 def test_one_replicate_is_bootstrapped_over_profile_segments():
     rng = np.random.default_rng(3)
-    group = [spectra_dataset(testing.family_vicsek_surrogate(
-        rng, [d], TIMES, n_points=2048, n_replicates=1)) for d in SIZES]
+    group = [
+        spectra_dataset(
+            testing.family_vicsek_surrogate(rng, [d], TIMES, n_points=2048, n_replicates=1)
+        )
+        for d in SIZES
+    ]
     assert group[0].attrs["samples"] == "4 segments of the single replicate's profile"
     assert group[0].sizes["replicate"] == 4
     r = fit_group(group, n_boot=20)
@@ -331,8 +367,9 @@ def test_time_window_takes_records_a_dem_step_off_their_nominal_time():
     import xarray as xr
 
     t = np.arange(0, 0.1201, 0.005) + 4.7e-8
-    ds = xr.Dataset({"power": (("time", "k"), np.ones((t.size, 3)))},
-                    coords={"time": t, "k": [0.0, 1.0, 2.0]})
+    ds = xr.Dataset(
+        {"power": (("time", "k"), np.ones((t.size, 3)))}, coords={"time": t, "k": [0.0, 1.0, 2.0]}
+    )
     kept = restrict_times([ds], (0.0, 0.1))[0]["time"].values
     assert kept.size == 21
     assert abs(kept[-1] - 0.1) < 1e-6

@@ -26,8 +26,9 @@ def test_parseval_holds_periodic_and_windowed():
     np.testing.assert_allclose((s * dk).sum(axis=1), windowed.mean(axis=1), rtol=1e-12)
     _, s_odd = power_spectrum(y[:, :299], dx, periodic=True)
     k_odd = 2 * np.pi * np.fft.rfftfreq(299, dx)
-    np.testing.assert_allclose((s_odd * (k_odd[1] - k_odd[0])).sum(axis=1),
-                               y[:, :299].var(axis=1), rtol=1e-12)
+    np.testing.assert_allclose(
+        (s_odd * (k_odd[1] - k_odd[0])).sum(axis=1), y[:, :299].var(axis=1), rtol=1e-12
+    )
 
 
 def test_white_noise_gives_the_flat_level_with_the_window():
@@ -59,8 +60,9 @@ def test_edwards_wilkinson_width_follows_the_exact_mode_variances():
     w2 = np.mean([ds.density_profile.values.var(axis=1) for ds in runs], axis=0)
     m = np.arange(1, length)
     lam = nu * (2 - 2 * np.cos(2 * np.pi * m / length))
-    exact = np.array([np.sum(noise * (1 - np.exp(-2 * lam * t)) / (2 * lam)) / length
-                      for t in times])
+    exact = np.array(
+        [np.sum(noise * (1 - np.exp(-2 * lam * t)) / (2 * lam)) / length for t in times]
+    )
     np.testing.assert_allclose(w2, exact, rtol=0.06)
     # saturated lattice width: (noise / (2 nu)) (L^2 - 1) / (12 L) (2 lambda = 4 sin^2 sum)
     assert w2[-1] == pytest.approx(noise / (2 * nu) * (length**2 - 1) / (12 * length), rel=0.06)
@@ -69,13 +71,15 @@ def test_edwards_wilkinson_width_follows_the_exact_mode_variances():
 def test_family_vicsek_surrogate_has_its_spectrum():
     rng = np.random.default_rng(4)
     d, times = 140e-6, [0.02, 0.2]
-    runs = testing.family_vicsek_surrogate(rng, [d], times, n_points=512, n_replicates=40,
-                                           periodic=True)
+    runs = testing.family_vicsek_surrogate(
+        rng, [d], times, n_points=512, n_replicates=40, periodic=True
+    )
     sp = spectra_dataset(runs)
     k = sp.k.values[1:]
     for i, t in enumerate(times):
         ratio = sp.power.isel(time=i).values[1:] / testing.fv_spectrum(
-            k, t, d, zeta=0.75, z=1.0, tau=0.01)
+            k, t, d, zeta=0.75, z=1.0, tau=0.01
+        )
         assert ratio.mean() == pytest.approx(1.0, abs=0.03)
     assert sp.attrs["grain_diameter"] == d and sp.attrs["n_replicates"] == 40
 
@@ -102,16 +106,21 @@ def test_replicates_are_averaged_at_their_common_times():
     assert list(sp.time.values) == [2.0] and sp.attrs["times_in_all_replicates"] == 1
 
 
-@pytest.mark.parametrize("change, message", [
-    (dict(d=lambda b: b.assign_attrs(grain_diameter=2.0)), "replicates must share d"),
-    (dict(x=lambda b: b.assign_coords(x=b.x * 2)), "must share the x grid"),
-    (dict(t=lambda b: b.assign_coords(time=[3.0, 4.0])), "have no time in common"),
-    (dict(nan=lambda b: b.where(b.x != b.x[3])), "not finite at time index 0, x index 3"),
-    (dict(order=lambda b: b.assign_coords(time=[2.0, 1.0])), "time is not increasing"),
-    (dict(var=lambda b: b.rename(density_profile="rho")), "no variable density_profile"),
-    (dict(attr=lambda b: xr.Dataset(b.data_vars, coords=b.coords)), "no attribute "
-                                                                    "grain_diameter"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (dict(d=lambda b: b.assign_attrs(grain_diameter=2.0)), "replicates must share d"),
+        (dict(x=lambda b: b.assign_coords(x=b.x * 2)), "must share the x grid"),
+        (dict(t=lambda b: b.assign_coords(time=[3.0, 4.0])), "have no time in common"),
+        (dict(nan=lambda b: b.where(b.x != b.x[3])), "not finite at time index 0, x index 3"),
+        (dict(order=lambda b: b.assign_coords(time=[2.0, 1.0])), "time is not increasing"),
+        (dict(var=lambda b: b.rename(density_profile="rho")), "no variable density_profile"),
+        (
+            dict(attr=lambda b: xr.Dataset(b.data_vars, coords=b.coords)),
+            "no attribute grain_diameter",
+        ),
+    ],
+)
 def test_bad_replicates_are_refused(change, message):
     with pytest.raises(AnalysisError, match=message):
         spectra_dataset(_pair(**change), names=["a.nc", "b.nc"])

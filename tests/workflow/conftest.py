@@ -12,9 +12,22 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 def smk(*args, out, extra=()):
     """snakemake on the smoke config with --cores 2, writing under `out`."""
-    return subprocess.run([*SNAKEMAKE, "--cores", "2", "--configfile", "config/smoke.yaml",
-                           *map(str, extra), "--config", f"output={out}", *args],
-                          capture_output=True, text=True, cwd=ROOT)
+    return subprocess.run(
+        [
+            *SNAKEMAKE,
+            "--cores",
+            "2",
+            "--configfile",
+            "config/smoke.yaml",
+            *map(str, extra),
+            "--config",
+            f"output={out}",
+            *args,
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
 
 
 @pytest.fixture(scope="session")

@@ -16,8 +16,12 @@ IMG = ROOT / "docs" / "img" / "reproduction"
 def paper_outputs(tmp_path_factory):
     """Every output file of config/paper.yaml's jobs (a dry run into an empty folder)."""
     out = tmp_path_factory.mktemp("docs") / "paper"
-    r = subprocess.run([*SNAKEMAKE, "-n", "--configfile", "config/paper.yaml", "--config",
-                        f"output={out}"], capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [*SNAKEMAKE, "-n", "--configfile", "config/paper.yaml", "--config", f"output={out}"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 0, r.stderr[-2000:]
     outputs = set()
     for line in (r.stdout + r.stderr).splitlines():
@@ -33,8 +37,9 @@ def test_every_figure_of_the_reproduction_is_a_workflow_output(paper_outputs):
     assert shown == set(sources) == kept
     out, outputs = paper_outputs
     for name, source in sources.items():
-        path = (source.replace("results/paper_periodic/", f"{out}_periodic/")
-                .replace("results/paper/", f"{out}/"))
+        path = source.replace("results/paper_periodic/", f"{out}_periodic/").replace(
+            "results/paper/", f"{out}/"
+        )
         assert path in outputs, f"{name}: {source} is not made by config/paper.yaml"
 
 
@@ -43,8 +48,9 @@ def test_every_table_the_reproduction_cites_is_a_workflow_output(paper_outputs):
     assert {"exponents.md", "seeds_air.md", "windows_air.md"} <= cited
     out, outputs = paper_outputs
     for table in cited:
-        assert f"{out}/tables/{table}" in outputs or f"{out}_periodic/tables/{table}" \
-            in outputs, table
+        assert f"{out}/tables/{table}" in outputs or f"{out}_periodic/tables/{table}" in outputs, (
+            table
+        )
 
 
 def test_the_refresh_copies_what_it_finds_and_reports_the_rest(tmp_path):
@@ -62,8 +68,9 @@ def test_the_refresh_copies_what_it_finds_and_reports_the_rest(tmp_path):
     Image.fromarray(grey).convert("RGB").save(src)
     dest = tmp_path / "docs"
     dest.mkdir()
-    code = refresh.refresh(tmp_path, only=["stages_periodic.png", "periodic_master_air.png"],
-                           dest=dest)
+    code = refresh.refresh(
+        tmp_path, only=["stages_periodic.png", "periodic_master_air.png"], dest=dest
+    )
     assert code == 1  # periodic_master_air.png's source is missing
     assert sorted(p.name for p in dest.iterdir()) == ["stages_periodic.png"]
     copy = Image.open(dest / "stages_periodic.png")

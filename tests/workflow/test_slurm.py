@@ -51,8 +51,13 @@ def cluster(tmp_path_factory):
         _unavailable(f"installing slurm failed: {r.stderr[-2000:]}")
     state = tmp_path_factory.mktemp("slurm")
     env = dict(os.environ, GRT_SLURM_PORT=str(_free_port_pair()))
-    r = subprocess.run(["bash", str(SCRIPT), "start", str(state)], capture_output=True,
-                       text=True, env=env, timeout=120)
+    r = subprocess.run(
+        ["bash", str(SCRIPT), "start", str(state)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     try:
         assert r.returncode == 0, r.stdout + r.stderr
         env["PATH"] = f"{state / 'bin'}{os.pathsep}{env['PATH']}"
@@ -64,18 +69,28 @@ def cluster(tmp_path_factory):
 
 
 # the runs' own resources, to see them reach the cluster (they do not change results)
-RESOURCES = ("resources:\n  simulate: {threads: 1, mem_mb: 1500, runtime: 30}\n"
-             "  scaling: {mem_mb: 1800, runtime: 20}\n")
+RESOURCES = (
+    "resources:\n  simulate: {threads: 1, mem_mb: 1500, runtime: 30}\n"
+    "  scaling: {mem_mb: 1800, runtime: 20}\n"
+)
 # (rule, jobs, memory, time limit) that the cluster must have been asked for: the sweep
 # config's for simulate and scaling, the rules' own defaults for the others
-ASKED = [("simulate", 6, "1500M", "00:30:00"), ("reduce", 6, "2000M", "00:10:00"),
-         ("profiles", 6, "1000M", "00:10:00"), ("profiles_alt", 12, "1000M", "00:10:00"),
-         ("spectra_alt", 6, "1000M", "00:10:00"),
-         ("snapshots", 6, "1000M", "00:10:00"), ("spectra", 3, "1000M", "00:10:00"),
-         ("scaling", 2, "1800M", "00:20:00"), ("exponents", 1, "500M", "00:05:00"),
-         ("fingers", 1, "1000M", "00:10:00"), ("size_snapshots", 1, "2000M", "00:10:00"),
-         ("stages", 1, "1000M", "00:10:00"), ("windows", 2, "1800M", "00:20:00"),
-         ("seeds", 1, "1800M", "00:20:00")]
+ASKED = [
+    ("simulate", 6, "1500M", "00:30:00"),
+    ("reduce", 6, "2000M", "00:10:00"),
+    ("profiles", 6, "1000M", "00:10:00"),
+    ("profiles_alt", 12, "1000M", "00:10:00"),
+    ("spectra_alt", 6, "1000M", "00:10:00"),
+    ("snapshots", 6, "1000M", "00:10:00"),
+    ("spectra", 3, "1000M", "00:10:00"),
+    ("scaling", 2, "1800M", "00:20:00"),
+    ("exponents", 1, "500M", "00:05:00"),
+    ("fingers", 1, "1000M", "00:10:00"),
+    ("size_snapshots", 1, "2000M", "00:10:00"),
+    ("stages", 1, "1000M", "00:10:00"),
+    ("windows", 2, "1800M", "00:20:00"),
+    ("seeds", 1, "1800M", "00:20:00"),
+]
 
 
 @pytest.fixture(scope="module")
@@ -85,12 +100,33 @@ def slurm_smoke(cluster, tmp_path_factory):
     resources = out.parent / "resources.yaml"
     resources.write_text(RESOURCES)
     r = subprocess.run(
-        [*SNAKEMAKE, "--profile", "profiles/slurm", "--jobs", "2",
-         "--slurm-status-command", "squeue", "--slurm-no-account",
-         "--slurm-logdir", str(out.parent / "slurm_logs"),
-         "--slurm-init-seconds-before-status-checks", "2", "--seconds-between-status-checks", "2",
-         "--configfile", "config/smoke.yaml", resources, "--config", f"output={out}"],
-        capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
+        [
+            *SNAKEMAKE,
+            "--profile",
+            "profiles/slurm",
+            "--jobs",
+            "2",
+            "--slurm-status-command",
+            "squeue",
+            "--slurm-no-account",
+            "--slurm-logdir",
+            str(out.parent / "slurm_logs"),
+            "--slurm-init-seconds-before-status-checks",
+            "2",
+            "--seconds-between-status-checks",
+            "2",
+            "--configfile",
+            "config/smoke.yaml",
+            resources,
+            "--config",
+            f"output={out}",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=env,
+        timeout=900,
+    )
     assert r.returncode == 0, (r.stdout + r.stderr)[-4000:]
     return out, r.stdout + r.stderr
 
@@ -104,12 +140,12 @@ def test_the_jobs_ran_through_slurm(slurm_smoke, cluster):
     assert "accounting_storage/none" in r.stdout
     assert "MinJobAge               = 600 sec" in r.stdout
     # each job asked for its rule's resources (the finished jobs stay known for MinJobAge)
-    r = subprocess.run(["scontrol", "-o", "show", "job"], capture_output=True, text=True,
-                       env=env)
+    r = subprocess.run(["scontrol", "-o", "show", "job"], capture_output=True, text=True, env=env)
     jobs = [line for line in r.stdout.splitlines() if line.startswith("JobId=")]
     assert len(jobs) == sum(n for _, n, *_ in ASKED)
-    asked = sorted((_field(j, "MinMemoryNode"), _field(j, "TimeLimit"), _field(j, "NumCPUs"))
-                   for j in jobs)
+    asked = sorted(
+        (_field(j, "MinMemoryNode"), _field(j, "TimeLimit"), _field(j, "NumCPUs")) for j in jobs
+    )
     assert asked == sorted((mem, limit, "1") for _, n, mem, limit in ASKED for _ in range(n))
     assert all(_field(j, "JobState") == "COMPLETED" for j in jobs)
 
@@ -125,8 +161,10 @@ def _rows(path):
 
 def test_the_table_equals_the_local_runs(slurm_smoke, smoke):
     out, _ = slurm_smoke
-    local, remote = _rows(smoke / "tables" / "exponents.csv"), _rows(out / "tables" /
-                                                                       "exponents.csv")
+    local, remote = (
+        _rows(smoke / "tables" / "exponents.csv"),
+        _rows(out / "tables" / "exponents.csv"),
+    )
     assert [r["group"] for r in remote] == [r["group"] for r in local]
     for a, b in zip(local, remote, strict=True):
         for key, value in a.items():
@@ -143,13 +181,21 @@ def test_the_fields_equal_the_local_runs(slurm_smoke, smoke):
     runs = sorted(p.name for p in (smoke / "runs").iterdir())
     assert runs == sorted(p.name for p in (out / "runs").iterdir()) and len(runs) == 6
     for run in runs:
-        with xr.open_dataset(smoke / "runs" / run / "fields.nc") as a, \
-                xr.open_dataset(out / "runs" / run / "fields.nc") as b:
+        with (
+            xr.open_dataset(smoke / "runs" / run / "fields.nc") as a,
+            xr.open_dataset(out / "runs" / run / "fields.nc") as b,
+        ):
             for name in a.data_vars:
                 if name == "wall_time":
                     continue
-                np.testing.assert_allclose(b[name].values, a[name].values, rtol=1e-12,
-                                           atol=0, equal_nan=True, err_msg=f"{run}: {name}")
+                np.testing.assert_allclose(
+                    b[name].values,
+                    a[name].values,
+                    rtol=1e-12,
+                    atol=0,
+                    equal_nan=True,
+                    err_msg=f"{run}: {name}",
+                )
             assert b.attrs["complete"] == a.attrs["complete"] == 1
 
 

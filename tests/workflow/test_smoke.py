@@ -75,8 +75,10 @@ def test_the_window_scan_has_a_row_per_window(smoke):
     for group in ("air", "liquid_900uPas"):
         with open(smoke / "tables" / f"windows_{group}.csv") as f:
             rows[group] = [r["group"] for r in csv.DictReader(f)]
-    assert rows == {"air": ["air dk 0.2-1 t 0-0.03 s", "air dk 0.2-1 t 0.01-0.03 s"],
-                    "liquid_900uPas": ["liquid_900uPas dk 0.2-1 t 0.01-0.03 s"]}
+    assert rows == {
+        "air": ["air dk 0.2-1 t 0-0.03 s", "air dk 0.2-1 t 0.01-0.03 s"],
+        "liquid_900uPas": ["liquid_900uPas dk 0.2-1 t 0.01-0.03 s"],
+    }
 
 
 def test_the_analysis_runs_from_reduced_data_without_simulating(smoke, tmp_path):
@@ -90,14 +92,14 @@ def test_the_analysis_runs_from_reduced_data_without_simulating(smoke, tmp_path)
     r = smk(f"reduced_data={data}", "-p", out=out)  # (within --config output=...)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "grt simulate" not in r.stdout + r.stderr and not (out / "runs").exists()
-    with open(smoke / "tables" / "exponents.csv") as f, \
-            open(out / "tables" / "exponents.csv") as g:
+    with open(smoke / "tables" / "exponents.csv") as f, open(out / "tables" / "exponents.csv") as g:
         assert list(csv.DictReader(f)) == list(csv.DictReader(g))
     assert not (out / "figures" / "snapshots").exists()
     (data / "again" / next(p.name for p in (data / "again").iterdir())).unlink()
     r = smk(f"reduced_data={data}", "-n", out=tmp_path / "elsewhere" / "again")
-    assert r.returncode != 0 and "reduced_data: 1 run(s) have no reduced field" in \
-        r.stdout + r.stderr
+    assert (
+        r.returncode != 0 and "reduced_data: 1 run(s) have no reduced field" in r.stdout + r.stderr
+    )
 
 
 def test_a_config_value_never_reaches_the_shell_as_code(tmp_path):
@@ -120,18 +122,30 @@ def test_a_second_invocation_has_nothing_to_do(smoke):
     assert "Nothing to be done" in r.stdout + r.stderr
 
 
-@pytest.mark.parametrize("override, message", [
-    ("air: {diameters_um: [200000]}", "200000 is greater than the maximum of 100000"),
-    ("air: {diameters_um: [140], set: {grains.polydispersity: 0.7}}",
-     "grains.polydispersity = 0.7: must be >= 0 and < 0.5"),
-    ("colour: blue", "Additional properties are not allowed ('colour' was unexpected)"),
-    ("analysis: {window_scan: {groups: [water], k_windows: [[0.3, 1]]}}",
-     "analysis.window_scan.groups: 'water' is not a group"),
-    ("stages: {late: {run: fluid~air_viscosity~18_diameter~140_seed~0, times: [0.01, 0.05]}}",
-     "stages.late.times: 0.05 s is after the end of its run (0.03 s)"),
-    ("companion: {name: wide, configfile: config/nowhere.yaml}",
-     "companion.configfile: cannot read 'config/nowhere.yaml' (No such file or directory"),
-])
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("air: {diameters_um: [200000]}", "200000 is greater than the maximum of 100000"),
+        (
+            "air: {diameters_um: [140], set: {grains.polydispersity: 0.7}}",
+            "grains.polydispersity = 0.7: must be >= 0 and < 0.5",
+        ),
+        ("colour: blue", "Additional properties are not allowed ('colour' was unexpected)"),
+        (
+            "analysis: {window_scan: {groups: [water], k_windows: [[0.3, 1]]}}",
+            "analysis.window_scan.groups: 'water' is not a group",
+        ),
+        (
+            "stages: {late: {run: fluid~air_viscosity~18_diameter~140_seed~0, "
+            "times: [0.01, 0.05]}}",
+            "stages.late.times: 0.05 s is after the end of its run (0.03 s)",
+        ),
+        (
+            "companion: {name: wide, configfile: config/nowhere.yaml}",
+            "companion.configfile: cannot read 'config/nowhere.yaml' (No such file or directory",
+        ),
+    ],
+)
 def test_a_bad_config_stops_before_any_job(override, message, tmp_path):
     """Bad sweep keys (the schema), sweeps that do not fit together (granular_rt.sweep; each
     of its checks is a unit test in tests/unit/test_sweep.py) and bad run settings (the
@@ -149,15 +163,27 @@ def test_an_interrupted_sweep_completes_without_redoing_finished_runs(tmp_path):
     import time
 
     out = tmp_path / "results"
-    cmd = [*SNAKEMAKE, "--cores", "2", "--configfile", "config/smoke.yaml", "--config",
-           f"output={out}"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, start_new_session=True)
+    cmd = [
+        *SNAKEMAKE,
+        "--cores",
+        "2",
+        "--configfile",
+        "config/smoke.yaml",
+        "--config",
+        f"output={out}",
+    ]
+    proc = subprocess.Popen(
+        cmd,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
     t0 = time.time()
     finished = []
     while time.time() - t0 < 120:
-        finished = sorted((out / "runs").glob("*/fields.nc")) if (out / "runs").exists() \
-            else []
+        finished = sorted((out / "runs").glob("*/fields.nc")) if (out / "runs").exists() else []
         if len(finished) >= 3 or proc.poll() is not None:
             break
         time.sleep(0.2)
@@ -195,8 +221,20 @@ def test_an_interrupted_sweep_completes_without_redoing_finished_runs(tmp_path):
 def test_the_papers_sweep_builds_its_jobs(tmp_path):
     """config/paper.yaml (a dry run): 4 air sizes + 3 viscosities, 3 seeds, 5 groups, and the
     studies, with the per-fluid, per-viscosity and per-study overrides reaching the runs."""
-    r = subprocess.run([*SNAKEMAKE, "-n", "-p", "--configfile", "config/paper.yaml", "--config",
-                        f"output={tmp_path}"], capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [
+            *SNAKEMAKE,
+            "-n",
+            "-p",
+            "--configfile",
+            "config/paper.yaml",
+            "--config",
+            f"output={tmp_path}",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 0, r.stderr[-2000:]
     text = r.stdout + r.stderr
     import re
@@ -213,24 +251,44 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert counts["companion_simulate"] == "15"  # the periodic sweep and its 400 d study
     # the companion's jobs write under OUTPUT_periodic; the rest of this test is the sweep's
     lines = [line for line in text.splitlines() if f"{tmp_path}_periodic/" not in line]
-    scan = {line.split("--group ")[1].split()[0]: line for line in lines
-            if "grt windows" in line}
-    assert sorted(scan) == ["air", "air_fingering", "liquid_18uPas", "liquid_73uPas",
-                            "liquid_900uPas"]
-    assert all(scan[g].count("--k-window") == 3 and scan[g].count("--t-window") == 5
-               for g in ("air", "air_fingering", "liquid_18uPas"))
-    assert "--k-window 0.3 1.05 --k-window 0.2 1.05 --k-window 0.4 1.05 --t-window 0.02 0.44 " \
+    scan = {line.split("--group ")[1].split()[0]: line for line in lines if "grt windows" in line}
+    assert sorted(scan) == [
+        "air",
+        "air_fingering",
+        "liquid_18uPas",
+        "liquid_73uPas",
+        "liquid_900uPas",
+    ]
+    assert all(
+        scan[g].count("--k-window") == 3 and scan[g].count("--t-window") == 5
+        for g in ("air", "air_fingering", "liquid_18uPas")
+    )
+    assert (
+        "--k-window 0.3 1.05 --k-window 0.2 1.05 --k-window 0.4 1.05 --t-window 0.02 0.44 "
         "--t-window 0.2 0.44 --t-window 0.3 0.44 " in scan["liquid_900uPas"]
+    )
     stages = [line for line in lines if "grt plot snapshots" in line and "--times" in line]
     assert sorted(line.split("--times ")[1].split(" -o")[0] for line in stages) == [
-        "0.03 0.05 0.075 0.1", "0.05 0.1 0.13 0.16 0.19 0.21", "0.05 0.1 0.13 0.16 0.2",
-        "0.1 0.13 0.16 0.19 0.22 0.25", "0.2 0.3 0.38 0.46"]
-    assert sum("runs/study~periodic_fluid~air_viscosity~18_diameter~140_seed~0/fields.nc"
-               in line for line in stages) == 1
+        "0.03 0.05 0.075 0.1",
+        "0.05 0.1 0.13 0.16 0.19 0.21",
+        "0.05 0.1 0.13 0.16 0.2",
+        "0.1 0.13 0.16 0.19 0.22 0.25",
+        "0.2 0.3 0.38 0.46",
+    ]
+    assert (
+        sum(
+            "runs/study~periodic_fluid~air_viscosity~18_diameter~140_seed~0/fields.nc" in line
+            for line in stages
+        )
+        == 1
+    )
     air = [s for s in lines if "grt simulate" in s and "fluid.name=air" in s]
     liq = [s for s in lines if "fluid.name=liquid_900uPas" in s]
-    assert air and all("--set run.t_end=0.12" in line for line in air
-                       if "study~periodic" not in line and "study~long" not in line)
+    assert air and all(
+        "--set run.t_end=0.12" in line
+        for line in air
+        if "study~periodic" not in line and "study~long" not in line
+    )
     assert liq and all("--set contact.impact_speed=0.1" in line for line in liq)
     # every run writes 0.5 d cells, and the air runs' coupling is the default (no pins)
     assert all("--set output.analysis_cell=0.5" in line for line in air + liq)
@@ -241,23 +299,26 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert len(study) == 22
     assert all("domain.width_d=100" in line for line in study if "study~width400" not in line)
     assert sum("fluid.porosity_mapping=hele_shaw" in line for line in study) == 2
-    assert sum("domain.periodic_x=True" in line and "run.t_end=0.25" in line
-               for line in study) == 2
+    assert sum("domain.periodic_x=True" in line and "run.t_end=0.25" in line for line in study) == 2
     profiles = [line for line in lines if "grt profiles" in line]
     assert all("--cell " in line and "/reduced/" in line for line in profiles)
     assert sum("--band 5 " in line for line in profiles) == int(counts["profiles"])
     # the air groups' fits (the sweep's and the studies') use air.t_window, each liquid its
     # liquids.t_window_by_viscosity, the group of all liquids none; all test the paper's
     # exponents and take the alternative analyses' spectra for the systematic error
-    fits = {line.split("--group ")[1].split()[0]: line for line in lines
-            if "grt scaling" in line}
+    fits = {line.split("--group ")[1].split()[0]: line for line in lines if "grt scaling" in line}
     assert len(fits) == 18
-    sizes = {int(p.split("diameter~")[1].split("_")[0].split(".")[0])
-             for p in fits["air_fingering"].split("grt scaling ")[1].split(" --group")[0].split()}
+    sizes = {
+        int(p.split("diameter~")[1].split("_")[0].split(".")[0])
+        for p in fits["air_fingering"].split("grt scaling ")[1].split(" --group")[0].split()
+    }
     assert sizes == {80, 140, 210}  # air.subgroups
     for group, line in fits.items():
-        t_window = {"liquid_18uPas": "0.04 0.1", "liquid_73uPas": "0.06 0.13",
-                    "liquid_900uPas": "0.25 0.44"}.get(group, "0.03 0.1")
+        t_window = {
+            "liquid_18uPas": "0.04 0.1",
+            "liquid_73uPas": "0.06 0.13",
+            "liquid_900uPas": "0.25 0.44",
+        }.get(group, "0.03 0.1")
         if group == "liquids":
             assert "--t-window" not in line, line[:300]
         else:
@@ -271,26 +332,37 @@ def test_the_periodic_air_sweep_builds_its_jobs(tmp_path):
     """config/paper_periodic.yaml (a dry run): 4 air sizes x 3 seeds without side walls to
     0.25 s, no liquids, fitted over t in [0.03, 0.23] s; config/paper.yaml's companion makes
     the same jobs, in OUTPUT_periodic."""
+
     def commands(configfile, out, folder):
         """The grt commands of a dry run that write under ``folder``."""
-        r = subprocess.run([*SNAKEMAKE, "-n", "-p", "--configfile", configfile, "--config",
-                            f"output={out}"], capture_output=True, text=True, cwd=ROOT)
+        r = subprocess.run(
+            [*SNAKEMAKE, "-n", "-p", "--configfile", configfile, "--config", f"output={out}"],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+        )
         assert r.returncode == 0, r.stderr[-2000:]
-        return sorted(line.strip() for line in (r.stdout + r.stderr).splitlines()
-                      if "grt " in line and f"{folder}/" in line)
+        return sorted(
+            line.strip()
+            for line in (r.stdout + r.stderr).splitlines()
+            if "grt " in line and f"{folder}/" in line
+        )
 
     alone = commands("config/paper_periodic.yaml", tmp_path / "alone", tmp_path / "alone")
     sims = [s for s in alone if "grt simulate" in s]
-    assert len(sims) == 15 and all("fluid.name=air" in s and "domain.periodic_x=True" in s
-                                   and "run.t_end=0.25" in s for s in sims)
+    assert len(sims) == 15 and all(
+        "fluid.name=air" in s and "domain.periodic_x=True" in s and "run.t_end=0.25" in s
+        for s in sims
+    )
     # the 400 d study: three seeds of 210 um
     wide = [s for s in sims if "domain.width_d=400" in s]
     assert len(wide) == 3 and all("grains.diameter_um=210" in s for s in wide)
     fits = [s for s in alone if "grt scaling" in s]
     assert len(fits) == 4 and all("--t-window 0.03 0.23 " in s for s in fits)
     companion = commands("config/paper.yaml", tmp_path / "paper", tmp_path / "paper_periodic")
-    assert companion == sorted(s.replace(f"{tmp_path}/alone/", f"{tmp_path}/paper_periodic/")
-                               for s in alone)
+    assert companion == sorted(
+        s.replace(f"{tmp_path}/alone/", f"{tmp_path}/paper_periodic/") for s in alone
+    )
 
 
 def test_the_report_holds_the_figures_and_the_table(smoke):
@@ -343,8 +415,9 @@ def test_a_study_adds_its_variants_and_the_sensitivity_table(smoke, tmp_path):
     for name, row in rows.items():
         for key in ("zeta", "z", "beta"):  # (nan where either is undetermined)
             shift = float(row[key]) - float(rows["study_base"][key])
-            assert math.isclose(float(row[f"d_{key}"]), shift, abs_tol=1e-5) or \
-                (math.isnan(shift) and row[f"d_{key}"] == "nan"), (name, key)
+            assert math.isclose(float(row[f"d_{key}"]), shift, abs_tol=1e-5) or (
+                math.isnan(shift) and row[f"d_{key}"] == "nan"
+            ), (name, key)
     point = "fluid~air_viscosity~18_diameter~140"
     runs = sorted(p.name for p in (out / "runs").glob("study~*"))
     assert runs == [f"study~{v}_{point}_seed~{s}" for v in ("base", "hs") for s in (0, 1)]
@@ -352,10 +425,11 @@ def test_a_study_adds_its_variants_and_the_sensitivity_table(smoke, tmp_path):
         assert ds.attrs["porosity_mapping"] == "hele_shaw"
         assert ds.sizes["x"] == 80  # the study's width, 40 d, in cells of 0.5 d
     profiles = out / "profiles"
-    assert _source(profiles / f"study~band8_{point}_seed~0.nc") == \
-        (f"reduced/study~base_{point}_seed~0.nc", 8.0)
-    assert _source(profiles / f"study~w48_{point}_seed~0.nc") == \
-        (f"reduced/{point}_seed~0.nc", 5.0)
+    assert _source(profiles / f"study~band8_{point}_seed~0.nc") == (
+        f"reduced/study~base_{point}_seed~0.nc",
+        8.0,
+    )
+    assert _source(profiles / f"study~w48_{point}_seed~0.nc") == (f"reduced/{point}_seed~0.nc", 5.0)
 
 
 def test_a_companion_sweep_is_made_by_the_same_command(tmp_path):
@@ -364,18 +438,31 @@ def test_a_companion_sweep_is_made_by_the_same_command(tmp_path):
     import yaml
 
     smoke = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
-    smoke.update(air={"diameters_um": [140]}, liquids={"viscosities_mPa_s": [],
-                                                       "diameter_um": 140})
+    smoke.update(air={"diameters_um": [140]}, liquids={"viscosities_mPa_s": [], "diameter_um": 140})
     smoke["analysis"].pop("window_scan")  # (its groups include the liquid's)
     periodic = {**smoke, "set": {**smoke["set"], "domain.periodic_x": True}}
     periodic.pop("stages")
     (tmp_path / "periodic.yaml").write_text(yaml.safe_dump(periodic))
-    main = {**smoke, "companion": {"name": "periodic",
-                                   "configfile": str(tmp_path / "periodic.yaml")}}
+    main = {
+        **smoke,
+        "companion": {"name": "periodic", "configfile": str(tmp_path / "periodic.yaml")},
+    }
     (tmp_path / "main.yaml").write_text(yaml.safe_dump(main))
     out = tmp_path / "results"
-    r = subprocess.run([*SNAKEMAKE, "--cores", "2", "--configfile", tmp_path / "main.yaml",
-                        "--config", f"output={out}"], capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [
+            *SNAKEMAKE,
+            "--cores",
+            "2",
+            "--configfile",
+            tmp_path / "main.yaml",
+            "--config",
+            f"output={out}",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 0, r.stderr[-3000:]
     for folder, walls in ((out, True), (tmp_path / "results_periodic", False)):
         with open(folder / "tables" / "exponents.csv") as f:
@@ -408,16 +495,26 @@ def test_the_schemas_ranges_are_the_packages():
     def schema_bounds(node):
         return node.get("exclusiveMinimum"), node.get("maximum")
 
-    pairs = [(props["air"]["properties"]["diameters_um"]["items"], (cfg.Grains, "diameter")),
-             (props["liquids"]["properties"]["diameter_um"], (cfg.Grains, "diameter")),
-             (props["liquids"]["properties"]["viscosities_mPa_s"]["items"],
-              (cfg.Fluid, "viscosity")),
-             (props["air"]["properties"]["grain_density"], (cfg.Grains, "density")),
-             (props["liquids"]["properties"]["grain_density"], (cfg.Grains, "density")),
-             (props["liquids"]["properties"]["fluid_density"], (cfg.Fluid, "density")),
-             (props["studies"]["properties"]["point"]["properties"]["diameter_um"],
-              (cfg.Grains, "diameter")),
-             (props["studies"]["properties"]["point"]["properties"]["viscosity_mPa_s"],
-              (cfg.Fluid, "viscosity"))]
+    pairs = [
+        (props["air"]["properties"]["diameters_um"]["items"], (cfg.Grains, "diameter")),
+        (props["liquids"]["properties"]["diameter_um"], (cfg.Grains, "diameter")),
+        (props["liquids"]["properties"]["viscosities_mPa_s"]["items"], (cfg.Fluid, "viscosity")),
+        (props["air"]["properties"]["grain_density"], (cfg.Grains, "density")),
+        (props["liquids"]["properties"]["grain_density"], (cfg.Grains, "density")),
+        (props["liquids"]["properties"]["fluid_density"], (cfg.Fluid, "density")),
+        (
+            props["studies"]["properties"]["point"]["properties"]["diameter_um"],
+            (cfg.Grains, "diameter"),
+        ),
+        (
+            props["studies"]["properties"]["point"]["properties"]["viscosity_mPa_s"],
+            (cfg.Fluid, "viscosity"),
+        ),
+    ]
     for node, (section, name) in pairs:
         assert schema_bounds(node) == bounds(section, name), (name, node)
+
+
+def test_the_workflow_lints_clean():
+    r = subprocess.run([*SNAKEMAKE, "--lint"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0 and "Congratulations" in r.stdout + r.stderr, r.stdout[-3000:]

@@ -6,11 +6,11 @@ rule reduce:
         f"{OUT}/reduced/{{run}}.nc",
     log:
         f"{OUT}/logs/reduce/{{run}}.log",
+    conda:
+        "../envs/granular-rt.yaml"
     params:
         # the window reaches past the widest band analysed
         below=SWEEP.reduce_below(),
-    conda:
-        "../envs/granular-rt.yaml"
     shell:
         "grt reduce {input:q} -o {output:q} --below {params.below:q} > {log:q} 2>&1"
 
@@ -22,10 +22,10 @@ rule profiles:
         f"{OUT}/profiles/{{run}}.nc",
     log:
         f"{OUT}/logs/profiles/{{run}}.log",
-    params:
-        options=lambda wc: SWEEP.profile_options(wc.run),
     conda:
         "../envs/granular-rt.yaml"
+    params:
+        options=lambda wc: SWEEP.profile_options(wc.run),
     shell:
         "grt profiles {input:q} -o {output:q} {params.options:q} > {log:q} 2>&1"
 
@@ -38,10 +38,10 @@ rule profiles_alt:
         f"{OUT}/profiles/{{alt}}/{{run}}.nc",
     log:
         f"{OUT}/logs/profiles/{{alt}}/{{run}}.log",
-    params:
-        options=lambda wc: SWEEP.profile_options(wc.run, wc.alt),
     conda:
         "../envs/granular-rt.yaml"
+    params:
+        options=lambda wc: SWEEP.profile_options(wc.run, wc.alt),
     shell:
         "grt profiles {input:q} -o {output:q} {params.options:q} > {log:q} 2>&1"
 
@@ -61,7 +61,9 @@ rule spectra:
 
 rule spectra_alt:
     input:
-        lambda wc: expand(f"{OUT}/profiles/{wc.alt}/{{run}}.nc", run=SWEEP.point_runs(wc.point)),
+        lambda wc: expand(
+            f"{OUT}/profiles/{wc.alt}/{{run}}.nc", run=SWEEP.point_runs(wc.point)
+        ),
     output:
         f"{OUT}/spectra/{{alt}}/{{point}}.nc",
     log:
@@ -74,26 +76,34 @@ rule spectra_alt:
 
 rule scaling:
     input:
-        nominal=lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=SWEEP.all_groups[wc.group]),
-        alternatives=lambda wc: [f"{OUT}/spectra/{alt}/{p}.nc" for alt in SWEEP.systematics
-                                 for p in SWEEP.all_groups[wc.group]],
+        nominal=lambda wc: expand(
+            f"{OUT}/spectra/{{point}}.nc", point=SWEEP.all_groups[wc.group]
+        ),
+        alternatives=lambda wc: [
+            f"{OUT}/spectra/{alt}/{p}.nc"
+            for alt in SWEEP.systematics
+            for p in SWEEP.all_groups[wc.group]
+        ],
     output:
         table=f"{OUT}/scaling/{{group}}.csv",
-        figure=report(f"{OUT}/figures/master_{{group}}.png", category="master curves",
-                      caption="../report/master.rst"),
+        figure=report(
+            f"{OUT}/figures/master_{{group}}.png",
+            category="master curves",
+            caption="../report/master.rst",
+        ),
     log:
         f"{OUT}/logs/scaling/{{group}}.log",
+    conda:
+        "../envs/granular-rt.yaml"
+    resources:
+        mem_mb=SWEEP.resource("scaling", "mem_mb"),
+        runtime=SWEEP.resource("scaling", "runtime"),
     params:
         window=lambda wc: SWEEP.k_window_options(wc.group),
         n_boot=SWEEP.n_boot,
         t_window=lambda wc: SWEEP.t_window_options(wc.group),
         systematics=lambda wc: SWEEP.systematic_options(wc.group),
         test=SWEEP.test_options(),
-    conda:
-        "../envs/granular-rt.yaml"
-    resources:
-        mem_mb=SWEEP.resource("scaling", "mem_mb"),
-        runtime=SWEEP.resource("scaling", "runtime"),
     shell:
         "grt scaling {input.nominal:q} --group {wildcards.group:q} --table {output.table:q} "
         "--figure {output.figure:q} --n-boot {params.n_boot:q} {params.window:q} "
@@ -103,22 +113,27 @@ rule scaling:
 # the exponents of a group over several fit windows (analysis.window_scan)
 rule windows:
     input:
-        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=SWEEP.all_groups[wc.group]),
+        lambda wc: expand(
+            f"{OUT}/spectra/{{point}}.nc", point=SWEEP.all_groups[wc.group]
+        ),
     output:
-        csv=report(f"{OUT}/tables/windows_{{group}}.csv", category="exponents",
-                   caption="../report/windows.rst"),
+        csv=report(
+            f"{OUT}/tables/windows_{{group}}.csv",
+            category="exponents",
+            caption="../report/windows.rst",
+        ),
         md=f"{OUT}/tables/windows_{{group}}.md",
         tex=f"{OUT}/tables/windows_{{group}}.tex",
     log:
         f"{OUT}/logs/windows/{{group}}.log",
-    params:
-        windows=lambda wc: SWEEP.scan_options(wc.group),
-        n_boot=SWEEP.n_boot,
     conda:
         "../envs/granular-rt.yaml"
     resources:
         mem_mb=SWEEP.resource("scaling", "mem_mb"),
         runtime=SWEEP.resource("scaling", "runtime"),
+    params:
+        windows=lambda wc: SWEEP.scan_options(wc.group),
+        n_boot=SWEEP.n_boot,
     shell:
         "grt windows {input:q} --group {wildcards.group:q} --table {output.csv:q} "
         "--n-boot {params.n_boot:q} {params.windows:q} > {log:q} 2>&1"
@@ -127,22 +142,27 @@ rule windows:
 # each seed of a group fitted alone, and the scatter (analysis.seed_scatter)
 rule seeds:
     input:
-        lambda wc: expand(f"{OUT}/spectra/{{point}}.nc", point=SWEEP.all_groups[wc.group]),
+        lambda wc: expand(
+            f"{OUT}/spectra/{{point}}.nc", point=SWEEP.all_groups[wc.group]
+        ),
     output:
-        csv=report(f"{OUT}/tables/seeds_{{group}}.csv", category="exponents",
-                   caption="../report/seeds.rst"),
+        csv=report(
+            f"{OUT}/tables/seeds_{{group}}.csv",
+            category="exponents",
+            caption="../report/seeds.rst",
+        ),
         md=f"{OUT}/tables/seeds_{{group}}.md",
         tex=f"{OUT}/tables/seeds_{{group}}.tex",
     log:
         f"{OUT}/logs/seeds/{{group}}.log",
-    params:
-        window=lambda wc: SWEEP.k_window_options(wc.group),
-        t_window=lambda wc: SWEEP.t_window_options(wc.group),
     conda:
         "../envs/granular-rt.yaml"
     resources:
         mem_mb=SWEEP.resource("scaling", "mem_mb"),
         runtime=SWEEP.resource("scaling", "runtime"),
+    params:
+        window=lambda wc: SWEEP.k_window_options(wc.group),
+        t_window=lambda wc: SWEEP.t_window_options(wc.group),
     shell:
         "grt seeds {input:q} --group {wildcards.group:q} --table {output.csv:q} "
         "{params.window:q} {params.t_window:q} > {log:q} 2>&1"
@@ -152,16 +172,19 @@ rule exponents:
     input:
         expand(f"{OUT}/scaling/{{group}}.csv", group=SWEEP.groups),
     output:
-        csv=report(f"{OUT}/tables/exponents.csv", category="exponents",
-                   caption="../report/exponents.rst"),
+        csv=report(
+            f"{OUT}/tables/exponents.csv",
+            category="exponents",
+            caption="../report/exponents.rst",
+        ),
         md=f"{OUT}/tables/exponents.md",
         tex=f"{OUT}/tables/exponents.tex",
     log:
         f"{OUT}/logs/exponents.log",
-    params:
-        reference=SWEEP.reference_options(),
     conda:
         "../envs/granular-rt.yaml"
+    params:
+        reference=SWEEP.reference_options(),
     shell:
         "grt table {input:q} -o {output.csv:q} {params.reference:q} > {log:q} 2>&1"
 
@@ -171,16 +194,19 @@ rule sensitivity:
     input:
         expand(f"{OUT}/scaling/{{group}}.csv", group=SWEEP.study_groups),
     output:
-        csv=report(f"{OUT}/tables/sensitivity.csv", category="exponents",
-                   caption="../report/sensitivity.rst"),
+        csv=report(
+            f"{OUT}/tables/sensitivity.csv",
+            category="exponents",
+            caption="../report/sensitivity.rst",
+        ),
         md=f"{OUT}/tables/sensitivity.md",
         tex=f"{OUT}/tables/sensitivity.tex",
     log:
         f"{OUT}/logs/sensitivity.log",
-    params:
-        changes=SWEEP.change_options(),
     conda:
         "../envs/granular-rt.yaml"
+    params:
+        changes=SWEEP.change_options(),
     shell:
         "grt table {input:q} -o {output.csv:q} --baseline study_base {params.changes:q} "
         "> {log:q} 2>&1"

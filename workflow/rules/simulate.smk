@@ -7,16 +7,16 @@ rule simulate:
         f"{OUT}/runs/{{run}}/fields.nc",
     log:
         f"{OUT}/logs/simulate/{{run}}.log",
-    params:
-        sets=lambda wc: SWEEP.set_options(wc.run),
-        dir=lambda wc: f"{OUT}/runs/{wc.run}",
-        config=lambda wc: f"{OUT}/runs/{wc.run}/config.yaml",
     conda:
         "../envs/granular-rt.yaml"
     threads: SWEEP.resource("simulate", "threads")
     resources:
         mem_mb=SWEEP.resource("simulate", "mem_mb"),
         runtime=SWEEP.resource("simulate", "runtime"),
+    params:
+        sets=lambda wc: SWEEP.set_options(wc.run),
+        dir=lambda wc: f"{OUT}/runs/{wc.run}",
+        config=lambda wc: f"{OUT}/runs/{wc.run}/config.yaml",
     shell:
         "if [ -f {params.config:q} ]; then grt resume {params.dir:q} -q; "
         "else grt simulate {input:q} {params.sets:q} --set numerics.threads={threads} "

@@ -34,8 +34,7 @@ def refresh(root: Path, only: list[str] | None = None, dest: Path = HERE) -> int
             print(f"missing: {src} (for {name}; kept as it is)", file=sys.stderr)
             missing += 1
             continue
-        colours = 64 if ("snapshots" in source or "stages" in source or "sizes_" in source) \
-            else 128
+        colours = 64 if ("snapshots" in source or "stages" in source or "sizes_" in source) else 128
         tmp = dest / f".{name}.tmp.png"
         Image.open(src).convert("RGB").quantize(colors=colours).save(tmp, optimize=True)
         os.replace(tmp, dest / name)
@@ -45,8 +44,12 @@ def refresh(root: Path, only: list[str] | None = None, dest: Path = HERE) -> int
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--results-root", type=Path, default=Path("."),
-                    help="the folder results/ lies in (default: here)")
+    ap.add_argument(
+        "--results-root",
+        type=Path,
+        default=Path("."),
+        help="the folder results/ lies in (default: here)",
+    )
     ap.add_argument("--only", nargs="+", help="these figures only (names in sources.yaml)")
     args = ap.parse_args()
     return refresh(args.results_root, args.only)

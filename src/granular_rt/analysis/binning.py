@@ -32,8 +32,15 @@ from scipy.special import polygamma, psi
 
 from .spectra import AnalysisError
 
-__all__ = ["Curve", "binned_group", "check_spectra", "high_k_cut", "grid_spacing",
-           "CUT_CELLS", "CUT_DIAMETERS"]
+__all__ = [
+    "Curve",
+    "binned_group",
+    "check_spectra",
+    "high_k_cut",
+    "grid_spacing",
+    "CUT_CELLS",
+    "CUT_DIAMETERS",
+]
 
 CUT_CELLS = 6.0  # shortest wavelength used, in analysis cells
 CUT_DIAMETERS = 3.0  # shortest wavelength used, in grain diameters
@@ -77,8 +84,7 @@ def check_spectra(ds: xr.Dataset, name: str) -> None:
     if np.any(np.diff(t) <= 0):
         raise AnalysisError(f"{name}: time is not increasing")
     if np.sum(t > 0) < 2:
-        raise AnalysisError(f"{name}: {np.sum(t > 0)} time(s) after t = 0; a collapse needs "
-                            ">= 2")
+        raise AnalysisError(f"{name}: {np.sum(t > 0)} time(s) after t = 0; a collapse needs >= 2")
 
 
 def grid_spacing(ds: xr.Dataset) -> float:
@@ -107,14 +113,22 @@ def _time_bins(t: np.ndarray, max_bins: int) -> list[np.ndarray]:
 def _edges(spectra: list[xr.Dataset], bins_per_decade: int) -> np.ndarray:
     lo = min(float(ds.attrs["grain_diameter"]) * float(ds["k"].values[1]) for ds in spectra)
     hi = max(float(ds.attrs["grain_diameter"]) * float(ds["k"].values[-1]) for ds in spectra)
-    return 10 ** (np.arange(math.floor(math.log10(lo) * bins_per_decade),
-                            math.ceil(math.log10(hi) * bins_per_decade) + 1)
-                  / bins_per_decade)
+    return 10 ** (
+        np.arange(
+            math.floor(math.log10(lo) * bins_per_decade),
+            math.ceil(math.log10(hi) * bins_per_decade) + 1,
+        )
+        / bins_per_decade
+    )
 
 
-def binned_group(spectra: list[xr.Dataset], replicates: list[np.ndarray] | None = None,
-                 bins_per_decade: int = 8, max_times: int = 16,
-                 cut_scale: float = 1.0) -> list[Curve]:
+def binned_group(
+    spectra: list[xr.Dataset],
+    replicates: list[np.ndarray] | None = None,
+    bins_per_decade: int = 8,
+    max_times: int = 16,
+    cut_scale: float = 1.0,
+) -> list[Curve]:
     """Log-binned curves of every file of a group (module docstring); ``replicates``: the
     replicate indices to use per file (a bootstrap resample), default all."""
     edges = _edges(spectra, bins_per_decade)
@@ -147,7 +161,18 @@ def binned_group(spectra: list[xr.Dataset], replicates: list[np.ndarray] | None 
                 with np.errstate(invalid="ignore", divide="ignore"):
                     log_power = (used @ np.where(finite, lm, 0.0)) / used.sum(axis=1)
                 log_power[~np.isfinite(log_power)] = -np.inf
-            curves.append(Curve(f, float(np.exp(np.mean(np.log(t[group])))), d, centres,
-                                log_power, err / np.sqrt(group.size), k_hi, dk,
-                                mean[group].mean(axis=0), n_rep))
+            curves.append(
+                Curve(
+                    f,
+                    float(np.exp(np.mean(np.log(t[group])))),
+                    d,
+                    centres,
+                    log_power,
+                    err / np.sqrt(group.size),
+                    k_hi,
+                    dk,
+                    mean[group].mean(axis=0),
+                    n_rep,
+                )
+            )
     return curves

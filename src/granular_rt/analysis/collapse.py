@@ -32,8 +32,16 @@ from scipy.optimize import minimize
 from .binning import Curve
 from .spectra import AnalysisError
 
-__all__ = ["CollapseData", "collapse_data", "quality", "landscape", "best_point",
-           "MIN_COVERAGE", "ZETA_RANGE", "Z_RANGE"]
+__all__ = [
+    "CollapseData",
+    "collapse_data",
+    "quality",
+    "landscape",
+    "best_point",
+    "MIN_COVERAGE",
+    "ZETA_RANGE",
+    "Z_RANGE",
+]
 
 MIN_COVERAGE = 0.25
 ZETA_RANGE = (0.0, 2.0)  # the search box of the collapse: zeta ...
@@ -76,8 +84,10 @@ def collapse_data(curves: list[Curve]) -> CollapseData:
     data = CollapseData(lndk, ly0, err, n, lnt, time_id.astype(np.int64), 0)
     data.full_pairs = int(_quality(lndk, ly0, err, n, lnt, data.time_id, 0.75, 0.0)[1])
     if data.full_pairs == 0:
-        raise AnalysisError("the group's curves do not overlap at any time pair: a collapse "
-                            "needs spectra at two or more times that share a range of d k")
+        raise AnalysisError(
+            "the group's curves do not overlap at any time pair: a collapse "
+            "needs spectra at two or more times that share a range of d k"
+        )
     return data
 
 
@@ -109,8 +119,7 @@ def _quality(lndk, ly0, err, n, lnt, time_id, zeta, inv_z):
                     else:
                         hi = mid
                 w = (xq - lndk[q, lo]) / (lndk[q, hi] - lndk[q, lo])
-                yq = (ly0[q, lo] + a * lndk[q, lo]) * (1.0 - w) \
-                    + (ly0[q, hi] + a * lndk[q, hi]) * w
+                yq = (ly0[q, lo] + a * lndk[q, lo]) * (1.0 - w) + (ly0[q, hi] + a * lndk[q, hi]) * w
                 sq = err[q, lo] * (1.0 - w) + err[q, hi] * w
                 r = y - yq
                 total += r * r / (s2 + sq * sq)
@@ -135,15 +144,27 @@ def _min_pairs(data: CollapseData) -> float:
 
 def quality(data: CollapseData, zeta: float, z: float) -> float:
     """The collapse quality at (zeta, z); inf where the curves cover each other too little."""
-    q, c = _quality(data.lndk, data.ly0, data.err, data.n, data.lnt, data.time_id,
-                    float(zeta), 1.0 / float(z))
+    q, c = _quality(
+        data.lndk, data.ly0, data.err, data.n, data.lnt, data.time_id, float(zeta), 1.0 / float(z)
+    )
     return float(q) if c >= _min_pairs(data) else math.inf
 
 
 def coverage(data: CollapseData, zeta: float, z: float) -> float:
     """The comparisons at (zeta, z) as a fraction of those at full overlap."""
-    return _quality(data.lndk, data.ly0, data.err, data.n, data.lnt, data.time_id,
-                    float(zeta), 1.0 / float(z))[1] / data.full_pairs
+    return (
+        _quality(
+            data.lndk,
+            data.ly0,
+            data.err,
+            data.n,
+            data.lnt,
+            data.time_id,
+            float(zeta),
+            1.0 / float(z),
+        )[1]
+        / data.full_pairs
+    )
 
 
 @dataclass
@@ -159,8 +180,17 @@ def landscape(data: CollapseData, zetas=None, zs=None) -> Landscape:
     """The quality over a grid of (zeta, z) (default: the search box, 81 x 61 points)."""
     zetas = np.linspace(*ZETA_RANGE, 81) if zetas is None else np.asarray(zetas, float)
     zs = np.geomspace(*Z_RANGE, 61) if zs is None else np.asarray(zs, float)
-    q = _landscape(data.lndk, data.ly0, data.err, data.n, data.lnt, data.time_id,
-                   zetas, 1.0 / zs, _min_pairs(data))
+    q = _landscape(
+        data.lndk,
+        data.ly0,
+        data.err,
+        data.n,
+        data.lnt,
+        data.time_id,
+        zetas,
+        1.0 / zs,
+        _min_pairs(data),
+    )
     return Landscape(zetas, zs, q)
 
 
@@ -173,15 +203,18 @@ class BestPoint:
     z_at_bound: bool  # ... on its z bound, or where the curves stop overlapping
 
 
-def best_point(data: CollapseData, grid: Landscape | None = None,
-               start: tuple[float, float] | None = None) -> BestPoint:
+def best_point(
+    data: CollapseData, grid: Landscape | None = None, start: tuple[float, float] | None = None
+) -> BestPoint:
     """The (zeta, z) of the best collapse: the grid's minimum (or ``start``), refined by
     Nelder-Mead in (zeta, ln z) inside the search box."""
     if start is None:
         grid = grid or landscape(data)
         if not np.isfinite(grid.q).any():
-            raise AnalysisError("the curves of the group overlap too little for a collapse "
-                                "at any (zeta, z) of the search box")
+            raise AnalysisError(
+                "the curves of the group overlap too little for a collapse "
+                "at any (zeta, z) of the search box"
+            )
         i, j = np.unravel_index(int(np.argmin(grid.q)), grid.q.shape)
         start = (float(grid.zeta[i]), float(grid.z[j]))
     lz_lo, lz_hi = math.log(Z_RANGE[0]), math.log(Z_RANGE[1])
@@ -194,15 +227,24 @@ def best_point(data: CollapseData, grid: Landscape | None = None,
         return q if math.isfinite(q) else 1e300
 
     x0 = np.array([start[0], math.log(start[1])])
-    r = minimize(cost, x0, method="Nelder-Mead",
-                 options={"xatol": 1e-4, "fatol": 1e-7, "maxiter": 400,
-                          "initial_simplex": x0 + np.array([[0, 0], [0.05, 0], [0, 0.05]])})
+    r = minimize(
+        cost,
+        x0,
+        method="Nelder-Mead",
+        options={
+            "xatol": 1e-4,
+            "fatol": 1e-7,
+            "maxiter": 400,
+            "initial_simplex": x0 + np.array([[0, 0], [0.05, 0], [0, 0.05]]),
+        },
+    )
     zeta, z = float(r.x[0]), float(math.exp(r.x[1]))
     q = quality(data, zeta, z)
     zeta_edge = min(zeta - ZETA_RANGE[0], ZETA_RANGE[1] - zeta) < 0.01
     z_edge = min(math.log(z / Z_RANGE[0]), math.log(Z_RANGE[1] / z)) < 0.01
     # the edge of the admissible region: within 10 % of a z at which the curves stop
     # overlapping, the minimum is the overlap's limit, not the data's
-    z_edge = z_edge or not (math.isfinite(quality(data, zeta, z * 0.9))
-                            and math.isfinite(quality(data, zeta, z / 0.9)))
+    z_edge = z_edge or not (
+        math.isfinite(quality(data, zeta, z * 0.9)) and math.isfinite(quality(data, zeta, z / 0.9))
+    )
     return BestPoint(zeta, z, q, zeta_edge, z_edge)

@@ -43,19 +43,29 @@ def finger_wavelength(spectra: xr.Dataset) -> xr.DataArray:
     with np.errstate(invalid="ignore", divide="ignore"):
         centroid = (s * k[use]).sum(axis=1) / total
         lam = np.where(total > 0, 2 * np.pi / centroid, np.nan)
-    return xr.DataArray(lam, coords={"time": spectra["time"]}, dims="time",
-                        attrs={"units": "m", "long_name": "finger wavelength 2 pi / <k>"})
+    return xr.DataArray(
+        lam,
+        coords={"time": spectra["time"]},
+        dims="time",
+        attrs={"units": "m", "long_name": "finger wavelength 2 pi / <k>"},
+    )
 
 
 def front_rise(spectra: xr.Dataset, name: str = "spectra") -> xr.DataArray:
     """r(t) = h_f(t) - h_f(t_0) [m], the mean over replicates (module docstring)."""
     if "front_height" not in spectra:
-        raise AnalysisError(f"{name}: no variable front_height (grt spectra writes it from "
-                            "the profiles' front; a file from an older grt spectra lacks it: "
-                            "make it again, in the workflow with snakemake -R spectra)")
+        raise AnalysisError(
+            f"{name}: no variable front_height (grt spectra writes it from "
+            "the profiles' front; a file from an older grt spectra lacks it: "
+            "make it again, in the workflow with snakemake -R spectra)"
+        )
     h = spectra["front_height"].values
-    return xr.DataArray(h - h[0], coords={"time": spectra["time"]}, dims="time",
-                        attrs={"units": "m", "long_name": "front rise above its first height"})
+    return xr.DataArray(
+        h - h[0],
+        coords={"time": spectra["time"]},
+        dims="time",
+        attrs={"units": "m", "long_name": "front rise above its first height"},
+    )
 
 
 def size_invariance(spectra: list[xr.Dataset], names=None) -> xr.Dataset:
@@ -67,8 +77,10 @@ def size_invariance(spectra: list[xr.Dataset], names=None) -> xr.Dataset:
     names = list(names or [f"spectra #{i + 1}" for i in range(len(spectra))])
     # records of runs with different time steps fall a fraction of a step apart: times within
     # a quarter of the smallest record spacing are the same time
-    spacing = min(float(np.min(np.diff(ds["time"].values))) if ds.sizes["time"] > 1
-                  else np.inf for ds in spectra)
+    spacing = min(
+        float(np.min(np.diff(ds["time"].values))) if ds.sizes["time"] > 1 else np.inf
+        for ds in spectra
+    )
     tol = 0.25 * spacing if np.isfinite(spacing) else 1e-9
     common = spectra[0]["time"].values
     for ds in spectra[1:]:
@@ -84,15 +96,28 @@ def size_invariance(spectra: list[xr.Dataset], names=None) -> xr.Dataset:
         lam.append(finger_wavelength(ds).values / di)
         d.append(di)
     return xr.Dataset(
-        {"front_rise_d": (("size", "time"), np.array(rise),
-                          {"units": "1", "long_name": "front rise / d"}),
-         "wavelength_d": (("size", "time"), np.array(lam),
-                          {"units": "1", "long_name": "finger wavelength / d"})},
-        coords={"time": time_coord(common),
-                "grain_diameter": ("size", np.array(d), {"units": "m"}),
-                "name": ("size", names)},
-        attrs={"wavelength": "2 pi / <k>, spectral centroid below the analysis cut",
-               "front_rise": "h_f(t) - h_f(t_0), replicate mean"})
+        {
+            "front_rise_d": (
+                ("size", "time"),
+                np.array(rise),
+                {"units": "1", "long_name": "front rise / d"},
+            ),
+            "wavelength_d": (
+                ("size", "time"),
+                np.array(lam),
+                {"units": "1", "long_name": "finger wavelength / d"},
+            ),
+        },
+        coords={
+            "time": time_coord(common),
+            "grain_diameter": ("size", np.array(d), {"units": "m"}),
+            "name": ("size", names),
+        },
+        attrs={
+            "wavelength": "2 pi / <k>, spectral centroid below the analysis cut",
+            "front_rise": "h_f(t) - h_f(t_0), replicate mean",
+        },
+    )
 
 
 def invariance_spread(values: np.ndarray) -> np.ndarray:
@@ -101,5 +126,6 @@ def invariance_spread(values: np.ndarray) -> np.ndarray:
     v = np.asarray(values, dtype=np.float64)
     mean = np.nanmean(v, axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(mean != 0, (np.nanmax(v, axis=0) - np.nanmin(v, axis=0))
-                        / np.abs(mean), np.nan)
+        return np.where(
+            mean != 0, (np.nanmax(v, axis=0) - np.nanmin(v, axis=0)) / np.abs(mean), np.nan
+        )

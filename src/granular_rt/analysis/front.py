@@ -25,8 +25,9 @@ def pack_solid_fraction(mean_profile_t0: np.ndarray) -> float:
     return float(s[rows].mean()) if rows.any() else float("nan")
 
 
-def front_height(y: np.ndarray, mean_solid: np.ndarray, s_pack: float,
-                 threshold: float = DEFAULT_THRESHOLD) -> np.ndarray:
+def front_height(
+    y: np.ndarray, mean_solid: np.ndarray, s_pack: float, threshold: float = DEFAULT_THRESHOLD
+) -> np.ndarray:
     """Front height [m] per time from s(time, y) (y ascending)."""
     s = np.asarray(mean_solid, dtype=np.float64)
     level = threshold * s_pack

@@ -37,8 +37,7 @@ def _grey(frame: np.ndarray, name: str) -> np.ndarray:
     if a.ndim == 3:  # colour: the mean of the colour channels (alpha dropped)
         a = a[..., :3].mean(axis=2) if a.shape[2] >= 3 else a[..., 0]
     if a.ndim != 2:
-        raise AnalysisError(f"{name}: an image of shape {frame.shape} is not a grey-value "
-                            "frame")
+        raise AnalysisError(f"{name}: an image of shape {frame.shape} is not a grey-value frame")
     if np.issubdtype(np.asarray(frame).dtype, np.integer):
         full = float(np.iinfo(np.asarray(frame).dtype).max)
     else:
@@ -47,7 +46,7 @@ def _grey(frame: np.ndarray, name: str) -> np.ndarray:
 
 
 def _kind(a: np.ndarray) -> str:
-    """"8-bit grey", "16-bit RGBA", "float RGB", ...: what a frame's values mean."""
+    """ "8-bit grey", "16-bit RGBA", "float RGB", ...: what a frame's values mean."""
     depth = f"{a.dtype.itemsize * 8}-bit" if np.issubdtype(a.dtype, np.integer) else "float"
     channels = {2: "grey", 3: {3: "RGB", 4: "RGBA", 2: "grey+alpha"}.get(a.shape[-1], "grey")}
     return f"{depth} {channels.get(a.ndim, 'grey') if a.ndim != 3 else channels[3]}"
@@ -82,33 +81,55 @@ def read_frames(directory: Path) -> tuple[np.ndarray, list[str]]:
             kinds.append(_kind(np.asarray(page)))
     for k, n in zip(kinds, names, strict=True):
         if k != kinds[0]:
-            raise AnalysisError(f"{n}: a {k} frame, the first is {kinds[0]}: the grey values "
-                                "of a sequence must mean the same in every frame")
+            raise AnalysisError(
+                f"{n}: a {k} frame, the first is {kinds[0]}: the grey values "
+                "of a sequence must mean the same in every frame"
+            )
     shape = frames[0].shape
     for f, n in zip(frames, names, strict=True):
         if f.shape != shape:
-            raise AnalysisError(f"{n}: frame of {f.shape[1]} x {f.shape[0]} pixels, the first "
-                                f"is {shape[1]} x {shape[0]}: all frames must be alike")
+            raise AnalysisError(
+                f"{n}: frame of {f.shape[1]} x {f.shape[0]} pixels, the first "
+                f"is {shape[1]} x {shape[0]}: all frames must be alike"
+            )
     return np.array(frames), names
 
 
-def frames_to_fields(frames: np.ndarray, *, grain_diameter: float, pixel_size: float,
-                     frame_rate: float, t0: float = 0.0) -> xr.Dataset:
+def frames_to_fields(
+    frames: np.ndarray,
+    *,
+    grain_diameter: float,
+    pixel_size: float,
+    frame_rate: float,
+    t0: float = 0.0,
+) -> xr.Dataset:
     """A fields-like dataset of the frames (grey value as solid fraction)."""
-    for name, v in (("--grain-diameter", grain_diameter), ("--pixel-size", pixel_size),
-                    ("--frame-rate", frame_rate)):
+    for name, v in (
+        ("--grain-diameter", grain_diameter),
+        ("--pixel-size", pixel_size),
+        ("--frame-rate", frame_rate),
+    ):
         if not (np.isfinite(v) and v > 0):
             raise AnalysisError(f"{name} {v:g}: must be a positive number (SI units)")
     n, rows, cols = frames.shape
     sf = frames[:, ::-1, :]  # image row 0 is the top of the cell
     return xr.Dataset(
-        {"solid_fraction": (("time", "y", "x"), sf.astype(np.float32),
-                            {"units": "1", "long_name": "grey value as density"})},
-        coords={"time": time_coord(t0 + np.arange(n) / frame_rate,
-                                   "time of the frame (frame / frame rate)"),
-                "y": ("y", (np.arange(rows) + 0.5) * pixel_size, {"units": "m"}),
-                "x": ("x", (np.arange(cols) + 0.5) * pixel_size, {"units": "m"})},
-        attrs={"grain_diameter": float(grain_diameter), "periodic_x": 0})
+        {
+            "solid_fraction": (
+                ("time", "y", "x"),
+                sf.astype(np.float32),
+                {"units": "1", "long_name": "grey value as density"},
+            )
+        },
+        coords={
+            "time": time_coord(
+                t0 + np.arange(n) / frame_rate, "time of the frame (frame / frame rate)"
+            ),
+            "y": ("y", (np.arange(rows) + 0.5) * pixel_size, {"units": "m"}),
+            "x": ("x", (np.arange(cols) + 0.5) * pixel_size, {"units": "m"}),
+        },
+        attrs={"grain_diameter": float(grain_diameter), "periodic_x": 0},
+    )
 
 
 def bin_frames(frames: np.ndarray, factor: int) -> np.ndarray:
@@ -119,16 +140,23 @@ def bin_frames(frames: np.ndarray, factor: int) -> np.ndarray:
     n, rows, cols = frames.shape
     r, c = rows // factor, cols // factor
     if r < 1 or c < 1:
-        raise AnalysisError(f"frames of {cols} x {rows} pixels hold no cell of {factor} x "
-                            f"{factor} pixels")
-    f = frames[:, :r * factor, :c * factor].reshape(n, r, factor, c, factor)
+        raise AnalysisError(
+            f"frames of {cols} x {rows} pixels hold no cell of {factor} x {factor} pixels"
+        )
+    f = frames[:, : r * factor, : c * factor].reshape(n, r, factor, c, factor)
     return f.mean(axis=(2, 4))
 
 
-def profiles_from_images(directory: Path, *, grain_diameter: float, pixel_size: float,
-                         frame_rate: float, band: float = DEFAULT_BAND,
-                         threshold: float = 0.5, cell_size: float | None = None
-                         ) -> xr.Dataset:
+def profiles_from_images(
+    directory: Path,
+    *,
+    grain_diameter: float,
+    pixel_size: float,
+    frame_rate: float,
+    band: float = DEFAULT_BAND,
+    threshold: float = 0.5,
+    cell_size: float | None = None,
+) -> xr.Dataset:
     """profiles.nc of an image sequence (module docstring); cell_size [m], default d."""
     frames, names = read_frames(directory)
     cell = grain_diameter if cell_size is None else cell_size
@@ -136,11 +164,18 @@ def profiles_from_images(directory: Path, *, grain_diameter: float, pixel_size: 
         raise AnalysisError(f"cell size {cell:g}: must be a positive number (SI units)")
     factor = max(1, int(round(cell / pixel_size))) if pixel_size > 0 else 1
     frames = bin_frames(frames, factor)
-    fields = frames_to_fields(frames, grain_diameter=grain_diameter,
-                              pixel_size=pixel_size * factor, frame_rate=frame_rate)
+    fields = frames_to_fields(
+        frames, grain_diameter=grain_diameter, pixel_size=pixel_size * factor, frame_rate=frame_rate
+    )
     out = profiles_from_fields(fields, band=band, threshold=threshold, name=str(directory))
-    out.attrs.update({"input": str(directory), "frames": len(names),
-                      "pixel_size": float(pixel_size), "frame_rate": float(frame_rate),
-                      "pixels_per_cell": int(factor),
-                      "density": "grey value / full scale of the image type"})
+    out.attrs.update(
+        {
+            "input": str(directory),
+            "frames": len(names),
+            "pixel_size": float(pixel_size),
+            "frame_rate": float(frame_rate),
+            "pixels_per_cell": int(factor),
+            "density": "grey value / full scale of the image type",
+        }
+    )
     return out

@@ -41,7 +41,7 @@ def local_zeta(dk: np.ndarray, power: np.ndarray, width: int = 3):
     x, y = win(lk, width), win(ls, width)
     xm = x - x.mean(axis=1, keepdims=True)
     slope = (xm * (y - y.mean(axis=1, keepdims=True))).sum(axis=1) / (xm**2).sum(axis=1)
-    return np.asarray(dk)[half:lk.size - half], -(slope + 1.0) / 2.0
+    return np.asarray(dk)[half : lk.size - half], -(slope + 1.0) / 2.0
 
 
 @dataclass
@@ -61,9 +61,14 @@ def _scaled_x(c: Curve, dk: np.ndarray, z: float, tau: float) -> np.ndarray:
     return dk * (c.time / tau) ** (1.0 / z)
 
 
-def plateau(curves: list[Curve], z: float, tau: float, *,
-            min_decades: float = PLATEAU_DECADES,
-            tolerance: float = PLATEAU_TOLERANCE) -> Plateau:
+def plateau(
+    curves: list[Curve],
+    z: float,
+    tau: float,
+    *,
+    min_decades: float = PLATEAU_DECADES,
+    tolerance: float = PLATEAU_TOLERANCE,
+) -> Plateau:
     """The local exponent pooled against X = d k (t / tau)^(1/z) above the crossover, and its
     widest plateau (module docstring). Without finite z and tau, against d k."""
     scaled = math.isfinite(z) and math.isfinite(tau) and z > 0 and tau > 0
@@ -79,8 +84,9 @@ def plateau(curves: list[Curve], z: float, tau: float, *,
         zs.append(zl[keep])
     x = np.concatenate(xs) if xs else np.array([])
     zl = np.concatenate(zs) if zs else np.array([])
-    empty = Plateau(False, math.nan, math.nan, math.nan, 0.0, "", np.array([]), np.array([]),
-                    scaled)
+    empty = Plateau(
+        False, math.nan, math.nan, math.nan, 0.0, "", np.array([]), np.array([]), scaled
+    )
     if x.size == 0:
         empty.reason = "no local exponent above the crossover below the cut"
         return empty
@@ -108,18 +114,21 @@ def plateau(curves: list[Curve], z: float, tau: float, *,
                 best = (i, j)
     i, j = best
     decades = (j - i + 1) / BINS_PER_DECADE if j >= i else 0.0
-    out = Plateau(False, math.nan, math.nan, math.nan, decades, "", centres[filled],
-                  means[filled], scaled)
+    out = Plateau(
+        False, math.nan, math.nan, math.nan, decades, "", centres[filled], means[filled], scaled
+    )
     where = "X" if scaled else "d k"
     if j >= i and decades >= min_decades - 1e-9:
         out.found = True
-        out.value = float(np.mean(means[i:j + 1]))
+        out.value = float(np.mean(means[i : j + 1]))
         out.x_lo = float(10 ** ((first + i) / BINS_PER_DECADE))
         out.x_hi = float(10 ** ((first + j + 1) / BINS_PER_DECADE))
         return out
     span = means[filled]
-    out.reason = (f"no plateau of {min_decades:g} decade (+-{tolerance:g}): the local exponent "
-                  f"spans {span.min():.2f} to {span.max():.2f} over {where} in "
-                  f"[{centres[filled][0]:.3g}, {centres[filled][-1]:.3g}]"
-                  f" (widest flat run {decades:.2f} decade)")
+    out.reason = (
+        f"no plateau of {min_decades:g} decade (+-{tolerance:g}): the local exponent "
+        f"spans {span.min():.2f} to {span.max():.2f} over {where} in "
+        f"[{centres[filled][0]:.3g}, {centres[filled][-1]:.3g}]"
+        f" (widest flat run {decades:.2f} decade)"
+    )
     return out

@@ -39,14 +39,20 @@ def cell_factor(fields: xr.Dataset, cell: float | None, name: str = "fields") ->
     native = float(fields["x"].values[1] - fields["x"].values[0]) / d
     m = cell / native
     if abs(m - round(m)) > 1e-6 * m or round(m) < 1:
-        raise AnalysisError(f"{name}: an analysis cell of {cell:g} d is not a multiple of the "
-                            f"field's {native:g} d")
+        raise AnalysisError(
+            f"{name}: an analysis cell of {cell:g} d is not a multiple of the field's {native:g} d"
+        )
     return int(round(m))
 
 
-def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
-                         threshold: float = DEFAULT_THRESHOLD, name: str = "fields",
-                         cell: float | None = None) -> xr.Dataset:
+def profiles_from_fields(
+    fields: xr.Dataset,
+    *,
+    band: float = DEFAULT_BAND,
+    threshold: float = DEFAULT_THRESHOLD,
+    name: str = "fields",
+    cell: float | None = None,
+) -> xr.Dataset:
     """profiles.nc from a fields.nc or reduced dataset (module docstring)."""
     if "grain_diameter" not in fields.attrs:
         raise AnalysisError(f"{name}: no attribute grain_diameter [m]")
@@ -74,30 +80,59 @@ def profiles_from_fields(fields: xr.Dataset, *, band: float = DEFAULT_BAND,
         rows_used.append(int(rows.sum()))
         profiles.append(src.rows(i, rows).mean(axis=0))
     if len(keep) < 2:
-        raise AnalysisError(f"{name}: the front (threshold {threshold:g} of the pack's solid "
-                            f"fraction {s_pack:.3f}) with a band of {band:g} d is found at "
-                            f"{len(keep)} time(s); need >= 2")
+        raise AnalysisError(
+            f"{name}: the front (threshold {threshold:g} of the pack's solid "
+            f"fraction {s_pack:.3f}) with a band of {band:g} d is found at "
+            f"{len(keep)} time(s); need >= 2"
+        )
     dropped = sorted(set(range(t.size)) - set(keep))
     out = xr.Dataset(
-        {"density_profile": (("time", "x"), np.array(profiles),
-                             {"units": "1", "long_name": "mean solid fraction in the band "
-                              "under the detachment front"}),
-         "front_height": (("time",), front[keep],
-                          {"units": "m", "long_name": "height of the detachment front"}),
-         "band_rows": (("time",), np.array(rows_used, dtype=np.int32),
-                       {"units": "1", "long_name": "grid rows averaged in the band"})},
-        coords={"time": time_coord(t[keep]),
-                "x": ("x", src.x, {"units": "m", "long_name": "horizontal position"})},
-        attrs={"grain_diameter": d, "periodic": int(src.periodic),
-               "front_threshold": threshold, "pack_solid_fraction": s_pack,
-               "band_height_d": band, "cell_d": round(src.cell / d, 9), "input": name,
-               "dropped_times": ", ".join(f"{t[i]:.6g}" for i in dropped) or "none"})
+        {
+            "density_profile": (
+                ("time", "x"),
+                np.array(profiles),
+                {
+                    "units": "1",
+                    "long_name": "mean solid fraction in the band under the detachment front",
+                },
+            ),
+            "front_height": (
+                ("time",),
+                front[keep],
+                {"units": "m", "long_name": "height of the detachment front"},
+            ),
+            "band_rows": (
+                ("time",),
+                np.array(rows_used, dtype=np.int32),
+                {"units": "1", "long_name": "grid rows averaged in the band"},
+            ),
+        },
+        coords={
+            "time": time_coord(t[keep]),
+            "x": ("x", src.x, {"units": "m", "long_name": "horizontal position"}),
+        },
+        attrs={
+            "grain_diameter": d,
+            "periodic": int(src.periodic),
+            "front_threshold": threshold,
+            "pack_solid_fraction": s_pack,
+            "band_height_d": band,
+            "cell_d": round(src.cell / d, 9),
+            "input": name,
+            "dropped_times": ", ".join(f"{t[i]:.6g}" for i in dropped) or "none",
+        },
+    )
     if not math.isclose(src.cell, float(fields["x"].values[1] - fields["x"].values[0])):
         out.attrs["cells"] = f"blocks of {factor} x {factor} cells of the field"
     for key in ("fluid", "viscosity", "seed", "config_json", "complete"):
         if key in fields.attrs:
             out.attrs[key] = fields.attrs[key]
-    out.attrs.update(file_attrs("density profiles under the detachment front (granular-rt)",
-                                fields.attrs, f"profiles of {name}, band {band:g} d, "
-                                f"threshold {threshold:g}, cells of {src.cell / d:g} d"))
+    out.attrs.update(
+        file_attrs(
+            "density profiles under the detachment front (granular-rt)",
+            fields.attrs,
+            f"profiles of {name}, band {band:g} d, "
+            f"threshold {threshold:g}, cells of {src.cell / d:g} d",
+        )
+    )
     return out

@@ -40,19 +40,27 @@ WINDOW_ABOVE = defaults.WINDOW_ABOVE  # [d] rows kept over it
 _LEVELS = 254  # 8-bit steps of the stored window: signed bytes -127 .. 127 (-128: missing)
 
 
-def reduce_fields(fields: xr.Dataset, *, below: float = WINDOW_BELOW,
-                  above: float = WINDOW_ABOVE, name: str = "fields") -> xr.Dataset:
+def reduce_fields(
+    fields: xr.Dataset,
+    *,
+    below: float = WINDOW_BELOW,
+    above: float = WINDOW_ABOVE,
+    name: str = "fields",
+) -> xr.Dataset:
     """The reduced field of a fields.nc dataset (module docstring)."""
     src = SolidFraction(fields, name=name)
     if below <= 0 or above < 0:
-        raise AnalysisError(f"window {below:g} d below and {above:g} d above the front: "
-                            "below must be > 0, above >= 0")
+        raise AnalysisError(
+            f"window {below:g} d below and {above:g} d above the front: "
+            "below must be > 0, above >= 0"
+        )
     values = fields["solid_fraction"].transpose("time", "y", "x").values
     y = src.y
     dy = float(y[1] - y[0])
     d = src.d
-    front = front_height(y, src.native_mean, pack_solid_fraction(src.native_mean[0]),
-                         DEFAULT_THRESHOLD)
+    front = front_height(
+        y, src.native_mean, pack_solid_fraction(src.native_mean[0]), DEFAULT_THRESHOLD
+    )
     n_rows = min(int(math.ceil((below + above) * d / dy)), y.size)
     start = np.full(src.times.size, -1, dtype=np.int32)
     window = np.full((src.times.size, n_rows, values.shape[2]), np.nan, dtype=np.float32)
@@ -61,29 +69,59 @@ def reduce_fields(fields: xr.Dataset, *, below: float = WINDOW_BELOW,
             continue
         j0 = int(np.clip(math.floor((yf - below * d - y[0]) / dy + 0.5), 0, y.size - n_rows))
         start[i] = j0
-        window[i] = values[i, j0:j0 + n_rows]
+        window[i] = values[i, j0 : j0 + n_rows]
     top = float(np.nanmax(window)) if np.isfinite(window).any() else 1.0
     scale = max(top, 1e-12) / _LEVELS
-    coords = {"time": time_coord(fields["time"].values), "y": fields["y"], "x": fields["x"],
-              "row": ("row", np.arange(n_rows, dtype=np.int32),
-                      {"long_name": "row of the window, from window_start upwards"})}
+    coords = {
+        "time": time_coord(fields["time"].values),
+        "y": fields["y"],
+        "x": fields["x"],
+        "row": (
+            "row",
+            np.arange(n_rows, dtype=np.int32),
+            {"long_name": "row of the window, from window_start upwards"},
+        ),
+    }
     out = xr.Dataset(
-        {"mean_solid_fraction": (("time", "y"), src.mean.astype(np.float32),
-                                 {"units": "1", "long_name": "solid fraction averaged along "
-                                  "x on each row"}),
-         "window_start": (("time",), start,
-                          {"long_name": "index along y of the window's first row (-1: no "
-                           "front at this time)"}),
-         "solid_fraction_near_front": (("time", "row", "x"), window,
-                                       {"units": "1", "long_name": "2D area fraction of "
-                                        "grains on the rows near the front"})},
+        {
+            "mean_solid_fraction": (
+                ("time", "y"),
+                src.mean.astype(np.float32),
+                {"units": "1", "long_name": "solid fraction averaged along x on each row"},
+            ),
+            "window_start": (
+                ("time",),
+                start,
+                {
+                    "long_name": "index along y of the window's first row (-1: no "
+                    "front at this time)"
+                },
+            ),
+            "solid_fraction_near_front": (
+                ("time", "row", "x"),
+                window,
+                {
+                    "units": "1",
+                    "long_name": "2D area fraction of grains on the rows near the front",
+                },
+            ),
+        },
         coords=coords,
-        attrs={**fields.attrs, **file_attrs("the solid fraction near the detachment front "
-                                             "(granular-rt reduced field)", fields.attrs,
-                                             f"reduced from {name}"),
-               "schema": REDUCED_SCHEMA, "reduced_from": name,
-               "window_below_d": below, "window_above_d": above,
-               "window_threshold": DEFAULT_THRESHOLD, "quantization_step": scale})
+        attrs={
+            **fields.attrs,
+            **file_attrs(
+                "the solid fraction near the detachment front (granular-rt reduced field)",
+                fields.attrs,
+                f"reduced from {name}",
+            ),
+            "schema": REDUCED_SCHEMA,
+            "reduced_from": name,
+            "window_below_d": below,
+            "window_above_d": above,
+            "window_threshold": DEFAULT_THRESHOLD,
+            "quantization_step": scale,
+        },
+    )
     out.attrs.pop("complete", None)
     out.attrs["complete"] = int(fields.attrs.get("complete", 1))
     return out
@@ -92,11 +130,19 @@ def reduce_fields(fields: xr.Dataset, *, below: float = WINDOW_BELOW,
 def encoding(ds: xr.Dataset) -> dict:
     """The compact NetCDF encoding of a reduced dataset (for ``io.write_atomic``)."""
     step = float(ds.attrs["quantization_step"])
-    return {"solid_fraction_near_front": {"dtype": "int8", "_FillValue": -128,
-                                          "scale_factor": step, "add_offset": 127 * step,
-                                          "zlib": True, "complevel": 9, "shuffle": True},
-            "mean_solid_fraction": {"zlib": True, "complevel": 9, "shuffle": True},
-            "window_start": {"zlib": True, "complevel": 9}}
+    return {
+        "solid_fraction_near_front": {
+            "dtype": "int8",
+            "_FillValue": -128,
+            "scale_factor": step,
+            "add_offset": 127 * step,
+            "zlib": True,
+            "complevel": 9,
+            "shuffle": True,
+        },
+        "mean_solid_fraction": {"zlib": True, "complevel": 9, "shuffle": True},
+        "window_start": {"zlib": True, "complevel": 9},
+    }
 
 
 class SolidFraction:
@@ -108,9 +154,11 @@ class SolidFraction:
         self.name = name
         self.reduced = "solid_fraction_near_front" in ds
         if not self.reduced and "solid_fraction" not in ds:
-            raise AnalysisError(f"{name}: no variable solid_fraction(time, y, x) (a fields.nc "
-                                "of grt simulate) or solid_fraction_near_front (a reduced "
-                                "field of grt reduce)")
+            raise AnalysisError(
+                f"{name}: no variable solid_fraction(time, y, x) (a fields.nc "
+                "of grt simulate) or solid_fraction_near_front (a reduced "
+                "field of grt reduce)"
+            )
         if "grain_diameter" not in ds.attrs:
             raise AnalysisError(f"{name}: no attribute grain_diameter [m]")
         if factor < 1:
@@ -120,39 +168,40 @@ class SolidFraction:
         self.periodic = bool(int(ds.attrs.get("periodic_x", ds.attrs.get("periodic", 0))))
         self.times = ds["time"].values
         if self.times.size < 2:
-            raise AnalysisError(f"{name}: {self.times.size} time(s); a profile series needs "
-                                ">= 2")
+            raise AnalysisError(f"{name}: {self.times.size} time(s); a profile series needs >= 2")
         if np.any(np.diff(self.times) <= 0):
             raise AnalysisError(f"{name}: time is not increasing")
         y, x = ds["y"].values, ds["x"].values
         m = self.m
         if self.periodic and x.size % m:
-            raise AnalysisError(f"{name}: {x.size} cells across a periodic cell do not group "
-                                f"into blocks of {m}")
+            raise AnalysisError(
+                f"{name}: {x.size} cells across a periodic cell do not group into blocks of {m}"
+            )
         self.nx, self.ny = x.size // m, y.size // m
         if self.nx < 8 or self.ny < 2:
             raise AnalysisError(f"{name}: blocks of {m} cells leave {self.nx} x {self.ny}")
-        self.x = x[:self.nx * m].reshape(self.nx, m).mean(axis=1)
-        self.y = y[:self.ny * m].reshape(self.ny, m).mean(axis=1)
+        self.x = x[: self.nx * m].reshape(self.nx, m).mean(axis=1)
+        self.y = y[: self.ny * m].reshape(self.ny, m).mean(axis=1)
         self.cell = float(x[1] - x[0]) * m
         if self.reduced:
             mean = ds["mean_solid_fraction"].transpose("time", "y").values.astype(np.float64)
         else:
             sf = ds["solid_fraction"]
             if set(sf.dims) != {"time", "y", "x"}:
-                raise AnalysisError(f"{name}: solid_fraction has dimensions {sf.dims}, "
-                                    "expected (time, y, x)")
+                raise AnalysisError(
+                    f"{name}: solid_fraction has dimensions {sf.dims}, expected (time, y, x)"
+                )
             self._values = sf.transpose("time", "y", "x").values
             mean = self._values.mean(axis=2, dtype=np.float64)
         # the front is found on the field's own rows (``native_y``, ``native_mean``), the
         # same at every analysis cell (block means of rows could move it past a bubble)
         self.native_y, self.native_mean = y, mean
-        self.mean = mean[:, :self.ny * m].reshape(-1, self.ny, m).mean(axis=2)
+        self.mean = mean[:, : self.ny * m].reshape(-1, self.ny, m).mean(axis=2)
 
     def _block(self, a: np.ndarray) -> np.ndarray:
         """Block means of (rows, x) native cells -> (rows / m, nx)."""
         m = self.m
-        a = a[:, :self.nx * m]
+        a = a[:, : self.nx * m]
         if m == 1:
             return a.astype(np.float64)
         return a.reshape(a.shape[0] // m, m, self.nx, m).mean(axis=(1, 3))
@@ -168,9 +217,11 @@ class SolidFraction:
         n = self.ds.sizes["row"]
         if start < 0 or j0 < start or j1 > start + n:
             below = float(self.ds.attrs.get("window_below_d", math.nan))
-            raise AnalysisError(f"{self.name}: the band reaches rows outside the reduced "
-                                f"window ({below:g} d under the front at t = "
-                                f"{self.times[i]:g} s): a narrower band, or the full "
-                                "fields.nc")
-        w = self.ds["solid_fraction_near_front"].values[i, j0 - start:j1 - start]
+            raise AnalysisError(
+                f"{self.name}: the band reaches rows outside the reduced "
+                f"window ({below:g} d under the front at t = "
+                f"{self.times[i]:g} s): a narrower band, or the full "
+                "fields.nc"
+            )
+        w = self.ds["solid_fraction_near_front"].values[i, j0 - start : j1 - start]
         return self._block(w)

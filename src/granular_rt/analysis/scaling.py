@@ -71,8 +71,16 @@ from .binning import Curve, binned_group, check_spectra, grid_spacing
 from .local_exponent import Plateau, plateau
 from .spectra import AnalysisError
 
-__all__ = ["Exponent", "ExponentTest", "ScalingResult", "fit_group", "restrict_times",
-           "error_text", "LEVEL", "EXPONENTS"]
+__all__ = [
+    "Exponent",
+    "ExponentTest",
+    "ScalingResult",
+    "fit_group",
+    "restrict_times",
+    "error_text",
+    "LEVEL",
+    "EXPONENTS",
+]
 
 DEFAULT_N_BOOT = defaults.N_BOOT
 LEVEL = 0.95  # confidence level of the consistent region and the tests
@@ -113,8 +121,7 @@ class Exponent:
     def text(self) -> str:
         if not self.determined:
             return f"undetermined ({self.status})"
-        return (f"{self.value:.4g} +- {error_text(self.stat)} (stat) +- "
-                f"{error_text(self.sys)} (sys)")
+        return f"{self.value:.4g} +- {error_text(self.stat)} (stat) +- {error_text(self.sys)} (sys)"
 
 
 def error_text(e: float) -> str:
@@ -173,20 +180,22 @@ class ScalingResult:
 
     @property
     def status(self) -> str:
-        """"ok" when zeta, z and beta are all determined, else "partial" or "failed"."""
+        """ "ok" when zeta, z and beta are all determined, else "partial" or "failed"."""
         n = sum(self.exponent(k).determined for k in ("zeta", "z", "beta"))
         return "ok" if n == 3 else ("partial" if n else "failed")
 
     def reasons(self) -> str:
         """Why exponents are undetermined, and the notes ("; "-separated)."""
-        out = [f"{k}: {self.exponent(k).status}" for k in EXPONENTS
-               if not self.exponent(k).determined]
+        out = [
+            f"{k}: {self.exponent(k).status}" for k in EXPONENTS if not self.exponent(k).determined
+        ]
         if not self.plateau.found:
             out.append(f"plateau: {self.plateau.reason}")
         return "; ".join(out + self.notes)
 
 
 # -- the estimators ------------------------------------------------------------------------
+
 
 def _tau(data: col.CollapseData, zeta: float, z: float) -> tuple[float, float]:
     """(tau [s], master level) from the crossover of the master curve at (zeta, z)."""
@@ -205,8 +214,11 @@ def _tau(data: col.CollapseData, zeta: float, z: float) -> tuple[float, float]:
 
     x0 = float(np.median(x))
     try:
-        r = least_squares(resid, [float(np.median(y)) - a * x0, x0, a],
-                          bounds=([-np.inf, x.min() - 3, 0.2], [np.inf, x.max() + 3, 12.0]))
+        r = least_squares(
+            resid,
+            [float(np.median(y)) - a * x0, x0, a],
+            bounds=([-np.inf, x.min() - 3, 0.2], [np.inf, x.max() + 3, 12.0]),
+        )
     except ValueError:
         return math.nan, math.nan
     log_c, x_star, s = r.x
@@ -249,9 +261,14 @@ def _beta(spectra, replicates, z, tau, xi_lo_cells=8.0, xi_hi_fraction=0.25):
             used.extend(t[m].tolist())
     if len(used) < 3 or max(used) < BETA_SPAN * min(used):
         span = f" ({min(used):.3g}-{max(used):.3g} s)" if used else ""
-        return math.nan, (math.nan, math.nan), (
-            f"the correlation length lies between 8 cells and {xi_hi_fraction:g} L (before "
-            f"saturation) over less than a factor {BETA_SPAN:g} in time{span}")
+        return (
+            math.nan,
+            (math.nan, math.nan),
+            (
+                f"the correlation length lies between 8 cells and {xi_hi_fraction:g} L (before "
+                f"saturation) over less than a factor {BETA_SPAN:g} in time{span}"
+            ),
+        )
     return _within_slope(groups), (min(used), max(used)), ""
 
 
@@ -275,8 +292,7 @@ def _whittle_slope(curves: list[Curve], windows) -> tuple[float, tuple]:
     def nll(alpha):
         total = 0.0
         for lk, p, nu in sets:
-            total += nu * (lk.size * math.log(np.mean(p * np.exp(alpha * lk)))
-                           - alpha * lk.sum())
+            total += nu * (lk.size * math.log(np.mean(p * np.exp(alpha * lk))) - alpha * lk.sum())
         return total
 
     r = minimize_scalar(nll, bounds=(0.05, 12.0), method="bounded", options={"xatol": 1e-6})
@@ -312,8 +328,9 @@ def _kappa(curves: list[Curve], z: float, tau: float, above: float = 3.0) -> flo
         x = c.dk * (c.time / tau) ** (1.0 / z)
         m = (x >= above) & c.below_cut() & np.isfinite(c.log_power)
         for i in np.flatnonzero(m):
-            cells.setdefault((c.file, i), []).append((math.log(c.time), c.log_power[i],
-                                                      c.log_err[i]))
+            cells.setdefault((c.file, i), []).append(
+                (math.log(c.time), c.log_power[i], c.log_err[i])
+            )
     groups = [tuple(np.array(v).T) for v in cells.values() if len(v) >= 2]
     groups = [(x, y, 1.0 / e**2) for x, y, e in groups]
     return _within_slope(groups) if groups else math.nan
@@ -343,8 +360,7 @@ def _zeta_hdc(spectra, replicates, z, tau):
             m = (lags >= 3 * dx) & (lags <= min(inv_kc / 4, length / 8))
             if m.sum() < 3:
                 continue
-            c = 2.0 * (mean[i][None, :] * (1.0 - np.cos(np.outer(lags[m], k)))).sum(axis=1) \
-                * dkk
+            c = 2.0 * (mean[i][None, :] * (1.0 - np.cos(np.outer(lags[m], k)))).sum(axis=1) * dkk
             groups.append((np.log(lags[m]), np.log(c), np.ones(m.sum())))
     if not groups:
         return math.nan
@@ -389,15 +405,31 @@ class _Estimate:
     k_range: tuple
 
     def values(self) -> dict:
-        return {"zeta": self.zeta, "z": self.z, "gamma": (1.0 + 2.0 * self.zeta) / self.z,
-                "beta": self.beta, "tau": self.tau, "zeta_s": self.zeta_s,
-                "kappa": self.kappa,
-                "zeta_hdc": self.zeta_hdc}
+        return {
+            "zeta": self.zeta,
+            "z": self.z,
+            "gamma": (1.0 + 2.0 * self.zeta) / self.z,
+            "beta": self.beta,
+            "tau": self.tau,
+            "zeta_s": self.zeta_s,
+            "kappa": self.kappa,
+            "zeta_hdc": self.zeta_hdc,
+        }
 
 
-def _estimate(spectra, replicates=None, *, k_window=None, bins_per_decade=8, cut_scale=1.0,
-              slope_lo_factor=1.0, beta_xi_hi=0.25, t_lo_factor=1.0, t_hi_factor=1.0,
-              start=None) -> _Estimate:
+def _estimate(
+    spectra,
+    replicates=None,
+    *,
+    k_window=None,
+    bins_per_decade=8,
+    cut_scale=1.0,
+    slope_lo_factor=1.0,
+    beta_xi_hi=0.25,
+    t_lo_factor=1.0,
+    t_hi_factor=1.0,
+    start=None,
+) -> _Estimate:
     """The point estimates of a group; ``start``: search for the best collapse from there
     only (else over the whole box)."""
     spectra = _narrow(spectra, t_lo_factor, t_hi_factor)
@@ -411,16 +443,34 @@ def _estimate(spectra, replicates=None, *, k_window=None, bins_per_decade=8, cut
     windows = _slope_windows(curves, k_window, z_use, tau, slope_lo_factor)
     alpha, k_used = _whittle_slope(curves, windows)
     kappa = _kappa(curves, z_use, tau)
-    zeta_hdc = (_zeta_hdc(spectra, replicates, best.z, tau)
-                if z_ok and math.isfinite(tau) else math.nan)
+    zeta_hdc = (
+        _zeta_hdc(spectra, replicates, best.z, tau) if z_ok and math.isfinite(tau) else math.nan
+    )
     lo = min(float(np.min(c.dk[c.below_cut()])) for c in curves)
     hi = max(c.k_hi for c in curves)
-    return _Estimate(best.zeta, best.z, best.quality, best.zeta_at_bound, best.z_at_bound,
-                     tau, beta, beta_window, beta_reason, (alpha - 1.0) / 2.0, kappa, k_used,
-                     zeta_hdc, level, data, curves, (lo, hi))
+    return _Estimate(
+        best.zeta,
+        best.z,
+        best.quality,
+        best.zeta_at_bound,
+        best.z_at_bound,
+        tau,
+        beta,
+        beta_window,
+        beta_reason,
+        (alpha - 1.0) / 2.0,
+        kappa,
+        k_used,
+        zeta_hdc,
+        level,
+        data,
+        curves,
+        (lo, hi),
+    )
 
 
 # -- the whole fit -------------------------------------------------------------------------
+
 
 def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.Dataset]:
     """The spectra at the times t_lo <= t <= t_hi [s] only (t_window None: all), e.g. the
@@ -440,8 +490,10 @@ def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.D
         tol = max(0.01 * spacing, 1e-12)
         keep = (t >= lo - tol) & (t <= hi + tol)
         if keep.sum() < 2:
-            raise AnalysisError(f"{name}: fewer than 2 times in the window [{lo:g}, {hi:g}] s "
-                                f"(the file has {t[0]:g} .. {t[-1]:g} s)")
+            raise AnalysisError(
+                f"{name}: fewer than 2 times in the window [{lo:g}, {hi:g}] s "
+                f"(the file has {t[0]:g} .. {t[-1]:g} s)"
+            )
         out.append(ds.isel(time=np.flatnonzero(keep)))
     return out
 
@@ -449,8 +501,7 @@ def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.D
 def _region(grid: col.Landscape, q_best: float, threshold: float):
     """The mask of the consistent region and whether it reaches the box's zeta / z edges."""
     mask = np.isfinite(grid.q) & (grid.q - q_best <= threshold)
-    return mask, bool(mask[0].any() or mask[-1].any()), bool(mask[:, 0].any()
-                                                             or mask[:, -1].any())
+    return mask, bool(mask[0].any() or mask[-1].any()), bool(mask[:, 0].any() or mask[:, -1].any())
 
 
 def _zoom(est: _Estimate, res: ScalingResult) -> col.Landscape:
@@ -458,10 +509,12 @@ def _zoom(est: _Estimate, res: ScalingResult) -> col.Landscape:
     and 5 % in z), inside the search box."""
     wz = max(5 * res.zeta.stat, 0.05) if math.isfinite(res.zeta.stat) else 0.05
     wl = max(5 * res.z.stat / est.z, 0.05) if math.isfinite(res.z.stat) else 0.05
-    zetas = np.linspace(max(est.zeta - wz, col.ZETA_RANGE[0]),
-                        min(est.zeta + wz, col.ZETA_RANGE[1]), 41)
-    zs = np.geomspace(max(est.z * math.exp(-wl), col.Z_RANGE[0]),
-                      min(est.z * math.exp(wl), col.Z_RANGE[1]), 41)
+    zetas = np.linspace(
+        max(est.zeta - wz, col.ZETA_RANGE[0]), min(est.zeta + wz, col.ZETA_RANGE[1]), 41
+    )
+    zs = np.geomspace(
+        max(est.z * math.exp(-wl), col.Z_RANGE[0]), min(est.z * math.exp(wl), col.Z_RANGE[1]), 41
+    )
     return col.landscape(est.data, zetas, zs)
 
 
@@ -477,8 +530,9 @@ def _intervals(res: ScalingResult, est: _Estimate, grid: col.Landscape, level: f
             res.gamma.interval = (float(g[m].min()), float(g[m].max()))
             break
     for key, edge, zoom_edge, axis, zaxis in (
-            ("zeta", zeta_edge, zoom_zeta_edge, grid.zeta, zoom.zeta),
-            ("z", z_edge, zoom_z_edge, grid.z, zoom.z)):
+        ("zeta", zeta_edge, zoom_zeta_edge, grid.zeta, zoom.zeta),
+        ("z", z_edge, zoom_z_edge, grid.z, zoom.z),
+    ):
         e = res.exponent(key)
         sel = mask.any(axis=1) if key == "zeta" else mask.any(axis=0)
         zsel = zmask.any(axis=1) if key == "zeta" else zmask.any(axis=0)
@@ -487,8 +541,10 @@ def _intervals(res: ScalingResult, est: _Estimate, grid: col.Landscape, level: f
         elif sel.any():
             e.interval = (float(axis[sel].min()), float(axis[sel].max()))
         if edge and e.determined:
-            e.status = (f"not constrained: the {level:.0%} region reaches the search bound "
-                        f"({key} in [{e.interval[0]:.3g}, {e.interval[1]:.3g}])")
+            e.status = (
+                f"not constrained: the {level:.0%} region reaches the search bound "
+                f"({key} in [{e.interval[0]:.3g}, {e.interval[1]:.3g}])"
+            )
             e.value = math.nan
 
 
@@ -508,10 +564,19 @@ def _threshold(null: np.ndarray, level: float) -> float:
     return float(np.sort(null)[::-1][min(need, null.size) - 1])
 
 
-def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = DEFAULT_N_BOOT, seed: int = 0,
-              k_window: tuple[float, float] | None = None, bins_per_decade: int = 8,
-              alternatives: dict | None = None, references: dict | None = None,
-              level: float = LEVEL, progress=None) -> ScalingResult:
+def fit_group(
+    spectra: list[xr.Dataset],
+    *,
+    names=None,
+    n_boot: int = DEFAULT_N_BOOT,
+    seed: int = 0,
+    k_window: tuple[float, float] | None = None,
+    bins_per_decade: int = 8,
+    alternatives: dict | None = None,
+    references: dict | None = None,
+    level: float = LEVEL,
+    progress=None,
+) -> ScalingResult:
     """The exponents of a group (module docstring), with their errors.
 
     ``alternatives``: {choice: [group, ...]}, the same runs analysed otherwise (each group a
@@ -530,13 +595,26 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = DEFAULT_N_
     n_rep = [ds.sizes["replicate"] for ds in spectra]
     plat = plateau(est.curves, est.z if not est.z_at_bound else math.nan, est.tau)
     res = ScalingResult(
-        zeta=Exponent(est.zeta), z=Exponent(est.z),
-        gamma=Exponent((1.0 + 2.0 * est.zeta) / est.z), beta=Exponent(est.beta),
-        tau=Exponent(est.tau), zeta_s=Exponent(est.zeta_s), kappa=Exponent(est.kappa),
-        zeta_hdc=Exponent(est.zeta_hdc), plateau=plat, collapse_quality=est.quality,
-        coverage=col.coverage(est.data, est.zeta, est.z), k_window=est.k_window,
-        k_range=est.k_range, t_window=(t_first, t_last), beta_window=est.beta_window,
-        n_runs=int(sum(n_rep)), n_boot=0, landscape=grid, master_level=est.master_level)
+        zeta=Exponent(est.zeta),
+        z=Exponent(est.z),
+        gamma=Exponent((1.0 + 2.0 * est.zeta) / est.z),
+        beta=Exponent(est.beta),
+        tau=Exponent(est.tau),
+        zeta_s=Exponent(est.zeta_s),
+        kappa=Exponent(est.kappa),
+        zeta_hdc=Exponent(est.zeta_hdc),
+        plateau=plat,
+        collapse_quality=est.quality,
+        coverage=col.coverage(est.data, est.zeta, est.z),
+        k_window=est.k_window,
+        k_range=est.k_range,
+        t_window=(t_first, t_last),
+        beta_window=est.beta_window,
+        n_runs=int(sum(n_rep)),
+        n_boot=0,
+        landscape=grid,
+        master_level=est.master_level,
+    )
     _point_status(res, est, k_window)
 
     # statistical: bootstrap over the replicates of every file
@@ -554,8 +632,9 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = DEFAULT_N_
                 progress(done, total)
             reps = [rng.integers(0, n, max(n - 1, 1)) for n in n_rep]
             try:
-                b = _estimate(spectra, reps, k_window=k_window,
-                              bins_per_decade=bins_per_decade, start=theta)
+                b = _estimate(
+                    spectra, reps, k_window=k_window, bins_per_decade=bins_per_decade, start=theta
+                )
             except AnalysisError:
                 continue
             boots.append(b.values())
@@ -564,8 +643,9 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = DEFAULT_N_
                 delta_ref[name].append(col.quality(b.data, ref[0], ref[1]) - b.quality)
         res.n_boot = len(boots)
     elif max(n_rep) > 1:
-        res.notes.append("no resamples (n_boot 0): statistical errors, the 95 % region and "
-                         "the collapse test n/a")
+        res.notes.append(
+            "no resamples (n_boot 0): statistical errors, the 95 % region and the collapse test n/a"
+        )
     elif n_boot:
         res.notes.append("one replicate: no bootstrap, statistical errors n/a")
     if len(boots) > 1:
@@ -579,16 +659,20 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = DEFAULT_N_
         if math.isfinite(res.threshold):
             _intervals(res, est, grid, level)
         else:
-            res.notes.append(f"{res.n_boot} resamples cannot bound a {level:.0%} region "
-                             f"(at least {math.ceil(1 / (1 - level)) - 1} needed)")
+            res.notes.append(
+                f"{res.n_boot} resamples cannot bound a {level:.0%} region "
+                f"(at least {math.ceil(1 / (1 - level)) - 1} needed)"
+            )
 
     # systematic: the same runs analysed otherwise, one choice at a time
     variants = [(choice, label, spectra, kw) for choice, label, kw in INTERNAL_VARIANTS]
     for choice, groups in (alternatives or {}).items():
         for i, group in enumerate(groups):
             if len(group) != len(spectra):
-                raise AnalysisError(f"alternative {choice} #{i + 1}: {len(group)} files for "
-                                    f"a group of {len(spectra)}")
+                raise AnalysisError(
+                    f"alternative {choice} #{i + 1}: {len(group)} files for "
+                    f"a group of {len(spectra)}"
+                )
             variants.append((choice, _label(group, i), group, {}))
     shifts: dict = {}
     for choice, label, group, kw in variants:
@@ -599,8 +683,13 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = DEFAULT_N_
         # collapse is the nominal one (a new search could only add the search's own noise)
         same_data = group is spectra and set(kw) <= {"slope_lo_factor"}
         try:
-            v = _estimate(group, k_window=k_window, bins_per_decade=bins_per_decade,
-                          start=theta if same_data else None, **kw).values()
+            v = _estimate(
+                group,
+                k_window=k_window,
+                bins_per_decade=bins_per_decade,
+                start=theta if same_data else None,
+                **kw,
+            ).values()
         except AnalysisError as exc:
             res.notes.append(f"variant {choice} ({label}) not fitted: {exc}")
             continue
@@ -618,8 +707,16 @@ def fit_group(spectra: list[xr.Dataset], *, names=None, n_boot: int = DEFAULT_N_
 
     # the tests of given exponents
     for name, ref in references.items():
-        res.tests[name] = _test(res, name, ref, est, np.array(delta_best, float),
-                                np.array(delta_ref[name], float), boots, level)
+        res.tests[name] = _test(
+            res,
+            name,
+            ref,
+            est,
+            np.array(delta_best, float),
+            np.array(delta_ref[name], float),
+            boots,
+            level,
+        )
     return res
 
 
@@ -636,19 +733,24 @@ def _label(group, i) -> str:
 def _point_status(res: ScalingResult, est: _Estimate, k_window) -> None:
     """Mark the point estimates that are undetermined, and why."""
     if est.zeta_at_bound:
-        res.zeta.status = (f"the best collapse lies on the search bound zeta = "
-                           f"{est.zeta:.3g} (box {col.ZETA_RANGE})")
+        res.zeta.status = (
+            f"the best collapse lies on the search bound zeta = "
+            f"{est.zeta:.3g} (box {col.ZETA_RANGE})"
+        )
     if est.z_at_bound:
-        res.z.status = (f"the best collapse lies on the search bound z = {est.z:.3g} (box "
-                        f"{col.Z_RANGE}, or where the curves stop overlapping)")
+        res.z.status = (
+            f"the best collapse lies on the search bound z = {est.z:.3g} (box "
+            f"{col.Z_RANGE}, or where the curves stop overlapping)"
+        )
     if est.zeta_at_bound or est.z_at_bound:
         res.gamma.status = "the best collapse lies on a search bound"
     for key in ("zeta", "z", "gamma"):
         if not res.exponent(key).determined:
             res.exponent(key).value = math.nan
     if not math.isfinite(est.tau):
-        res.tau.status = ("the master curve has no crossover inside the data" if
-                          res.z.determined else "needs z")
+        res.tau.status = (
+            "the master curve has no crossover inside the data" if res.z.determined else "needs z"
+        )
     if not math.isfinite(est.beta):
         res.beta.status = est.beta_reason or "no fit"
     elif not res.z.determined or not res.tau.determined:
@@ -659,15 +761,22 @@ def _point_status(res: ScalingResult, est: _Estimate, k_window) -> None:
         elif k_window is not None:
             res.zeta_s.status = "no curve has half a decade of the k window below the cut"
         else:
-            res.zeta_s.status = ("no curve has half a decade between 3 k_c and the cut "
-                                     "(or z, tau undetermined; give a k window)")
+            res.zeta_s.status = (
+                "no curve has half a decade between 3 k_c and the cut "
+                "(or z, tau undetermined; give a k window)"
+            )
     if not math.isfinite(est.kappa):
-        res.kappa.status = ("needs z and tau" if not (res.z.determined and res.tau.determined)
-                            else "no bin above 3 k_c at two times")
+        res.kappa.status = (
+            "needs z and tau"
+            if not (res.z.determined and res.tau.determined)
+            else "no bin above 3 k_c at two times"
+        )
     if not math.isfinite(est.zeta_hdc):
-        res.zeta_hdc.status = ("needs z and tau" if not (res.z.determined and
-                                                         res.tau.determined)
-                               else "no time has 3 lags below 1 / (4 k_c)")
+        res.zeta_hdc.status = (
+            "needs z and tau"
+            if not (res.z.determined and res.tau.determined)
+            else "no time has 3 lags below 1 / (4 k_c)"
+        )
 
 
 def _test(res, name, ref, est, delta_best, delta_ref, boots, level) -> ExponentTest:
@@ -679,8 +788,11 @@ def _test(res, name, ref, est, delta_best, delta_ref, boots, level) -> ExponentT
         p_col = _p_value(delta_best, q0 - est.quality)
     if delta_ref.size and math.isfinite(res.threshold):
         rej = float(np.mean(delta_ref > res.threshold))
-    keys = [k for k, v in (("zeta", zeta0), ("z", z0), ("beta", beta0))
-            if math.isfinite(v) and res.exponent(k).determined]
+    keys = [
+        k
+        for k, v in (("zeta", zeta0), ("z", z0), ("beta", beta0))
+        if math.isfinite(v) and res.exponent(k).determined
+    ]
     targets = {"zeta": zeta0, "z": z0, "beta": beta0}
     chi2 = p_tot = math.nan
     if keys:
@@ -690,10 +802,15 @@ def _test(res, name, ref, est, delta_best, delta_ref, boots, level) -> ExponentT
         if samples is not None and np.isfinite(samples).all():
             cov += np.atleast_2d(np.cov(samples, rowvar=False))
         else:
-            cov += np.diag([res.exponent(k).stat ** 2 if math.isfinite(res.exponent(k).stat)
-                            else 0.0 for k in keys])
-        cov += np.diag([res.exponent(k).sys ** 2 if math.isfinite(res.exponent(k).sys)
-                        else 0.0 for k in keys])
+            cov += np.diag(
+                [
+                    res.exponent(k).stat ** 2 if math.isfinite(res.exponent(k).stat) else 0.0
+                    for k in keys
+                ]
+            )
+        cov += np.diag(
+            [res.exponent(k).sys ** 2 if math.isfinite(res.exponent(k).sys) else 0.0 for k in keys]
+        )
         if np.all(np.diag(cov) > 0):
             chi2 = float(dev @ np.linalg.solve(cov, dev))
             p_tot = float(chi2_dist.sf(chi2, len(keys)))
@@ -703,8 +820,12 @@ def _test(res, name, ref, est, delta_best, delta_ref, boots, level) -> ExponentT
         verdict = "undetermined (no errors)"
     else:
         word = "consistent" if p_tot >= 1 - level else "inconsistent"
-        only = "" if any(math.isfinite(res.exponent(k).stat) for k in keys) else \
-            "; systematic errors only"
+        only = (
+            ""
+            if any(math.isfinite(res.exponent(k).stat) for k in keys)
+            else "; systematic errors only"
+        )
         verdict = f"{word} (p = {p_tot:.2g}; {', '.join(keys)}{only})"
-    return ExponentTest(name, zeta0, z0, beta0, q0, est.quality, p_col, rej, chi2,
-                        len(keys), p_tot, verdict)
+    return ExponentTest(
+        name, zeta0, z0, beta0, q0, est.quality, p_col, rej, chi2, len(keys), p_tot, verdict
+    )

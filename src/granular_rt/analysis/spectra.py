@@ -23,7 +23,6 @@ from ..provenance import file_attrs
 __all__ = ["AnalysisError", "power_spectrum", "hann_window", "spectra_dataset"]
 
 
-
 def hann_window(n: int) -> np.ndarray:
     """The periodic Hann window, scaled to mean(w^2) = 1."""
     w = 0.5 * (1.0 - np.cos(2.0 * np.pi * np.arange(n) / n))
@@ -49,23 +48,25 @@ def power_spectrum(profiles, dx: float, periodic: bool):
 
 def _check_profiles(ds: xr.Dataset, name: str) -> None:
     if "density_profile" not in ds:
-        raise AnalysisError(f"{name}: no variable density_profile (a profiles.nc file has "
-                            "density_profile(time, x))")
+        raise AnalysisError(
+            f"{name}: no variable density_profile (a profiles.nc file has density_profile(time, x))"
+        )
     if "grain_diameter" not in ds.attrs:
         raise AnalysisError(f"{name}: no attribute grain_diameter [m]")
     p = ds["density_profile"]
     if p.dims != ("time", "x"):
-        raise AnalysisError(f"{name}: density_profile has dimensions {p.dims}, expected "
-                            "(time, x)")
+        raise AnalysisError(f"{name}: density_profile has dimensions {p.dims}, expected (time, x)")
     if not np.all(np.isfinite(p.values)):
         bad = np.argwhere(~np.isfinite(p.values))[0]
-        raise AnalysisError(f"{name}: density_profile is not finite at time index {bad[0]}, "
-                            f"x index {bad[1]}")
+        raise AnalysisError(
+            f"{name}: density_profile is not finite at time index {bad[0]}, x index {bad[1]}"
+        )
     t = ds["time"].values
     if t.size > 1 and np.any(np.diff(t) <= 0):
         i = int(np.argmax(np.diff(t) <= 0))
-        raise AnalysisError(f"{name}: time is not increasing (index {i + 1}: {t[i + 1]:g} "
-                            f"after {t[i]:g} s)")
+        raise AnalysisError(
+            f"{name}: time is not increasing (index {i + 1}: {t[i + 1]:g} after {t[i]:g} s)"
+        )
     x = ds["x"].values
     if x.size < 8:
         raise AnalysisError(f"{name}: only {x.size} points along x (at least 8 needed)")
@@ -83,8 +84,9 @@ def _segments(ds: xr.Dataset, n: int) -> list[xr.Dataset]:
     return out
 
 
-def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4,
-                    periodic: bool | None = None) -> xr.Dataset:
+def spectra_dataset(
+    profiles: list[xr.Dataset], names=None, segments: int = 4, periodic: bool | None = None
+) -> xr.Dataset:
     """The replicate-averaged spectra of profile datasets that share d and x, at the times
     they all have. A single replicate is cut into ``segments`` segments along x (each at
     least 64 points; windowed as non-periodic), which then serve as the samples of the
@@ -102,8 +104,9 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4,
         periodic, periodic_from = declared, "the profiles' periodic attribute"
     else:
         periodic = bool(periodic)
-        periodic_from = ("given" + ("" if periodic == declared else
-                                    f" (the profiles' attribute says {int(declared)})"))
+        periodic_from = "given" + (
+            "" if periodic == declared else f" (the profiles' attribute says {int(declared)})"
+        )
     if len(profiles) == 1 and segments > 1 and profiles[0].sizes["x"] // segments >= 64:
         profiles = _segments(profiles[0], segments)
         names = [f"{names[0]} segment {i + 1}" for i in range(segments)]
@@ -114,17 +117,19 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4,
     for ds, name in zip(profiles[1:], names[1:], strict=True):
         d2 = float(ds.attrs["grain_diameter"])
         if not np.isclose(d2, d, rtol=1e-9):
-            raise AnalysisError(f"{name}: grain_diameter {d2:g} m differs from {ref_name}'s "
-                                f"{d:g} m: replicates must share d")
+            raise AnalysisError(
+                f"{name}: grain_diameter {d2:g} m differs from {ref_name}'s "
+                f"{d:g} m: replicates must share d"
+            )
         if ds.sizes["x"] != ref.sizes["x"] or not np.allclose(ds.x, ref.x, rtol=1e-9):
-            raise AnalysisError(f"{name}: its x grid differs from {ref_name}'s: replicates "
-                                "must share the x grid")
+            raise AnalysisError(
+                f"{name}: its x grid differs from {ref_name}'s: replicates must share the x grid"
+            )
     # the times all replicates have (profiles may drop times where no front is found)
     common = ref.time.values
     for ds in profiles[1:]:
         t = ds.time.values
-        common = common[np.isclose(common[:, None], t[None, :], rtol=1e-9,
-                                   atol=1e-12).any(axis=1)]
+        common = common[np.isclose(common[:, None], t[None, :], rtol=1e-9, atol=1e-12).any(axis=1)]
     if common.size < 1:
         raise AnalysisError(f"the replicates {', '.join(names)} have no time in common")
     profiles = [ds.sel(time=common, method="nearest") for ds in profiles]
@@ -139,36 +144,72 @@ def spectra_dataset(profiles: list[xr.Dataset], names=None, segments: int = 4,
     power = np.mean(samples, axis=0)
     variance = np.mean(variances, axis=0)
     out = xr.Dataset(
-        {"power": (("time", "k"), power,
-                   {"units": "m", "long_name": "one-sided power spectrum of the profile "
+        {
+            "power": (
+                ("time", "k"),
+                power,
+                {
+                    "units": "m",
+                    "long_name": "one-sided power spectrum of the profile "
                     "(density^2 m per rad), averaged over replicates; sum(power dk) = "
-                    "windowed variance"}),
-         "variance": (("time",), variance,
-                      {"units": "1", "long_name": "variance sigma^2 of the profile along x, "
-                       "averaged over replicates"}),
-         "replicate_power": (("replicate", "time", "k"), np.array(samples, dtype=np.float32),
-                             {"units": "m", "long_name": "power spectrum of each replicate "
-                              "(for bootstrap errors)"}),
-         "replicate_variance": (("replicate", "time"), np.array(variances),
-                                {"units": "1", "long_name": "variance of each replicate's "
-                                 "profile"})},
-        coords={"time": time_coord(ref.time.values),
-                "k": ("k", k, {"units": "rad/m", "long_name": "wavenumber"})},
-        attrs={"grain_diameter": d, "n_replicates": n, "samples": samples_are,
-               "periodic": int(periodic), "periodic_from": periodic_from,
-               "window": "none (periodic)" if periodic else "Hann, mean(w^2) = 1",
-               "length": float(ref.sizes["x"] * dx),
-               "times_in_all_replicates": int(common.size),
-               # incomplete if any replicate's profiles come from an incomplete run
-               "complete": min(int(ds.attrs.get("complete", 1)) for ds in profiles),
-               **file_attrs("power spectra of density profiles (granular-rt)", ref.attrs,
-                            f"spectra of {n} replicate(s)")})
+                    "windowed variance",
+                },
+            ),
+            "variance": (
+                ("time",),
+                variance,
+                {
+                    "units": "1",
+                    "long_name": "variance sigma^2 of the profile along x, "
+                    "averaged over replicates",
+                },
+            ),
+            "replicate_power": (
+                ("replicate", "time", "k"),
+                np.array(samples, dtype=np.float32),
+                {
+                    "units": "m",
+                    "long_name": "power spectrum of each replicate (for bootstrap errors)",
+                },
+            ),
+            "replicate_variance": (
+                ("replicate", "time"),
+                np.array(variances),
+                {"units": "1", "long_name": "variance of each replicate's profile"},
+            ),
+        },
+        coords={
+            "time": time_coord(ref.time.values),
+            "k": ("k", k, {"units": "rad/m", "long_name": "wavenumber"}),
+        },
+        attrs={
+            "grain_diameter": d,
+            "n_replicates": n,
+            "samples": samples_are,
+            "periodic": int(periodic),
+            "periodic_from": periodic_from,
+            "window": "none (periodic)" if periodic else "Hann, mean(w^2) = 1",
+            "length": float(ref.sizes["x"] * dx),
+            "times_in_all_replicates": int(common.size),
+            # incomplete if any replicate's profiles come from an incomplete run
+            "complete": min(int(ds.attrs.get("complete", 1)) for ds in profiles),
+            **file_attrs(
+                "power spectra of density profiles (granular-rt)",
+                ref.attrs,
+                f"spectra of {n} replicate(s)",
+            ),
+        },
+    )
     if all("front_height" in ds for ds in profiles):
         fronts = np.array([ds["front_height"].values for ds in profiles])
-        out["replicate_front_height"] = (("replicate", "time"), fronts,
-                                         {"units": "m", "long_name": "detachment front height "
-                                          "of each replicate's profiles"})
-        out["front_height"] = (("time",), fronts.mean(axis=0),
-                               {"units": "m", "long_name": "detachment front height, averaged "
-                                "over replicates"})
+        out["replicate_front_height"] = (
+            ("replicate", "time"),
+            fronts,
+            {"units": "m", "long_name": "detachment front height of each replicate's profiles"},
+        )
+        out["front_height"] = (
+            ("time",),
+            fronts.mean(axis=0),
+            {"units": "m", "long_name": "detachment front height, averaged over replicates"},
+        )
     return out

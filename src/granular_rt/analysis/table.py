@@ -19,20 +19,61 @@ import numpy as np
 from ..atomic import write_text
 from .scaling import ScalingResult, error_text
 
-__all__ = ["COLUMNS", "result_row", "scatter_row", "write_table", "write_rows", "read_table",
-           "parse_reference", "reference_shift", "sensitivity_rows", "write_sensitivity"]
+__all__ = [
+    "COLUMNS",
+    "result_row",
+    "scatter_row",
+    "write_table",
+    "write_rows",
+    "read_table",
+    "parse_reference",
+    "reference_shift",
+    "sensitivity_rows",
+    "write_sensitivity",
+]
 
 _MEASURED = ("zeta", "z", "gamma", "beta", "tau", "zeta_s", "kappa", "zeta_hdc")
-COLUMNS = (["group", "status"]
-           + [f"{k}{s}" for k in _MEASURED for s in ("", "_stat", "_sys")]
-           + ["zeta_lo", "zeta_hi", "z_lo", "z_hi", "gamma_lo", "gamma_hi",
-              "plateau", "plateau_decades", "plateau_x_lo", "plateau_x_hi",
-              "collapse_quality", "coverage", "n_runs", "n_boot",
-              "k_window_lo", "k_window_hi", "k_range_lo", "k_range_hi",
-              "t_window_lo", "t_window_hi", "beta_t_lo", "beta_t_hi",
-              "test_name", "test_zeta", "test_z", "test_beta", "test_quality",
-              "test_p_collapse", "test_rejected", "test_chi2", "test_dof", "test_p_total",
-              "verdict", "reasons", "systematics"])
+COLUMNS = (
+    ["group", "status"]
+    + [f"{k}{s}" for k in _MEASURED for s in ("", "_stat", "_sys")]
+    + [
+        "zeta_lo",
+        "zeta_hi",
+        "z_lo",
+        "z_hi",
+        "gamma_lo",
+        "gamma_hi",
+        "plateau",
+        "plateau_decades",
+        "plateau_x_lo",
+        "plateau_x_hi",
+        "collapse_quality",
+        "coverage",
+        "n_runs",
+        "n_boot",
+        "k_window_lo",
+        "k_window_hi",
+        "k_range_lo",
+        "k_range_hi",
+        "t_window_lo",
+        "t_window_hi",
+        "beta_t_lo",
+        "beta_t_hi",
+        "test_name",
+        "test_zeta",
+        "test_z",
+        "test_beta",
+        "test_quality",
+        "test_p_collapse",
+        "test_rejected",
+        "test_chi2",
+        "test_dof",
+        "test_p_total",
+        "verdict",
+        "reasons",
+        "systematics",
+    ]
+)
 
 
 def _fmt(v) -> str:
@@ -56,25 +97,51 @@ def result_row(group: str, r: ScalingResult) -> dict:
         row[key] = e.value if e.determined else math.nan
         row[f"{key}_stat"] = e.stat if e.determined else math.nan
         row[f"{key}_sys"] = e.sys if e.determined else math.nan
-    row.update({"zeta_lo": r.zeta.interval[0], "zeta_hi": r.zeta.interval[1],
-                "z_lo": r.z.interval[0], "z_hi": r.z.interval[1],
-                "gamma_lo": r.gamma.interval[0], "gamma_hi": r.gamma.interval[1],
-                "plateau": r.plateau.value, "plateau_decades": r.plateau.decades,
-                "plateau_x_lo": r.plateau.x_lo, "plateau_x_hi": r.plateau.x_hi,
-                "collapse_quality": r.collapse_quality, "coverage": r.coverage,
-                "n_runs": r.n_runs, "n_boot": r.n_boot,
-                "k_window_lo": r.k_window[0], "k_window_hi": r.k_window[1],
-                "k_range_lo": r.k_range[0], "k_range_hi": r.k_range[1],
-                "t_window_lo": r.t_window[0], "t_window_hi": r.t_window[1],
-                "beta_t_lo": r.beta_window[0], "beta_t_hi": r.beta_window[1],
-                "reasons": r.reasons(), "systematics": systematics_text(r)})
+    row.update(
+        {
+            "zeta_lo": r.zeta.interval[0],
+            "zeta_hi": r.zeta.interval[1],
+            "z_lo": r.z.interval[0],
+            "z_hi": r.z.interval[1],
+            "gamma_lo": r.gamma.interval[0],
+            "gamma_hi": r.gamma.interval[1],
+            "plateau": r.plateau.value,
+            "plateau_decades": r.plateau.decades,
+            "plateau_x_lo": r.plateau.x_lo,
+            "plateau_x_hi": r.plateau.x_hi,
+            "collapse_quality": r.collapse_quality,
+            "coverage": r.coverage,
+            "n_runs": r.n_runs,
+            "n_boot": r.n_boot,
+            "k_window_lo": r.k_window[0],
+            "k_window_hi": r.k_window[1],
+            "k_range_lo": r.k_range[0],
+            "k_range_hi": r.k_range[1],
+            "t_window_lo": r.t_window[0],
+            "t_window_hi": r.t_window[1],
+            "beta_t_lo": r.beta_window[0],
+            "beta_t_hi": r.beta_window[1],
+            "reasons": r.reasons(),
+            "systematics": systematics_text(r),
+        }
+    )
     if r.tests:
         t = next(iter(r.tests.values()))
-        row.update({"test_name": t.name, "test_zeta": t.zeta, "test_z": t.z,
-                    "test_beta": t.beta, "test_quality": t.quality,
-                    "test_p_collapse": t.p_collapse, "test_rejected": t.rejected,
-                    "test_chi2": t.chi2, "test_dof": t.dof, "test_p_total": t.p_total,
-                    "verdict": t.verdict})
+        row.update(
+            {
+                "test_name": t.name,
+                "test_zeta": t.zeta,
+                "test_z": t.z,
+                "test_beta": t.beta,
+                "test_quality": t.quality,
+                "test_p_collapse": t.p_collapse,
+                "test_rejected": t.rejected,
+                "test_chi2": t.chi2,
+                "test_dof": t.dof,
+                "test_p_total": t.p_total,
+                "verdict": t.verdict,
+            }
+        )
     return row
 
 
@@ -117,12 +184,13 @@ def read_table(path: Path) -> list[dict]:
 
 
 def _cell(row: dict, key: str) -> str:
-    """"v +- stat +- sys" (errors to two digits, n/a where unknown), or "undetermined"."""
+    """ "v +- stat +- sys" (errors to two digits, n/a where unknown), or "undetermined"."""
     v = _num(row, key)
     if not math.isfinite(v):
         return "undetermined"
-    return f"{v:.3f}" + "".join(f" +- {error_text(_num(row, f'{key}_{s}'))}"
-                                for s in ("stat", "sys"))
+    return f"{v:.3f}" + "".join(
+        f" +- {error_text(_num(row, f'{key}_{s}'))}" for s in ("stat", "sys")
+    )
 
 
 def _range(row, lo, hi, digits=3) -> str:
@@ -144,8 +212,7 @@ def reference_shift(row: dict, reference: dict) -> str:
         if key not in reference:
             continue
         v = _num(row, key)
-        errs = [e for e in (_num(row, f"{key}_stat"), _num(row, f"{key}_sys"))
-                if math.isfinite(e)]
+        errs = [e for e in (_num(row, f"{key}_stat"), _num(row, f"{key}_sys")) if math.isfinite(e)]
         e = math.hypot(*errs) if errs else math.nan
         shift = (v - float(reference[key])) / e if math.isfinite(v) and e > 0 else math.nan
         parts.append(f"{key} {shift:+.1f} sigma" if math.isfinite(shift) else f"{key} n/a")
@@ -162,8 +229,7 @@ def parse_reference(text: str) -> dict:
         key, eq, v = item.partition("=")
         key = key.strip()
         if not eq or key not in ("zeta", "z", "beta"):
-            raise ValueError(f"--reference {text!r}: {item!r} is not one of zeta=V, z=V, "
-                             f"beta=V")
+            raise ValueError(f"--reference {text!r}: {item!r} is not one of zeta=V, z=V, beta=V")
         try:
             out[key] = float(v)
         except ValueError:
@@ -190,8 +256,7 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
     if path.suffix != ".csv":
         raise ValueError(f"--table {path}: must end in .csv (the .md and .tex go beside it)")
     path.parent.mkdir(parents=True, exist_ok=True)
-    rows = sorted(({k: _fmt(v) for k, v in r.items()} for r in rows),
-                  key=lambda r: r["group"])
+    rows = sorted(({k: _fmt(v) for k, v in r.items()} for r in rows), key=lambda r: r["group"])
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n", extrasaction="ignore")
     w.writeheader()
@@ -200,41 +265,85 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
     write_text(path, buf.getvalue())
     ref = reference or {}
     tested = any(r.get("verdict") for r in rows)
-    head = ["group", "zeta", "z", "(1+2 zeta)/z", "beta", "zeta_s", "kappa", "tau [s]",
-            "plateau of zeta", "quality", "runs", "t window [s]"]
+    head = [
+        "group",
+        "zeta",
+        "z",
+        "(1+2 zeta)/z",
+        "beta",
+        "zeta_s",
+        "kappa",
+        "tau [s]",
+        "plateau of zeta",
+        "quality",
+        "runs",
+        "t window [s]",
+    ]
     if ref:
         head.append(f"from {ref['name']}")
     if tested:
         head.append("test of " + next(r["test_name"] for r in rows if r.get("verdict")))
     head.append("notes")
-    md = ["Exponents: value +- statistical +- systematic error; undetermined ones with the "
-          "reason in the notes.", "",
-          "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
-    tex = [r"\begin{tabular}{l" + "c" * (len(head) - 2) + "}", r"\hline",
-           " & ".join(h.replace("zeta", r"$\zeta$").replace("beta", r"$\beta$")
-                      .replace("tau", r"$\tau$") for h in head[:-1]) + r" \\", r"\hline"]
+    md = [
+        "Exponents: value +- statistical +- systematic error; undetermined ones with the "
+        "reason in the notes.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + " --- |" * len(head),
+    ]
+    tex = [
+        r"\begin{tabular}{l" + "c" * (len(head) - 2) + "}",
+        r"\hline",
+        " & ".join(
+            h.replace("zeta", r"$\zeta$").replace("beta", r"$\beta$").replace("tau", r"$\tau$")
+            for h in head[:-1]
+        )
+        + r" \\",
+        r"\hline",
+    ]
     for r in rows:
-        plateau = (f"{_num(r, 'plateau'):.3f} over {_num(r, 'plateau_decades'):.2g} dec."
-                   if math.isfinite(_num(r, "plateau")) else "none")
+        plateau = (
+            f"{_num(r, 'plateau'):.3f} over {_num(r, 'plateau_decades'):.2g} dec."
+            if math.isfinite(_num(r, "plateau"))
+            else "none"
+        )
         tau = _num(r, "tau")
-        cells = [r["group"], _cell(r, "zeta"), _cell(r, "z"), _cell(r, "gamma"),
-                 _cell(r, "beta"), _cell(r, "zeta_s"), _cell(r, "kappa"),
-                 f"{tau:.3g}" if math.isfinite(tau) else "undetermined", plateau,
-                 f"{_num(r, 'collapse_quality'):.3g}", r.get("n_runs", ""),
-                 _range(r, "t_window_lo", "t_window_hi")]
+        cells = [
+            r["group"],
+            _cell(r, "zeta"),
+            _cell(r, "z"),
+            _cell(r, "gamma"),
+            _cell(r, "beta"),
+            _cell(r, "zeta_s"),
+            _cell(r, "kappa"),
+            f"{tau:.3g}" if math.isfinite(tau) else "undetermined",
+            plateau,
+            f"{_num(r, 'collapse_quality'):.3g}",
+            r.get("n_runs", ""),
+            _range(r, "t_window_lo", "t_window_hi"),
+        ]
         if ref:
             cells.append(reference_shift(r, ref))
         if tested:
             cells.append(_verdict(r))
         md.append("| " + " | ".join(cells + [r.get("reasons", "")]) + " |")
-        tex.append(" & ".join(c.replace("_", r"\_").replace("+-", r"$\pm$")
-                              for c in cells) + r" \\")
+        tex.append(
+            " & ".join(c.replace("_", r"\_").replace("+-", r"$\pm$") for c in cells) + r" \\"
+        )
     if ref:
         vals = {k: (f"{ref[k]:g}" if k in ref else "") for k in ("zeta", "z", "beta")}
-        vals["gamma"] = (f"{(1 + 2 * ref['zeta']) / ref['z']:g}" if "zeta" in ref and "z" in ref
-                         else "")
-        cells = [ref["name"], vals["zeta"], vals["z"], vals["gamma"], vals["beta"],
-                 vals["zeta"], "0"]
+        vals["gamma"] = (
+            f"{(1 + 2 * ref['zeta']) / ref['z']:g}" if "zeta" in ref and "z" in ref else ""
+        )
+        cells = [
+            ref["name"],
+            vals["zeta"],
+            vals["z"],
+            vals["gamma"],
+            vals["beta"],
+            vals["zeta"],
+            "0",
+        ]
         blank = [""] * (len(head) - len(cells))
         md.append("| " + " | ".join(cells + blank) + " |")
         tex.append(" & ".join(cells + blank[:-1]) + r" \\")
@@ -246,13 +355,26 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
 
 # -- the sensitivity table: each variant's exponents and their shift from a baseline ----------
 
-SENSITIVITY_COLUMNS = ["group", "change", "zeta", "zeta_err", "d_zeta", "d_zeta_err", "z",
-                       "z_err", "d_z", "d_z_err", "beta", "beta_err", "d_beta", "d_beta_err",
-                       "n_runs"]
+SENSITIVITY_COLUMNS = [
+    "group",
+    "change",
+    "zeta",
+    "zeta_err",
+    "d_zeta",
+    "d_zeta_err",
+    "z",
+    "z_err",
+    "d_z",
+    "d_z_err",
+    "beta",
+    "beta_err",
+    "d_beta",
+    "d_beta_err",
+    "n_runs",
+]
 
 
-def sensitivity_rows(rows: list[dict], baseline: str, changes: dict | None = None
-                     ) -> list[dict]:
+def sensitivity_rows(rows: list[dict], baseline: str, changes: dict | None = None) -> list[dict]:
     """Rows with the shifts d_X = X - X_baseline of zeta, z and beta. The variants change the
     model (other runs), analysed alike: the shift's error is the statistical errors in
     quadrature (the systematic part, the same analysis choices on both, cancels to first
@@ -270,14 +392,21 @@ def sensitivity_rows(rows: list[dict], baseline: str, changes: dict | None = Non
         return math.hypot(*errs) if errs else math.nan
 
     for r in rows:
-        row = {"group": r["group"], "n_runs": r.get("n_runs", ""),
-               "change": "(baseline)" if r["group"] == baseline else
-               changes.get(r["group"], "")}
+        row = {
+            "group": r["group"],
+            "n_runs": r.get("n_runs", ""),
+            "change": "(baseline)" if r["group"] == baseline else changes.get(r["group"], ""),
+        }
         for key in ("zeta", "z", "beta"):
             v, bv = _num(r, key), _num(base, key)
-            row.update({key: v, f"{key}_err": total(r, key), f"d_{key}": v - bv,
-                        f"d_{key}_err": math.hypot(_num(r, f"{key}_stat"),
-                                                   _num(base, f"{key}_stat"))})
+            row.update(
+                {
+                    key: v,
+                    f"{key}_err": total(r, key),
+                    f"d_{key}": v - bv,
+                    f"d_{key}_err": math.hypot(_num(r, f"{key}_stat"), _num(base, f"{key}_stat")),
+                }
+            )
         out.append(row)
     # the baseline first, then the variants in the order given
     return sorted(out, key=lambda r: r["group"] != baseline)
@@ -303,18 +432,28 @@ def write_sensitivity(path: Path, rows: list[dict]) -> list[Path]:
         sign = "+" if key.startswith("d_") else ""
         return f"{v:{sign}.3f} +- {error_text(e)}"
 
-    md = ["Total errors on the exponents; statistical errors on the shifts.", "",
-          "| group | change | zeta | d zeta | z | d z | beta | d beta | runs |",
-          "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    tex = [r"\begin{tabular}{llcccccc}", r"\hline",
-           r"group & change & $\zeta$ & $\Delta\zeta$ & $z$ & $\Delta z$ & $\beta$ & "
-           r"$\Delta\beta$ \\", r"\hline"]
+    md = [
+        "Total errors on the exponents; statistical errors on the shifts.",
+        "",
+        "| group | change | zeta | d zeta | z | d z | beta | d beta | runs |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    tex = [
+        r"\begin{tabular}{llcccccc}",
+        r"\hline",
+        r"group & change & $\zeta$ & $\Delta\zeta$ & $z$ & $\Delta z$ & $\beta$ & "
+        r"$\Delta\beta$ \\",
+        r"\hline",
+    ]
     for r in rows:
-        md.append(f"| {r['group']} | {r['change']} | {pm(r, 'zeta')} | {pm(r, 'd_zeta')} | "
-                  f"{pm(r, 'z')} | {pm(r, 'd_z')} | {pm(r, 'beta')} | {pm(r, 'd_beta')} | "
-                  f"{r['n_runs']} |")
-        cells = [pm(r, k).replace("+-", r"\pm") for k in ("zeta", "d_zeta", "z", "d_z",
-                                                          "beta", "d_beta")]
+        md.append(
+            f"| {r['group']} | {r['change']} | {pm(r, 'zeta')} | {pm(r, 'd_zeta')} | "
+            f"{pm(r, 'z')} | {pm(r, 'd_z')} | {pm(r, 'beta')} | {pm(r, 'd_beta')} | "
+            f"{r['n_runs']} |"
+        )
+        cells = [
+            pm(r, k).replace("+-", r"\pm") for k in ("zeta", "d_zeta", "z", "d_z", "beta", "d_beta")
+        ]
         name = r["group"].replace("_", "\\_")
         change = str(r["change"]).replace("_", "\\_")
         tex.append(f"{name} & {change} & " + " & ".join(f"${c}$" for c in cells) + r" \\")

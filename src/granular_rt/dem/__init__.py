@@ -2,11 +2,11 @@
 
 from .engine import DEM, Box, DEMError, sphere_inertia, sphere_mass
 from .parameters import (
-                         ContactLaw,
-                         contact_time,
-                         damping_ratio,
-                         stiffness_for_impact,
-                         stiffness_for_overlap,
+    ContactLaw,
+    contact_time,
+    damping_ratio,
+    stiffness_for_impact,
+    stiffness_for_overlap,
 )
 
 __all__ = [

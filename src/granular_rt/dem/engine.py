@@ -39,7 +39,6 @@ from .stepping import STOP_BAD_STATE, STOP_OVERLAP, STOP_REBUILD, advance, step_
 __all__ = ["Box", "DEM", "DEMError", "sphere_mass", "sphere_inertia"]
 
 
-
 @dataclass(frozen=True)
 class Box:
     """The closed cell [0, width] x [0, height] [m]; side walls absent if periodic in x."""
@@ -77,17 +76,64 @@ class DEM:
     #: counters. The rest follows from the configuration and from these
     #: (:meth:`derive_list_arrays`), or is scratch that every step overwrites.
     CHECKPOINT_STATE = (
-        "pos", "vel", "omega", "diameter", "radius", "mass", "inertia", "inv_mass",
-        "inv_inertia", "buoyant_mass", "external_force", "external_drag",
-        "external_force_rate", "external_time", "has_external_force", "vel_pred",
-        "omega_pred", "force", "torque", "wall_hist", "gravity", "grain_id", "time",
-        "step_count", "n_rebuilds", "n_sorts", "lag", "_lag_sorted", "nbr_start", "nbr_j",
-        "hist", "pos_build", "chunk_lo", "_cross_k", "_spill", "_chunk_overlap",
-        "_chunk_overlap_grain", "_chunk_wall_force")
+        "pos",
+        "vel",
+        "omega",
+        "diameter",
+        "radius",
+        "mass",
+        "inertia",
+        "inv_mass",
+        "inv_inertia",
+        "buoyant_mass",
+        "external_force",
+        "external_drag",
+        "external_force_rate",
+        "external_time",
+        "has_external_force",
+        "vel_pred",
+        "omega_pred",
+        "force",
+        "torque",
+        "wall_hist",
+        "gravity",
+        "grain_id",
+        "time",
+        "step_count",
+        "n_rebuilds",
+        "n_sorts",
+        "lag",
+        "_lag_sorted",
+        "nbr_start",
+        "nbr_j",
+        "hist",
+        "pos_build",
+        "chunk_lo",
+        "_cross_k",
+        "_spill",
+        "_chunk_overlap",
+        "_chunk_overlap_grain",
+        "_chunk_wall_force",
+    )
 
-    def __init__(self, pos, vel, omega, diameter, *, grain_density, fluid_density, box: Box,
-                 law: ContactLaw, dt: float, gravity=(0.0, -9.81), skin: float,
-                 max_overlap: float, threads: int | None = None, drag_rate: float = 0.0):
+    def __init__(
+        self,
+        pos,
+        vel,
+        omega,
+        diameter,
+        *,
+        grain_density,
+        fluid_density,
+        box: Box,
+        law: ContactLaw,
+        dt: float,
+        gravity=(0.0, -9.81),
+        skin: float,
+        max_overlap: float,
+        threads: int | None = None,
+        drag_rate: float = 0.0,
+    ):
         self.pos = np.ascontiguousarray(pos, dtype=np.float64).copy()
         n = self.pos.shape[0]
         self.vel = np.ascontiguousarray(vel, dtype=np.float64).reshape(n, 2).copy()
@@ -150,10 +196,27 @@ class DEM:
 
     # -- neighbour list ------------------------------------------------------------------
     # per-grain arrays, renumbered together when grains are re-sorted for locality
-    _PER_GRAIN = ("pos", "vel", "omega", "vel_pred", "omega_pred", "diameter", "radius",
-                  "mass", "inertia", "inv_mass", "inv_inertia", "buoyant_mass",
-                  "external_force", "external_drag", "external_force_rate", "force", "torque",
-                  "wall_hist", "grain_id")
+    _PER_GRAIN = (
+        "pos",
+        "vel",
+        "omega",
+        "vel_pred",
+        "omega_pred",
+        "diameter",
+        "radius",
+        "mass",
+        "inertia",
+        "inv_mass",
+        "inv_inertia",
+        "buoyant_mass",
+        "external_force",
+        "external_drag",
+        "external_force_rate",
+        "force",
+        "torque",
+        "wall_hist",
+        "grain_id",
+    )
 
     def rebuild(self) -> None:
         """Rebuild the Verlet list, carrying each pair's tangential spring over.
@@ -175,16 +238,26 @@ class DEM:
             self.n_sorts += 1
         bin_grains(self.pos, g.ncx, g.ncy, g.cw, g.ch, self._cell_start, self._cell_grains)
         nbr_start, nbr_j, counts = build_neighbour_list(
-            self.pos, self.radius, self.skin, self.box.width, self.box.periodic_x, g,
-            self._cell_start, self._cell_grains)
+            self.pos,
+            self.radius,
+            self.skin,
+            self.box.width,
+            self.box.periodic_x,
+            g,
+            self._cell_start,
+            self._cell_grains,
+        )
         hist = np.empty((nbr_j.size, 2))
-        transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist,
-                         old_index)
+        transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist, old_index)
         self.nbr_start, self.nbr_j, self.hist = nbr_start, nbr_j, hist
         self.pos_build = self.pos.copy()
-        contacts = (contacts_per_grain(self.pos, self.radius, nbr_start, nbr_j,
-                                       self.box.width, self.box.periodic_x)
-                    if self.n_chunks > 1 else None)
+        contacts = (
+            contacts_per_grain(
+                self.pos, self.radius, nbr_start, nbr_j, self.box.width, self.box.periodic_x
+            )
+            if self.n_chunks > 1
+            else None
+        )
         self.chunk_lo = balanced_chunks(nbr_start, self.n_chunks, contacts)
         clear_far_wall_history(self.derive_list_arrays(), self.wall_hist)
         self.lag = int(np.max(nbr_j - self.nbr_owner)) if nbr_j.size else 0
@@ -206,10 +279,22 @@ class DEM:
         self._active = np.empty(m, dtype=np.uint32)
         self._pair_damp = np.empty((m, 2))
         mask = np.empty(self.n_grains, dtype=np.uint8)
-        list_companions(self.nbr_start, self.nbr_j, self.inv_mass, self.law.damp, self.dt,
-                        self.pos_build, self.radius, self.skin, self.box.width,
-                        self.box.height, self.box.periodic_x, self.nbr_owner,
-                        self._pair_damp, mask)
+        list_companions(
+            self.nbr_start,
+            self.nbr_j,
+            self.inv_mass,
+            self.law.damp,
+            self.dt,
+            self.pos_build,
+            self.radius,
+            self.skin,
+            self.box.width,
+            self.box.height,
+            self.box.periodic_x,
+            self.nbr_owner,
+            self._pair_damp,
+            mask,
+        )
         self.wall_grains = np.flatnonzero(mask)
         self._wall_mask = mask[self.wall_grains]
         self._wall_lo = np.searchsorted(self.wall_grains, self.chunk_lo)
@@ -228,16 +313,40 @@ class DEM:
 
     def _kick_drift(self, dt: float, kick_factor: float) -> tuple[bool, bool, float]:
         """Kick, drift and body forces; returns (a grain is bad, rebuild due, max speed^2)."""
-        return kick_drift(self.pos, self.vel, self.omega, self.vel_pred, self.omega_pred,
-                          self.force, self.torque, self.inv_mass, self.inv_inertia, self.mass,
-                          self.inertia, self.buoyant_mass, self.external_force,
-                          self.external_drag, self.external_force_rate,
-                          self.time + dt - self.external_time, self.has_external_force,
-                          self.gravity[0],
-                          self.gravity[1], self.drag_rate, dt, kick_factor, self.chunk_lo,
-                          self.pos_build, 0.5 * self.skin, self.box.width, self.box.height,
-                          self.box.periodic_x, self._chunk_rebuild, self._chunk_bad_grain,
-                          self._chunk_bad_kind, self._chunk_speed2)
+        return kick_drift(
+            self.pos,
+            self.vel,
+            self.omega,
+            self.vel_pred,
+            self.omega_pred,
+            self.force,
+            self.torque,
+            self.inv_mass,
+            self.inv_inertia,
+            self.mass,
+            self.inertia,
+            self.buoyant_mass,
+            self.external_force,
+            self.external_drag,
+            self.external_force_rate,
+            self.time + dt - self.external_time,
+            self.has_external_force,
+            self.gravity[0],
+            self.gravity[1],
+            self.drag_rate,
+            dt,
+            kick_factor,
+            self.chunk_lo,
+            self.pos_build,
+            0.5 * self.skin,
+            self.box.width,
+            self.box.height,
+            self.box.periodic_x,
+            self._chunk_rebuild,
+            self._chunk_bad_grain,
+            self._chunk_bad_kind,
+            self._chunk_speed2,
+        )
 
     def _contact_forces(self, spring_dt: float, speed2: float) -> float:
         """Contact and wall forces (:func:`stepping.step_forces`); tangential springs
@@ -245,33 +354,111 @@ class DEM:
         Returns the largest overlap [m]."""
         law = self.law
         return step_forces(
-            speed2, self.dt, spring_dt, self.pos, self.vel, self.omega, self.vel_pred,
-            self.omega_pred, self.radius, self.inv_mass, self.force, self.torque,
-            self.nbr_start, self.nbr_owner, self.nbr_j, self.hist, self._pair_damp,
-            self._active, self.wall_hist, self.wall_grains, self._wall_mask, self._wall_lo,
-            self.chunk_lo, self._spill, self._cross_k, self.box.width, self.box.height,
-            self.box.periodic_x, law.k_n, law.k_t, law.tangential_damping_ratio,
-            law.friction, law.k_n_wall, law.k_t_wall, law.damp_wall, law.friction_wall,
-            self._chunk_overlap, self._chunk_overlap_grain, self._chunk_wall_force)
+            speed2,
+            self.dt,
+            spring_dt,
+            self.pos,
+            self.vel,
+            self.omega,
+            self.vel_pred,
+            self.omega_pred,
+            self.radius,
+            self.inv_mass,
+            self.force,
+            self.torque,
+            self.nbr_start,
+            self.nbr_owner,
+            self.nbr_j,
+            self.hist,
+            self._pair_damp,
+            self._active,
+            self.wall_hist,
+            self.wall_grains,
+            self._wall_mask,
+            self._wall_lo,
+            self.chunk_lo,
+            self._spill,
+            self._cross_k,
+            self.box.width,
+            self.box.height,
+            self.box.periodic_x,
+            law.k_n,
+            law.k_t,
+            law.tangential_damping_ratio,
+            law.friction,
+            law.k_n_wall,
+            law.k_t_wall,
+            law.damp_wall,
+            law.friction_wall,
+            self._chunk_overlap,
+            self._chunk_overlap_grain,
+            self._chunk_wall_force,
+        )
 
     def _advance(self, n_steps: int, kick_factor: float) -> tuple[int, float, int, float]:
         """Up to n_steps steps in compiled code (:func:`stepping.advance`)."""
         law = self.law
         return advance(
-            n_steps, kick_factor, self.time, self.external_time, self.dt,
-            self.max_overlap_allowed, self.pos, self.vel, self.omega, self.vel_pred,
-            self.omega_pred, self.force, self.torque, self.radius, self.inv_mass,
-            self.inv_inertia, self.mass, self.inertia, self.buoyant_mass, self.external_force,
-            self.external_drag, self.external_force_rate, self.has_external_force,
-            self.gravity[0], self.gravity[1], self.drag_rate, self.pos_build, 0.5 * self.skin,
-            self.nbr_start, self.nbr_owner, self.nbr_j, self.hist, self._pair_damp,
-            self._active, self.wall_hist, self.wall_grains, self._wall_mask, self._wall_lo,
-            self.chunk_lo, self._spill, self._cross_k, self.box.width, self.box.height,
-            self.box.periodic_x, law.k_n, law.k_t, law.tangential_damping_ratio,
-            law.friction, law.k_n_wall, law.k_t_wall, law.damp_wall, law.friction_wall,
-            self._chunk_rebuild, self._chunk_bad_grain, self._chunk_bad_kind,
-            self._chunk_speed2, self._chunk_overlap, self._chunk_overlap_grain,
-            self._chunk_wall_force)
+            n_steps,
+            kick_factor,
+            self.time,
+            self.external_time,
+            self.dt,
+            self.max_overlap_allowed,
+            self.pos,
+            self.vel,
+            self.omega,
+            self.vel_pred,
+            self.omega_pred,
+            self.force,
+            self.torque,
+            self.radius,
+            self.inv_mass,
+            self.inv_inertia,
+            self.mass,
+            self.inertia,
+            self.buoyant_mass,
+            self.external_force,
+            self.external_drag,
+            self.external_force_rate,
+            self.has_external_force,
+            self.gravity[0],
+            self.gravity[1],
+            self.drag_rate,
+            self.pos_build,
+            0.5 * self.skin,
+            self.nbr_start,
+            self.nbr_owner,
+            self.nbr_j,
+            self.hist,
+            self._pair_damp,
+            self._active,
+            self.wall_hist,
+            self.wall_grains,
+            self._wall_mask,
+            self._wall_lo,
+            self.chunk_lo,
+            self._spill,
+            self._cross_k,
+            self.box.width,
+            self.box.height,
+            self.box.periodic_x,
+            law.k_n,
+            law.k_t,
+            law.tangential_damping_ratio,
+            law.friction,
+            law.k_n_wall,
+            law.k_t_wall,
+            law.damp_wall,
+            law.friction_wall,
+            self._chunk_rebuild,
+            self._chunk_bad_grain,
+            self._chunk_bad_kind,
+            self._chunk_speed2,
+            self._chunk_overlap,
+            self._chunk_overlap_grain,
+            self._chunk_wall_force,
+        )
 
     def _evaluate_forces(self) -> None:
         """Forces and torques at the current state, without advancing time or springs
@@ -304,8 +491,16 @@ class DEM:
                     stop = STOP_OVERLAP
             if stop == STOP_OVERLAP:
                 self._raise_overlap()
-        kick(self.vel, self.omega, self.force, self.torque, self.inv_mass, self.inv_inertia,
-             0.5 * self.dt, self.chunk_lo)
+        kick(
+            self.vel,
+            self.omega,
+            self.force,
+            self.torque,
+            self.inv_mass,
+            self.inv_inertia,
+            0.5 * self.dt,
+            self.chunk_lo,
+        )
 
     # -- guards --------------------------------------------------------------------------
     def _where(self) -> str:
@@ -316,22 +511,28 @@ class DEM:
         i = int(self._chunk_bad_grain[c])
         x, y = self.pos[i]
         if self._chunk_bad_kind[c] == BAD_NONFINITE:
-            raise DEMError(f"{self._where()}: grain {i} has a non-finite state: position "
-                           f"({x:.6g}, {y:.6g}) m, velocity ({self.vel[i, 0]:.6g}, "
-                           f"{self.vel[i, 1]:.6g}) m/s, spin {self.omega[i]:.6g} rad/s")
+            raise DEMError(
+                f"{self._where()}: grain {i} has a non-finite state: position "
+                f"({x:.6g}, {y:.6g}) m, velocity ({self.vel[i, 0]:.6g}, "
+                f"{self.vel[i, 1]:.6g}) m/s, spin {self.omega[i]:.6g} rad/s"
+            )
         assert self._chunk_bad_kind[c] == BAD_OUTSIDE
-        raise DEMError(f"{self._where()}: grain {i} left the box: position ({x:.6g}, "
-                       f"{y:.6g}) m, box [0, {self.box.width:.6g}] x [0, "
-                       f"{self.box.height:.6g}] m")
+        raise DEMError(
+            f"{self._where()}: grain {i} left the box: position ({x:.6g}, "
+            f"{y:.6g}) m, box [0, {self.box.width:.6g}] x [0, "
+            f"{self.box.height:.6g}] m"
+        )
 
     def _raise_overlap(self) -> None:
         c = int(np.argmax(self._chunk_overlap))
         i = int(self._chunk_overlap_grain[c])
-        raise DEMError(f"{self._where()}: grain {i} has an overlap of "
-                       f"{self._chunk_overlap[c] / self.d_ref:.4g} d, above the allowed "
-                       f"{self.max_overlap_allowed / self.d_ref:.4g} d "
-                       "(numerics.max_overlap): the time step is too large or the contacts "
-                       "too soft for these impact speeds")
+        raise DEMError(
+            f"{self._where()}: grain {i} has an overlap of "
+            f"{self._chunk_overlap[c] / self.d_ref:.4g} d, above the allowed "
+            f"{self.max_overlap_allowed / self.d_ref:.4g} d "
+            "(numerics.max_overlap): the time step is too large or the contacts "
+            "too soft for these impact speeds"
+        )
 
     @staticmethod
     def _check_state(pos: np.ndarray, what: str) -> None:
@@ -346,16 +547,31 @@ class DEM:
 
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy [J]."""
-        return float(0.5 * np.sum(self.mass * np.sum(self.vel**2, axis=1))
-                     + 0.5 * np.sum(self.inertia * self.omega**2))
+        return float(
+            0.5 * np.sum(self.mass * np.sum(self.vel**2, axis=1))
+            + 0.5 * np.sum(self.inertia * self.omega**2)
+        )
 
     def elastic_energy(self) -> float:
         """Energy stored in the contact springs [J]."""
         law = self.law
-        return float(elastic_energy(self.pos, self.radius, self.nbr_start, self.nbr_j,
-                                    self.hist, self.wall_hist, self.box.width,
-                                    self.box.height, self.box.periodic_x, law.k_n, law.k_t,
-                                    law.k_n_wall, law.k_t_wall))
+        return float(
+            elastic_energy(
+                self.pos,
+                self.radius,
+                self.nbr_start,
+                self.nbr_j,
+                self.hist,
+                self.wall_hist,
+                self.box.width,
+                self.box.height,
+                self.box.periodic_x,
+                law.k_n,
+                law.k_t,
+                law.k_n_wall,
+                law.k_t_wall,
+            )
+        )
 
     def wall_forces(self) -> np.ndarray:
         """Force the grains exert on each wall (bottom, top, left, right), (4, 2) [N]."""

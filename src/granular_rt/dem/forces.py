@@ -42,8 +42,24 @@ __all__ = ["contact_law", "compute_forces", "elastic_energy"]
 
 
 @njit(inline="always", cache=True, error_model="numpy")
-def contact_law(delta, p_n, p_t, v_t, xi, f_old, inv_m_eff, gamma_n, inv_den, k_n, k_t,
-                inv_k_t, gt_ratio, mu, dt, spring_dt):
+def contact_law(
+    delta,
+    p_n,
+    p_t,
+    v_t,
+    xi,
+    f_old,
+    inv_m_eff,
+    gamma_n,
+    inv_den,
+    k_n,
+    k_t,
+    inv_k_t,
+    gt_ratio,
+    mu,
+    dt,
+    spring_dt,
+):
     """One contact's forces over one step.
 
     Parameters
@@ -87,12 +103,46 @@ def contact_law(delta, p_n, p_t, v_t, xi, f_old, inv_m_eff, gamma_n, inv_den, k_
 
 
 @njit(parallel=True, cache=True)
-def compute_forces(pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, force, torque,
-                   nbr_start, nbr_owner, nbr_j, hist, pair_damp, active, wall_hist,
-                   wall_grains, wall_mask, wall_lo, chunk_lo, spill, box_w, box_h, periodic,
-                   reach,
-                   k_n, k_t, gt_ratio, mu, k_n_w, k_t_w, damp_w, mu_w, dt, spring_dt,
-                   chunk_overlap, chunk_overlap_grain, chunk_wall_force):
+def compute_forces(
+    pos,
+    vel,
+    omega,
+    vel_pred,
+    omega_pred,
+    radius,
+    inv_mass,
+    force,
+    torque,
+    nbr_start,
+    nbr_owner,
+    nbr_j,
+    hist,
+    pair_damp,
+    active,
+    wall_hist,
+    wall_grains,
+    wall_mask,
+    wall_lo,
+    chunk_lo,
+    spill,
+    box_w,
+    box_h,
+    periodic,
+    reach,
+    k_n,
+    k_t,
+    gt_ratio,
+    mu,
+    k_n_w,
+    k_t_w,
+    damp_w,
+    mu_w,
+    dt,
+    spring_dt,
+    chunk_overlap,
+    chunk_overlap_grain,
+    chunk_wall_force,
+):
     """Add contact and wall forces and torques to ``force`` and ``torque``.
 
     The half Verlet list is flat: entry k pairs ``nbr_owner[k]`` with ``nbr_j[k]`` (owners
@@ -135,19 +185,70 @@ def compute_forces(pos, vel, omega, vel_pred, omega_pred, radius, inv_mass, forc
         hi = np.uint64(chunk_lo[c + 1])
         k_lo = np.uint64(nbr_start[chunk_lo[c]])
         k_hi = np.uint64(nbr_start[hi])
-        n_kept = _pairs_within_reach(k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active,
-                                     box_w, periodic, reach)
-        max_ov, max_ov_i = _pair_forces(k_lo, k_lo + n_kept, hi, x, v, omega, vp,
-                                        omega_pred, radius, inv_mass, f, torque, nbr_owner,
-                                        nbr_j, h, pd, active, sp, box_w, periodic, reach,
-                                        k_n, k_t, gt_ratio, mu, dt, spring_dt)
+        n_kept = _pairs_within_reach(
+            k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active, box_w, periodic, reach
+        )
+        max_ov, max_ov_i = _pair_forces(
+            k_lo,
+            k_lo + n_kept,
+            hi,
+            x,
+            v,
+            omega,
+            vp,
+            omega_pred,
+            radius,
+            inv_mass,
+            f,
+            torque,
+            nbr_owner,
+            nbr_j,
+            h,
+            pd,
+            active,
+            sp,
+            box_w,
+            periodic,
+            reach,
+            k_n,
+            k_t,
+            gt_ratio,
+            mu,
+            dt,
+            spring_dt,
+        )
         for w in range(4):
             chunk_wall_force[c, w, 0] = 0.0
             chunk_wall_force[c, w, 1] = 0.0
-        w_ov, w_ov_i = _wall_forces(c, wall_lo[c], wall_lo[c + 1], wall_grains, wall_mask,
-                                    x, v, omega, vp, omega_pred, radius, inv_mass, f, torque,
-                                    wh, box_w, box_h, periodic, reach, k_n_w, k_t_w, damp_w,
-                                    gt_ratio, mu_w, dt, spring_dt, chunk_wall_force)
+        w_ov, w_ov_i = _wall_forces(
+            c,
+            wall_lo[c],
+            wall_lo[c + 1],
+            wall_grains,
+            wall_mask,
+            x,
+            v,
+            omega,
+            vp,
+            omega_pred,
+            radius,
+            inv_mass,
+            f,
+            torque,
+            wh,
+            box_w,
+            box_h,
+            periodic,
+            reach,
+            k_n_w,
+            k_t_w,
+            damp_w,
+            gt_ratio,
+            mu_w,
+            dt,
+            spring_dt,
+            chunk_wall_force,
+        )
         if w_ov > max_ov:
             max_ov = w_ov
             max_ov_i = w_ov_i
@@ -164,8 +265,7 @@ _8 = np.uint64(8)
 
 
 @njit(cache=True, error_model="numpy")
-def _pairs_within_reach(k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active, box_w,
-                        periodic, reach):
+def _pairs_within_reach(k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active, box_w, periodic, reach):
     """Keep (in ``active[k_lo:]``) the list entries k_lo..k_hi-1 whose centres are closer
     than r_i + r_j + reach, clear the others' history; returns how many were kept.
     Branch-free: the keep flag is added to the count and multiplies the history."""
@@ -187,9 +287,35 @@ def _pairs_within_reach(k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active, box_
 
 
 @njit(cache=True, error_model="numpy")
-def _pair_forces(q_lo, q_hi, hi, x, v, omega, vp, omega_pred, radius, inv_mass, f, torque,
-                 nbr_owner, nbr_j, h, pair_damp, active, sp, box_w, periodic, reach, k_n,
-                 k_t, gt_ratio, mu, dt, spring_dt):
+def _pair_forces(
+    q_lo,
+    q_hi,
+    hi,
+    x,
+    v,
+    omega,
+    vp,
+    omega_pred,
+    radius,
+    inv_mass,
+    f,
+    torque,
+    nbr_owner,
+    nbr_j,
+    h,
+    pair_damp,
+    active,
+    sp,
+    box_w,
+    periodic,
+    reach,
+    k_n,
+    k_t,
+    gt_ratio,
+    mu,
+    dt,
+    spring_dt,
+):
     """Contact law for the kept pairs ``active[q_lo:q_hi]`` of a chunk whose grains end
     before ``hi``; returns the largest overlap [m] and its grain."""
     max_ov = 0.0
@@ -239,9 +365,24 @@ def _pair_forces(q_lo, q_hi, hi, x, v, omega, vp, omega_pred, radius, inv_mass, 
         inv_m_eff = inv_mass[i] + inv_mass[j]
         gamma_n = pair_damp[k0]
         inv_den = pair_damp[k1]
-        f_n, f_t, xi = contact_law(delta, p_n, p_t, v_t, h[k0], h[k1], inv_m_eff,
-                                   gamma_n, inv_den, k_n, k_t, inv_k_t, gt_ratio, mu, dt,
-                                   spring_dt)
+        f_n, f_t, xi = contact_law(
+            delta,
+            p_n,
+            p_t,
+            v_t,
+            h[k0],
+            h[k1],
+            inv_m_eff,
+            gamma_n,
+            inv_den,
+            k_n,
+            k_t,
+            inv_k_t,
+            gt_ratio,
+            mu,
+            dt,
+            spring_dt,
+        )
         h[k0] = xi
         h[k1] = f_n
         fx = -f_n * nx - f_t * ny
@@ -265,10 +406,35 @@ def _pair_forces(q_lo, q_hi, hi, x, v, omega, vp, omega_pred, radius, inv_mass, 
 
 
 @njit(cache=True, error_model="numpy")
-def _wall_forces(c, w_lo, w_hi, wall_grains, wall_mask, x, v, omega, vp, omega_pred, radius,
-                 inv_mass,
-                 f, torque, wh, box_w, box_h, periodic, reach, k_n_w, k_t_w, damp_w,
-                 gt_ratio, mu_w, dt, spring_dt, chunk_wall_force):
+def _wall_forces(
+    c,
+    w_lo,
+    w_hi,
+    wall_grains,
+    wall_mask,
+    x,
+    v,
+    omega,
+    vp,
+    omega_pred,
+    radius,
+    inv_mass,
+    f,
+    torque,
+    wh,
+    box_w,
+    box_h,
+    periodic,
+    reach,
+    k_n_w,
+    k_t_w,
+    damp_w,
+    gt_ratio,
+    mu_w,
+    dt,
+    spring_dt,
+    chunk_wall_force,
+):
     """Wall forces on the grains ``wall_grains[w_lo:w_hi]`` (chunk c): the partner is at
     rest with infinite mass, the normal n points from the grain to the wall. Returns the
     largest wall overlap [m] and its grain."""
@@ -323,9 +489,24 @@ def _wall_forces(c, w_lo, w_hi, wall_grains, wall_mask, x, v, omega, vp, omega_p
             v_t = -vxi * ny + vyi * nx + wri
             p_n = pxi * nx + pyi * ny
             p_t = -pxi * ny + pyi * nx + pwri
-            f_n, f_t, xi = contact_law(delta, p_n, p_t, v_t, wh[q0], wh[q0 + _1], inv_mi,
-                                       gamma_w, inv_den_w, k_n_w, k_t_w, inv_k_t_w,
-                                       gt_ratio, mu_w, dt, spring_dt)
+            f_n, f_t, xi = contact_law(
+                delta,
+                p_n,
+                p_t,
+                v_t,
+                wh[q0],
+                wh[q0 + _1],
+                inv_mi,
+                gamma_w,
+                inv_den_w,
+                k_n_w,
+                k_t_w,
+                inv_k_t_w,
+                gt_ratio,
+                mu_w,
+                dt,
+                spring_dt,
+            )
             wh[q0] = xi
             wh[q0 + _1] = f_n
             fx = -f_n * nx - f_t * ny
@@ -345,8 +526,9 @@ def _wall_forces(c, w_lo, w_hi, wall_grains, wall_mask, x, v, omega, vp, omega_p
 
 
 @njit(cache=True)
-def elastic_energy(pos, radius, nbr_start, nbr_j, hist, wall_hist, box_w, box_h, periodic,
-                   k_n, k_t, k_n_w, k_t_w):
+def elastic_energy(
+    pos, radius, nbr_start, nbr_j, hist, wall_hist, box_w, box_h, periodic, k_n, k_t, k_n_w, k_t_w
+):
     """Energy [J] stored in the normal and tangential springs of all contacts and walls."""
     n = radius.size
     e = 0.0
@@ -359,8 +541,12 @@ def elastic_energy(pos, radius, nbr_start, nbr_j, hist, wall_hist, box_w, box_h,
             delta = radius[i] + radius[j] - math.sqrt(dx * dx + dy * dy)
             if delta > 0.0:
                 e += 0.5 * k_n * delta * delta + 0.5 * k_t * hist[k, 0] ** 2
-        deltas = (radius[i] - pos[i, 1], pos[i, 1] + radius[i] - box_h,
-                  radius[i] - pos[i, 0], pos[i, 0] + radius[i] - box_w)
+        deltas = (
+            radius[i] - pos[i, 1],
+            pos[i, 1] + radius[i] - box_h,
+            radius[i] - pos[i, 0],
+            pos[i, 0] + radius[i] - box_w,
+        )
         for w in range(4):
             if periodic and w >= 2:
                 continue

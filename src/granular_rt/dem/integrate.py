@@ -26,13 +26,40 @@ BAD_OUTSIDE = 2
 
 
 @njit(parallel=True, cache=True)
-def kick_drift(pos, vel, omega, vel_pred, omega_pred, force, torque, inv_mass, inv_inertia,
-               mass, inertia, buoyant_mass, ext_force, ext_drag, ext_rate, ext_elapsed,
-               has_external, gx, gy,
-               drag_rate, dt,
-               kick_factor,
-               chunk_lo, pos_build, half_skin, box_w, box_h, periodic,
-               chunk_rebuild, chunk_bad_grain, chunk_bad_kind, chunk_speed2):
+def kick_drift(
+    pos,
+    vel,
+    omega,
+    vel_pred,
+    omega_pred,
+    force,
+    torque,
+    inv_mass,
+    inv_inertia,
+    mass,
+    inertia,
+    buoyant_mass,
+    ext_force,
+    ext_drag,
+    ext_rate,
+    ext_elapsed,
+    has_external,
+    gx,
+    gy,
+    drag_rate,
+    dt,
+    kick_factor,
+    chunk_lo,
+    pos_build,
+    half_skin,
+    box_w,
+    box_h,
+    periodic,
+    chunk_rebuild,
+    chunk_bad_grain,
+    chunk_bad_kind,
+    chunk_speed2,
+):
     """Kick by ``kick_factor * dt`` with the current forces, drift by dt, predict the
     full-step velocity v* = v_{n+1/2} + dt/2 F_n/m (used by the dashpots, which makes the
     damping second-order accurate), then reset the forces to the body forces:
@@ -58,13 +85,42 @@ def kick_drift(pos, vel, omega, vel_pred, omega_pred, force, torque, inv_mass, i
     fr = ext_rate.reshape(ext_rate.size)
     xb = pos_build.reshape(pos_build.size)
     for c in prange(n_chunks):
-        _kick_drift_chunk(c, np.uint64(chunk_lo[c]), np.uint64(chunk_lo[c + 1]), x, v, omega,
-                          vp, omega_pred, f, torque, inv_mass, inv_inertia, mass, inertia,
-                          buoyant_mass, fe, ext_drag, fr, ext_elapsed, has_external, gx, gy,
-                          drag_rate, dt,
-                          kick_factor, xb,
-                          half_skin, box_w, box_h, periodic, chunk_rebuild, chunk_bad_grain,
-                          chunk_bad_kind, chunk_speed2)
+        _kick_drift_chunk(
+            c,
+            np.uint64(chunk_lo[c]),
+            np.uint64(chunk_lo[c + 1]),
+            x,
+            v,
+            omega,
+            vp,
+            omega_pred,
+            f,
+            torque,
+            inv_mass,
+            inv_inertia,
+            mass,
+            inertia,
+            buoyant_mass,
+            fe,
+            ext_drag,
+            fr,
+            ext_elapsed,
+            has_external,
+            gx,
+            gy,
+            drag_rate,
+            dt,
+            kick_factor,
+            xb,
+            half_skin,
+            box_w,
+            box_h,
+            periodic,
+            chunk_rebuild,
+            chunk_bad_grain,
+            chunk_bad_kind,
+            chunk_speed2,
+        )
     return chunk_bad_grain.max() >= 0, chunk_rebuild.max() > 0, chunk_speed2.max()
 
 
@@ -73,11 +129,42 @@ _2 = np.uint64(2)
 
 
 @njit(cache=True, error_model="numpy")
-def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mass,
-                      inv_inertia, mass, inertia, buoyant_mass, fe, ext_drag, fr, ext_elapsed,
-                      has_external, gx, gy, drag_rate, dt,
-                      kick_factor, xb, half_skin, box_w, box_h, periodic, chunk_rebuild,
-                      chunk_bad_grain, chunk_bad_kind, chunk_speed2):
+def _kick_drift_chunk(
+    c,
+    lo,
+    hi,
+    x,
+    v,
+    omega,
+    vp,
+    omega_pred,
+    f,
+    torque,
+    inv_mass,
+    inv_inertia,
+    mass,
+    inertia,
+    buoyant_mass,
+    fe,
+    ext_drag,
+    fr,
+    ext_elapsed,
+    has_external,
+    gx,
+    gy,
+    drag_rate,
+    dt,
+    kick_factor,
+    xb,
+    half_skin,
+    box_w,
+    box_h,
+    periodic,
+    chunk_rebuild,
+    chunk_bad_grain,
+    chunk_bad_kind,
+    chunk_speed2,
+):
     """:func:`kick_drift` for the grains lo..hi-1 on flat arrays."""
     lim2 = half_skin * half_skin
     rebuild = 0
@@ -134,8 +221,13 @@ def _kick_drift_chunk(c, lo, hi, x, v, omega, vp, omega_pred, f, torque, inv_mas
         if dx * dx + dy * dy > lim2:
             rebuild = 1
         if bad_i < 0:
-            if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(vx)
-                    and math.isfinite(vy) and math.isfinite(w)):
+            if not (
+                math.isfinite(px)
+                and math.isfinite(py)
+                and math.isfinite(vx)
+                and math.isfinite(vy)
+                and math.isfinite(w)
+            ):
                 bad_i = np.int64(i)
                 bad_kind = BAD_NONFINITE
             elif py < 0.0 or py > box_h or (not periodic and (px < 0.0 or px > box_w)):

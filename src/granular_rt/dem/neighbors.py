@@ -37,8 +37,10 @@ class CellGrid:
         self.ncx = max(1, int(box_w // cutoff))
         self.ncy = max(1, int(box_h // cutoff))
         if periodic and self.ncx < 3:
-            raise ValueError(f"periodic box of width {box_w:g} m holds {self.ncx} neighbour "
-                             f"cells of {cutoff:g} m: at least 3 are needed (make it wider)")
+            raise ValueError(
+                f"periodic box of width {box_w:g} m holds {self.ncx} neighbour "
+                f"cells of {cutoff:g} m: at least 3 are needed (make it wider)"
+            )
         self.cw = box_w / self.ncx
         self.ch = box_h / self.ncy
 
@@ -85,8 +87,22 @@ def _row_segments(cx, ncx, periodic):
 
 
 @njit(parallel=True, cache=True)
-def _scan_neighbours(pos, radius, skin, box_w, periodic, ncx, ncy, cw, ch, cell_start,
-                     cell_grains, out, out_start, counts):
+def _scan_neighbours(
+    pos,
+    radius,
+    skin,
+    box_w,
+    periodic,
+    ncx,
+    ncy,
+    cw,
+    ch,
+    cell_start,
+    cell_grains,
+    out,
+    out_start,
+    counts,
+):
     """Visit, for every grain i, the grains j > i within r_i + r_j + skin in the 3 x 3
     cells around it and count them into ``counts[i]``. With ``out_start`` of size N + 1
     they are stored in ``out[out_start[i]:]`` (the CSR fill); with ``out_start`` empty,
@@ -154,8 +170,19 @@ def build_neighbour_list(pos, radius, skin, box_w, periodic, grid, cell_start, c
     if a grain has more partners than the table holds is the scan repeated into the list.
     """
     n = pos.shape[0]
-    args = (pos, radius, skin, box_w, periodic, grid.ncx, grid.ncy, grid.cw, grid.ch,
-            cell_start, cell_grains)
+    args = (
+        pos,
+        radius,
+        skin,
+        box_w,
+        periodic,
+        grid.ncx,
+        grid.ncy,
+        grid.cw,
+        grid.ch,
+        cell_start,
+        cell_grains,
+    )
     counts = np.zeros(n, dtype=np.int64)
     nbr_start = np.zeros(n + 1, dtype=np.int64)
     table = np.empty((n, _TABLE_CAPACITY + 1), dtype=np.int32)
@@ -220,8 +247,9 @@ def contacts_per_grain(pos, radius, nbr_start, nbr_j, box_w, periodic):
     return count
 
 
-def balanced_chunks(nbr_start: np.ndarray, n_chunks: int,
-                    contacts: np.ndarray | None = None) -> np.ndarray:
+def balanced_chunks(
+    nbr_start: np.ndarray, n_chunks: int, contacts: np.ndarray | None = None
+) -> np.ndarray:
     """Split grains 0..N-1 into contiguous chunks of about equal work.
 
     The work model follows the measured costs of a step (docs/dem.md): ~8 ns per grain
@@ -262,8 +290,22 @@ def add_spills(cross_k, nbr_j, spill, force, torque):
 
 
 @njit(cache=True)
-def list_companions(nbr_start, nbr_j, inv_mass, damp, dt, pos_build, radius, skin, box_w,
-                    box_h, periodic, owner, pair_damp, wall_mask):
+def list_companions(
+    nbr_start,
+    nbr_j,
+    inv_mass,
+    damp,
+    dt,
+    pos_build,
+    radius,
+    skin,
+    box_w,
+    box_h,
+    periodic,
+    owner,
+    pair_damp,
+    wall_mask,
+):
     """Fill the arrays that follow from a list and its build positions, in one pass:
 
     - ``owner[k]``: the grain i of entry k (int32);

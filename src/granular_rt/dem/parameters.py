@@ -57,16 +57,18 @@ def contact_time(k_n: float, m_eff: float, restitution: float) -> float:
     return math.pi / (math.sqrt(k_n / m_eff) * math.sqrt(1.0 - zeta**2))
 
 
-def stiffness_for_overlap(*, buoyant_weight: float, n_layers: float, diameter: float,
-                          overlap_target: float) -> float:
+def stiffness_for_overlap(
+    *, buoyant_weight: float, n_layers: float, diameter: float, overlap_target: float
+) -> float:
     """Normal stiffness k_n [N/m] such that a column of ``n_layers`` grains of buoyant weight
     ``buoyant_weight`` [N] compresses its deepest contact by ``overlap_target`` * d."""
     force = STIFFNESS_SAFETY * max(n_layers, 1.0) * buoyant_weight
     return force / (overlap_target * diameter)
 
 
-def stiffness_for_impact(*, mass: float, speed: float, diameter: float,
-                         overlap_target: float) -> float:
+def stiffness_for_impact(
+    *, mass: float, speed: float, diameter: float, overlap_target: float
+) -> float:
     """Normal stiffness k_n [N/m] such that a grain of ``mass`` [kg] hitting a wall at
     ``speed`` [m/s] overlaps it by at most ``overlap_target`` * d: the undamped peak
     v sqrt(m / k) (damping only lowers it)."""
@@ -91,9 +93,16 @@ class ContactLaw:
     tangential_damping_ratio: float  # gamma_t / gamma_n [1]
 
     @classmethod
-    def from_targets(cls, *, k_n: float, restitution: float, friction: float,
-                     wall_restitution: float, wall_friction: float,
-                     tangential_stiffness_ratio: float) -> ContactLaw:
+    def from_targets(
+        cls,
+        *,
+        k_n: float,
+        restitution: float,
+        friction: float,
+        wall_restitution: float,
+        wall_friction: float,
+        tangential_stiffness_ratio: float,
+    ) -> ContactLaw:
         """Build from the stiffness, restitution coefficients and friction coefficients."""
         k_t = tangential_stiffness_ratio * k_n
         return cls(

@@ -11,6 +11,18 @@ from .incompressible import IncompressibleSolver
 from .linear import SolveFailed
 from .operators import DirichletFaces
 
-__all__ = ["ATMOSPHERE", "CLOSURES", "MAPPINGS", "CompressibleSolver", "DirichletFaces",
-           "FluidError", "GrainDeposit", "IncompressibleSolver", "PressureGrid", "SolveFailed",
-           "deposit", "permeability", "porosity_from_area_fraction"]
+__all__ = [
+    "ATMOSPHERE",
+    "CLOSURES",
+    "MAPPINGS",
+    "CompressibleSolver",
+    "DirichletFaces",
+    "FluidError",
+    "GrainDeposit",
+    "IncompressibleSolver",
+    "PressureGrid",
+    "SolveFailed",
+    "deposit",
+    "permeability",
+    "porosity_from_area_fraction",
+]

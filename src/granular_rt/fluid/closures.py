@@ -14,8 +14,17 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["MAPPINGS", "CLOSURES", "PHI_MIN", "porosity_from_area_fraction", "permeability",
-           "carman_kozeny", "stokes_permeability", "porosity_and_conductivity", "rule_codes"]
+__all__ = [
+    "MAPPINGS",
+    "CLOSURES",
+    "PHI_MIN",
+    "porosity_from_area_fraction",
+    "permeability",
+    "carman_kozeny",
+    "stokes_permeability",
+    "porosity_and_conductivity",
+    "rule_codes",
+]
 
 #: the smallest porosity the mapping may return (a 2D fraction above ~1.1, reachable only
 #: by overlapping deposits, would give a non-physical Phi <= 0)
@@ -107,8 +116,10 @@ def _code(table, name, what):
 
 def rule_codes(mapping: str, closure: str) -> tuple[int, int]:
     """The compiled codes of a mapping and a closure name (ValueError naming the choices)."""
-    return (_code(MAPPINGS, mapping, "porosity mapping"),
-            _code(CLOSURES, closure, "permeability closure"))
+    return (
+        _code(MAPPINGS, mapping, "porosity mapping"),
+        _code(CLOSURES, closure, "permeability closure"),
+    )
 
 
 def _elementwise(kernel, x, *args):

@@ -56,8 +56,24 @@ def _solid_defect(phi0, phi1, u_face, face_lo, face_hi, face_len, area_dt, phi_h
 
 
 @njit(cache=True)
-def _crank_nicolson_system(p0, prev, phi0, phi1, phi_half, k_face, u_face, psi, unit_t,
-                           face_lo, face_hi, face_len, area_dt, half_t, rhs, diag):
+def _crank_nicolson_system(
+    p0,
+    prev,
+    phi0,
+    phi1,
+    phi_half,
+    k_face,
+    u_face,
+    psi,
+    unit_t,
+    face_lo,
+    face_hi,
+    face_len,
+    area_dt,
+    half_t,
+    rhs,
+    diag,
+):
     """Face coefficients (halved, for the implicit side), right-hand side and diagonal of
     the system for the increment P1 - P0; returns the extrapolated P*."""
     n = p0.size
@@ -72,13 +88,15 @@ def _crank_nicolson_system(p0, prev, phi0, phi1, phi_half, k_face, u_face, psi, 
         pbar = 0.5 * (p_star[lo] + p_star[hi])
         t = k_face[f] * pbar
         half_t[f] = 0.5 * t
-        solid = ((1.0 - 0.5 * (phi_half[lo] + phi_half[hi])) * u_face[f] * face_len[f]
-                 + unit_t[f] * (psi[lo] - psi[hi]))
+        solid = (1.0 - 0.5 * (phi_half[lo] + phi_half[hi])) * u_face[f] * face_len[f] + unit_t[
+            f
+        ] * (psi[lo] - psi[hi])
         gas = u_face[f] * face_len[f] - solid  # Phi U in the continuum
         q = gas * pbar + t * (p0[lo] - p0[hi])  # grain-carried plus explicit diffusive
         rhs[lo] -= q
         rhs[hi] += q
     return p_star
+
 
 #: default initial absolute pressure [Pa]
 ATMOSPHERE = 101325.0
@@ -97,12 +115,25 @@ class CompressibleSolver:
     compressible = True
     #: what a checkpoint holds (granular_rt.state): the pressure, the previous step's (the
     #: extrapolation), the porosity and the last step's face fields and solid defect
-    CHECKPOINT_STATE = ("pressure", "_previous", "porosity", "_k_face", "_u_face",
-                        "_phi_half", "_psi")
+    CHECKPOINT_STATE = (
+        "pressure",
+        "_previous",
+        "porosity",
+        "_k_face",
+        "_u_face",
+        "_phi_half",
+        "_psi",
+    )
 
-    def __init__(self, grid: PressureGrid, porosity: np.ndarray, p_initial: float = ATMOSPHERE,
-                 rtol: float = 1e-8, dirichlet: DirichletFaces | None = None,
-                 method: str = "multigrid"):
+    def __init__(
+        self,
+        grid: PressureGrid,
+        porosity: np.ndarray,
+        p_initial: float = ATMOSPHERE,
+        rtol: float = 1e-8,
+        dirichlet: DirichletFaces | None = None,
+        method: str = "multigrid",
+    ):
         self.grid = grid
         self.dirichlet = dirichlet
         self.linear = make_linear_solver(grid, method, rtol)
@@ -127,8 +158,13 @@ class CompressibleSolver:
         phi = self.porosity if porosity is None else porosity
         return float(np.dot(phi, self.pressure) * self.grid.cell_area)
 
-    def step(self, dt: float, porosity_new: np.ndarray, conductivity_half: np.ndarray,
-             velocity_half: np.ndarray) -> np.ndarray:
+    def step(
+        self,
+        dt: float,
+        porosity_new: np.ndarray,
+        conductivity_half: np.ndarray,
+        velocity_half: np.ndarray,
+    ) -> np.ndarray:
         """Advance by dt [s] to the porosity ``porosity_new``, with kappa/mu per cell at the
         half step [m2/(Pa s)] and the grain velocity field at the half step (n_cells, 2)
         [m/s]. Returns (and keeps) the new absolute pressure per cell [Pa]."""
@@ -138,8 +174,9 @@ class CompressibleSolver:
         prev = p0 if self._previous is None else self._previous
         phi0 = self.porosity
         phi1 = np.ascontiguousarray(porosity_new, dtype=np.float64)
-        face_transmissibility(conductivity_half, g.face_lo, g.face_hi, g.face_h, g.face_len,
-                              self._k_face)
+        face_transmissibility(
+            conductivity_half, g.face_lo, g.face_hi, g.face_h, g.face_len, self._k_face
+        )
         face_normal_velocity(velocity_half, g.face_lo, g.face_hi, g.face_axis, self._u_face)
         # The solid volume flux (1 - Phi) U at the half step, corrected by -grad(psi) so that
         # its discrete divergence is exactly the deposited porosity change (up to the cell
@@ -148,24 +185,42 @@ class CompressibleSolver:
         # (dP/P0 ~ 1e-4 in the runs): a mismatch between the grains' deposited and advected
         # volume, times P0, is a spurious gas source of the order of the grains' own flux
         # (-11 % on the hindered-settling speed in air, measured).
-        defect = _solid_defect(phi0, phi1, self._u_face, g.face_lo, g.face_hi, g.face_len,
-                               area_dt, self._phi_half)
-        self._psi, _, _ = self._unit_solver.solve(self._zeros, self._unit_t, defect,
-                                                  pin=True, same_matrix=True)
+        defect = _solid_defect(
+            phi0, phi1, self._u_face, g.face_lo, g.face_hi, g.face_len, area_dt, self._phi_half
+        )
+        self._psi, _, _ = self._unit_solver.solve(
+            self._zeros, self._unit_t, defect, pin=True, same_matrix=True
+        )
         half_t = np.empty_like(self._k_face)
         rhs = np.empty(g.n_cells)
         diag = np.empty(g.n_cells)
-        p_star = _crank_nicolson_system(p0, prev, phi0, phi1, self._phi_half, self._k_face,
-                                        self._u_face, self._psi, self._unit_t, g.face_lo,
-                                        g.face_hi, g.face_len, area_dt, half_t, rhs, diag)
+        p_star = _crank_nicolson_system(
+            p0,
+            prev,
+            phi0,
+            phi1,
+            self._phi_half,
+            self._k_face,
+            self._u_face,
+            self._psi,
+            self._unit_t,
+            g.face_lo,
+            g.face_hi,
+            g.face_len,
+            area_dt,
+            half_t,
+            rhs,
+            diag,
+        )
         storage = diag.copy()
         if self.dirichlet is not None:
             d = self.dirichlet
             tb = conductivity_half[d.cells] * d.factor * 0.5 * (p_star[d.cells] + d.pressure)
             np.add.at(diag, d.cells, 0.5 * tb)
             np.add.at(rhs, d.cells, -tb * (p0[d.cells] - d.pressure))
-        delta, _, _ = self.linear.solve(diag, half_t, rhs, x0=None if self._previous is None
-                                        else p0 - self._previous)
+        delta, _, _ = self.linear.solve(
+            diag, half_t, rhs, x0=None if self._previous is None else p0 - self._previous
+        )
         if self.dirichlet is None:
             # put the solver's residual total back: sum(A delta) = sum(storage * delta)
             # because the Laplacian's columns sum to zero
@@ -175,9 +230,11 @@ class CompressibleSolver:
         if bad.any():
             c = int(np.flatnonzero(bad)[0])
             i, j = c % g.nx, c // g.nx
-            raise FluidError(f"absolute pressure {p1[c]:.6g} Pa in cell {c} (i={i}, j={j}): "
-                             "must be finite and > 0 (time step too long for the gas "
-                             "compression, or a blow-up)")
+            raise FluidError(
+                f"absolute pressure {p1[c]:.6g} Pa in cell {c} (i={i}, j={j}): "
+                "must be finite and > 0 (time step too long for the gas "
+                "compression, or a blow-up)"
+            )
         self._previous = p0
         self.pressure = p1
         self.porosity = phi1.copy()

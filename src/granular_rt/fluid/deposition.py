@@ -49,8 +49,16 @@ def cic_stencil(x, y, nx, ny, dx, dy, periodic_x):
     """The four (cell, weight) pairs of a point: cells c00, c10, c01, c11 and weights."""
     i0, i1, tx = _axis_stencil(x, dx, nx, periodic_x)
     j0, j1, ty = _axis_stencil(y, dy, ny, False)
-    return (j0 * nx + i0, j0 * nx + i1, j1 * nx + i0, j1 * nx + i1,
-            (1.0 - tx) * (1.0 - ty), tx * (1.0 - ty), (1.0 - tx) * ty, tx * ty)
+    return (
+        j0 * nx + i0,
+        j0 * nx + i1,
+        j1 * nx + i0,
+        j1 * nx + i1,
+        (1.0 - tx) * (1.0 - ty),
+        tx * (1.0 - ty),
+        (1.0 - tx) * ty,
+        tx * ty,
+    )
 
 
 @njit(cache=True)
@@ -89,7 +97,8 @@ def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, sums):
         a = 0.25 * math.pi * d * d
         v = a * d * (2.0 / 3.0)  # pi d^3 / 6
         c00, c10, c01, c11, w00, w10, w01, w11 = cic_stencil(
-            pos[g, 0], pos[g, 1], nx, ny, dx, dy, periodic_x)
+            pos[g, 0], pos[g, 1], nx, ny, dx, dy, periodic_x
+        )
         vx = v * vel[g, 0]
         vy = v * vel[g, 1]
         _add(sums, c00, w00, a, v, vx, vy)
@@ -121,26 +130,39 @@ class GrainDeposit:
     def update(self, pos, vel, diameter) -> GrainDeposit:
         g = self.grid
         deposit_grains(pos, vel, diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x, self._sums)
-        _finish(self._sums, g.cell_area, self.grain_area, self.grain_volume,
-                self.area_fraction, self.velocity)
+        _finish(
+            self._sums,
+            g.cell_area,
+            self.grain_area,
+            self.grain_volume,
+            self.area_fraction,
+            self.velocity,
+        )
         return self
 
 
 def deposit(grid: PressureGrid, pos, vel, diameter) -> GrainDeposit:
     """Deposit grains (positions [m], velocities [m/s], diameters [m]) on ``grid``."""
-    return GrainDeposit(grid).update(np.ascontiguousarray(pos, dtype=np.float64),
-                                     np.ascontiguousarray(vel, dtype=np.float64),
-                                     np.ascontiguousarray(diameter, dtype=np.float64))
+    return GrainDeposit(grid).update(
+        np.ascontiguousarray(pos, dtype=np.float64),
+        np.ascontiguousarray(vel, dtype=np.float64),
+        np.ascontiguousarray(diameter, dtype=np.float64),
+    )
 
 
 @njit(cache=True)
 def _interpolate(pos, nx, ny, dx, dy, periodic_x, field, out):
     for i in range(pos.shape[0]):
         c00, c10, c01, c11, w00, w10, w01, w11 = cic_stencil(
-            pos[i, 0], pos[i, 1], nx, ny, dx, dy, periodic_x)
+            pos[i, 0], pos[i, 1], nx, ny, dx, dy, periodic_x
+        )
         for k in range(field.shape[1]):
-            out[i, k] = (w00 * field[c00, k] + w10 * field[c10, k] + w01 * field[c01, k]
-                         + w11 * field[c11, k])
+            out[i, k] = (
+                w00 * field[c00, k]
+                + w10 * field[c10, k]
+                + w01 * field[c01, k]
+                + w11 * field[c11, k]
+            )
 
 
 def interpolate(grid: PressureGrid, field, pos) -> np.ndarray:
@@ -150,6 +172,7 @@ def interpolate(grid: PressureGrid, field, pos) -> np.ndarray:
     flat = f.reshape(grid.n_cells, -1)
     pos = np.ascontiguousarray(pos, dtype=np.float64).reshape(-1, 2)
     out = np.empty((pos.shape[0], flat.shape[1]))
-    _interpolate(pos, grid.nx, grid.ny, grid.dx, grid.dy, grid.periodic_x,
-                 np.ascontiguousarray(flat), out)
+    _interpolate(
+        pos, grid.nx, grid.ny, grid.dx, grid.dy, grid.periodic_x, np.ascontiguousarray(flat), out
+    )
     return out.reshape((pos.shape[0],) + f.shape[1:])

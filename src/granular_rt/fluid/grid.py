@@ -37,8 +37,9 @@ class PressureGrid:
 
     def __post_init__(self):
         if self.nx < 1 or self.ny < 1:
-            raise ValueError(f"pressure grid needs at least one cell per axis, got "
-                             f"{self.nx} x {self.ny}")
+            raise ValueError(
+                f"pressure grid needs at least one cell per axis, got {self.nx} x {self.ny}"
+            )
         if self.periodic_x and self.nx < 3:
             raise ValueError(f"a periodic pressure grid needs nx >= 3, got {self.nx}")
         idx = np.arange(self.nx * self.ny, dtype=np.int64).reshape(self.ny, self.nx)

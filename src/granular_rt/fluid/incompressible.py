@@ -56,11 +56,23 @@ class IncompressibleSolver:
     compressible = False
     #: what a checkpoint holds (granular_rt.state): the pressure, the solve before it (the
     #: warm start's trend) and the last solve's coefficients, flux divergence and source
-    CHECKPOINT_STATE = ("pressure", "_previous_pressure", "_conductivity", "_source", "_t",
-                        "_u_face", "_div")
+    CHECKPOINT_STATE = (
+        "pressure",
+        "_previous_pressure",
+        "_conductivity",
+        "_source",
+        "_t",
+        "_u_face",
+        "_div",
+    )
 
-    def __init__(self, grid: PressureGrid, rtol: float = 1e-8,
-                 dirichlet: DirichletFaces | None = None, method: str = "multigrid"):
+    def __init__(
+        self,
+        grid: PressureGrid,
+        rtol: float = 1e-8,
+        dirichlet: DirichletFaces | None = None,
+        method: str = "multigrid",
+    ):
         self.grid = grid
         self.dirichlet = dirichlet
         self.linear = make_linear_solver(grid, method, rtol)
@@ -74,8 +86,13 @@ class IncompressibleSolver:
         self._source = None  # the volume source of the last solve per cell [m2/s] (None: 0)
         self._conductivity = None  # kappa / mu of the last solve per cell [m2/(Pa s)]
 
-    def solve(self, conductivity: np.ndarray, velocity: np.ndarray,
-              source: np.ndarray | None = None, extrapolate: float = 0.0) -> np.ndarray:
+    def solve(
+        self,
+        conductivity: np.ndarray,
+        velocity: np.ndarray,
+        source: np.ndarray | None = None,
+        extrapolate: float = 0.0,
+    ) -> np.ndarray:
         """Solve for P [Pa] given kappa/mu per cell [m2/(Pa s)] and the grain velocity field
         (n_cells, 2) [m/s]; returns (and keeps) the pressure per cell.
 
@@ -85,8 +102,18 @@ class IncompressibleSolver:
         time since the last solve to the time between the last two; 0: P itself).
         """
         g = self.grid
-        darcy_faces(conductivity, velocity, g.face_lo, g.face_hi, g.face_axis, g.face_h,
-                    g.face_len, self._t, self._u_face, self._div)
+        darcy_faces(
+            conductivity,
+            velocity,
+            g.face_lo,
+            g.face_hi,
+            g.face_axis,
+            g.face_h,
+            g.face_len,
+            self._t,
+            self._u_face,
+            self._div,
+        )
         b = np.negative(self._div, out=self._b)
         if source is not None:
             b = b + np.asarray(source, dtype=np.float64) * g.cell_area
@@ -105,8 +132,7 @@ class IncompressibleSolver:
         p, _, _ = self.linear.solve(diag, self._t, b, x0=x0, pin=self.dirichlet is None)
         bad = _first_non_finite(p)
         if bad >= 0:
-            raise FluidError(f"non-finite pressure in cell {bad} (i={bad % g.nx}, "
-                             f"j={bad // g.nx})")
+            raise FluidError(f"non-finite pressure in cell {bad} (i={bad % g.nx}, j={bad // g.nx})")
         self._previous_pressure = self.pressure
         self.pressure = p
         self._conductivity = conductivity
@@ -116,8 +142,7 @@ class IncompressibleSolver:
         """Total volume flux Q_f through every face of the last solve [m2/s per unit depth]."""
         g = self.grid
         p = self.pressure
-        return (self._u_face * g.face_len
-                - self._t * (p[g.face_hi] - p[g.face_lo]))
+        return self._u_face * g.face_len - self._t * (p[g.face_hi] - p[g.face_lo])
 
     def boundary_outflow(self) -> np.ndarray:
         """Outflow through each Dirichlet face of the last solve [m2/s per unit depth]."""
@@ -140,5 +165,3 @@ class IncompressibleSolver:
     def residual_scale(self) -> float:
         """The norm the relative residual refers to (of the right-hand side)."""
         return float(np.linalg.norm(self._div))
-
-

@@ -18,7 +18,6 @@ from ..errors import SolveFailed
 __all__ = ["AMGCG", "PyAMGSolver", "SolveFailed", "make_linear_solver", "METHODS"]
 
 
-
 class AMGCG:
     """Solve SPD (or consistent singular SPD) systems to ``||b - A x|| <= rtol ||b||``."""
 
@@ -37,8 +36,7 @@ class AMGCG:
         import pyamg  # only this alternative solver needs it
 
         B = np.ones((A.shape[0], 1))
-        self._ml = pyamg.smoothed_aggregation_solver(A, B=B, max_coarse=64,
-                                                     symmetry="symmetric")
+        self._ml = pyamg.smoothed_aggregation_solver(A, B=B, max_coarse=64, symmetry="symmetric")
         self.n_builds += 1
         self._iters_at_build = None
 
@@ -56,8 +54,9 @@ class AMGCG:
                 return z - z.mean()
 
             M = LinearOperator(A.shape, matvec=project, dtype=np.float64)
-        x, info = pyamg.krylov.cg(A, b, x0=x0, tol=self.rtol, maxiter=self.maxiter,
-                                  M=M, residuals=residuals)
+        x, info = pyamg.krylov.cg(
+            A, b, x0=x0, tol=self.rtol, maxiter=self.maxiter, M=M, residuals=residuals
+        )
         norm_b = np.linalg.norm(b)
         rel = float(np.linalg.norm(b - A @ x) / norm_b)
         return x, len(residuals) - 1, rel
@@ -85,8 +84,12 @@ class AMGCG:
         if not rel <= self.rtol * 1.0001:
             r = np.abs(b - A @ x)
             cell = int(np.argmax(r)) if np.all(np.isfinite(r)) else -1
-            raise SolveFailed(f"no convergence after {it} iterations: relative residual "
-                              f"{rel:.3g} > {self.rtol:.3g} (largest in cell {cell})", rel, cell)
+            raise SolveFailed(
+                f"no convergence after {it} iterations: relative residual "
+                f"{rel:.3g} > {self.rtol:.3g} (largest in cell {cell})",
+                rel,
+                cell,
+            )
         if self._iters_at_build is None:
             self._iters_at_build = it
         elif it > 2 * self._iters_at_build + 4:

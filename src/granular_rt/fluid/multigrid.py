@@ -64,15 +64,26 @@ def _residual_run(lo, hi, unx, dfull, te, tn, x, b, r):
     """The branch-free interior of a row; unsigned indices (no negative-index wraparound
     test, which would keep the loop from vectorising)."""
     for c in range(lo, hi):
-        r[c] = (b[c] - dfull[c] * x[c] + te[c] * x[c + _U1] + te[c - _U1] * x[c - _U1]
-                + tn[c] * x[c + unx] + tn[c - unx] * x[c - unx])
+        r[c] = (
+            b[c]
+            - dfull[c] * x[c]
+            + te[c] * x[c + _U1]
+            + te[c - _U1] * x[c - _U1]
+            + tn[c] * x[c + unx]
+            + tn[c - unx] * x[c - unx]
+        )
 
 
 @njit(inline="always", cache=True)
 def _apply_run(lo, hi, unx, dfull, te, tn, x, out):
     for c in range(lo, hi):
-        out[c] = (dfull[c] * x[c] - te[c] * x[c + _U1] - te[c - _U1] * x[c - _U1]
-                  - tn[c] * x[c + unx] - tn[c - unx] * x[c - unx])
+        out[c] = (
+            dfull[c] * x[c]
+            - te[c] * x[c + _U1]
+            - te[c - _U1] * x[c - _U1]
+            - tn[c] * x[c + unx]
+            - tn[c - unx] * x[c - unx]
+        )
 
 
 @njit(cache=True)
@@ -85,8 +96,9 @@ def _residual(nx, ny, per, o, dfull, te, tn, x, b, r):
             r[c] = b[c] - dfull[c] * x[c] + _edge_sum(nx, per, c, i, te, tn, x)
             if nx == 1:
                 break
-        _residual_run(np.uint64(row + 1), np.uint64(row + nx - 1), np.uint64(nx), dfull, te,
-                      tn, x, b, r)
+        _residual_run(
+            np.uint64(row + 1), np.uint64(row + nx - 1), np.uint64(nx), dfull, te, tn, x, b, r
+        )
 
 
 @njit(cache=True)
@@ -99,8 +111,9 @@ def _apply(nx, ny, per, o, dfull, te, tn, x, out):
             out[c] = dfull[c] * x[c] - _edge_sum(nx, per, c, i, te, tn, x)
             if nx == 1:
                 break
-        _apply_run(np.uint64(row + 1), np.uint64(row + nx - 1), np.uint64(nx), dfull, te, tn,
-                   x, out)
+        _apply_run(
+            np.uint64(row + 1), np.uint64(row + nx - 1), np.uint64(nx), dfull, te, tn, x, out
+        )
 
 
 @njit(inline="always", cache=True)
@@ -109,8 +122,13 @@ def _gs_run(first, count, down, unx, dinv, te, tn, x, b):
     indices: no negative-index test in the loop)."""
     for k in range(np.uint64(count)):
         c = first - _U2 * k if down else first + _U2 * k
-        x[c] = (b[c] + te[c] * x[c + _U1] + te[c - _U1] * x[c - _U1] + tn[c] * x[c + unx]
-                + tn[c - unx] * x[c - unx]) * dinv[c]
+        x[c] = (
+            b[c]
+            + te[c] * x[c + _U1]
+            + te[c - _U1] * x[c - _U1]
+            + tn[c] * x[c + unx]
+            + tn[c - unx] * x[c - unx]
+        ) * dinv[c]
 
 
 @njit(inline="always", cache=True)
@@ -126,8 +144,7 @@ def _gs_row(nx, per, row, dinv, te, tn, x, b, first, reverse):
         stop = 0 if first == 0 else -1
         count = (start - stop + 1) // 2 if start > stop else 0
         if count > 0:
-            _gs_run(np.uint64(row + start), count, True, np.uint64(nx), dinv, te, tn,
-                    x, b)
+            _gs_run(np.uint64(row + start), count, True, np.uint64(nx), dinv, te, tn, x, b)
         if first == 0:
             c = row
             x[c] = (b[c] + _edge_sum(nx, per, c, 0, te, tn, x)) * dinv[c]
@@ -257,11 +274,11 @@ def _load_levels(lnx, lny, loff, per, d, t, pin_add, dlev, te, tn, dfull, dinv):
             tn[o + c] = t[nfx + c] if j + 1 < ny else 0.0
     dlev[o] += pin_add
     for lv in range(lnx.size - 1):
-        _coarsen(lnx[lv], lny[lv], per, loff[lv], dlev, te, tn, lnx[lv + 1], lny[lv + 1],
-                 loff[lv + 1])
+        _coarsen(
+            lnx[lv], lny[lv], per, loff[lv], dlev, te, tn, lnx[lv + 1], lny[lv + 1], loff[lv + 1]
+        )
     for lv in range(lnx.size):
-        _full_diagonal(lnx[lv], lny[lv], per and lnx[lv] > 1, loff[lv], dlev, te, tn, dfull,
-                       dinv)
+        _full_diagonal(lnx[lv], lny[lv], per and lnx[lv] > 1, loff[lv], dlev, te, tn, dfull, dinv)
 
 
 @njit(cache=True)
@@ -310,8 +327,27 @@ def _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, x, b, r, coarse_inv, swee
 
 
 @njit(cache=True)
-def _pcg(lnx, lny, loff, per, dfull, dinv, te, tn, rhs, x, rtol, maxiter, coarse_inv,
-         sweeps, mx, mr, r, p, q):
+def _pcg(
+    lnx,
+    lny,
+    loff,
+    per,
+    dfull,
+    dinv,
+    te,
+    tn,
+    rhs,
+    x,
+    rtol,
+    maxiter,
+    coarse_inv,
+    sweeps,
+    mx,
+    mr,
+    r,
+    p,
+    q,
+):
     """Preconditioned CG on level 0 (all vectors padded like the levels); returns
     (iterations, relative residual of the true residual b - A x). When the recurrence's
     residual has converged but the true one has not (rounding, near the precision limit),
@@ -379,8 +415,7 @@ class GeometricMultigrid:
     and the returned solution has zero mean.
     """
 
-    def __init__(self, grid: PressureGrid, rtol: float = 1e-8, maxiter: int = 500,
-                 sweeps: int = 1):
+    def __init__(self, grid: PressureGrid, rtol: float = 1e-8, maxiter: int = 500, sweeps: int = 1):
         self.grid = grid
         self.rtol = float(rtol)
         self.maxiter = int(maxiter)
@@ -397,18 +432,27 @@ class GeometricMultigrid:
         self.loff = (pad + np.concatenate([[0], np.cumsum(sizes)[:-1]])).astype(np.int64)
         total = int(sizes.sum()) + 2 * pad
         self._lo, self._hi = pad, pad + grid.n_cells
-        self._d, self._dfull, self._dinv, self._te, self._tn = (np.zeros(total)
-                                                                for _ in range(5))
+        self._d, self._dfull, self._dinv, self._te, self._tn = (np.zeros(total) for _ in range(5))
         self._work = [np.zeros(total) for _ in range(7)]
         self.iterations = 0
         self.residual = 0.0
         self._loaded = False
 
     def _load(self, d, t, pin_add=0.0):
-        _load_levels(self.lnx, self.lny, self.loff, self.grid.periodic_x,
-                     np.ascontiguousarray(d, dtype=np.float64),
-                     np.ascontiguousarray(t, dtype=np.float64), float(pin_add), self._d,
-                     self._te, self._tn, self._dfull, self._dinv)
+        _load_levels(
+            self.lnx,
+            self.lny,
+            self.loff,
+            self.grid.periodic_x,
+            np.ascontiguousarray(d, dtype=np.float64),
+            np.ascontiguousarray(t, dtype=np.float64),
+            float(pin_add),
+            self._d,
+            self._te,
+            self._tn,
+            self._dfull,
+            self._dinv,
+        )
         lc = self.lnx.size - 1
         cx, cy, o = int(self.lnx[lc]), int(self.lny[lc]), int(self.loff[lc])
         dense = _dense(cx, cy, self.grid.periodic_x, o, self._dfull, self._te, self._tn)
@@ -431,17 +475,46 @@ class GeometricMultigrid:
         # a warm start in the zero-mean gauge would put a residual of t_mean x0[0] in cell 0,
         # often larger than b itself, so the start is shifted by x0[0]
         start = _NO_START if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
-        _start(b, float(b.mean()) if pin else 0.0, start,
-               float(start[0]) if (pin and start.size) else 0.0, lo, rhs, x)
-        it, rel = _pcg(self.lnx, self.lny, self.loff, self.grid.periodic_x, self._dfull,
-                       self._dinv, self._te, self._tn, rhs, x, self.rtol, self.maxiter,
-                       self._coarse_inv, self.sweeps, mx, mr, r, p, q)
+        _start(
+            b,
+            float(b.mean()) if pin else 0.0,
+            start,
+            float(start[0]) if (pin and start.size) else 0.0,
+            lo,
+            rhs,
+            x,
+        )
+        it, rel = _pcg(
+            self.lnx,
+            self.lny,
+            self.loff,
+            self.grid.periodic_x,
+            self._dfull,
+            self._dinv,
+            self._te,
+            self._tn,
+            rhs,
+            x,
+            self.rtol,
+            self.maxiter,
+            self._coarse_inv,
+            self.sweeps,
+            mx,
+            mr,
+            r,
+            p,
+            q,
+        )
         self.iterations, self.residual = it, rel
         if not rel <= self.rtol * 1.0001:
             res = np.abs(r[lo:hi])
             cell = int(np.argmax(res)) if np.all(np.isfinite(res)) else -1
-            raise SolveFailed(f"no convergence after {it} iterations: relative residual "
-                              f"{rel:.3g} > {self.rtol:.3g} (largest in cell {cell})", rel, cell)
+            raise SolveFailed(
+                f"no convergence after {it} iterations: relative residual "
+                f"{rel:.3g} > {self.rtol:.3g} (largest in cell {cell})",
+                rel,
+                cell,
+            )
         out = x[lo:hi].copy()
         if pin:
             out -= out.mean()

@@ -17,8 +17,16 @@ from numba import njit
 
 from .grid import PressureGrid
 
-__all__ = ["DirichletFaces", "FaceMatrix", "face_transmissibility", "face_normal_velocity",
-           "divergence", "darcy_faces", "gradient_at", "cell_gradient"]
+__all__ = [
+    "DirichletFaces",
+    "FaceMatrix",
+    "face_transmissibility",
+    "face_normal_velocity",
+    "divergence",
+    "darcy_faces",
+    "gradient_at",
+    "cell_gradient",
+]
 
 
 @dataclass(frozen=True)
@@ -37,8 +45,12 @@ class DirichletFaces:
     def on_walls(cls, grid: PressureGrid, **walls: float) -> DirichletFaces:
         """Faces along whole walls: ``bottom=P1, top=P2, left=..., right=...`` [Pa]."""
         idx = np.arange(grid.n_cells).reshape(grid.ny, grid.nx)
-        sides = {"bottom": (idx[0, :], grid.dx / grid.dy), "top": (idx[-1, :], grid.dx / grid.dy),
-                 "left": (idx[:, 0], grid.dy / grid.dx), "right": (idx[:, -1], grid.dy / grid.dx)}
+        sides = {
+            "bottom": (idx[0, :], grid.dx / grid.dy),
+            "top": (idx[-1, :], grid.dx / grid.dy),
+            "left": (idx[:, 0], grid.dy / grid.dx),
+            "right": (idx[:, -1], grid.dy / grid.dx),
+        }
         cells, pressure, factor = [], [], []
         for name, value in walls.items():
             if name not in sides:
@@ -49,8 +61,9 @@ class DirichletFaces:
             cells.append(c)
             pressure.append(np.full(c.size, float(value)))
             factor.append(np.full(c.size, 2.0 * ratio))
-        return cls(np.concatenate(cells).astype(np.int64), np.concatenate(pressure),
-                   np.concatenate(factor))
+        return cls(
+            np.concatenate(cells).astype(np.int64), np.concatenate(pressure), np.concatenate(factor)
+        )
 
 
 @njit(inline="always", cache=True)
@@ -163,8 +176,7 @@ class FaceMatrix:
         pattern.sort_indices()
         self.indptr = pattern.indptr.astype(np.int32)
         self.indices = pattern.indices.astype(np.int32)
-        keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(pattern.indptr)) * n \
-            + self.indices
+        keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(pattern.indptr)) * n + self.indices
         self.pos_diag = np.searchsorted(keys, np.arange(n, dtype=np.int64) * (n + 1))
         self.pos_lohi = np.searchsorted(keys, lo * n + hi)
         self.pos_hilo = np.searchsorted(keys, hi * n + lo)
@@ -174,6 +186,5 @@ class FaceMatrix:
     def assemble(self, diag: np.ndarray, t: np.ndarray) -> sp.csr_matrix:
         g = self.grid
         data = np.empty(self.indices.size)
-        _fill(data, self.pos_diag, self.pos_lohi, self.pos_hilo, diag, t, g.face_lo,
-              g.face_hi)
+        _fill(data, self.pos_diag, self.pos_lohi, self.pos_hilo, diag, t, g.face_lo, g.face_hi)
         return sp.csr_matrix((data, self.indices, self.indptr), shape=self.shape)

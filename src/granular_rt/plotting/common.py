@@ -18,8 +18,9 @@ def save_figure(fig, output: Path, dpi: int = 150) -> Path:
     kinds = fig.canvas.get_supported_filetypes()
     if output.suffix.lstrip(".").lower() not in kinds:
         plt.close(fig)
-        raise FileError(f"figure {output}: a figure is written as "
-                        f"{', '.join('.' + k for k in sorted(kinds))}")
+        raise FileError(
+            f"figure {output}: a figure is written as {', '.join('.' + k for k in sorted(kinds))}"
+        )
     output.parent.mkdir(parents=True, exist_ok=True)
     try:
         with atomic_path(output) as tmp:

@@ -15,8 +15,7 @@ import xarray as xr  # noqa: E402
 from .common import save_figure  # noqa: E402
 
 
-def plot_size_invariance(inv: xr.Dataset, output: Path, group: str = "",
-                         dpi: int = 150) -> Path:
+def plot_size_invariance(inv: xr.Dataset, output: Path, group: str = "", dpi: int = 150) -> Path:
     """Two panels, front_rise_d(t) and wavelength_d(t), a colour per grain size."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     t_ms = inv["time"].values * 1e3

@@ -31,12 +31,12 @@ STYLES = ["-", "--", ":", "-."]
 def _short(e, name: str) -> str:
     if not e.determined:
         return f"{name} undetermined"
-    return (f"{name} = {e.value:.3f} +- {error_text(e.stat)} (stat) +- {error_text(e.sys)} "
-            f"(sys)")
+    return f"{name} = {e.value:.3f} +- {error_text(e.stat)} (stat) +- {error_text(e.sys)} (sys)"
 
 
-def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
-                 dpi: int = 150) -> Path:
+def plot_scaling(
+    spectra, result: ScalingResult, output: Path, group: str = "", dpi: int = 150
+) -> Path:
     output = Path(output)
     curves = binned_group(spectra)
     t_all = np.array(sorted({c.time for c in curves}))
@@ -69,14 +69,25 @@ def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
     xs = np.concatenate([c.dk[c.below_cut()] * (c.time / tau) ** (1 / z) for c in curves])
     if math.isfinite(level) and xs.size:
         xx = np.geomspace(xs.min(), xs.max(), 100)
-        ax[2].loglog(xx, level * np.minimum(xx**a, 1.0), "k-", lw=2, alpha=0.4,
-                     label=f"X^{a:.2f} and flat (guides)")
+        ax[2].loglog(
+            xx,
+            level * np.minimum(xx**a, 1.0),
+            "k-",
+            lw=2,
+            alpha=0.4,
+            label=f"X^{a:.2f} and flat (guides)",
+        )
         ax[2].legend(fontsize=8)
-    ax[2].set(xlabel="X = d k (t / tau)^(1/z)" if result.tau.determined
-              else "X = d k t^(1/z) (tau undetermined)",
-              ylabel="S (d k)^(1+2 zeta) / d")
-    ax[2].set_title(f"collapse at zeta = {zeta:.3f}, z = {z:.3f}, quality "
-                    f"{result.collapse_quality:.3g}", fontsize=9)
+    ax[2].set(
+        xlabel="X = d k (t / tau)^(1/z)"
+        if result.tau.determined
+        else "X = d k t^(1/z) (tau undetermined)",
+        ylabel="S (d k)^(1+2 zeta) / d",
+    )
+    ax[2].set_title(
+        f"collapse at zeta = {zeta:.3f}, z = {z:.3f}, quality {result.collapse_quality:.3g}",
+        fontsize=9,
+    )
     _local(ax[3], result)
     _landscape(ax[4], result)
     _sigma(ax[5], spectra, result, colour)
@@ -85,8 +96,11 @@ def plot_scaling(spectra, result: ScalingResult, output: Path, group: str = "",
     lines = [", ".join(_short(result.exponent(k), k) for k in ("zeta", "z", "gamma", "beta"))]
     for t in result.tests.values():
         lines.append(f"{t.name} ({t.zeta:g}, {t.z:g}, {t.beta:g}): {t.verdict}")
-    why = [f"{k}: {result.exponent(k).status}" for k in ("zeta", "z", "beta")
-           if not result.exponent(k).determined]
+    why = [
+        f"{k}: {result.exponent(k).status}"
+        for k in ("zeta", "z", "beta")
+        if not result.exponent(k).determined
+    ]
     if why:
         lines.append(textwrap.fill("; ".join(why), 150))
     fig.suptitle(((group + ": ") if group else "") + "\n".join(lines), fontsize=10)
@@ -104,17 +118,30 @@ def _local(ax, result: ScalingResult) -> None:
     if p.x.size:
         ax.semilogx(p.x, p.zeta, "k-", lw=2.5, label="mean over curves")
     if p.found:
-        ax.axvspan(p.x_lo, p.x_hi, color="tab:orange", alpha=0.2,
-                   label=f"plateau {p.value:.3f} ({p.decades:.2g} decade)")
+        ax.axvspan(
+            p.x_lo,
+            p.x_hi,
+            color="tab:orange",
+            alpha=0.2,
+            label=f"plateau {p.value:.3f} ({p.decades:.2g} decade)",
+        )
         ax.axhline(p.value, color="tab:orange", lw=1)
     else:
         ax.text(0.02, 0.02, "no plateau", transform=ax.transAxes, fontsize=9)
     if result.zeta.determined:
-        ax.axhline(result.zeta.value, color="k", ls="--", lw=1,
-                   label=f"collapse zeta {result.zeta.value:.3f}")
+        ax.axhline(
+            result.zeta.value,
+            color="k",
+            ls="--",
+            lw=1,
+            label=f"collapse zeta {result.zeta.value:.3f}",
+        )
     ax.set_ylim(-0.5, 2.0)
-    ax.set(xlabel="X = d k (t / tau)^(1/z)" if p.scaled else "d k",
-           ylabel="local zeta = -(dlnS/dlnk + 1) / 2", title="local exponent (3 bins)")
+    ax.set(
+        xlabel="X = d k (t / tau)^(1/z)" if p.scaled else "d k",
+        ylabel="local zeta = -(dlnS/dlnk + 1) / 2",
+        title="local exponent (3 bins)",
+    )
     ax.legend(fontsize=8)
 
 
@@ -126,8 +153,9 @@ def _landscape(ax, result: ScalingResult) -> None:
     q = np.where(np.isfinite(g.q), g.q, np.nan)
     q_min = np.nanmin(q)
     ratio = np.log10(q / q_min)
-    mesh = ax.pcolormesh(g.z, g.zeta, np.clip(ratio, 0, 1), cmap="viridis_r", shading="auto",
-                         vmin=0, vmax=1)
+    mesh = ax.pcolormesh(
+        g.z, g.zeta, np.clip(ratio, 0, 1), cmap="viridis_r", shading="auto", vmin=0, vmax=1
+    )
     ax.set_xscale("log")
     ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1, 1.5, 2, 3, 5, 7)))
     ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
@@ -141,8 +169,14 @@ def _landscape(ax, result: ScalingResult) -> None:
     if math.isfinite(result.threshold):
         for land in (g, result.zoom):  # the zoom resolves a small region
             if land is not None:
-                ax.contour(land.z, land.zeta, land.q - q_min, levels=[result.threshold],
-                           colors="tab:red", linewidths=1.5)
+                ax.contour(
+                    land.z,
+                    land.zeta,
+                    land.q - q_min,
+                    levels=[result.threshold],
+                    colors="tab:red",
+                    linewidths=1.5,
+                )
         ax.plot([], [], color="tab:red", label="95 % region")
     ax.figure.colorbar(mesh, ax=ax, label="log10(quality / minimum)", shrink=0.8)
     bz, bzeta = _best(result)[1], _best(result)[0]
@@ -160,13 +194,22 @@ def _sigma(ax, spectra, result: ScalingResult, colour) -> None:
         t = ds["time"].values
         s = np.sqrt(ds["replicate_variance"].values.mean(axis=0))
         m = (t > 0) & (s > 0)
-        ax.loglog(t[m], s[m], STYLES[f % len(STYLES)], color="k", lw=1,
-                  label=f"d = {float(ds.attrs['grain_diameter']) * 1e6:.0f} um")
+        ax.loglog(
+            t[m],
+            s[m],
+            STYLES[f % len(STYLES)],
+            color="k",
+            lw=1,
+            label=f"d = {float(ds.attrs['grain_diameter']) * 1e6:.0f} um",
+        )
     lo, hi = result.beta_window
     if math.isfinite(lo) and math.isfinite(hi):
         ax.axvspan(lo, hi, color="tab:orange", alpha=0.15, label="beta's window")
-    title = (_short(result.beta, "beta") if result.beta.determined else
-             f"beta undetermined: {result.beta.status}")
+    title = (
+        _short(result.beta, "beta")
+        if result.beta.determined
+        else f"beta undetermined: {result.beta.status}"
+    )
     ax.set(xlabel="t [s]", ylabel="sigma(t)")
     # labels at 1, 2 and 5 times the powers of ten, as plain numbers: over less than a decade
     # matplotlib labels every minor tick in powers of ten, and they overlap
