@@ -34,6 +34,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import dem_throughput as ours  # noqa: E402
+from machine import machine_info  # noqa: E402 (benchmarks/machine.py)
 
 
 def write_lammps_data(path: Path, pos, diam, density, width, height):
@@ -168,7 +169,7 @@ def main(argv=None) -> dict:
         "mass_check": round(theirs["total_mass"] / theirs["our_total_mass"], 6),
         "skin_d": mine["skin_d"],
     }
-    print(json.dumps(result))
+    print(json.dumps({**result, **machine_info(threads=args.threads)}))
     return result
 
 

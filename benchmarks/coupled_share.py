@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import sys
 import time
 from pathlib import Path
@@ -28,6 +27,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from dem_throughput import WIDTH_D, build_pack, standard_config  # noqa: E402
+from machine import machine_info  # (benchmarks/machine.py)
 
 
 def run_case(
@@ -161,9 +161,8 @@ def main(argv=None) -> dict:
         "width_d": WIDTH_D,
         "threads": args.threads,
         "cases": rows,
-        "machine": f"{platform.processor() or platform.machine()}, {platform.python_version()}",
     }
-    print(json.dumps(result))
+    print(json.dumps({**result, **machine_info(threads=args.threads)}))
     return result
 
 

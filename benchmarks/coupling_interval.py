@@ -28,6 +28,7 @@ import sys
 import time
 
 import numpy as np
+from machine import machine_info  # (benchmarks/machine.py)
 
 
 def run(
@@ -151,7 +152,7 @@ def main(argv=None) -> dict:
                 file=sys.stderr,
             )
     result = {"summary": summary, "runs": runs}
-    print(json.dumps(result))
+    print(json.dumps({**result, **machine_info(threads=1)}))
     return result
 
 

@@ -17,6 +17,7 @@ import resource
 import time
 
 import numpy as np
+from machine import machine_info  # (benchmarks/machine.py)
 
 
 def main(argv=None) -> dict:
@@ -70,7 +71,7 @@ def main(argv=None) -> dict:
         "peak_rss_bytes_per_grain": round(peak / dem.n_grains, 1),
         "peak_rss_gb": round(peak / 2**30, 3),
     }
-    print(json.dumps(result))
+    print(json.dumps({**result, **machine_info(threads=args.threads)}))
     return result
 
 

@@ -25,6 +25,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from machine import machine_info  # (benchmarks/machine.py)
 
 HERE = Path(__file__).resolve().parent
 
@@ -103,7 +104,7 @@ def main(argv=None) -> dict:
         "threads_all": [round(x) for x in many],
         "side_by_side_all": [round(x) for x in apart],
     }
-    print(json.dumps(result))
+    print(json.dumps({**result, **machine_info(threads=args.threads)}))
     return result
 
 

@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import resource
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from machine import machine_info  # (benchmarks/machine.py)
 
 WIDTH_D = 400.0
 
@@ -108,9 +108,8 @@ def main(argv=None) -> dict:
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
         "dt": dem.dt,
         "skin_d": cfg.numerics.skin,
-        "machine": f"{platform.processor() or platform.machine()}, {platform.python_version()}",
     }
-    print(json.dumps(result))
+    print(json.dumps({**result, **machine_info(threads=args.threads)}))
     sys.stdout.flush()
     return result
 

@@ -18,12 +18,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import statistics
 import sys
 import time
 
 import numpy as np
+from machine import machine_info  # (benchmarks/machine.py)
 
 D = 140e-6
 CELL = 2 * D
@@ -100,7 +100,6 @@ def main(argv=None) -> dict:
     time_solver("compressible", 16, 2, rng, args.method)
     result = {
         "method": args.method,
-        "machine": f"{platform.processor() or platform.machine()}, {platform.python_version()}",
     }
     for kind in ("incompressible", "compressible"):
         rows = [time_solver(kind, n, args.solves, rng, args.method) for n in args.sizes]
@@ -113,7 +112,7 @@ def main(argv=None) -> dict:
             )
         per = [r["ns_per_unknown"] for r in rows]
         result[kind] = {"sizes": rows, "per_unknown_ratio_max_min": round(max(per) / min(per), 2)}
-    print(json.dumps(result))
+    print(json.dumps({**result, **machine_info(threads=1)}))
     return result
 
 

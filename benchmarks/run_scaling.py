@@ -17,12 +17,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import resource
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from machine import machine_info  # (benchmarks/machine.py)
 
 
 def run(n_grains: int, steps: int, threads: int) -> dict:
@@ -57,7 +58,7 @@ def run(n_grains: int, steps: int, threads: int) -> dict:
         wall = time.perf_counter() - t0
         sim_t = dem.time - sim_t0
         t0 = time.perf_counter()
-        sim.field_schedule.next = 0  # force a record now (record 0 is due at step 0)
+        sim.field_writer.schedule.next = 0  # force a record now (record 0 is due at step 0)
         sim._write_records()
         record_s = time.perf_counter() - t0
         sim.checkpoint()
@@ -108,9 +109,8 @@ def main(argv=None) -> dict:
     result = {
         "threads": args.threads,
         "runs": rows,
-        "machine": f"{platform.processor() or platform.machine()}, {platform.python_version()}",
     }
-    print(json.dumps(result))
+    print(json.dumps({**result, **machine_info(threads=args.threads)}))
     return result
 
 

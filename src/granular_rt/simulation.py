@@ -19,8 +19,6 @@ import signal
 import time
 from pathlib import Path
 
-import numpy as np
-
 from . import __version__
 from .atomic import link_or_copy, write_text
 from .checkpoint import read_checkpoint, restore_components, write_checkpoint
@@ -28,12 +26,9 @@ from .config import Config, ConfigError, config_to_dict, config_yaml, load_confi
 from .coupling import FluidCoupling
 from .dem import DEMError
 from .errors import AlreadyComplete, RunError
-from .fluid import FluidError, PressureGrid, deposit
+from .fluid import FluidError, PressureGrid
 from .io import (
-    FieldsFile,
     FileError,
-    GrainsFile,
-    Grid,
     allow_concurrent_access,
     complete,
     copy_records,
@@ -44,7 +39,7 @@ from .preflight import check_size, check_writable
 from .progress import settling_progress, time_bar
 from .rundir import FILE_ONLY, RunDirectory, RunLock, check_new_run, log_to_run_dir
 from .rundir import RUN_LOG as log
-from .schedule import RecordSchedule
+from .writers import FieldWriter, GrainWriter
 
 __all__ = ["Simulation", "run", "RunError", "SEGMENT_STEPS"]
 
@@ -62,17 +57,12 @@ class Simulation:
         self.files = RunDirectory(self.run_dir)
         self.dem = dem
         self.coupling = coupling
-        d = cfg.grains.diameter
-        w, h = cfg.domain.width_d * d, cfg.domain.height_d * d
-        self.analysis_grid = PressureGrid.for_box(
-            w, h, cfg.output.analysis_cell * d, cfg.domain.periodic_x
-        )
         self.end_step = int(round(cfg.run.t_end / dem.dt))
-        self.n_field_records = 0
-        self.n_grain_records = 0
-        self.field_schedule = RecordSchedule(cfg.output.field_interval, dem.dt, self.end_step)
+        self.field_writer = FieldWriter(self.files.fields_part, cfg, dem.dt, self.end_step)
         gi = cfg.output.grains_interval
-        self.grain_schedule = None if gi is None else RecordSchedule(gi, dem.dt, self.end_step)
+        self.grain_writer = (
+            None if gi is None else GrainWriter(self.files.grains_part, gi, dem.dt, self.end_step)
+        )
         self.wall_before = 0.0  # wall time of earlier sessions [s]
         self._stop_signal = None
         self.lock: RunLock | None = None  # the run directory's, held for the run's life
@@ -80,8 +70,20 @@ class Simulation:
         self._last_checkpoint = self._session_start
 
     @property
-    def schedules(self) -> list[RecordSchedule]:
-        return [s for s in (self.field_schedule, self.grain_schedule) if s is not None]
+    def writers(self) -> list:
+        return [w for w in (self.field_writer, self.grain_writer) if w is not None]
+
+    @property
+    def analysis_grid(self) -> PressureGrid:
+        return self.field_writer.grid
+
+    @property
+    def n_field_records(self) -> int:
+        return self.field_writer.count
+
+    @property
+    def n_grain_records(self) -> int:
+        return 0 if self.grain_writer is None else self.grain_writer.count
 
     @property
     def components(self) -> dict:
@@ -166,20 +168,9 @@ class Simulation:
             g.ny,
             coupling.describe(),
         )
-        FieldsFile.create(
-            sim.files.fields_part,
-            cfg,
-            Grid(sim.analysis_grid.x, sim.analysis_grid.y),
-            Grid(g.x, g.y),
-            sim._extra_attrs(),
-        )
-        if sim.grain_schedule is not None:
-            GrainsFile.create(
-                sim.files.grains_part,
-                cfg,
-                dem.diameter[np.argsort(dem.grain_id)],
-                sim._extra_attrs(),
-            )
+        sim.field_writer.create(cfg, g, sim._extra_attrs())
+        if sim.grain_writer is not None:
+            sim.grain_writer.create(cfg, dem, sim._extra_attrs())
         sim._write_records()
         sim.checkpoint()
         return sim
@@ -218,15 +209,16 @@ class Simulation:
         restore_components(sim.components, arrays, meta, files.checkpoint)
         dem.derive_list_arrays()
         sim.lock = lock
-        sim.n_field_records = meta["n_field_records"]
-        sim.n_grain_records = meta["n_grain_records"]
-        for schedule in sim.schedules:
-            schedule.restart_after(dem.step_count)
+        sim.field_writer.count = meta["n_field_records"]
+        if sim.grain_writer is not None:
+            sim.grain_writer.count = meta["n_grain_records"]
+        for writer in sim.writers:
+            writer.schedule.restart_after(dem.step_count)
         sim.wall_before = meta["wall_time"]
         if files.fields.exists():
             return sim  # complete: run() has nothing to do
         copy_records(files.fields_ckpt, files.fields_part, sim.n_field_records)
-        if sim.grain_schedule is not None:
+        if sim.grain_writer is not None:
             copy_records(files.grains_ckpt, files.grains_part, sim.n_grain_records)
         log.info(
             "resumed at step %d (t = %.6g s) with %d records",
@@ -259,7 +251,7 @@ class Simulation:
             # copy): continue them in fields.nc.part, marked incomplete again
             copy_records(files.fields_ckpt, files.fields_part, sim.n_field_records)
             mark_incomplete(files.fields_part)
-            if sim.grain_schedule is not None:
+            if sim.grain_writer is not None:
                 copy_records(files.grains_ckpt, files.grains_part, sim.n_grain_records)
                 mark_incomplete(files.grains_part)
         write_text(files.config, config_yaml(new))
@@ -274,48 +266,24 @@ class Simulation:
         # the state is the same; only the end (and the config that records it) moved
         sim.cfg = new
         sim.end_step = int(round(t_end / sim.dem.dt))
-        for schedule in sim.schedules:
-            schedule.end_step = sim.end_step
+        for writer in sim.writers:
+            writer.schedule.end_step = sim.end_step
         return sim
 
     # -- output --------------------------------------------------------------------------
-    def solid_fraction(self) -> np.ndarray:
-        """2D solid fraction on the analysis grid, (ny, nx)."""
-        g = self.analysis_grid
-        dep = deposit(g, self.dem.pos, self.dem.vel, self.dem.diameter)
-        return dep.area_fraction.reshape(g.ny, g.nx)
-
     def wall_time(self) -> float:
         return self.wall_before + time.perf_counter() - self._session_start
 
     def _write_records(self) -> None:
         """Write the records due at the current step."""
-        dem = self.dem
-        step = dem.step_count
-        if self.field_schedule.due(step):
-            diag = {
-                "kinetic_energy": dem.kinetic_energy(),
-                "max_overlap": dem.max_overlap() / self.cfg.grains.diameter,
-                "fluid_mass": self.coupling.fluid_mass(),
-                "n_grains": dem.n_grains,
-                "wall_time": self.wall_time(),
-                "coupling_interval": self.coupling.interval,
-            }
-            self.n_field_records = FieldsFile(self.files.fields_part).append(
-                dem.time, self.solid_fraction(), self.coupling.pressure, diag
-            )
-            self.field_schedule.next += 1
-        if self.grain_schedule is not None and self.grain_schedule.due(step):
-            order = np.argsort(dem.grain_id)
-            self.n_grain_records = GrainsFile(self.files.grains_part).append(
-                dem.time, dem.pos[order], dem.vel[order]
-            )
-            self.grain_schedule.next += 1
+        self.field_writer.write_if_due(self.dem, self.coupling, self.wall_time())
+        if self.grain_writer is not None:
+            self.grain_writer.write_if_due(self.dem)
 
     def _next_stop(self) -> int:
         step = self.dem.step_count
         stops = [self.end_step, (step // SEGMENT_STEPS + 1) * SEGMENT_STEPS]
-        stops += [schedule.next_step for schedule in self.schedules]
+        stops += [writer.schedule.next_step for writer in self.writers]
         return min(s for s in stops if s > step) if any(s > step for s in stops) else step
 
     # -- checkpoints ---------------------------------------------------------------------
@@ -328,7 +296,7 @@ class Simulation:
     def _checkpoint(self) -> None:
         files = self.files
         copies = [(files.fields_part, files.fields_ckpt)]
-        if self.grain_schedule is not None:
+        if self.grain_writer is not None:
             copies.append((files.grains_part, files.grains_ckpt))
         write_checkpoint(
             files.checkpoint,
@@ -430,7 +398,7 @@ class Simulation:
                 n_dem_steps=dem.step_count,
             )
             finals = [(files.fields, files.fields_ckpt)]
-            if self.grain_schedule is not None:
+            if self.grain_writer is not None:
                 complete(files.grains_part, files.grains)
                 finals.append((files.grains, files.grains_ckpt))
             # the records of the final checkpoint become the final files themselves (a hard

@@ -190,3 +190,16 @@ def test_a_run_config_round_trips_through_its_yaml(tmp_path):
     path = tmp_path / "config.yaml"
     path.write_text(config_yaml(cfg))
     assert config_to_dict(load_run_config(path)) == config_to_dict(cfg)
+
+
+def test_the_configuration_reference_is_current():
+    """docs/config.md is what `python -m granular_rt.config` makes from the dataclasses: a
+    key, default, range or doc changed in the code shows up there (regenerate it)."""
+    from pathlib import Path
+
+    from granular_rt.config import reference_markdown
+
+    doc = Path(__file__).resolve().parents[2] / "docs" / "config.md"
+    assert doc.read_text() == reference_markdown(), (
+        "run: python -m granular_rt.config > docs/config.md"
+    )

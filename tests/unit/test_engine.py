@@ -316,11 +316,10 @@ def test_resorting_keeps_the_physics_and_the_history():
     assert np.allclose(back, plain.pos, rtol=0, atol=1e-9 * D)
 
 
-@pytest.mark.parametrize("old_format", [False, True])
-def test_a_restored_state_steps_bit_for_bit(old_format):
-    """A DEM restored from a captured state continues exactly as the original, also when
-    the state predates the list-derived arrays (owners, pair damping, wall flags): they
-    are derived again from the restored list."""
+def test_a_restored_state_steps_bit_for_bit():
+    """A DEM restored from its declared state continues exactly as the original: the
+    list-derived arrays (owners, pair damping, wall flags) are not saved but derived again
+    from the restored list."""
     from granular_rt.state import capture, restore
 
     pos, vel, diam, box = _random_gas(seed=3, speed=0.5)
@@ -331,9 +330,8 @@ def test_a_restored_state_steps_bit_for_bit(old_format):
     assert original.n_rebuilds > 1  # the list differs from the one built at t = 0
     arrays, scalars = {}, {}
     capture(original, "dem", arrays, scalars)
-    if old_format:
-        for name in ("nbr_owner", "_active", "_pair_damp", "wall_grains", "_wall_mask", "_wall_lo"):
-            del arrays[f"dem/{name}"]
+    derived = ("nbr_owner", "_active", "_pair_damp", "wall_grains", "_wall_mask", "_wall_lo")
+    assert not any(f"dem/{name}" in arrays for name in derived)
     copy = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam)  # list of t = 0
     restore(copy, "dem", arrays, scalars)
     copy.derive_list_arrays()

@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from granular_rt.dem import Box, contact_time
-from granular_rt.dem.forces import contact_law
+from granular_rt.dem.contact import contact_law
 
 from ..conftest import D, grain_mass, make_dem, make_law
 

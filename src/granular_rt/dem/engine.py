@@ -19,8 +19,8 @@ import numba
 import numpy as np
 
 from ..errors import DEMError
-from .forces import elastic_energy
-from .integrate import BAD_NONFINITE, BAD_OUTSIDE, kick, kick_drift
+from . import bundles
+from .integrate import BAD_NONFINITE, BAD_OUTSIDE, kick
 from .neighbors import (
     CellGrid,
     balanced_chunks,
@@ -34,7 +34,8 @@ from .neighbors import (
     transfer_history,
 )
 from .parameters import ContactLaw
-from .stepping import STOP_BAD_STATE, STOP_OVERLAP, STOP_REBUILD, advance, step_forces
+from .stepping import STOP_BAD_STATE, STOP_OVERLAP, STOP_REBUILD, advance, drift, step_forces
+from .walls import elastic_energy
 
 __all__ = ["Box", "DEM", "DEMError", "sphere_mass", "sphere_inertia"]
 
@@ -75,45 +76,14 @@ class DEM:
     #: Verlet list with its springs and chunks, the last force evaluation's diagnostics, the
     #: counters. The rest follows from the configuration and from these
     #: (:meth:`derive_list_arrays`), or is scratch that every step overwrites.
-    CHECKPOINT_STATE = (
-        "pos",
-        "vel",
-        "omega",
-        "diameter",
-        "radius",
-        "mass",
-        "inertia",
-        "inv_mass",
-        "inv_inertia",
-        "buoyant_mass",
-        "external_force",
-        "external_drag",
-        "external_force_rate",
-        "external_time",
-        "has_external_force",
-        "vel_pred",
-        "omega_pred",
-        "force",
-        "torque",
-        "wall_hist",
-        "gravity",
-        "grain_id",
-        "time",
-        "step_count",
-        "n_rebuilds",
-        "n_sorts",
-        "lag",
-        "_lag_sorted",
-        "nbr_start",
-        "nbr_j",
-        "hist",
-        "pos_build",
-        "chunk_lo",
-        "_cross_k",
-        "_spill",
-        "_chunk_overlap",
-        "_chunk_overlap_grain",
-        "_chunk_wall_force",
+    CHECKPOINT_STATE = tuple(
+        (
+            "pos vel omega diameter radius mass inertia inv_mass inv_inertia buoyant_mass "
+            "external_force external_drag external_force_rate external_time has_external_force "
+            "vel_pred omega_pred force torque wall_hist gravity grain_id time step_count "
+            "n_rebuilds n_sorts lag _lag_sorted nbr_start nbr_j hist pos_build chunk_lo _cross_k "
+            "_spill _chunk_overlap _chunk_overlap_grain _chunk_wall_force"
+        ).split()
     )
 
     def __init__(
@@ -196,26 +166,12 @@ class DEM:
 
     # -- neighbour list ------------------------------------------------------------------
     # per-grain arrays, renumbered together when grains are re-sorted for locality
-    _PER_GRAIN = (
-        "pos",
-        "vel",
-        "omega",
-        "vel_pred",
-        "omega_pred",
-        "diameter",
-        "radius",
-        "mass",
-        "inertia",
-        "inv_mass",
-        "inv_inertia",
-        "buoyant_mass",
-        "external_force",
-        "external_drag",
-        "external_force_rate",
-        "force",
-        "torque",
-        "wall_hist",
-        "grain_id",
+    _PER_GRAIN = tuple(
+        (
+            "pos vel omega vel_pred omega_pred diameter radius mass inertia inv_mass inv_inertia "
+            "buoyant_mass external_force external_drag external_force_rate force torque wall_hist "
+            "grain_id"
+        ).split()
     )
 
     def rebuild(self) -> None:
@@ -313,152 +269,27 @@ class DEM:
 
     def _kick_drift(self, dt: float, kick_factor: float) -> tuple[bool, bool, float]:
         """Kick, drift and body forces; returns (a grain is bad, rebuild due, max speed^2)."""
-        return kick_drift(
-            self.pos,
-            self.vel,
-            self.omega,
-            self.vel_pred,
-            self.omega_pred,
-            self.force,
-            self.torque,
-            self.inv_mass,
-            self.inv_inertia,
-            self.mass,
-            self.inertia,
-            self.buoyant_mass,
-            self.external_force,
-            self.external_drag,
-            self.external_force_rate,
-            self.time + dt - self.external_time,
-            self.has_external_force,
-            self.gravity[0],
-            self.gravity[1],
-            self.drag_rate,
-            dt,
-            kick_factor,
-            self.chunk_lo,
-            self.pos_build,
-            0.5 * self.skin,
-            self.box.width,
-            self.box.height,
-            self.box.periodic_x,
-            self._chunk_rebuild,
-            self._chunk_bad_grain,
-            self._chunk_bad_kind,
-            self._chunk_speed2,
-        )
+        b = bundles
+        elapsed = self.time + dt - self.external_time
+        return drift(b.grains(self), b.body_forces(self), b.verlet_list(self), b.cell(self),
+                     b.chunk_outputs(self), elapsed, dt, kick_factor)  # fmt: skip
 
     def _contact_forces(self, spring_dt: float, speed2: float) -> float:
         """Contact and wall forces (:func:`stepping.step_forces`); tangential springs
         advance by v_t * spring_dt; speed2 [m2/s2] bounds the grains' squared speed.
         Returns the largest overlap [m]."""
-        law = self.law
-        return step_forces(
-            speed2,
-            self.dt,
-            spring_dt,
-            self.pos,
-            self.vel,
-            self.omega,
-            self.vel_pred,
-            self.omega_pred,
-            self.radius,
-            self.inv_mass,
-            self.force,
-            self.torque,
-            self.nbr_start,
-            self.nbr_owner,
-            self.nbr_j,
-            self.hist,
-            self._pair_damp,
-            self._active,
-            self.wall_hist,
-            self.wall_grains,
-            self._wall_mask,
-            self._wall_lo,
-            self.chunk_lo,
-            self._spill,
-            self._cross_k,
-            self.box.width,
-            self.box.height,
-            self.box.periodic_x,
-            law.k_n,
-            law.k_t,
-            law.tangential_damping_ratio,
-            law.friction,
-            law.k_n_wall,
-            law.k_t_wall,
-            law.damp_wall,
-            law.friction_wall,
-            self._chunk_overlap,
-            self._chunk_overlap_grain,
-            self._chunk_wall_force,
-        )
+        b = bundles
+        return step_forces(speed2, self.dt, spring_dt, b.grains(self), b.verlet_list(self),
+                           b.contact_params(self.law), b.cell(self),
+                           b.chunk_outputs(self))  # fmt: skip
 
     def _advance(self, n_steps: int, kick_factor: float) -> tuple[int, float, int, float]:
         """Up to n_steps steps in compiled code (:func:`stepping.advance`)."""
-        law = self.law
-        return advance(
-            n_steps,
-            kick_factor,
-            self.time,
-            self.external_time,
-            self.dt,
-            self.max_overlap_allowed,
-            self.pos,
-            self.vel,
-            self.omega,
-            self.vel_pred,
-            self.omega_pred,
-            self.force,
-            self.torque,
-            self.radius,
-            self.inv_mass,
-            self.inv_inertia,
-            self.mass,
-            self.inertia,
-            self.buoyant_mass,
-            self.external_force,
-            self.external_drag,
-            self.external_force_rate,
-            self.has_external_force,
-            self.gravity[0],
-            self.gravity[1],
-            self.drag_rate,
-            self.pos_build,
-            0.5 * self.skin,
-            self.nbr_start,
-            self.nbr_owner,
-            self.nbr_j,
-            self.hist,
-            self._pair_damp,
-            self._active,
-            self.wall_hist,
-            self.wall_grains,
-            self._wall_mask,
-            self._wall_lo,
-            self.chunk_lo,
-            self._spill,
-            self._cross_k,
-            self.box.width,
-            self.box.height,
-            self.box.periodic_x,
-            law.k_n,
-            law.k_t,
-            law.tangential_damping_ratio,
-            law.friction,
-            law.k_n_wall,
-            law.k_t_wall,
-            law.damp_wall,
-            law.friction_wall,
-            self._chunk_rebuild,
-            self._chunk_bad_grain,
-            self._chunk_bad_kind,
-            self._chunk_speed2,
-            self._chunk_overlap,
-            self._chunk_overlap_grain,
-            self._chunk_wall_force,
-        )
+        b = bundles
+        return advance(n_steps, kick_factor, self.time, self.dt, self.max_overlap_allowed,
+                       b.grains(self), b.body_forces(self), b.verlet_list(self),
+                       b.contact_params(self.law), b.cell(self),
+                       b.chunk_outputs(self))  # fmt: skip
 
     def _evaluate_forces(self) -> None:
         """Forces and torques at the current state, without advancing time or springs

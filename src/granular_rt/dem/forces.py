@@ -1,30 +1,6 @@
-"""Contact forces: linear spring-dashpot normal law, Cundall-Strack tangential spring.
-
-Conventions (2D, x horizontal, y up). For a pair (i, j) the unit normal n points from i to
-j, the tangent is t = (-n_y, n_x). The overlap is delta = r_i + r_j - |x_j - x_i| > 0 in
-contact. The velocity of i's contact point relative to j's is
-
-    v_rel = v_i - v_j + (omega_i r_i + omega_j r_j) t,   v_n = v_rel . n (> 0 approaching),
-                                                          v_t = v_rel . t.
-
-The force on i is  F_i = -f_n n + f_t t  and F_j = -F_i; the torques are r_i f_t on i and
-r_j f_t on j (lever arm the radius, not the radius less half the overlap). Walls are
-the same law with a partner of infinite mass at rest. The tangential spring xi [m] is a
-scalar along t: in 2D that is the Cundall-Strack spring rotated rigidly with the contact.
-
-Time discretisation (see docs/dem.md). A force sampled once per step acts over the whole
-step, so the kink of the spring force and the jump of the dashpot force when a contact opens
-or closes cost phase-dependent errors: with plain sampling, restitution at e = 0.3 and 20
-steps per contact is off by up to 11 %, and an elastic gas drifts by 1e-4 of its energy in
-10,000 steps. Two measures make both second order:
-1. in the step where the surfaces cross (|delta| < |v_n| dt / 2) the spring force is its
-   average over the step, k_n (delta + |v_n| dt/2)^2 / (2 |v_n| dt), and the dashpot acts
-   with the weight w = clamp(delta / (|v_n| dt) + 1/2, 0, 1), the fraction of the step in
-   overlap;
-2. the normal dashpot uses the pair's end-of-step approach speed v*, the predicted speed
-   with this pair's own force change solved implicitly:
-   v* = (p_n - dt/(2 m_eff) (f_spring - f_old)) / (1 + dt gamma_n w / (2 m_eff)).
-"""
+"""The contact forces of a step: every pair of the Verlet list and every grain near a wall,
+per chunk of grains in parallel, with the law of :mod:`.contact` (its docstring has the
+conventions and the time discretisation) and the walls of :mod:`.walls`."""
 
 from __future__ import annotations
 
@@ -33,73 +9,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .contact import contact_law
 from .geometry import min_image
+from .walls import wall_forces
 
-__all__ = ["contact_law", "compute_forces", "elastic_energy"]
+__all__ = ["compute_forces"]
 
 # Walls, in the order of ``wall_hist`` and ``chunk_wall_force``:
 # 0: bottom (y = 0), 1: top (y = H), 2: left (x = 0), 3: right (x = W).
-
-
-@njit(inline="always", cache=True, error_model="numpy")
-def contact_law(
-    delta,
-    p_n,
-    p_t,
-    v_t,
-    xi,
-    f_old,
-    inv_m_eff,
-    gamma_n,
-    inv_den,
-    k_n,
-    k_t,
-    inv_k_t,
-    gt_ratio,
-    mu,
-    dt,
-    spring_dt,
-):
-    """One contact's forces over one step.
-
-    Parameters
-    ----------
-    delta : overlap [m] (may be slightly negative: the dashpot's impulse weighting)
-    p_n, p_t : predicted end-of-step normal approach speed and slip speed [m/s]
-    v_t : half-step slip speed [m/s]; advances the tangential spring xi [m] by
-        v_t spring_dt (spring_dt = dt when stepping, 0 when re-evaluating a state)
-    f_old : the pair's normal force at the previous step [N]
-    inv_m_eff : 1 / effective mass [1/kg]; gamma_n : normal damping coefficient [kg/s]
-    inv_den : 1 / (1 + dt gamma_n inv_m_eff / 2), precomputed per pair [1]
-    k_n, k_t : stiffnesses [N/m]; inv_k_t = 1 / k_t [m/N]
-    gt_ratio : gamma_t / gamma_n; mu : friction
-    dt : time step [s] (sets the dashpot's impulse weighting); spring_dt [s]
-
-    Returns ``(f_n, f_t, xi_new)``: normal force [N] (repulsive > 0; the dashpot makes it
-    slightly negative as surfaces part), tangential force on i along t [N], updated spring.
-    The tangential force is capped at mu max(f_n, 0) (Coulomb); while sliding the spring
-    holds the force it carries, xi = -f_t / k_t. Without overlap f_t = xi = 0.
-    """
-    half_travel = 0.5 * abs(p_n) * dt
-    h = 0.5 * dt * inv_m_eff
-    if delta >= half_travel:  # overlapping for the whole step (the common case)
-        spring = k_n * delta
-        f_n = spring + gamma_n * (p_n - h * (spring - f_old)) * inv_den
-    elif delta <= -half_travel:
-        f_n = 0.0
-    else:  # surfaces cross during this step: step-averaged spring and dashpot weight
-        w = 0.5 + 0.5 * delta / half_travel
-        spring = k_n * (delta + half_travel) ** 2 / (4.0 * half_travel)
-        f_n = spring + gamma_n * w * (p_n - h * (spring - f_old)) / (1.0 + h * gamma_n * w)
-    if delta <= 0.0:
-        return f_n, 0.0, 0.0
-    xi = xi + v_t * spring_dt
-    f_t = -(k_t * xi + gt_ratio * gamma_n * p_t)
-    limit = mu * max(f_n, 0.0)
-    if abs(f_t) > limit:
-        f_t = math.copysign(limit, f_t)
-        xi = -f_t * inv_k_t  # a product: LLVM computes this branch unconditionally
-    return f_n, f_t, xi
 
 
 @njit(parallel=True, cache=True)
@@ -220,7 +137,7 @@ def compute_forces(
         for w in range(4):
             chunk_wall_force[c, w, 0] = 0.0
             chunk_wall_force[c, w, 1] = 0.0
-        w_ov, w_ov_i = _wall_forces(
+        w_ov, w_ov_i = wall_forces(
             c,
             wall_lo[c],
             wall_lo[c + 1],
@@ -261,7 +178,6 @@ _0 = np.uint64(0)
 _1 = np.uint64(1)
 _2 = np.uint64(2)
 _3 = np.uint64(3)
-_8 = np.uint64(8)
 
 
 @njit(cache=True, error_model="numpy")
@@ -403,153 +319,3 @@ def _pair_forces(
             max_ov = delta
             max_ov_i = np.int64(i)
     return max_ov, max_ov_i
-
-
-@njit(cache=True, error_model="numpy")
-def _wall_forces(
-    c,
-    w_lo,
-    w_hi,
-    wall_grains,
-    wall_mask,
-    x,
-    v,
-    omega,
-    vp,
-    omega_pred,
-    radius,
-    inv_mass,
-    f,
-    torque,
-    wh,
-    box_w,
-    box_h,
-    periodic,
-    reach,
-    k_n_w,
-    k_t_w,
-    damp_w,
-    gt_ratio,
-    mu_w,
-    dt,
-    spring_dt,
-    chunk_wall_force,
-):
-    """Wall forces on the grains ``wall_grains[w_lo:w_hi]`` (chunk c): the partner is at
-    rest with infinite mass, the normal n points from the grain to the wall. Returns the
-    largest wall overlap [m] and its grain."""
-    max_ov = 0.0
-    max_ov_i = -1
-    inv_k_t_w = 1.0 / k_t_w
-    for q in range(w_lo, w_hi):
-        i = np.uint64(wall_grains[q])
-        ix = _2 * i
-        iy = ix + _1
-        xi_ = x[ix]
-        yi = x[iy]
-        vxi = v[ix]
-        vyi = v[iy]
-        pxi = vp[ix]
-        pyi = vp[iy]
-        ri = radius[i]
-        wri = omega[i] * ri
-        pwri = omega_pred[i] * ri
-        fxi = 0.0
-        fyi = 0.0
-        ti = 0.0
-        w0 = _8 * i
-        inv_mi = inv_mass[i]
-        gamma_w = damp_w / math.sqrt(inv_mi)
-        inv_den_w = 1.0 / (1.0 + 0.5 * dt * gamma_w * inv_mi)
-        mask = wall_mask[q]
-        for w in range(4):
-            if not (mask >> w) & 1:
-                continue
-            if w == 0:
-                delta = ri - yi
-                nx = 0.0
-                ny = -1.0
-            elif w == 1:
-                delta = yi + ri - box_h
-                nx = 0.0
-                ny = 1.0
-            elif w == 2:
-                delta = ri - xi_
-                nx = -1.0
-                ny = 0.0
-            else:
-                delta = xi_ + ri - box_w
-                nx = 1.0
-                ny = 0.0
-            q0 = w0 + _2 * np.uint64(w)
-            if delta <= -reach:
-                wh[q0] = 0.0
-                wh[q0 + _1] = 0.0
-                continue
-            v_t = -vxi * ny + vyi * nx + wri
-            p_n = pxi * nx + pyi * ny
-            p_t = -pxi * ny + pyi * nx + pwri
-            f_n, f_t, xi = contact_law(
-                delta,
-                p_n,
-                p_t,
-                v_t,
-                wh[q0],
-                wh[q0 + _1],
-                inv_mi,
-                gamma_w,
-                inv_den_w,
-                k_n_w,
-                k_t_w,
-                inv_k_t_w,
-                gt_ratio,
-                mu_w,
-                dt,
-                spring_dt,
-            )
-            wh[q0] = xi
-            wh[q0 + _1] = f_n
-            fx = -f_n * nx - f_t * ny
-            fy = -f_n * ny + f_t * nx
-            fxi += fx
-            fyi += fy
-            ti += ri * f_t
-            chunk_wall_force[c, w, 0] -= fx
-            chunk_wall_force[c, w, 1] -= fy
-            if delta > max_ov:
-                max_ov = delta
-                max_ov_i = np.int64(i)
-        f[ix] += fxi
-        f[iy] += fyi
-        torque[i] += ti
-    return max_ov, max_ov_i
-
-
-@njit(cache=True)
-def elastic_energy(
-    pos, radius, nbr_start, nbr_j, hist, wall_hist, box_w, box_h, periodic, k_n, k_t, k_n_w, k_t_w
-):
-    """Energy [J] stored in the normal and tangential springs of all contacts and walls."""
-    n = radius.size
-    e = 0.0
-    half_w = 0.5 * box_w if periodic else np.inf
-    for i in range(n):
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr_j[k]
-            dx = min_image(pos[j, 0] - pos[i, 0], box_w, half_w)
-            dy = pos[j, 1] - pos[i, 1]
-            delta = radius[i] + radius[j] - math.sqrt(dx * dx + dy * dy)
-            if delta > 0.0:
-                e += 0.5 * k_n * delta * delta + 0.5 * k_t * hist[k, 0] ** 2
-        deltas = (
-            radius[i] - pos[i, 1],
-            pos[i, 1] + radius[i] - box_h,
-            radius[i] - pos[i, 0],
-            pos[i, 0] + radius[i] - box_w,
-        )
-        for w in range(4):
-            if periodic and w >= 2:
-                continue
-            if deltas[w] > 0.0:
-                e += 0.5 * k_n_w * deltas[w] ** 2 + 0.5 * k_t_w * wall_hist[i, w, 0] ** 2
-    return e

@@ -18,7 +18,15 @@ from .forces import compute_forces
 from .integrate import kick_drift
 from .neighbors import add_spills
 
-__all__ = ["advance", "step_forces", "STOP_DONE", "STOP_BAD_STATE", "STOP_REBUILD", "STOP_OVERLAP"]
+__all__ = [
+    "advance",
+    "drift",
+    "step_forces",
+    "STOP_DONE",
+    "STOP_BAD_STATE",
+    "STOP_REBUILD",
+    "STOP_OVERLAP",
+]
 
 STOP_DONE = 0  # all steps taken
 STOP_BAD_STATE = 1  # a grain is non-finite or outside the box (after the drift)
@@ -27,165 +35,45 @@ STOP_OVERLAP = 3  # an overlap above the guard (after the forces)
 
 
 @njit(cache=True)
-def step_forces(
-    speed2,
-    dt,
-    spring_dt,
-    pos,
-    vel,
-    omega,
-    vel_pred,
-    omega_pred,
-    radius,
-    inv_mass,
-    force,
-    torque,
-    nbr_start,
-    nbr_owner,
-    nbr_j,
-    hist,
-    pair_damp,
-    active,
-    wall_hist,
-    wall_grains,
-    wall_mask,
-    wall_lo,
-    chunk_lo,
-    spill,
-    cross_k,
-    box_w,
-    box_h,
-    periodic,
-    k_n,
-    k_t,
-    gt_ratio,
-    mu,
-    k_n_w,
-    k_t_w,
-    damp_w,
-    mu_w,
-    chunk_overlap,
-    chunk_overlap_grain,
-    chunk_wall_force,
-):
+def drift(g, body, nl, cell, out, ext_elapsed, dt, kick_factor):
+    """Kick, drift and body forces of one step (:func:`granular_rt.dem.integrate.kick_drift`,
+    its bundles unpacked); returns (a grain is bad, a rebuild is due, the largest squared
+    predicted speed [m2/s2])."""
+    return kick_drift(
+        g.pos, g.vel, g.omega, g.vel_pred, g.omega_pred, g.force, g.torque, g.inv_mass,
+        g.inv_inertia, g.mass, g.inertia, g.buoyant_mass, g.ext_force, g.ext_drag, g.ext_rate,
+        ext_elapsed, body.has_external, body.gx, body.gy, body.drag_rate, dt, kick_factor,
+        nl.chunk_lo, nl.pos_build, nl.half_skin, cell.width, cell.height, cell.periodic,
+        out.rebuild, out.bad_grain, out.bad_kind, out.speed2,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out):
     """The contact and wall forces of a step (:func:`granular_rt.dem.forces.compute_forces`)
     with the reactions of chunk-crossing pairs added; springs advance by v_t spring_dt [s].
     ``speed2`` [m2/s2] bounds the grains' squared predicted speed: |v_n| dt / 2 <=
     (|v_i| + |v_j|) dt / 2 <= max |v| dt, so pairs that close may feel the step-weighted
     dashpot. Returns the largest overlap [m]."""
     max_ov = compute_forces(
-        pos,
-        vel,
-        omega,
-        vel_pred,
-        omega_pred,
-        radius,
-        inv_mass,
-        force,
-        torque,
-        nbr_start,
-        nbr_owner,
-        nbr_j,
-        hist,
-        pair_damp,
-        active,
-        wall_hist,
-        wall_grains,
-        wall_mask,
-        wall_lo,
-        chunk_lo,
-        spill,
-        box_w,
-        box_h,
-        periodic,
-        math.sqrt(speed2) * dt,
-        k_n,
-        k_t,
-        gt_ratio,
-        mu,
-        k_n_w,
-        k_t_w,
-        damp_w,
-        mu_w,
-        dt,
-        spring_dt,
-        chunk_overlap,
-        chunk_overlap_grain,
-        chunk_wall_force,
-    )
-    if cross_k.size:
-        add_spills(cross_k, nbr_j, spill, force, torque)
+        g.pos, g.vel, g.omega, g.vel_pred, g.omega_pred, g.radius, g.inv_mass, g.force,
+        g.torque, nl.nbr_start, nl.nbr_owner, nl.nbr_j, nl.hist, nl.pair_damp, nl.active,
+        nl.wall_hist, nl.wall_grains, nl.wall_mask, nl.wall_lo, nl.chunk_lo, nl.spill,
+        cell.width, cell.height, cell.periodic, math.sqrt(speed2) * dt, law.k_n, law.k_t,
+        law.gt_ratio, law.mu, law.k_n_w, law.k_t_w, law.damp_w, law.mu_w, dt, spring_dt,
+        out.overlap, out.overlap_grain, out.wall_force,
+    )  # fmt: skip
+    if nl.cross_k.size:
+        add_spills(nl.cross_k, nl.nbr_j, nl.spill, g.force, g.torque)
     return max_ov
 
 
 @njit(cache=True)
-def advance(
-    n_steps,
-    kick_factor,
-    time,
-    ext_time,
-    dt,
-    max_overlap_allowed,
-    # grain state and properties
-    pos,
-    vel,
-    omega,
-    vel_pred,
-    omega_pred,
-    force,
-    torque,
-    radius,
-    inv_mass,
-    inv_inertia,
-    mass,
-    inertia,
-    buoyant_mass,
-    ext_force,
-    ext_drag,
-    ext_rate,
-    has_external,
-    gx,
-    gy,
-    drag_rate,
-    # list, chunks and their companions
-    pos_build,
-    half_skin,
-    nbr_start,
-    nbr_owner,
-    nbr_j,
-    hist,
-    pair_damp,
-    active,
-    wall_hist,
-    wall_grains,
-    wall_mask,
-    wall_lo,
-    chunk_lo,
-    spill,
-    cross_k,
-    # box and contact law
-    box_w,
-    box_h,
-    periodic,
-    k_n,
-    k_t,
-    gt_ratio,
-    mu,
-    k_n_w,
-    k_t_w,
-    damp_w,
-    mu_w,
-    # per-chunk outputs
-    chunk_rebuild,
-    chunk_bad_grain,
-    chunk_bad_kind,
-    chunk_speed2,
-    chunk_overlap,
-    chunk_overlap_grain,
-    chunk_wall_force,
-):
+def advance(n_steps, kick_factor, time, dt, max_overlap_allowed, g, body, nl, law, cell, out):
     """Take up to ``n_steps`` steps from ``time`` [s]; the first kicks by ``kick_factor``
-    dt (1/2 after a closing half kick, 1 in a run of steps), later ones by dt.
+    dt (1/2 after a closing half kick, 1 in a run of steps), later ones by dt. The grains
+    ``g``, body forces, Verlet list ``nl``, contact law, cell and per-chunk outputs are the
+    bundles of :mod:`granular_rt.dem.bundles`.
 
     Returns ``(steps, time, stop, speed2)``: the steps taken, the time after them [s],
     why it stopped (``STOP_*``) and the last drift's largest squared predicted speed
@@ -196,86 +84,14 @@ def advance(
     speed2 = 0.0
     for s in range(n_steps):
         factor = kick_factor if s == 0 else 1.0
-        bad, rebuild, speed2 = kick_drift(
-            pos,
-            vel,
-            omega,
-            vel_pred,
-            omega_pred,
-            force,
-            torque,
-            inv_mass,
-            inv_inertia,
-            mass,
-            inertia,
-            buoyant_mass,
-            ext_force,
-            ext_drag,
-            ext_rate,
-            time + dt - ext_time,
-            has_external,
-            gx,
-            gy,
-            drag_rate,
-            dt,
-            factor,
-            chunk_lo,
-            pos_build,
-            half_skin,
-            box_w,
-            box_h,
-            periodic,
-            chunk_rebuild,
-            chunk_bad_grain,
-            chunk_bad_kind,
-            chunk_speed2,
-        )
+        bad, rebuild, speed2 = drift(g, body, nl, cell, out, time + dt - body.ext_time, dt,
+                                     factor)  # fmt: skip
         time += dt
         if bad:
             return s + 1, time, STOP_BAD_STATE, speed2
         if rebuild:
             return s + 1, time, STOP_REBUILD, speed2
-        max_ov = step_forces(
-            speed2,
-            dt,
-            dt,
-            pos,
-            vel,
-            omega,
-            vel_pred,
-            omega_pred,
-            radius,
-            inv_mass,
-            force,
-            torque,
-            nbr_start,
-            nbr_owner,
-            nbr_j,
-            hist,
-            pair_damp,
-            active,
-            wall_hist,
-            wall_grains,
-            wall_mask,
-            wall_lo,
-            chunk_lo,
-            spill,
-            cross_k,
-            box_w,
-            box_h,
-            periodic,
-            k_n,
-            k_t,
-            gt_ratio,
-            mu,
-            k_n_w,
-            k_t_w,
-            damp_w,
-            mu_w,
-            chunk_overlap,
-            chunk_overlap_grain,
-            chunk_wall_force,
-        )
+        max_ov = step_forces(speed2, dt, dt, g, nl, law, cell, out)
         if max_ov > max_overlap_allowed:
             return s + 1, time, STOP_OVERLAP, speed2
     return n_steps, time, STOP_DONE, speed2

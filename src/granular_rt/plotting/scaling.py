@@ -20,7 +20,7 @@ import numpy as np  # noqa: E402
 
 from ..analysis.binning import binned_group  # noqa: E402
 from ..analysis.local_exponent import local_zeta  # noqa: E402
-from ..analysis.scaling import ScalingResult, error_text  # noqa: E402
+from ..analysis.results import ScalingResult, error_text  # noqa: E402
 from .common import save_figure  # noqa: E402
 
 __all__ = ["plot_scaling"]

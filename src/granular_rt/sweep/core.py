@@ -1,113 +1,22 @@
-"""A workflow sweep: its runs, groups and each job's options, from a sweep config.
-
-The sweep config is the workflow's (``config/config.yaml`` documents its keys; the schema
-``workflow/schemas/config.schema.yaml`` checks them and fills their defaults). A run is one
-(fluid, viscosity, grain diameter, seed) of the sweep, or of a study's variant; its name is
-its path in the workflow's folders::
-
-    fluid~air_viscosity~18_diameter~140_seed~0                 (viscosity in uPa s)
-    study~width400_fluid~air_viscosity~18_diameter~210_seed~1  (a study's variant)
-
-A *point* is a run's name without its seed, a *group* the points fitted together (``air``
-across grain sizes, ``air_NAME`` for ``air.subgroups``, ``liquid_<mu>uPas`` per viscosity,
-``liquids``, ``study_<variant>``). Everything the workflow's rules need is a method or an
-attribute here, so that ``workflow/rules/common.smk`` only builds a :class:`Sweep`.
-"""
+"""A sweep's runs, aliases and groups, and the checks that they fit together."""
 
 from __future__ import annotations
 
 import copy
 import os
-import re
-from dataclasses import dataclass
 
-from .analysis import defaults
-from .config import AIR
-from .errors import SweepError
+from ..config import AIR
+from ..errors import SweepError
+from .names import RunName, tag, upas
+from .options import JobOptions
+
+__all__ = ["Sweep", "VARIANT_ANALYSIS_KEYS"]
 
 # analysis keys a study's variant may change (they re-analyse the point's runs)
 VARIANT_ANALYSIS_KEYS = ("band_d", "cell_d", "threshold", "k_window", "t_window")
-# rows a reduced field keeps over the widest band analysed [d]
-REDUCE_MARGIN = 5.0
-# the resources of the rules whose cost grows with the sweep's runs, unless its config's
-# resources: section sets them (every other rule's come from the profiles)
-RESOURCES = {
-    "simulate": {"threads": 1, "mem_mb": 2000, "runtime": 60},
-    "scaling": {"mem_mb": 2000, "runtime": 30},
-}
-
-# the grammar of the names (the workflow's wildcard constraints are these patterns)
-POINT_PATTERN = r"(?:study~[A-Za-z0-9]+_)?fluid~[a-z]+_viscosity~\d+_diameter~\d+"
-RUN_PATTERN = POINT_PATTERN + r"_seed~\d+"
-_NAME = re.compile(
-    r"(?:study~(?P<study>[A-Za-z0-9]+)_)?fluid~(?P<fluid>[a-z]+)"
-    r"_viscosity~(?P<viscosity>\d+)_diameter~(?P<diameter>\d+)"
-    r"(?:_seed~(?P<seed>\d+))?"
-)
 
 
-def upas(mpa_s) -> int:
-    """A viscosity in mPa s as the integer uPa s of the run and group names."""
-    return int(round(float(mpa_s) * 1000))
-
-
-@dataclass(frozen=True)
-class RunName:
-    """The parts of a run's (or, without its seed, a point's) name."""
-
-    fluid: str  # air | liquid
-    viscosity: int  # [uPa s]
-    diameter: int  # [um]
-    seed: int | None = None
-    study: str | None = None  # the variant of a study
-
-    @classmethod
-    def parse(cls, name: str) -> RunName:
-        m = _NAME.fullmatch(name)
-        if m is None:
-            raise SweepError(
-                f"{name!r} is not a run or point name (fluid~F_viscosity~MU_diameter~D[_seed~S])"
-            )
-        seed = m["seed"]
-        return cls(
-            m["fluid"],
-            int(m["viscosity"]),
-            int(m["diameter"]),
-            None if seed is None else int(seed),
-            m["study"],
-        )
-
-    @property
-    def point(self) -> str:
-        return str(RunName(self.fluid, self.viscosity, self.diameter, None, self.study))
-
-    @property
-    def unprefixed(self) -> str:
-        """The name without the study's prefix."""
-        return str(RunName(self.fluid, self.viscosity, self.diameter, self.seed))
-
-    def __str__(self) -> str:
-        name = f"fluid~{self.fluid}_viscosity~{self.viscosity}_diameter~{self.diameter}"
-        if self.seed is not None:
-            name += f"_seed~{self.seed}"
-        return name if self.study is None else f"study~{self.study}_{name}"
-
-
-def drop_nulls(config: dict) -> None:
-    """``studies: null`` and ``air: {subgroups: null}`` in a later config file leave an
-    earlier file's studies and subgroups out (before the schema is checked)."""
-    if "studies" in config and config["studies"] is None:
-        del config["studies"]
-    if isinstance(config.get("air"), dict) and config["air"].get("subgroups", {}) is None:
-        del config["air"]["subgroups"]
-
-
-def _tag(value) -> str:
-    """A number as part of a name: 0.5 -> 0p5."""
-    return f"{float(value):g}".replace(".", "p").replace("-", "m")
-
-
-class Sweep:
+class Sweep(JobOptions):
     """The runs, groups and job options of one sweep config (checked against the schema)."""
 
     def __init__(self, config: dict):
@@ -139,7 +48,7 @@ class Sweep:
         self.systematic_bands = list(systematics.get("band_d", []) or [])
         # the same runs analysed otherwise: ALT -> (choice, analysis overrides)
         self.systematics = {
-            f"{choice}{_tag(v)}": (choice, {key: v})
+            f"{choice}{tag(v)}": (choice, {key: v})
             for key, choice in (("band_d", "band"), ("cell_d", "cell"))
             for v in systematics.get(key, []) or []
         }
@@ -309,8 +218,8 @@ class Sweep:
         """What needs the runs' settings: every simulated run's checked as grt simulate
         checks them (from ``base_config``), then the stages' times against their runs' ends,
         then the files reduced_data must hold."""
-        from .config import load_config
-        from .errors import ConfigError
+        from ..config import load_config
+        from ..errors import ConfigError
 
         for r in self.simulated:
             try:
@@ -327,39 +236,6 @@ class Sweep:
                 f"{missing[0]} (make them with the sweep itself, or drop "
                 f"reduced_data)"
             )
-
-    # -- the analysis of each run --------------------------------------------------------
-    def analysis_value(self, run: str, key: str, default):
-        """analysis.<key> of a run: its variant's, else the sweep's, else ``default``."""
-        variant = RunName.parse(run).study
-        if variant is not None and f"analysis.{key}" in self.variants[variant]:
-            return self.variants[variant][f"analysis.{key}"]
-        return self.analysis.get(key, default)
-
-    def profile_options(self, run: str, alt: str | None = None) -> list:
-        """grt profiles' options of a run (alt: one of its alternative analyses)."""
-
-        def value(key, default):
-            if alt is not None and key in self.systematics[alt][1]:
-                return self.systematics[alt][1][key]
-            return self.analysis_value(run, key, default)
-
-        cell = value("cell_d", None)
-        return [
-            "--band",
-            value("band_d", defaults.BAND),
-            "--threshold",
-            value("threshold", defaults.THRESHOLD),
-        ] + (["--cell", cell] if cell is not None else [])
-
-    def reduce_below(self) -> float:
-        """grt reduce --below: the reduced window reaches past the widest band analysed."""
-        bands = [self.analysis.get("band_d", defaults.BAND)] + self.systematic_bands
-        return max([defaults.WINDOW_BELOW] + [float(b) + REDUCE_MARGIN for b in bands])
-
-    @property
-    def n_boot(self) -> int:
-        return self.analysis.get("n_boot", defaults.N_BOOT)
 
     # -- the groups ----------------------------------------------------------------------
     def _groups(self) -> dict[str, list[str]]:
@@ -402,92 +278,6 @@ class Sweep:
                     f"{key}: {g!r} is not a group (the groups: "
                     f"{', '.join(sorted(self.all_groups))})"
                 )
-
-    def _variant_value(self, group: str, key: str):
-        """A study group's own analysis.<key> (None: not set by its variant)."""
-        if group.startswith("study_"):
-            return self.variants.get(group[6:], {}).get(f"analysis.{key}")
-        return None
-
-    def t_window_options(self, group: str) -> list:
-        """--t-window of a group's fit: its variant's analysis.t_window, else its
-        viscosity's or fluid's t_window, else analysis.t_window."""
-        if group.startswith("study_"):
-            fluid = "air" if self.study["point"]["fluid"] == "air" else "liquids"
-        else:
-            fluid = "liquids" if group.startswith("liquid") else "air"
-        window = self._variant_value(group, "t_window")
-        if window is None and group in self.liquid_t_windows:
-            window = self.liquid_t_windows[group]
-        window = (
-            window
-            or (self.config.get(fluid, {}) or {}).get("t_window")
-            or self.analysis.get("t_window")
-        )
-        return ["--t-window", *window] if window else []
-
-    def k_window_options(self, group: str) -> list:
-        """--k-window of a group's fit: its variant's analysis.k_window, else the sweep's
-        (none: automatic)."""
-        window = self._variant_value(group, "k_window") or self.analysis.get("k_window")
-        return ["--k-window", *window] if window else []
-
-    def systematic_options(self, group: str) -> list[str]:
-        """--systematic options of a group's fit: one per alternative analysis."""
-        return [
-            a
-            for alt, (choice, _) in self.systematics.items()
-            for a in (
-                "--systematic",
-                choice,
-                *(f"{self.out}/spectra/{alt}/{p}.nc" for p in self.all_groups[group]),
-            )
-        ]
-
-    def test_options(self) -> list:
-        """--test-exponents of every group's fit: analysis.reference's zeta, z (and beta)."""
-        ref = self.analysis.get("reference") or {}
-        if "zeta" not in ref or "z" not in ref:
-            return []
-        values = [ref["zeta"], ref["z"]] + ([ref["beta"]] if "beta" in ref else [])
-        return ["--test-exponents", *values, "--test-name", ref["name"]]
-
-    def reference_options(self) -> list[str]:
-        """grt table --reference of analysis.reference (none without it)."""
-        ref = self.analysis.get("reference")
-        if not ref:
-            return []
-        values = ",".join(f"{k}={ref[k]}" for k in ("zeta", "z", "beta") if k in ref)
-        return ["--reference", f"{ref['name']}:{values}"]
-
-    def change_options(self) -> list[str]:
-        """grt table --change of every study variant: what it changes."""
-        return [
-            a
-            for v in self.variants
-            if v != "base"
-            for a in (
-                "--change",
-                "study_{}={}".format(
-                    v, ", ".join(f"{k} = {val}" for k, val in self.variants[v].items())
-                ),
-            )
-        ]
-
-    def scan_options(self, group: str) -> list:
-        """grt windows' --k-window and --t-window options of a group of the window scan."""
-        own = self.window_scan_by_group.get(group, {}) or {}
-        k_windows = own.get("k_windows", self.window_scan.get("k_windows", []))
-        t_windows = own.get("t_windows", self.window_scan.get("t_windows", []))
-        return [a for lo, hi in k_windows for a in ("--k-window", lo, hi)] + [
-            a for lo, hi in t_windows for a in ("--t-window", lo, hi)
-        ]
-
-    def resource(self, rule: str, key: str):
-        """resources.<rule>.<key> of the sweep config, else :data:`RESOURCES`'s
-        (``rule``: simulate or scaling; mem_mb [MB], runtime [min], threads)."""
-        own = (self.config.get("resources") or {}).get(rule, {}) or {}
-        return own.get(key, RESOURCES[rule][key])
 
     # -- figures and the companion -------------------------------------------------------
     def _check_stages(self) -> None:

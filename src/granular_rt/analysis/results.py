@@ -1,0 +1,111 @@
+"""What a group's scaling fit gives: each exponent with its errors or the reason it is
+undetermined, the test of given exponents, and the whole result (:func:`.scaling.fit_group`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from . import collapse as col
+from .local_exponent import Plateau
+
+__all__ = ["Exponent", "ExponentTest", "ScalingResult", "error_text", "EXPONENTS"]
+
+EXPONENTS = ("zeta", "z", "gamma", "beta", "tau", "zeta_s", "kappa", "zeta_hdc")
+
+
+@dataclass
+class Exponent:
+    """A measured exponent: value, statistical and systematic error, or nan and why."""
+
+    value: float = math.nan
+    stat: float = math.nan
+    sys: float = math.nan
+    status: str = "ok"  # "ok", or the reason the value is nan
+    sys_parts: dict = field(default_factory=dict)  # choice -> largest shift
+    interval: tuple = (math.nan, math.nan)  # zeta, z: the consistent region's projection
+
+    @property
+    def determined(self) -> bool:
+        return self.status == "ok" and math.isfinite(self.value)
+
+    @property
+    def error(self) -> float:
+        """The total error: statistical and systematic in quadrature (nan if neither)."""
+        parts = [e for e in (self.stat, self.sys) if math.isfinite(e)]
+        return math.hypot(*parts) if parts else math.nan
+
+    def text(self) -> str:
+        if not self.determined:
+            return f"undetermined ({self.status})"
+        return f"{self.value:.4g} +- {error_text(self.stat)} (stat) +- {error_text(self.sys)} (sys)"
+
+
+def error_text(e: float) -> str:
+    """An error to two significant digits; n/a where unknown (nan) or not measured (0: all
+    resamples or variants gave the same value)."""
+    return f"{e:.2g}" if math.isfinite(e) and e > 0 else "n/a"
+
+
+@dataclass
+class ExponentTest:
+    """Are the exponents (zeta, z[, beta]) consistent with the group's data?"""
+
+    name: str
+    zeta: float
+    z: float
+    beta: float
+    quality: float  # the collapse quality at (zeta, z)
+    quality_best: float  # ... at the best point
+    p_collapse: float  # bootstrap p-value of the collapse at (zeta, z) (statistical)
+    rejected: float  # fraction of the resamples that reject it at LEVEL
+    chi2: float  # with the total errors (statistical and systematic) of the determined ...
+    dof: int  # ... exponents among zeta, z, beta
+    p_total: float
+    verdict: str  # "consistent", "inconsistent" or "undetermined", with the level
+
+
+@dataclass
+class ScalingResult:
+    zeta: Exponent
+    z: Exponent
+    gamma: Exponent  # (1 + 2 zeta) / z: S ~ t^gamma at fixed X, the collapse's best-set
+    beta: Exponent
+    tau: Exponent
+    zeta_s: Exponent
+    kappa: Exponent  # S ~ t^kappa above 3 k_c: 0 under Family-Vicsek scaling
+    zeta_hdc: Exponent
+    plateau: Plateau
+    collapse_quality: float
+    coverage: float  # the curves' overlap at the best point (collapse.coverage)
+    k_window: tuple  # the slope fit's d k range
+    k_range: tuple  # the collapse's d k range
+    t_window: tuple  # [s]: the times used
+    beta_window: tuple  # [s]: beta's times
+    n_runs: int
+    n_boot: int
+    landscape: col.Landscape | None = None
+    zoom: col.Landscape | None = None  # a finer landscape around the best point
+    threshold: float = math.nan  # the region's Delta threshold (nan without a bootstrap)
+    tests: dict = field(default_factory=dict)  # name -> ExponentTest
+    variants: list = field(default_factory=list)  # (choice, label, {exponent: value})
+    notes: list = field(default_factory=list)
+    master_level: float = math.nan  # the master curve's plateau level (for the figure)
+
+    def exponent(self, name: str) -> Exponent:
+        return getattr(self, name)
+
+    @property
+    def status(self) -> str:
+        """ "ok" when zeta, z and beta are all determined, else "partial" or "failed"."""
+        n = sum(self.exponent(k).determined for k in ("zeta", "z", "beta"))
+        return "ok" if n == 3 else ("partial" if n else "failed")
+
+    def reasons(self) -> str:
+        """Why exponents are undetermined, and the notes ("; "-separated)."""
+        out = [
+            f"{k}: {self.exponent(k).status}" for k in EXPONENTS if not self.exponent(k).determined
+        ]
+        if not self.plateau.found:
+            out.append(f"plateau: {self.plateau.reason}")
+        return "; ".join(out + self.notes)

@@ -1,0 +1,340 @@
+"""The commands of the analysis: profiles, reduce, profiles-from-images, spectra, scaling,
+windows, seeds, fingers, table."""
+
+from __future__ import annotations
+
+import csv
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import FileError
+from ..progress import work_bar
+
+__all__ = [
+    "cmd_profiles",
+    "cmd_reduce",
+    "cmd_profiles_from_images",
+    "cmd_spectra",
+    "cmd_scaling",
+    "cmd_windows",
+    "cmd_seeds",
+    "cmd_fingers",
+    "cmd_table",
+]
+
+
+def _complete_fields(path: Path, allow: bool):
+    """A fields (or reduced) dataset, refused where it is marked incomplete (a run still
+    going, or stopped) unless ``allow``."""
+    from ..io import open_input
+
+    fields = open_input(path, "a fields.nc of grt simulate or a reduced.nc")
+    if int(fields.attrs.get("complete", 1)) != 1:
+        if not allow:
+            raise FileError(
+                f"{path}: marked incomplete (complete = 0: a run still going, "
+                "or stopped before its end); --allow-incomplete analyses what it "
+                "holds, and marks the output incomplete"
+            )
+        fields.attrs["complete"] = 0
+    return fields
+
+
+def cmd_profiles(args) -> int:
+    from ..analysis.profiles import profiles_from_fields
+    from ..io import write_atomic
+
+    fields = _complete_fields(Path(args.fields), args.allow_incomplete)
+    out = profiles_from_fields(
+        fields, band=args.band, threshold=args.threshold, name=str(args.fields), cell=args.cell
+    )
+    print(write_atomic(out, Path(args.output)))
+    return 0
+
+
+def cmd_reduce(args) -> int:
+    from ..analysis.reduced import encoding, reduce_fields
+    from ..io import write_atomic
+
+    fields = _complete_fields(Path(args.fields), args.allow_incomplete)
+    out = reduce_fields(fields, below=args.below, above=args.above, name=str(args.fields))
+    path = write_atomic(out, Path(args.output), encoding(out))
+    print(path)
+    size, source = path.stat().st_size / 1e6, Path(args.fields).stat().st_size / 1e6
+    print(f"{path}: {size:.2f} MB ({source:.1f} MB of fields)", file=sys.stderr)
+    return 0
+
+
+def cmd_profiles_from_images(args) -> int:
+    from ..analysis.images import profiles_from_images
+    from ..io import write_atomic
+
+    out = profiles_from_images(
+        Path(args.directory),
+        grain_diameter=args.grain_diameter,
+        pixel_size=args.pixel_size,
+        frame_rate=args.frame_rate,
+        band=args.band,
+        threshold=args.threshold,
+        cell_size=args.cell_size,
+    )
+    print(write_atomic(out, Path(args.output)))
+    return 0
+
+
+def cmd_spectra(args) -> int:
+    from ..analysis.spectra import spectra_dataset
+    from ..io import open_input, write_atomic
+
+    profiles = [open_input(Path(p), "a profiles.nc") for p in args.profiles]
+    out = spectra_dataset(profiles, names=[str(p) for p in args.profiles], periodic=args.periodic)
+    print(write_atomic(out, Path(args.output)))
+    return 0
+
+
+def _open_group(paths, t_window):
+    from ..analysis.scaling import restrict_times
+    from ..io import open_input
+
+    spectra = [open_input(Path(p), "a spectra.nc") for p in paths]
+    return restrict_times(spectra, t_window, names=[str(p) for p in paths])
+
+
+def _alternatives(args, n_files, t_window) -> dict:
+    """--systematic CHOICE FILE ...: the same runs analysed otherwise, by choice."""
+    out: dict = {}
+    for item in args.systematic or []:
+        choice, files = item[0], item[1:]
+        if len(files) != n_files:
+            raise FileError(
+                f"--systematic {choice}: {len(files)} files for a group of "
+                f"{n_files} (one per file of the group, in its order)"
+            )
+        out.setdefault(choice, []).append(_open_group(files, t_window))
+    return out
+
+
+def _references(args) -> dict:
+    if not args.test_exponents:
+        return {}
+    v = args.test_exponents
+    if len(v) not in (2, 3):
+        raise FileError(f"--test-exponents: ZETA Z [BETA], got {len(v)} numbers")
+    return {args.test_name: (v[0], v[1], v[2] if len(v) == 3 else v[0] / v[1])}
+
+
+def _summary(group, res) -> str:
+    lines = [
+        f"{group}: "
+        + "; ".join(
+            f"{k} = {res.exponent(k).text()}" for k in ("zeta", "z", "gamma", "beta", "tau")
+        )
+    ]
+    lines.append(
+        f"  collapse quality {res.collapse_quality:.3g} (coverage "
+        f"{res.coverage:.2f}); zeta_s = {res.zeta_s.text()}; kappa = "
+        f"{res.kappa.text()}; zeta_hdc = {res.zeta_hdc.text()}"
+    )
+    p = res.plateau
+    lines.append(
+        f"  plateau: {p.value:.3f} over {p.decades:.2g} decade (X in [{p.x_lo:.3g}, {p.x_hi:.3g}])"
+        if p.found
+        else f"  plateau: {p.reason}"
+    )
+    for key in ("zeta", "z", "gamma", "beta", "zeta_s", "kappa"):
+        e = res.exponent(key)
+        if e.sys_parts:
+            lines.append(
+                f"  {key} systematic parts: "
+                + ", ".join(f"{c} {v:.3g}" for c, v in e.sys_parts.items())
+            )
+    for t in res.tests.values():
+        collapse = (
+            f"collapse p = {t.p_collapse:.3g}, rejected by {t.rejected:.0%} of the resamples"
+            if math.isfinite(t.rejected)
+            else "collapse test n/a"
+        )
+        lines.append(
+            f"  test {t.name} (zeta {t.zeta:g}, z {t.z:g}, beta {t.beta:.3g}): "
+            f"quality {t.quality:.3g} against {t.quality_best:.3g} at the best; "
+            f"{collapse}; with total errors {t.verdict}"
+        )
+    for n in res.notes:
+        lines.append(f"  note: {n}")
+    return "\n".join(lines)
+
+
+def cmd_scaling(args) -> int:
+    from ..analysis.scaling import fit_group
+    from ..analysis.table import result_row, write_table
+
+    if args.n_boot < 0:
+        raise FileError(f"--n-boot {args.n_boot}: must be >= 0")
+    spectra = _open_group(args.spectra, args.t_window)
+    group = args.group or Path(args.spectra[0]).stem
+    window = tuple(args.k_window) if args.k_window else None
+    bar = work_bar("resamples and variants")
+    try:
+        res = fit_group(
+            spectra,
+            names=[str(p) for p in args.spectra],
+            n_boot=args.n_boot,
+            k_window=window,
+            references=_references(args),
+            alternatives=_alternatives(args, len(spectra), args.t_window),
+            progress=bar.step if bar else None,
+        )
+    finally:
+        if bar:
+            bar.close()
+    if args.table:
+        for p in write_table(Path(args.table), result_row(group, res)):
+            print(p)
+    if args.figure:
+        from ..plotting.scaling import plot_scaling
+
+        print(plot_scaling(spectra, res, Path(args.figure), group=group))
+    print(_summary(group, res), file=sys.stderr)
+    return 0
+
+
+def cmd_windows(args) -> int:
+    """One table row per (k window, t window): how the exponents move with the fit window."""
+    from ..analysis.scaling import fit_group
+    from ..analysis.spectra import AnalysisError
+    from ..analysis.table import result_row, write_rows
+
+    if args.n_boot < 0:
+        raise FileError(f"--n-boot {args.n_boot}: must be >= 0")
+    names = [str(p) for p in args.spectra]
+    group = args.group or Path(args.spectra[0]).stem
+    rows = []
+    for k_window in args.k_window:
+        for t_window in args.t_window or [None]:
+            label = f"{group} dk {k_window[0]:g}-{k_window[1]:g}" + (
+                f" t {t_window[0]:g}-{t_window[1]:g} s" if t_window else ""
+            )
+            try:
+                res = fit_group(
+                    _open_group(args.spectra, t_window),
+                    names=names,
+                    n_boot=args.n_boot,
+                    k_window=tuple(k_window),
+                )
+            except AnalysisError as exc:  # a window with no fit is a result too
+                rows.append({"group": label, "status": "failed", "reasons": f"no fit: {exc}"})
+                print(f"{label}: no fit: {exc}", file=sys.stderr)
+                continue
+            rows.append(result_row(label, res))
+            print(_summary(label, res), file=sys.stderr)
+    for p in write_rows(Path(args.table), rows):
+        print(p)
+    return 0
+
+
+def cmd_seeds(args) -> int:
+    """One table row per replicate (seed) fitted alone, and their scatter: how much a single
+    run's exponents vary from seed to seed."""
+    from ..analysis.scaling import fit_group
+    from ..analysis.spectra import AnalysisError
+    from ..analysis.table import result_row, scatter_row, write_rows
+
+    spectra = _open_group(args.spectra, args.t_window)
+    names = [str(p) for p in args.spectra]
+    group = args.group or Path(args.spectra[0]).stem
+    n = {ds.sizes["replicate"] for ds in spectra}
+    if len(n) != 1:
+        raise FileError(
+            f"the files hold {sorted(n)} replicates: seeds are fitted alone only "
+            "where every file has the same seeds"
+        )
+    window = tuple(args.k_window) if args.k_window else None
+    rows = []
+    for r in range(n.pop()):
+        label = f"{group} seed {r}"
+        try:
+            res = fit_group(
+                [ds.isel(replicate=[r]) for ds in spectra], names=names, n_boot=0, k_window=window
+            )
+        except AnalysisError as exc:
+            rows.append({"group": label, "status": "failed", "reasons": f"no fit: {exc}"})
+            continue
+        rows.append(result_row(label, res))
+        print(_summary(label, res), file=sys.stderr)
+    rows.append(scatter_row(f"{group} seed to seed", rows))
+    for p in write_rows(Path(args.table), rows):
+        print(p)
+    return 0
+
+
+def cmd_fingers(args) -> int:
+    from ..analysis.fingers import invariance_spread, size_invariance
+    from ..io import open_input, write_atomic
+
+    spectra = [open_input(Path(p), "a spectra.nc") for p in args.spectra]
+    inv = size_invariance(spectra, names=[Path(p).stem for p in args.spectra])
+    print(write_atomic(inv, Path(args.output)))
+    if args.figure:
+        from ..plotting.fingers import plot_size_invariance
+
+        print(plot_size_invariance(inv, Path(args.figure), group=args.group or ""))
+    for name in ("front_rise_d", "wavelength_d"):
+        spread = invariance_spread(inv[name].values)
+        print(
+            f"{name}: spread across sizes (max - min) / mean: median "
+            f"{np.nanmedian(spread):.3f} over {spread.size} times",
+            file=sys.stderr,
+        )
+    return 0
+
+
+def cmd_table(args) -> int:
+    from ..analysis.table import read_table, write_rows
+
+    rows = []
+    for p in args.tables:
+        if not Path(p).exists():
+            raise FileError(f"{p}: no such file")
+        try:
+            got = read_table(Path(p))
+        except (UnicodeDecodeError, csv.Error) as exc:
+            raise FileError(f"{p}: not a CSV table ({exc})") from None
+        if not got or any(not r.get("group") for r in got):
+            raise FileError(
+                f"{p}: not an exponent table of grt scaling (no 'group' column, "
+                "or rows without one)"
+            )
+        rows += got
+    groups = [r["group"] for r in rows]
+    if len(set(groups)) != len(groups):
+        raise FileError(f"the tables repeat a group: {sorted(groups)}")
+    if args.baseline:
+        from ..analysis.sensitivity import sensitivity_rows, write_sensitivity
+
+        changes = {}
+        for item in args.change or []:
+            group, sep, text = item.partition("=")
+            if not sep:
+                raise FileError(f"--change {item!r}: expected GROUP=TEXT")
+            changes[group] = text
+        try:
+            table = sensitivity_rows(rows, args.baseline, changes)
+        except ValueError as exc:
+            raise FileError(str(exc)) from None
+        for p in write_sensitivity(Path(args.output), table):
+            print(p)
+        return 0
+    reference = None
+    if args.reference:
+        from ..analysis.table import parse_reference
+
+        try:
+            reference = parse_reference(args.reference)
+        except ValueError as exc:
+            raise FileError(str(exc)) from None
+    for p in write_rows(Path(args.output), rows, reference):
+        print(p)
+    return 0

@@ -1,0 +1,300 @@
+"""The ``grt`` command line: every sub-command, its options and its function."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..analysis import defaults
+
+__all__ = ["build_parser"]
+
+
+from .analyze import (
+    cmd_fingers,
+    cmd_profiles,
+    cmd_profiles_from_images,
+    cmd_reduce,
+    cmd_scaling,
+    cmd_seeds,
+    cmd_spectra,
+    cmd_table,
+    cmd_windows,
+)
+from .run import cmd_config, cmd_info, cmd_pack, cmd_plot, cmd_resume, cmd_simulate
+
+
+def _band_options(p) -> None:
+    p.add_argument(
+        "--band", type=float, default=defaults.BAND, help="band height under the front [d]"
+    )
+    p.add_argument(
+        "--threshold",
+        type=float,
+        default=defaults.THRESHOLD,
+        help="front: fraction of the pack's solid fraction (0..1)",
+    )
+
+
+class _Version(argparse.Action):
+    """--version: the version and the commit (asked of git only when called)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from .. import __version__
+        from ..provenance import source_commit
+
+        print(f"grt {__version__} (commit {source_commit()})")
+        parser.exit()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
+    ap.add_argument(
+        "--debug",
+        action="store_true",
+        help="show the traceback of an error (grt --debug COMMAND ...)",
+    )
+    ap.add_argument(
+        "--version",
+        action=_Version,
+        nargs=0,
+        help="the package's version and its source tree's commit",
+    )
+    sub = ap.add_subparsers(dest="command", required=True)
+    for name, func, help_ in (
+        ("config", cmd_config, "validate and print a configuration"),
+        ("pack", cmd_pack, "build the initial pack (t = 0 state)"),
+    ):
+        p = sub.add_parser(name, help=help_)
+        p.add_argument("config", help="YAML configuration file")
+        p.add_argument(
+            "--set",
+            action="append",
+            metavar="SECTION.KEY=VALUE",
+            help="override a key (repeatable)",
+        )
+        p.set_defaults(func=func)
+    sub.choices["config"].add_argument(
+        "--json", action="store_true", help="print the effective configuration as JSON"
+    )
+    sub.choices["pack"].add_argument("-o", "--output", required=True, help="PACK.npz")
+    sub.choices["pack"].add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p = sub.add_parser("simulate", help="run the experiment's protocol to t_end")
+    p.add_argument("config", help="YAML configuration file")
+    p.add_argument(
+        "--set", action="append", metavar="SECTION.KEY=VALUE", help="override a key (repeatable)"
+    )
+    p.add_argument("-o", "--output", required=True, help="run directory")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
+    p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser("resume", help="continue a run from its last checkpoint")
+    p.add_argument("run_dir", help="run directory")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
+    p.add_argument(
+        "--t-end",
+        type=float,
+        metavar="T",
+        help="a new end time [s], later than the run's present time: extends a "
+        "finished run, or moves the end of an unfinished one",
+    )
+    p.set_defaults(func=cmd_resume)
+    p = sub.add_parser("plot", help="figures: snapshots of a run, or of runs of several sizes")
+    p.add_argument(
+        "kind",
+        choices=["snapshots", "sizes"],
+        help="snapshots: one run at several times; sizes: several runs (one per "
+        "grain size, columns) at the same --times (rows)",
+    )
+    p.add_argument("file", nargs="+", help="RUN_DIR/fields.nc (sizes: several)")
+    p.add_argument("-o", "--output", required=True, help="FIG.png (or .pdf, .svg)")
+    p.add_argument(
+        "--times",
+        type=float,
+        nargs="+",
+        metavar="T",
+        help="times [s] of the panels (default: --n evenly spaced records)",
+    )
+    p.add_argument("--n", type=int, default=4, help="number of panels without --times")
+    p.set_defaults(func=cmd_plot)
+    p = sub.add_parser("profiles", help="density profiles under the detachment front")
+    p.add_argument("fields", help="RUN_DIR/fields.nc, or its reduced.nc (grt reduce)")
+    p.add_argument("-o", "--output", required=True, help="profiles.nc")
+    _band_options(p)
+    p.add_argument(
+        "--cell",
+        type=float,
+        metavar="D",
+        help="analysis cell [d]: a multiple of the field's cell (block means; "
+        "default: the field's)",
+    )
+    p.add_argument(
+        "--allow-incomplete",
+        action="store_true",
+        help="analyse a file marked incomplete (the output is marked so)",
+    )
+    p.set_defaults(func=cmd_profiles)
+    p = sub.add_parser(
+        "reduce",
+        help="the solid fraction near the front, all records, "
+        "compact: what re-analyses need (docs/analysis.md)",
+    )
+    p.add_argument("fields", help="RUN_DIR/fields.nc")
+    p.add_argument("-o", "--output", required=True, help="reduced.nc")
+    p.add_argument(
+        "--below", type=float, default=25.0, metavar="D", help="rows kept under the front [d]"
+    )
+    p.add_argument(
+        "--above", type=float, default=5.0, metavar="D", help="rows kept over the front [d]"
+    )
+    p.add_argument(
+        "--allow-incomplete",
+        action="store_true",
+        help="reduce a file marked incomplete (the output is marked so)",
+    )
+    p.set_defaults(func=cmd_reduce)
+    p = sub.add_parser("profiles-from-images", help="profiles from a grey-value image sequence")
+    p.add_argument("directory", help="folder of PNG or TIFF images (sorted by name)")
+    p.add_argument("--grain-diameter", type=float, required=True, help="d [m]")
+    p.add_argument("--pixel-size", type=float, required=True, help="[m]")
+    p.add_argument("--frame-rate", type=float, required=True, help="[Hz]")
+    p.add_argument(
+        "--cell-size",
+        type=float,
+        help="average pixels into cells of about this size [m] first (default: "
+        "the grain diameter, as in the simulations' fields)",
+    )
+    p.add_argument("-o", "--output", required=True, help="profiles.nc")
+    _band_options(p)
+    p.set_defaults(func=cmd_profiles_from_images)
+    p = sub.add_parser("spectra", help="power spectra of profiles, averaged over replicates")
+    p.add_argument("profiles", nargs="+", help="profiles.nc files (replicates)")
+    p.add_argument("-o", "--output", required=True, help="spectra.nc")
+    p.add_argument(
+        "--periodic",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="the profiles are periodic in x (no window) or not (Hann window); "
+        "default: the files' periodic attribute",
+    )
+    p.set_defaults(func=cmd_spectra)
+    p = sub.add_parser("scaling", help="Family-Vicsek exponents of a group of spectra")
+    p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
+    p.add_argument("--group", help="the group's name in the table (default: first file)")
+    p.add_argument("--table", help="exponents.csv (.md and .tex are written beside it)")
+    p.add_argument("--figure", help="FIG.png: spectra and the master curve")
+    p.add_argument(
+        "--k-window",
+        type=float,
+        nargs=2,
+        metavar=("DK_LO", "DK_HI"),
+        help="zeta fit window in d k (default: automatic, 3 k_c .. the cut)",
+    )
+    p.add_argument(
+        "--t-window",
+        type=float,
+        nargs=2,
+        metavar=("T_LO", "T_HI"),
+        help="use the times T_LO <= t <= T_HI [s] only (default: all)",
+    )
+    p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
+    p.add_argument(
+        "--systematic",
+        nargs="+",
+        action="append",
+        metavar=("CHOICE", "FILE"),
+        help="the same runs analysed otherwise (say the band under the front): "
+        "CHOICE then one spectra.nc per file of the group, in its order; "
+        "repeatable; each choice's largest shift enters the systematic error",
+    )
+    p.add_argument(
+        "--test-exponents",
+        type=float,
+        nargs="+",
+        metavar="V",
+        help="ZETA Z [BETA, default ZETA / Z]: are these exponents consistent with "
+        "the group? (collapse test and verdict in the table)",
+    )
+    p.add_argument("--test-name", default="test", help="the tested exponents' name (e.g. paper)")
+    p.set_defaults(func=cmd_scaling)
+    p = sub.add_parser(
+        "windows",
+        help="Family-Vicsek exponents of a group over several fit windows (one table row each)",
+    )
+    p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
+    p.add_argument("--group", help="the group's name (default: first file)")
+    p.add_argument("--table", required=True, help="windows.csv (.md and .tex beside it)")
+    p.add_argument(
+        "--k-window",
+        type=float,
+        nargs=2,
+        action="append",
+        required=True,
+        metavar=("DK_LO", "DK_HI"),
+        help="a zeta fit window in d k (repeatable)",
+    )
+    p.add_argument(
+        "--t-window",
+        type=float,
+        nargs=2,
+        action="append",
+        metavar=("T_LO", "T_HI"),
+        help="a time window [s] (repeatable; default: all times)",
+    )
+    p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
+    p.set_defaults(func=cmd_windows)
+    p = sub.add_parser(
+        "seeds",
+        help="the exponents of each seed (replicate) alone, and their scatter from seed to seed",
+    )
+    p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
+    p.add_argument("--group", help="the group's name (default: first file)")
+    p.add_argument("--table", required=True, help="seeds.csv (.md and .tex beside it)")
+    p.add_argument(
+        "--k-window",
+        type=float,
+        nargs=2,
+        metavar=("DK_LO", "DK_HI"),
+        help="the zeta slope's window in d k (default: automatic)",
+    )
+    p.add_argument(
+        "--t-window",
+        type=float,
+        nargs=2,
+        metavar=("T_LO", "T_HI"),
+        help="use the times T_LO <= t <= T_HI [s] only (default: all)",
+    )
+    p.set_defaults(func=cmd_seeds)
+    p = sub.add_parser(
+        "fingers",
+        help="front rise and finger wavelength in units of d, per grain size (size invariance)",
+    )
+    p.add_argument("spectra", nargs="+", help="spectra.nc files, one per grain size")
+    p.add_argument("-o", "--output", required=True, help="size_invariance.nc")
+    p.add_argument("--figure", help="FIG.png: both quantities versus time")
+    p.add_argument("--group", help="a title for the figure")
+    p.set_defaults(func=cmd_fingers)
+    p = sub.add_parser("table", help="merge exponent tables (one row per group)")
+    p.add_argument("tables", nargs="+", help="exponents .csv files")
+    p.add_argument("-o", "--output", required=True, help="exponents.csv (.md, .tex beside it)")
+    p.add_argument(
+        "--baseline",
+        metavar="GROUP",
+        help="a sensitivity table instead: each group's shift of zeta, z and beta "
+        "from this group's",
+    )
+    p.add_argument(
+        "--change",
+        action="append",
+        metavar="GROUP=TEXT",
+        help="with --baseline: what a group changes (repeatable)",
+    )
+    p.add_argument(
+        "--reference",
+        metavar="NAME:zeta=V,z=V,beta=V",
+        help="published values to compare with: a row of them and a column of "
+        "each group's shift from them in units of its errors (.md, .tex)",
+    )
+    p.set_defaults(func=cmd_table)
+    p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")
+    p.add_argument("file", help="FILE.nc")
+    p.set_defaults(func=cmd_info)
+    return ap

@@ -1,0 +1,142 @@
+"""The options of a sweep's jobs: each profile's band, threshold and cell, each fit's
+windows, systematic analyses and reference test, each rule's resources (the methods
+:class:`~granular_rt.sweep.Sweep` inherits)."""
+
+from __future__ import annotations
+
+from ..analysis import defaults
+from .names import RunName
+
+__all__ = ["JobOptions", "RESOURCES", "REDUCE_MARGIN"]
+
+# rows a reduced field keeps over the widest band analysed [d]
+REDUCE_MARGIN = 5.0
+# the resources of the rules whose cost grows with the sweep's runs, unless its config's
+# resources: section sets them (every other rule's come from the profiles)
+RESOURCES = {
+    "simulate": {"threads": 1, "mem_mb": 2000, "runtime": 60},
+    "scaling": {"mem_mb": 2000, "runtime": 30},
+}
+
+
+class JobOptions:
+    """The per-job options of a :class:`~granular_rt.sweep.Sweep` (which sets the
+    attributes these read: analysis, variants, systematics, study, liquid_t_windows, ...)."""
+
+    def analysis_value(self, run: str, key: str, default):
+        """analysis.<key> of a run: its variant's, else the sweep's, else ``default``."""
+        variant = RunName.parse(run).study
+        if variant is not None and f"analysis.{key}" in self.variants[variant]:
+            return self.variants[variant][f"analysis.{key}"]
+        return self.analysis.get(key, default)
+
+    def profile_options(self, run: str, alt: str | None = None) -> list:
+        """grt profiles' options of a run (alt: one of its alternative analyses)."""
+
+        def value(key, default):
+            if alt is not None and key in self.systematics[alt][1]:
+                return self.systematics[alt][1][key]
+            return self.analysis_value(run, key, default)
+
+        cell = value("cell_d", None)
+        return [
+            "--band",
+            value("band_d", defaults.BAND),
+            "--threshold",
+            value("threshold", defaults.THRESHOLD),
+        ] + (["--cell", cell] if cell is not None else [])
+
+    def reduce_below(self) -> float:
+        """grt reduce --below: the reduced window reaches past the widest band analysed."""
+        bands = [self.analysis.get("band_d", defaults.BAND)] + self.systematic_bands
+        return max([defaults.WINDOW_BELOW] + [float(b) + REDUCE_MARGIN for b in bands])
+
+    @property
+    def n_boot(self) -> int:
+        return self.analysis.get("n_boot", defaults.N_BOOT)
+
+    def _variant_value(self, group: str, key: str):
+        """A study group's own analysis.<key> (None: not set by its variant)."""
+        if group.startswith("study_"):
+            return self.variants.get(group[6:], {}).get(f"analysis.{key}")
+        return None
+
+    def t_window_options(self, group: str) -> list:
+        """--t-window of a group's fit: its variant's analysis.t_window, else its
+        viscosity's or fluid's t_window, else analysis.t_window."""
+        if group.startswith("study_"):
+            fluid = "air" if self.study["point"]["fluid"] == "air" else "liquids"
+        else:
+            fluid = "liquids" if group.startswith("liquid") else "air"
+        window = self._variant_value(group, "t_window")
+        if window is None and group in self.liquid_t_windows:
+            window = self.liquid_t_windows[group]
+        window = (
+            window
+            or (self.config.get(fluid, {}) or {}).get("t_window")
+            or self.analysis.get("t_window")
+        )
+        return ["--t-window", *window] if window else []
+
+    def k_window_options(self, group: str) -> list:
+        """--k-window of a group's fit: its variant's analysis.k_window, else the sweep's
+        (none: automatic)."""
+        window = self._variant_value(group, "k_window") or self.analysis.get("k_window")
+        return ["--k-window", *window] if window else []
+
+    def systematic_options(self, group: str) -> list[str]:
+        """--systematic options of a group's fit: one per alternative analysis."""
+        return [
+            a
+            for alt, (choice, _) in self.systematics.items()
+            for a in (
+                "--systematic",
+                choice,
+                *(f"{self.out}/spectra/{alt}/{p}.nc" for p in self.all_groups[group]),
+            )
+        ]
+
+    def test_options(self) -> list:
+        """--test-exponents of every group's fit: analysis.reference's zeta, z (and beta)."""
+        ref = self.analysis.get("reference") or {}
+        if "zeta" not in ref or "z" not in ref:
+            return []
+        values = [ref["zeta"], ref["z"]] + ([ref["beta"]] if "beta" in ref else [])
+        return ["--test-exponents", *values, "--test-name", ref["name"]]
+
+    def reference_options(self) -> list[str]:
+        """grt table --reference of analysis.reference (none without it)."""
+        ref = self.analysis.get("reference")
+        if not ref:
+            return []
+        values = ",".join(f"{k}={ref[k]}" for k in ("zeta", "z", "beta") if k in ref)
+        return ["--reference", f"{ref['name']}:{values}"]
+
+    def change_options(self) -> list[str]:
+        """grt table --change of every study variant: what it changes."""
+        return [
+            a
+            for v in self.variants
+            if v != "base"
+            for a in (
+                "--change",
+                "study_{}={}".format(
+                    v, ", ".join(f"{k} = {val}" for k, val in self.variants[v].items())
+                ),
+            )
+        ]
+
+    def scan_options(self, group: str) -> list:
+        """grt windows' --k-window and --t-window options of a group of the window scan."""
+        own = self.window_scan_by_group.get(group, {}) or {}
+        k_windows = own.get("k_windows", self.window_scan.get("k_windows", []))
+        t_windows = own.get("t_windows", self.window_scan.get("t_windows", []))
+        return [a for lo, hi in k_windows for a in ("--k-window", lo, hi)] + [
+            a for lo, hi in t_windows for a in ("--t-window", lo, hi)
+        ]
+
+    def resource(self, rule: str, key: str):
+        """resources.<rule>.<key> of the sweep config, else :data:`RESOURCES`'s
+        (``rule``: simulate or scaling; mem_mb [MB], runtime [min], threads)."""
+        own = (self.config.get("resources") or {}).get(rule, {}) or {}
+        return own.get(key, RESOURCES[rule][key])
