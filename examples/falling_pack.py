@@ -1,10 +1,10 @@
 """A pack released over clear fluid: the grains and the pore fluid coupled (Python API).
 
 What: grains are sedimented, the cell is turned over and the pack settled against the top
-wall (DESIGN section 4); at t = 0 gravity points down and the pack is let go. The pore fluid
-(air in config/example.yaml) must flow up through the pack for it to fall, so the pack hangs
-from the top wall and grains detach from its lower boundary. ``--dry`` runs the DEM alone:
-nothing holds the pack up and it falls as a block.
+wall (docs/design.md, section 4); at t = 0 gravity points down and the pack is let go. The
+pore fluid (air in config/example.yaml) must flow up through the pack for it to fall, so the
+pack hangs from the top wall and grains detach from its lower boundary. ``--dry`` runs the
+DEM alone: nothing holds the pack up and it falls as a block.
 
 How: python examples/falling_pack.py [CONFIG.yaml] [-o results/example] [--dry]
 Cost: about 20 s on this 2-core machine for config/example.yaml (~3,000 grains, ~1e5 steps).

@@ -33,6 +33,7 @@ _API = {
     "ContactLaw": "dem",
     "FluidModel": "coupling",
     "FluidCoupling": "coupling",
+    "PressureSolver": "fluid",
     "reduce_fields": "analysis.reduced",
     "profiles_from_fields": "analysis.profiles",
     "profiles_from_images": "analysis.images",

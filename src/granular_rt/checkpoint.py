@@ -6,7 +6,7 @@ and ``meta``, a JSON string: ``format``, the package ``version``, each component
 scalars, the record counts and the wall time so far. Format 2 holds the declared state only;
 format 1, written before the components declared theirs, held every attribute, the
 coupling's controller and predictor among the coupling's; it is read through
-:data:`FORMAT_1_NAMES`, its other entries left out.
+:data:`RENAMED`, its other entries left out.
 """
 
 from __future__ import annotations
@@ -28,8 +28,10 @@ __all__ = ["FORMAT", "write_checkpoint", "read_checkpoint", "restore_components"
 
 FORMAT = "granular-rt checkpoint 2"
 FORMAT_1 = "granular-rt checkpoint 1"
-#: (component, name) of format 2 -> (component, name) where format 1 kept it
-FORMAT_1_NAMES = {
+#: (component, name) of today's checkpoints -> (component, name) where earlier ones kept it
+#: (every format 1, and the liquid's last solve interval also in early format-2 ones)
+RENAMED = {
+    ("solver", "_last_dt"): ("coupling", "_last_dt_fluid"),
     ("predictor", "previous"): ("coupling", "_previous_force_density"),
     ("predictor", "rate"): ("coupling", "_force_density_rate"),
     ("interval", "interval"): ("coupling", "interval"),
@@ -74,14 +76,15 @@ def read_checkpoint(path: Path) -> tuple[dict, dict]:
             raise ValueError(meta["format"])
     except (KeyError, ValueError, TypeError):
         raise FileError(f"{path}: not a granular-rt checkpoint") from None
-    if meta["format"] == FORMAT_1:
-        _rename_format_1(arrays, meta["scalars"])
+    _rename_old_entries(arrays, meta["scalars"])
     return arrays, meta
 
 
-def _rename_format_1(arrays: dict, scalars: dict) -> None:
-    """Format 1's entries under format 2's names (in place)."""
-    for (part, name), (old_part, old_name) in FORMAT_1_NAMES.items():
+def _rename_old_entries(arrays: dict, scalars: dict) -> None:
+    """Entries of earlier checkpoints under today's names (in place; :data:`RENAMED`)."""
+    for (part, name), (old_part, old_name) in RENAMED.items():
+        if f"{part}/{name}" in arrays or name in scalars.get(part, {}):
+            continue
         old_key = f"{old_part}/{old_name}"
         if old_key in arrays:
             arrays[f"{part}/{name}"] = arrays.pop(old_key)

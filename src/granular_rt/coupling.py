@@ -1,4 +1,4 @@
-"""Two-way coupling of the DEM grains and the Darcy-scale pore fluid (DESIGN section 3).
+"""Two-way coupling of the DEM grains and the Darcy-scale pore fluid (docs/design.md, section 3).
 
 Every n_f DEM steps the grains are deposited on the pressure grid (:mod:`granular_rt.fluid.
 deposition`), the pressure is advanced (compressible gas) or solved (incompressible liquid),
@@ -39,6 +39,7 @@ from .fluid.closures import porosity_and_conductivity, rule_codes
 from .fluid.deposition import GrainDeposit
 from .fluid.linear import SolveFailed
 from .fluid.operators import cell_gradient
+from .fluid.solver import CellState, PressureSolver
 from .seepage import force_densities, seepage_force
 
 __all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
@@ -123,6 +124,8 @@ class FluidCoupling:
     predictor : between solves, "hold" the seepage force (plus the linearised self-drag)
     or follow its "trend", the per-grain rate of change over the last interval; with the
     trend the force-change bound measures the departure from the predicted force.
+    solver : a :class:`~granular_rt.fluid.PressureSolver` of another fluid (default: the
+    gas or the liquid solver, by ``model.compressible``).
     """
 
     #: what a checkpoint holds (granular_rt.state): the last solve's fields and forces and
@@ -136,7 +139,6 @@ class FluidCoupling:
         "_drag_per_volume",
         "_weight_density",
         "n_solves",
-        "_last_dt_fluid",
         "solver_time",
     )
 
@@ -152,6 +154,7 @@ class FluidCoupling:
         max_interval: int = 200,
         rtol: float = _NUMERICS.pressure_tolerance,
         predictor: str = _NUMERICS.coupling_predictor,
+        solver: PressureSolver | None = None,
     ):
         box = dem.box
         if not (
@@ -189,7 +192,9 @@ class FluidCoupling:
             self.deposit.area_fraction
         )
         self.velocity = self.deposit.velocity.copy()
-        if model.compressible:
+        if solver is not None:  # another fluid (fluid/solver.py)
+            self.solver = solver
+        elif model.compressible:
             self.solver = CompressibleSolver(grid, self.porosity, model.p_initial, rtol=rtol)
         else:
             self.solver = IncompressibleSolver(grid, rtol=rtol)
@@ -198,7 +203,6 @@ class FluidCoupling:
         self._force_per_volume = np.zeros((grid.n_cells, 2))
         self._drag_per_volume = np.zeros(grid.n_cells)
         self.n_solves = 0
-        self._last_dt_fluid = 0.0  # time between the last two solves [s] (0: none yet)
         self.solver_time = 0.0
         self._apply_seepage_force()
         self.controller.choose(dem, self.n_solves)
@@ -359,18 +363,10 @@ class FluidCoupling:
         self._update_deposit()
         phi_new, conductivity_new = self.model.porosity_and_conductivity(self.deposit.area_fraction)
         vel_new = self.deposit.velocity
+        old = CellState(self.porosity, self._conductivity_now, self.velocity)
+        new = CellState(phi_new, conductivity_new, vel_new)
         try:
-            if self.model.compressible:
-                phi_half = 0.5 * (self.porosity + phi_new)
-                self.solver.step(
-                    dt_fluid, phi_new, self._conductivity(phi_half), 0.5 * (self.velocity + vel_new)
-                )
-            else:
-                # warm start along the last two solutions' trend, scaled to this interval
-                trend = (
-                    min(dt_fluid / self._last_dt_fluid, 2.0) if self._last_dt_fluid > 0.0 else 0.0
-                )
-                self.solver.solve(conductivity_new, vel_new, extrapolate=trend)
+            self.solver.advance(dt_fluid, old, new, self._conductivity)
         except (SolveFailed, FluidError) as exc:
             raise FluidError(
                 f"fluid solve at DEM step {self.dem.step_count} (t = {self.dem.time:.6g} s): {exc}"
@@ -378,7 +374,6 @@ class FluidCoupling:
         self.porosity = phi_new
         self._conductivity_now = conductivity_new
         self.velocity[:] = vel_new
-        self._last_dt_fluid = float(dt_fluid)
         self.n_solves += 1
         self._apply_seepage_force(float(dt_fluid))
         self.controller.choose(self.dem, self.n_solves)

@@ -1,4 +1,4 @@
-"""NetCDF files of a run (DESIGN section 5): schemas, appending records, atomic completion.
+"""NetCDF files of a run (docs/design.md, section 5): schemas, appending records, atomic completion.
 
 ``fields.nc`` grows by one record (time step) per output: the writer opens, appends and
 closes, so between records the file on disk is consistent and can be read while the run goes

@@ -1,4 +1,4 @@
-"""The initial pack (DESIGN section 4), as in the experiment.
+"""The initial pack (docs/design.md, section 4), as in the experiment.
 
 1. Sedimentation (:mod:`.sedimentation`): polydisperse disks are rained one by one onto a
    floor and roll down to a stable pocket (Visscher-Bolsterli deposition): a random, dense,

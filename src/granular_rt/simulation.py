@@ -1,6 +1,6 @@
 """A run of the experiment's protocol: pack, release, coupled grains and fluid to t_end, with
 output on a simulated-time schedule, checkpoints on a wall-time schedule, a progress bar,
-logging and clean stops (DESIGN sections 4-6).
+logging and clean stops (docs/design.md, sections 4-6).
 
 The run directory's files are :class:`granular_rt.rundir.RunDirectory`'s; the records follow
 :class:`granular_rt.schedule.RecordSchedule`; a checkpoint holds each component's declared

@@ -1,7 +1,7 @@
 """Synthetic interfaces with known exponents, for validating the analysis (and yours).
 
 Every generator takes a numpy ``Generator`` and returns profile datasets in the schema of
-``profiles.nc`` (DESIGN section 5): one ``xarray.Dataset`` per replicate with
+``profiles.nc`` (docs/design.md, section 5): one ``xarray.Dataset`` per replicate with
 ``density_profile(time, x)``, coordinates ``time`` [s] and ``x`` [m], and the attributes
 ``grain_diameter`` [m] and ``periodic`` (1 or 0). Lattice models use a lattice spacing of one
 grain diameter and one time unit per second unless told otherwise.

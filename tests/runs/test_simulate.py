@@ -42,6 +42,13 @@ def _same(a: Path, b: Path, names):
         return {n: bool(np.array_equal(x[n].values, y[n].values, equal_nan=True)) for n in names}
 
 
+LIQUID = [
+    "fluid.name=water",
+    "fluid.compressible=false",
+    "fluid.viscosity_mPa_s=0.9",
+    "fluid.density=1000",
+    "grains.density=2500",
+]
 FIELDS = [
     "time",
     "solid_fraction",
@@ -213,6 +220,16 @@ def _write_format_1(run: Path) -> None:
             elif isinstance(value, plain):
                 own[name] = value.item() if isinstance(value, np.generic) else value
         scalars[prefix] = own
+    # the controller's, the predictor's and the liquid's interval lived in the coupling
+    from granular_rt.checkpoint import RENAMED
+
+    for (part, name), (old_part, old_name) in RENAMED.items():
+        if f"{part}/{name}" in arrays:
+            arrays[f"{old_part}/{old_name}"] = arrays.pop(f"{part}/{name}")
+        elif name in scalars.get(part, {}):
+            scalars[old_part][old_name] = scalars[part].pop(name)
+    for part in ("interval", "predictor"):
+        scalars.pop(part, None)
     meta.update(format="granular-rt checkpoint 1", scalars=scalars)
     assert "dem/_chunk_speed2" in arrays and "dem" in scalars  # (more than the declared)
     np.savez(run / "checkpoint.npz", meta=np.array(json.dumps(meta)), **arrays)
@@ -242,6 +259,26 @@ def test_a_format_1_checkpoint_resumes_bit_identically(reference, tmp_path):
     assert r.returncode == 0, r.stderr
     same = _same(reference / "fields.nc", run / "fields.nc", FIELDS)
     assert all(same.values()), same
+
+
+def test_a_format_1_liquid_checkpoint_extends_bit_identically(tmp_path):
+    """The same for a liquid, whose warm start's trend (the last solve interval) the
+    coupling held in format 1: a finished run to 0.01 s rewritten as format 1 and extended
+    to 0.02 s equals one run to 0.02 s."""
+    base = [s for s in SMALL if not s.startswith(("run.t_end", "output.grains_interval"))]
+    liquid = base + LIQUID + ["output.grains_interval=null"]
+    one, two = tmp_path / "one", tmp_path / "two"
+    assert (
+        main(["simulate", str(EXAMPLE), *_sets(liquid + ["run.t_end=0.02"]), "-o", str(one), "-q"])
+        == 0
+    )
+    assert (
+        main(["simulate", str(EXAMPLE), *_sets(liquid + ["run.t_end=0.01"]), "-o", str(two), "-q"])
+        == 0
+    )
+    _write_format_1(two)
+    assert main(["resume", str(two), "--t-end", "0.02", "-q"]) == 0
+    assert _same(one / "fields.nc", two / "fields.nc", FIELDS) == dict.fromkeys(FIELDS, True)
 
 
 def test_sigterm_writes_a_checkpoint_and_resume_finishes(reference, tmp_path):

@@ -430,3 +430,35 @@ def test_an_unknown_predictor_is_refused():
         FluidCoupling(_dem(50), model, PressureGrid(25, 25, 4e-4, 4e-4), predictor="linear")
     with pytest.raises(ConfigError, match="numerics.coupling_predictor = 'linear'"):
         load_config({"numerics": {"coupling_predictor": "linear"}})
+
+
+def test_a_new_fluid_is_a_pressure_solver_subclass():
+    """The coupling calls a solver's advance(dt, old, new, conductivity_of) only: a fluid of
+    its own (here one whose pressure rises uniformly by 1 Pa per solve) gets the grains'
+    state at the last solve and the new one, and its pressure is the coupling's."""
+    from granular_rt.fluid import CellState, PressureSolver
+
+    class Rising(PressureSolver):
+        compressible = False
+        CHECKPOINT_STATE = ("pressure",)
+
+        def __init__(self, n_cells):
+            self.pressure = np.zeros(n_cells)
+            self.calls = []
+
+        def advance(self, dt, old, new, conductivity_of):
+            assert isinstance(old, CellState) and isinstance(new, CellState)
+            self.calls.append((dt, old.porosity.copy(), new.porosity.copy()))
+            self.pressure = self.pressure + 1.0
+
+    grid = PressureGrid(25, 25, 4e-4, 4e-4)
+    model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
+    fluid = Rising(grid.n_cells)
+    coupling = FluidCoupling(_dem(50), model, grid, interval=5, solver=fluid)
+    coupling.advance(20)
+    assert coupling.n_solves == 4 and len(fluid.calls) == 4
+    assert all(dt == pytest.approx(5 * coupling.dem.dt) for dt, _, _ in fluid.calls)
+    # each solve starts from the state the one before ended with
+    for (_, _, new), (_, old, _) in zip(fluid.calls[:-1], fluid.calls[1:], strict=True):
+        np.testing.assert_array_equal(old, new)
+    np.testing.assert_array_equal(coupling.pressure, np.full((25, 25), 4.0))

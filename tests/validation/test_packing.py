@@ -1,4 +1,4 @@
-"""Validation 5 and the initial pack (DESIGN section 4).
+"""Validation 5 and the initial pack (docs/design.md, section 4).
 
 5. A settled pack at rest: the bottom wall carries the grains' buoyant weight. Side walls
    carry part of it by friction (Janssen), so the exact balance is tested with periodic x
@@ -116,7 +116,7 @@ def test_prepare_pack_turns_the_cell_over():
     assert np.min(dem.pos[:, 1]) > h - (cfg.domain.pack_height_d + 1) * d
     assert np.max(dem.pos[:, 1] + dem.radius) >= h - 1e-3 * d
     assert 0.76 < info.solid_fraction < 0.86
-    # k_n from the overlap target: the settled maximum lands near it (DESIGN: 0.5 % d)
+    # k_n from the overlap target: the settled maximum lands near it (docs/design.md: 0.5 % d)
     assert 0.3 * cfg.contact.overlap_target < info.max_overlap < 1.2 * cfg.contact.overlap_target
 
 

@@ -1,4 +1,4 @@
-"""The detachment front: the lower boundary of the compact pack (DESIGN section 7, step 1).
+"""The detachment front: the lower boundary of the compact pack (docs/design.md, section 7).
 
 From the horizontally averaged solid fraction s(y, t), the pack's solid fraction s_pack is
 the mean of s over the rows of the pack at the first time (rows above half the maximum). At

@@ -1,4 +1,4 @@
-"""Density profiles under the front (DESIGN section 7, step 2): rho(x, t) is the mean of the
+"""Density profiles under the front (docs/design.md, section 7): rho(x, t) is the mean of the
 solid fraction over a band of height ``band`` (default 10 d) just below the detachment front.
 Times at which the band does not fit above the floor, or with no front, are dropped (and
 listed in the attributes).

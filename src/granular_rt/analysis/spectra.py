@@ -1,4 +1,4 @@
-"""Power spectra of profiles (DESIGN section 7, step 3).
+"""Power spectra of profiles (docs/design.md, section 7).
 
 Convention (tested): for a profile rho_j, j = 0..N-1, spacing dx, the mean is removed, a Hann
 window w_j = (1 - cos(2 pi j / N)) / 2 scaled so that mean(w^2) = 1 is applied unless the

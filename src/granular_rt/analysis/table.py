@@ -1,4 +1,4 @@
-"""The exponent table (DESIGN section 5): one row per group, as .csv, .md and .tex side by
+"""The exponent table (docs/design.md, section 5): one row per group, as .csv, .md and .tex side by
 side. Writing a group replaces its row and keeps the others (each file atomically).
 
 Every exponent is a value with its statistical and systematic error (columns X, X_stat,

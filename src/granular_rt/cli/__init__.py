@@ -1,4 +1,5 @@
-"""The ``grt`` command (DESIGN section 6). Exit codes: 0 done, 2 bad input, 1 other failure.
+"""The ``grt`` command (docs/design.md, section 6). Exit codes: 0 done, 2 bad input, 1 other
+failure.
 
 Sub-commands so far:
   grt config CONFIG.yaml [--set section.key=value ...]   validate, print the effective config

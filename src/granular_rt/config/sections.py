@@ -265,7 +265,7 @@ class Numerics:
 
 @dataclass(frozen=True)
 class Packing:
-    """Preparation of the initial pack (DESIGN section 4)."""
+    """Preparation of the initial pack (docs/design.md, section 4)."""
 
     settle_tolerance: float = param(
         1e-6,
@@ -290,7 +290,7 @@ class Packing:
 
 @dataclass(frozen=True)
 class Output:
-    """What a run writes, and how often (DESIGN section 5)."""
+    """What a run writes, and how often (docs/design.md, section 5)."""
 
     field_interval: float = param(
         0.005, "s", "simulated time between records of fields.nc", gt=0.0, le=1e4

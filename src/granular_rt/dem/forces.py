@@ -76,7 +76,7 @@ def compute_forces(
     Each chunk first sweeps its list entries without branches, keeping the numbers of the
     pairs within reach in ``active`` and clearing the history of the others, then
     evaluates the contact law for the kept pairs only: in a flat loop the in-or-out test
-    costs no branch mispredictions and no short inner loops (see docs/dem.md).
+    costs no branch mispredictions and no short inner loops (docs/notes/dem-performance.md).
 
     Grains are processed in the contiguous chunks [chunk_lo[t], chunk_lo[t+1]), one per
     thread. A chunk writes forces only on its own grains; a pair whose partner j lies in a

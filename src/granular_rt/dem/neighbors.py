@@ -252,8 +252,8 @@ def balanced_chunks(
 ) -> np.ndarray:
     """Split grains 0..N-1 into contiguous chunks of about equal work.
 
-    The work model follows the measured costs of a step (docs/dem.md): ~8 ns per grain
-    (integration), ~2 ns per listed pair (the in-reach sweep) and ~15 ns per pair in
+    The work model follows the measured costs of a step (docs/notes/dem-performance.md):
+    ~8 ns per grain (integration), ~2 ns per listed pair (the in-reach sweep) and ~15 ns per pair in
     contact (the contact law), i.e. weights 4 : 1 : 7. ``contacts`` [per grain] counts
     the pairs in contact at the build (:func:`contacts_per_grain`); they change slowly
     between builds, and a pack pressed against a wall holds most of them at one end.

@@ -1,6 +1,6 @@
 """Contact-law parameters: stiffness, damping and time step from physical targets.
 
-Linear spring-dashpot (DESIGN section 3). For a contact of effective mass m_eff, normal
+Linear spring-dashpot (docs/design.md, section 3). For a contact of effective mass m_eff, normal
 stiffness k_n and damping coefficient gamma_n = 2 zeta sqrt(k_n m_eff):
 
     e   = exp(-zeta pi / sqrt(1 - zeta^2))                      (restitution)

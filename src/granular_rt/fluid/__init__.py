@@ -10,17 +10,20 @@ from .grid import PressureGrid
 from .incompressible import IncompressibleSolver
 from .linear import SolveFailed
 from .operators import DirichletFaces
+from .solver import CellState, PressureSolver
 
 __all__ = [
     "ATMOSPHERE",
     "CLOSURES",
     "MAPPINGS",
+    "CellState",
     "CompressibleSolver",
     "DirichletFaces",
     "FluidError",
     "GrainDeposit",
     "IncompressibleSolver",
     "PressureGrid",
+    "PressureSolver",
     "SolveFailed",
     "deposit",
     "permeability",

@@ -1,4 +1,4 @@
-"""2D -> 3D solid-fraction mapping and permeability closures (DESIGN section 3).
+"""2D -> 3D solid-fraction mapping and permeability closures (docs/design.md, section 3).
 
 The 2D area fraction s2 of the disks is mapped to a 3D solid fraction s3, the porosity is
 Phi = 1 - s3, clipped to [PHI_MIN, phi_max], and the permeability kappa(Phi) [m2] follows from

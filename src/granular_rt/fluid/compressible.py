@@ -1,4 +1,5 @@
-"""Compressible pore gas (ideal, isothermal): Crank-Nicolson finite volumes (DESIGN section 3).
+"""Compressible pore gas (ideal, isothermal): Crank-Nicolson finite volumes (docs/design.md,
+section 3).
 
 The fluid mass per unit depth is proportional to sum_c Phi_c P_c A_c (P absolute [Pa]). Its
 conservation law
@@ -33,6 +34,7 @@ from .operators import (
     face_normal_velocity,
     face_transmissibility,
 )
+from .solver import CellState, PressureSolver
 
 __all__ = ["CompressibleSolver", "ATMOSPHERE"]
 
@@ -102,7 +104,7 @@ def _crank_nicolson_system(
 ATMOSPHERE = 101325.0
 
 
-class CompressibleSolver:
+class CompressibleSolver(PressureSolver):
     """Absolute gas pressure advanced in time.
 
     Parameters
@@ -157,6 +159,12 @@ class CompressibleSolver:
         """sum(Phi P A) [Pa m2 per unit depth]; times rho_0 / P_0 it is the gas mass [kg/m]."""
         phi = self.porosity if porosity is None else porosity
         return float(np.dot(phi, self.pressure) * self.grid.cell_area)
+
+    def advance(self, dt: float, old: CellState, new: CellState, conductivity_of) -> None:
+        """One Crank-Nicolson step of ``dt`` [s] from the grains' state ``old`` to ``new``: the
+        conductivity at the half step's porosity, the grain velocity averaged."""
+        phi_half = 0.5 * (old.porosity + new.porosity)
+        self.step(dt, new.porosity, conductivity_of(phi_half), 0.5 * (old.velocity + new.velocity))
 
     def step(
         self,

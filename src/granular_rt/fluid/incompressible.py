@@ -1,4 +1,4 @@
-"""Incompressible pore fluid: div(kappa/mu grad P) = div u (DESIGN section 3).
+"""Incompressible pore fluid: div(kappa/mu grad P) = div u (docs/design.md, section 3).
 
 P is the pressure minus hydrostatic [Pa]. Finite volumes on the cell-centred grid: the total
 volume flux (1 - Phi) u + Phi v = u - (kappa/mu) grad P through a face is
@@ -22,6 +22,7 @@ from ..errors import FluidError
 from .grid import PressureGrid
 from .linear import make_linear_solver
 from .operators import DirichletFaces, darcy_faces, divergence
+from .solver import CellState, PressureSolver
 
 __all__ = ["IncompressibleSolver"]
 
@@ -44,7 +45,7 @@ def _first_non_finite(x):
     return -1
 
 
-class IncompressibleSolver:
+class IncompressibleSolver(PressureSolver):
     """Pressure from the grains' velocity field, warm-started from the previous solution.
 
     Parameters
@@ -64,6 +65,7 @@ class IncompressibleSolver:
         "_t",
         "_u_face",
         "_div",
+        "_last_dt",
     )
 
     def __init__(
@@ -85,6 +87,15 @@ class IncompressibleSolver:
         self._no_diagonal = np.zeros(grid.n_cells)
         self._source = None  # the volume source of the last solve per cell [m2/s] (None: 0)
         self._conductivity = None  # kappa / mu of the last solve per cell [m2/(Pa s)]
+        self._last_dt = 0.0  # time between the last two solves [s] (0: none yet)
+
+    def advance(self, dt: float, old: CellState, new: CellState, conductivity_of) -> None:
+        """The pressure of the grains' state ``new``, ``dt`` [s] after the last solve, warm
+        started along the last two solutions' trend scaled to this interval (at most twice
+        the last step)."""
+        trend = min(dt / self._last_dt, 2.0) if self._last_dt > 0.0 else 0.0
+        self.solve(new.conductivity, new.velocity, extrapolate=trend)
+        self._last_dt = float(dt)
 
     def solve(
         self,
