@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .atomic import link_or_copy, write_text
+from .atomic import write_text
 from .checkpoint import read_checkpoint, restore_components, write_checkpoint
 from .config import Config, ConfigError, config_to_dict, config_yaml, load_config, load_run_config
 from .coupling import FluidCoupling
@@ -30,9 +30,6 @@ from .fluid import FluidError, PressureGrid
 from .io import (
     FileError,
     allow_concurrent_access,
-    complete,
-    copy_records,
-    mark_incomplete,
 )
 from .packing import dem_from_config, prepare_pack
 from .preflight import check_size, check_writable
@@ -58,10 +55,10 @@ class Simulation:
         self.dem = dem
         self.coupling = coupling
         self.end_step = int(round(cfg.run.t_end / dem.dt))
-        self.field_writer = FieldWriter(self.files.fields_part, cfg, dem.dt, self.end_step)
+        self.field_writer = FieldWriter(self.files, cfg, dem.dt, self.end_step)
         gi = cfg.output.grains_interval
         self.grain_writer = (
-            None if gi is None else GrainWriter(self.files.grains_part, gi, dem.dt, self.end_step)
+            None if gi is None else GrainWriter(self.files, gi, dem.dt, self.end_step)
         )
         self.wall_before = 0.0  # wall time of earlier sessions [s]
         self._stop_signal = None
@@ -217,9 +214,8 @@ class Simulation:
         sim.wall_before = meta["wall_time"]
         if files.fields.exists():
             return sim  # complete: run() has nothing to do
-        copy_records(files.fields_ckpt, files.fields_part, sim.n_field_records)
-        if sim.grain_writer is not None:
-            copy_records(files.grains_ckpt, files.grains_part, sim.n_grain_records)
+        for writer in sim.writers:
+            writer.restore_records()
         log.info(
             "resumed at step %d (t = %.6g s) with %d records",
             dem.step_count,
@@ -238,7 +234,7 @@ class Simulation:
         if not t_end > now + 0.5 * sim.dem.dt:
             state = "finished" if files.fields.exists() else "checkpointed"
             raise ConfigError(
-                f"--t-end {t_end:g} s: the run is {state} at t = {now:.6g} s; "
+                f"new end t_end = {t_end:g} s: the run is {state} at t = {now:.6g} s; "
                 f"a new end must be later"
             )
         if math.isclose(t_end, cfg.run.t_end, rel_tol=1e-12):
@@ -249,11 +245,8 @@ class Simulation:
         if files.fields.exists():
             # the final records live on in fields.nc.ckpt (a hard link of fields.nc, or its
             # copy): continue them in fields.nc.part, marked incomplete again
-            copy_records(files.fields_ckpt, files.fields_part, sim.n_field_records)
-            mark_incomplete(files.fields_part)
-            if sim.grain_writer is not None:
-                copy_records(files.grains_ckpt, files.grains_part, sim.n_grain_records)
-                mark_incomplete(files.grains_part)
+            for writer in sim.writers:
+                writer.reopen()
         write_text(files.config, config_yaml(new))
         files.fields.unlink(missing_ok=True)
         files.grains.unlink(missing_ok=True)
@@ -295,9 +288,7 @@ class Simulation:
 
     def _checkpoint(self) -> None:
         files = self.files
-        copies = [(files.fields_part, files.fields_ckpt)]
-        if self.grain_writer is not None:
-            copies.append((files.grains_part, files.grains_ckpt))
+        copies = [(writer.path, writer.ckpt) for writer in self.writers]
         write_checkpoint(
             files.checkpoint,
             self.components,
@@ -389,23 +380,14 @@ class Simulation:
                 bar.close()  # before the closing messages
                 bar = None
             self._checkpoint_or_stop()
-            complete(
-                files.fields_part,
-                files.fields,
+            self.field_writer.finish(
                 wall_time_total=self.wall_time(),
                 fluid_wall_time=self.coupling.solver_time,
                 n_fluid_solves=self.coupling.n_solves,
                 n_dem_steps=dem.step_count,
             )
-            finals = [(files.fields, files.fields_ckpt)]
             if self.grain_writer is not None:
-                complete(files.grains_part, files.grains)
-                finals.append((files.grains, files.grains_ckpt))
-            # the records of the final checkpoint become the final files themselves (a hard
-            # link, no copy): if a workflow manager removes fields.nc after all (a job killed
-            # just as it ended), resume rebuilds it from them at once
-            for final, ckpt in finals:
-                link_or_copy(final, ckpt)
+                self.grain_writer.finish()
             log.info(
                 "complete: t = %.6g s in %d steps and %d fluid solves, %.1f s wall (the "
                 "fluid %.1f s, %.0f %%) -> %s",

@@ -14,20 +14,47 @@ from pathlib import Path
 
 import numpy as np
 
+from .atomic import link_or_copy
 from .config import Config
 from .fluid import PressureGrid, deposit
-from .io import FieldsFile, GrainsFile, Grid
+from .io import FieldsFile, GrainsFile, Grid, complete, copy_records, mark_incomplete
 from .schedule import RecordSchedule
 
 __all__ = ["FieldWriter", "GrainWriter"]
 
 
-class FieldWriter:
-    """fields.nc's records (``path``: the file being written, fields.nc.part)."""
+class _Records:
+    """A record file's three names: ``part`` while it is written, ``final`` once complete,
+    ``ckpt`` its copy at the last checkpoint (a hard link of ``final`` once complete)."""
 
-    def __init__(self, path: Path, cfg: Config, dt: float, end_step: int):
+    def __init__(self, part: Path, final: Path, ckpt: Path, schedule: RecordSchedule):
+        self.path, self.final, self.ckpt = Path(part), Path(final), Path(ckpt)
+        self.schedule = schedule
+        self.count = 0
+
+    def restore_records(self) -> None:
+        """The records of the last checkpoint back in the file being written."""
+        copy_records(self.ckpt, self.path, self.count)
+
+    def reopen(self) -> None:
+        """A complete file's records back in the file being written, marked incomplete."""
+        self.restore_records()
+        mark_incomplete(self.path)
+
+    def finish(self, **attrs) -> None:
+        """Mark the file complete (with ``attrs``), move it to its final name, and make the
+        checkpoint's copy a link of it (a removed final file is rebuilt from it at once)."""
+        complete(self.path, self.final, **attrs)
+        link_or_copy(self.final, self.ckpt)
+
+
+class FieldWriter(_Records):
+    """fields.nc's records (``files``: the run directory's names)."""
+
+    def __init__(self, files, cfg: Config, dt: float, end_step: int):
         d = cfg.grains.diameter
-        self.path = Path(path)
+        schedule = RecordSchedule(cfg.output.field_interval, dt, end_step)
+        super().__init__(files.fields_part, files.fields, files.fields_ckpt, schedule)
         self.grain_diameter = d
         self.grid = PressureGrid.for_box(
             cfg.domain.width_d * d,
@@ -35,8 +62,6 @@ class FieldWriter:
             cfg.output.analysis_cell * d,
             cfg.domain.periodic_x,
         )
-        self.schedule = RecordSchedule(cfg.output.field_interval, dt, end_step)
-        self.count = 0
 
     def create(self, cfg: Config, pressure_grid: PressureGrid, attrs: dict) -> None:
         g = self.grid
@@ -65,13 +90,12 @@ class FieldWriter:
         self.schedule.next += 1
 
 
-class GrainWriter:
-    """grains.nc's records (``path``: the file being written, grains.nc.part)."""
+class GrainWriter(_Records):
+    """grains.nc's records (``files``: the run directory's names)."""
 
-    def __init__(self, path: Path, interval: float, dt: float, end_step: int):
-        self.path = Path(path)
-        self.schedule = RecordSchedule(interval, dt, end_step)
-        self.count = 0
+    def __init__(self, files, interval: float, dt: float, end_step: int):
+        schedule = RecordSchedule(interval, dt, end_step)
+        super().__init__(files.grains_part, files.grains, files.grains_ckpt, schedule)
 
     def create(self, cfg: Config, dem, attrs: dict) -> None:
         GrainsFile.create(self.path, cfg, dem.diameter[np.argsort(dem.grain_id)], attrs)

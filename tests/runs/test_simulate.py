@@ -768,7 +768,7 @@ def test_a_finished_run_extended_with_t_end_equals_one_run_to_the_later_end(refe
     r = grt("resume", str(run), "--t-end", "0.02")
     assert r.returncode == 2
     assert re.search(
-        r"--t-end 0.02 s: the run is finished at t = 0\.030\d* s; a new end "
+        r"new end t_end = 0.02 s: the run is finished at t = 0\.030\d* s; a new end "
         r"must be later",
         r.stderr,
     ), r.stderr

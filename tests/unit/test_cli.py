@@ -213,3 +213,18 @@ def test_importing_the_library_leaves_hdf5_locking_alone():
     env = {k: v for k, v in __import__("os").environ.items() if k != "HDF5_USE_FILE_LOCKING"}
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert r.stdout.strip() == "None", r.stderr
+
+
+def test_the_command_line_reference_is_current(monkeypatch):
+    """docs/cli.md is what `python -m granular_rt.cli.reference` makes from the parser, at
+    any terminal width (regenerate it when a command or its help changes)."""
+    from pathlib import Path
+
+    from granular_rt.cli.parser import reference_markdown
+
+    monkeypatch.setenv("COLUMNS", "60")
+    doc = Path(__file__).resolve().parents[2] / "docs" / "cli.md"
+    assert doc.read_text() == reference_markdown(), (
+        "python -m granular_rt.cli.reference > docs/cli.md"
+    )
+    assert __import__("os").environ["COLUMNS"] == "60"

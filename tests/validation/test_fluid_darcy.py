@@ -7,12 +7,12 @@ import pytest
 from granular_rt.coupling import FluidModel
 from granular_rt.fluid import (
     CompressibleSolver,
-    DirichletFaces,
     IncompressibleSolver,
     PressureGrid,
     deposit,
 )
 from granular_rt.fluid.closures import carman_kozeny
+from granular_rt.fluid.operators import DirichletFaces  # (imposed pressures: tests only)
 
 MU = 1e-3  # [Pa s]
 D = 140e-6  # [m]

@@ -9,7 +9,8 @@ x = 0 and no flux at x = L is the Fourier series below.
 import numpy as np
 import pytest
 
-from granular_rt.fluid import CompressibleSolver, DirichletFaces, PressureGrid
+from granular_rt.fluid import CompressibleSolver, PressureGrid
+from granular_rt.fluid.operators import DirichletFaces  # (imposed pressures: tests only)
 
 L = 0.02  # column length [m]
 PHI = 0.36

@@ -105,9 +105,9 @@ def frames_to_fields(
 ) -> xr.Dataset:
     """A fields-like dataset of the frames (grey value as solid fraction)."""
     for name, v in (
-        ("--grain-diameter", grain_diameter),
-        ("--pixel-size", pixel_size),
-        ("--frame-rate", frame_rate),
+        ("grain diameter", grain_diameter),
+        ("pixel size", pixel_size),
+        ("frame rate", frame_rate),
     ):
         if not (np.isfinite(v) and v > 0):
             raise AnalysisError(f"{name} {v:g}: must be a positive number (SI units)")

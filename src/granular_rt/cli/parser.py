@@ -6,7 +6,7 @@ import argparse
 
 from ..analysis import defaults
 
-__all__ = ["build_parser"]
+__all__ = ["build_parser", "reference_markdown"]
 
 
 from .analyze import (
@@ -298,3 +298,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", help="FILE.nc")
     p.set_defaults(func=cmd_info)
     return ap
+
+
+def reference_markdown() -> str:
+    """The command-line reference (docs/cli.md): every sub-command's usage and help, from the
+    parser itself, wrapped at 100 columns whatever the terminal."""
+    import os
+
+    columns = os.environ.get("COLUMNS")
+    os.environ["COLUMNS"] = "100"  # (argparse wraps at the terminal's width)
+    try:
+        ap = build_parser()
+        sub = next(a for a in ap._actions if isinstance(a, argparse._SubParsersAction))
+        helps = {name: parser.format_help().rstrip() for name, parser in sub.choices.items()}
+    finally:
+        if columns is None:
+            del os.environ["COLUMNS"]
+        else:
+            os.environ["COLUMNS"] = columns
+    lines = [
+        "# Command-line reference",
+        "",
+        "Every `grt` sub-command, its arguments and their help, made from the parser",
+        "(`granular_rt/cli/parser.py`) by `python -m granular_rt.cli.reference >",
+        "docs/cli.md`; a test keeps it current. Exit codes: 0 done, 2 bad input (one line naming",
+        "the key, the file or the value and what is allowed), 1 a fault of the machine or a run",
+        "stopped by a guard; `grt --debug COMMAND ...` shows the traceback.",
+    ]
+    for name, text in helps.items():
+        lines += ["", f"## `grt {name}`", "", "```", text, "```"]
+    return "\n".join(lines) + "\n"

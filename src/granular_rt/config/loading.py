@@ -168,18 +168,18 @@ def _apply_overrides(data: dict, overrides: Iterable[str]) -> dict:
     data = {k: dict(v) if isinstance(v, Mapping) else v for k, v in data.items()}
     for item in overrides:
         if "=" not in item:
-            raise ConfigError(f"--set {item!r}: must look like section.key=value")
+            raise ConfigError(f"override {item!r}: must look like section.key=value")
         path, text = item.split("=", 1)
         parts = path.strip().split(".")
         if len(parts) != 2 or not all(parts):
             raise ConfigError(
-                f"--set {item!r}: the key must be section.key, e.g. grains.diameter_um=80"
+                f"override {item!r}: the key must be section.key, e.g. grains.diameter_um=80"
             )
         section, key = parts
         try:
             value = parse_yaml(text)
         except yaml.YAMLError as exc:
-            raise ConfigError(f"--set {_short(item)}: value is not valid YAML ({exc})") from None
+            raise ConfigError(f"override {_short(item)}: value is not valid YAML ({exc})") from None
         sec = data.setdefault(section, {})
         if not isinstance(sec, dict):
             raise ConfigError(f"{section}: must be a mapping, cannot set {key}")

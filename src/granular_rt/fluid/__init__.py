@@ -9,7 +9,6 @@ from .deposition import GrainDeposit, deposit
 from .grid import PressureGrid
 from .incompressible import IncompressibleSolver
 from .linear import SolveFailed
-from .operators import DirichletFaces
 from .solver import CellState, PressureSolver
 
 __all__ = [
@@ -18,7 +17,6 @@ __all__ = [
     "MAPPINGS",
     "CellState",
     "CompressibleSolver",
-    "DirichletFaces",
     "FluidError",
     "GrainDeposit",
     "IncompressibleSolver",

@@ -35,7 +35,7 @@ def pick_times(available: np.ndarray, wanted, n: int = 4) -> list[int]:
     for t in wanted:
         if t < available[0] - tol or t > available[-1] + tol:
             raise FileError(
-                f"--times {t:g}: outside the file's {available[0]:g} .. {available[-1]:g} s"
+                f"time {t:g} s: outside the file's {available[0]:g} .. {available[-1]:g} s"
             )
         out.append(int(np.argmin(np.abs(available - t))))
     return out
