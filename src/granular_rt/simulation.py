@@ -60,11 +60,11 @@ class Simulation:
         self.grain_writer = (
             None if gi is None else GrainWriter(self.files, gi, dem.dt, self.end_step)
         )
-        self.wall_before = 0.0  # wall time of earlier sessions [s]
+        self.wall_before = 0.0  # wall time of the run's earlier processes [s]
         self._stop_signal = None
         self.lock: RunLock | None = None  # the run directory's, held for the run's life
-        self._session_start = time.perf_counter()
-        self._last_checkpoint = self._session_start
+        self._process_start = time.perf_counter()
+        self._last_checkpoint = self._process_start
 
     @property
     def writers(self) -> list:
@@ -265,7 +265,7 @@ class Simulation:
 
     # -- output --------------------------------------------------------------------------
     def wall_time(self) -> float:
-        return self.wall_before + time.perf_counter() - self._session_start
+        return self.wall_before + time.perf_counter() - self._process_start
 
     def _write_records(self) -> None:
         """Write the records due at the current step."""
@@ -329,7 +329,7 @@ class Simulation:
         """Run to t_end. Returns 0 when complete, 128 + signal number when stopped by
         SIGINT / SIGTERM (after writing a checkpoint); raises :class:`RunError` when a guard
         fires (the last good checkpoint and the records so far stay)."""
-        self._session_start = time.perf_counter()
+        self._process_start = time.perf_counter()
         files = self.files
         if files.fields.exists():
             log.info("%s is complete; nothing to do", self.run_dir)

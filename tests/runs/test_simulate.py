@@ -152,6 +152,13 @@ def test_info_describes_a_run_and_refuses_bad_files(reference, tmp_path, capsys)
     assert r.returncode == 2 and "no such file" in r.stderr
 
 
+def _simulate_in_background(run: Path, *sets: str) -> subprocess.Popen:
+    """grt simulate of the small run (with ``sets``) into ``run``, as a child process."""
+    args = [sys.executable, "-m", "granular_rt.cli", "simulate", str(EXAMPLE),
+            *_sets([*SMALL, *sets]), "-o", str(run), "-q"]  # fmt: skip
+    return subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+
+
 def _wait_for_checkpoint(run: Path, proc, timeout=120):
     """Until the run has written a checkpoint beyond the first one."""
     t0 = time.time()
@@ -172,18 +179,7 @@ def _wait_for_checkpoint(run: Path, proc, timeout=120):
 
 def test_kill_9_and_resume_is_bit_identical(reference, tmp_path):
     run = tmp_path / "run"
-    args = [
-        sys.executable,
-        "-m",
-        "granular_rt.cli",
-        "simulate",
-        str(EXAMPLE),
-        *_sets(SMALL + ["output.checkpoint_interval=0.2"]),
-        "-o",
-        str(run),
-        "-q",
-    ]
-    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    proc = _simulate_in_background(run, "output.checkpoint_interval=0.2")
     _wait_for_checkpoint(run, proc)
     time.sleep(0.3)  # somewhere after it
     proc.send_signal(signal.SIGKILL)
@@ -239,18 +235,7 @@ def test_a_format_1_checkpoint_resumes_bit_identically(reference, tmp_path):
     """Checkpoints written before the components declared their state hold every attribute;
     resuming one reads the declared ones and ends bit-identical to the uninterrupted run."""
     run = tmp_path / "run"
-    args = [
-        sys.executable,
-        "-m",
-        "granular_rt.cli",
-        "simulate",
-        str(EXAMPLE),
-        *_sets(SMALL + ["output.checkpoint_interval=0.2"]),
-        "-o",
-        str(run),
-        "-q",
-    ]
-    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    proc = _simulate_in_background(run, "output.checkpoint_interval=0.2")
     _wait_for_checkpoint(run, proc)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
@@ -283,18 +268,7 @@ def test_a_format_1_liquid_checkpoint_extends_bit_identically(tmp_path):
 
 def test_sigterm_writes_a_checkpoint_and_resume_finishes(reference, tmp_path):
     run = tmp_path / "run"
-    args = [
-        sys.executable,
-        "-m",
-        "granular_rt.cli",
-        "simulate",
-        str(EXAMPLE),
-        *_sets(SMALL + ["output.checkpoint_interval=1000"]),
-        "-o",
-        str(run),
-        "-q",
-    ]
-    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    proc = _simulate_in_background(run, "output.checkpoint_interval=1000")
     t0 = time.time()
     while not (run / "fields.nc.part").exists() and time.time() - t0 < 60:
         time.sleep(0.05)
@@ -443,18 +417,7 @@ def test_a_run_stopped_while_its_pack_was_built_is_started_again_by_resume(refer
 
 def test_resume_with_truncated_records_is_a_clear_error(tmp_path):
     run = tmp_path / "run"
-    args = [
-        sys.executable,
-        "-m",
-        "granular_rt.cli",
-        "simulate",
-        str(EXAMPLE),
-        *_sets(SMALL + ["output.checkpoint_interval=0.2"]),
-        "-o",
-        str(run),
-        "-q",
-    ]
-    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    proc = _simulate_in_background(run, "output.checkpoint_interval=0.2")
     _wait_for_checkpoint(run, proc)
     proc.send_signal(signal.SIGKILL)
     proc.wait()

@@ -35,6 +35,13 @@ def _band_options(p) -> None:
     )
 
 
+def _window_options(p, k_help: str) -> None:
+    """--k-window and --t-window of a fit."""
+    p.add_argument("--k-window", type=float, nargs=2, metavar=("DK_LO", "DK_HI"), help=k_help)
+    p.add_argument("--t-window", type=float, nargs=2, metavar=("T_LO", "T_HI"),
+                   help="use the times T_LO <= t <= T_HI [s] only (default: all)")  # fmt: skip
+
+
 class _Version(argparse.Action):
     """--version: the version and the commit (asked of git only when called)."""
 
@@ -181,20 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--group", help="the group's name in the table (default: first file)")
     p.add_argument("--table", help="exponents.csv (.md and .tex are written beside it)")
     p.add_argument("--figure", help="FIG.png: spectra and the master curve")
-    p.add_argument(
-        "--k-window",
-        type=float,
-        nargs=2,
-        metavar=("DK_LO", "DK_HI"),
-        help="zeta fit window in d k (default: automatic, 3 k_c .. the cut)",
-    )
-    p.add_argument(
-        "--t-window",
-        type=float,
-        nargs=2,
-        metavar=("T_LO", "T_HI"),
-        help="use the times T_LO <= t <= T_HI [s] only (default: all)",
-    )
+    _window_options(p, "zeta fit window in d k (default: automatic, 3 k_c .. the cut)")
     p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
     p.add_argument(
         "--systematic",
@@ -248,20 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
     p.add_argument("--group", help="the group's name (default: first file)")
     p.add_argument("--table", required=True, help="seeds.csv (.md and .tex beside it)")
-    p.add_argument(
-        "--k-window",
-        type=float,
-        nargs=2,
-        metavar=("DK_LO", "DK_HI"),
-        help="the zeta slope's window in d k (default: automatic)",
-    )
-    p.add_argument(
-        "--t-window",
-        type=float,
-        nargs=2,
-        metavar=("T_LO", "T_HI"),
-        help="use the times T_LO <= t <= T_HI [s] only (default: all)",
-    )
+    _window_options(p, "the zeta slope's window in d k (default: automatic)")
     p.set_defaults(func=cmd_seeds)
     p = sub.add_parser(
         "fingers",
