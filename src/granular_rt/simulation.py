@@ -380,14 +380,16 @@ class Simulation:
                 bar.close()  # before the closing messages
                 bar = None
             self._checkpoint_or_stop()
+            # fields.nc last: its presence says the run is complete (a kill before it leaves
+            # a run that resume finishes from its final checkpoint)
+            if self.grain_writer is not None:
+                self.grain_writer.finish()
             self.field_writer.finish(
                 wall_time_total=self.wall_time(),
                 fluid_wall_time=self.coupling.solver_time,
                 n_fluid_solves=self.coupling.n_solves,
                 n_dem_steps=dem.step_count,
             )
-            if self.grain_writer is not None:
-                self.grain_writer.finish()
             log.info(
                 "complete: t = %.6g s in %d steps and %d fluid solves, %.1f s wall (the "
                 "fluid %.1f s, %.0f %%) -> %s",
