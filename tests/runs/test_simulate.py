@@ -652,32 +652,15 @@ def test_profiles_from_images_match_the_fields(reference, tmp_path):
 
 
 def test_profiles_from_images_refuses_bad_input(tmp_path):
-    r = grt(
-        "profiles-from-images",
-        str(tmp_path),
-        "--grain-diameter",
-        "1e-4",
-        "--pixel-size",
-        "1e-5",
-        "--frame-rate",
-        "100",
-        "-o",
-        str(tmp_path / "p.nc"),
-    )
+    def images():
+        return grt("profiles-from-images", str(tmp_path), "--grain-diameter", "1e-4",
+                   "--pixel-size", "1e-5", "--frame-rate", "100", "-o",
+                   str(tmp_path / "p.nc"))  # fmt: skip
+
+    r = images()
     assert r.returncode == 2 and "no PNG or TIFF images" in r.stderr
     (tmp_path / "a.png").write_bytes(b"not a png")
-    r = grt(
-        "profiles-from-images",
-        str(tmp_path),
-        "--grain-diameter",
-        "1e-4",
-        "--pixel-size",
-        "1e-5",
-        "--frame-rate",
-        "100",
-        "-o",
-        str(tmp_path / "p.nc"),
-    )
+    r = images()
     assert r.returncode == 2 and "cannot read the image" in r.stderr
     # frames whose grey values mean different things: 8 and 16 bits, grey and RGBA
     import imageio.v3 as iio
@@ -685,18 +668,7 @@ def test_profiles_from_images_refuses_bad_input(tmp_path):
     for mixed in (np.full((20, 20), 60000, np.uint16), np.full((20, 20, 4), 200, np.uint8)):
         iio.imwrite(tmp_path / "a.png", np.full((20, 20), 100, np.uint8))
         iio.imwrite(tmp_path / "b.png", mixed)
-        r = grt(
-            "profiles-from-images",
-            str(tmp_path),
-            "--grain-diameter",
-            "1e-4",
-            "--pixel-size",
-            "1e-5",
-            "--frame-rate",
-            "100",
-            "-o",
-            str(tmp_path / "p.nc"),
-        )
+        r = images()
         assert r.returncode == 2 and "the first is 8-bit grey" in r.stderr, r.stderr
 
 
