@@ -14,7 +14,7 @@ This small cell is a stringent case: the gas pressure crosses its pack in ~70 us
 steps), against ~1 ms in the 400 d benchmark cell.
 
     python benchmarks/coupling_interval.py [--eps 0.003 0.01 0.03] [--travel 0.02 0.05]
-        [--seeds 1 2 3]
+        [--seeds 1 2 3] [--predictor trend] [--tolerance 1e-8 ...]
 
 Cost: about 15 s per seed and setting. Prints a JSON line last.
 """
@@ -38,6 +38,7 @@ def run(
     travel: float | None = None,
     every_step: bool = False,
     predictor: str = "hold",
+    tolerance: float | None = None,
 ) -> dict:
     from granular_rt.config import load_config
     from granular_rt.coupling import FluidCoupling
@@ -47,6 +48,8 @@ def run(
         "threads": 1,
         "coupling_max_travel": 0.5 if travel is None else travel,
         "coupling_predictor": predictor,
+        # the reference solves to 1e-8; the others at the given or the default tolerance
+        "pressure_tolerance": 1e-8 if every_step else tolerance,
     }
     data = {
         "domain": {"width_d": 60, "height_d": 60, "pack_height_d": 25},
@@ -77,6 +80,7 @@ def run(
         "eps": eps,
         "travel": travel,
         "predictor": predictor,
+        "tolerance": coupling.rtol,
         "mean_vy": float(dem.vel[:, 1].mean()),
         "front_d": float(lowest),
         "solves": coupling.n_solves,
@@ -116,10 +120,19 @@ def main(argv=None) -> dict:
         choices=["hold", "trend"],
         help="seepage force between solves (numerics.coupling_predictor)",
     )
+    ap.add_argument(
+        "--tolerance",
+        type=lambda v: None if v == "default" else float(v),
+        nargs="+",
+        default=[None],
+        help="pressure solves' relative residual (numerics.pressure_tolerance; default: "
+        "the config's rule, also named 'default'; the reference always solves to 1e-8)",
+    )
     args = ap.parse_args(argv)
     settings = [
-        {**s, "predictor": p}
+        {**s, "predictor": p, **({} if tol is None else {"tolerance": tol})}
         for p in args.predictor
+        for tol in args.tolerance
         for s in ([{"eps": e} for e in args.eps] + [{"travel": t} for t in args.travel])
     ]
     runs, summary = [], []

@@ -25,7 +25,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import Config, Fluid, Numerics
-from .coupling_control import DEFAULT_FORCE_CHANGE, ForcePredictor, IntervalController
+from .coupling_control import (
+    DEFAULT_FORCE_CHANGE,
+    TOLERANCE_PER_FORCE_CHANGE,
+    ForcePredictor,
+    IntervalController,
+)
 from .dem import DEM
 from .fluid import (
     CompressibleSolver,
@@ -43,8 +48,6 @@ from .fluid.solver import CellState, PressureSolver
 from .seepage import force_densities, seepage_force
 
 __all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
-
-_NO_RATE = np.zeros((0, 2))  # seepage_force without the trend
 
 _FLUID, _NUMERICS = Fluid(), Numerics()  # the config's defaults
 
@@ -120,7 +123,8 @@ class FluidCoupling:
     max_force_change : automatic interval: largest RMS change of the seepage force density
     between solves (with the trend predictor: departure from the trend) [buoyant weight
     density] (None: by predictor and fluid, :data:`DEFAULT_FORCE_CHANGE`).
-    max_interval : automatic interval: upper bound [steps]. rtol : linear-solver tolerance.
+    max_interval : automatic interval: upper bound [steps]. rtol : the pressure solves'
+    relative residual (None: max_force_change x :data:`TOLERANCE_PER_FORCE_CHANGE`).
     predictor : between solves, "hold" the seepage force (plus the linearised self-drag)
     or follow its "trend", the per-grain rate of change over the last interval; with the
     trend the force-change bound measures the departure from the predicted force.
@@ -152,7 +156,7 @@ class FluidCoupling:
         max_travel: float = _NUMERICS.coupling_max_travel,
         max_force_change: float | None = None,
         max_interval: int = 200,
-        rtol: float = _NUMERICS.pressure_tolerance,
+        rtol: float | None = _NUMERICS.pressure_tolerance,
         predictor: str = _NUMERICS.coupling_predictor,
         solver: PressureSolver | None = None,
     ):
@@ -167,11 +171,14 @@ class FluidCoupling:
                 f"{grid.periodic_x}) does not cover the DEM box {box.width} x "
                 f"{box.height} m (periodic {box.periodic_x})"
             )
-        self.predictor = ForcePredictor(predictor)
+        self.predictor = ForcePredictor(predictor, grid.n_cells)
         if max_force_change is None:  # measured defaults (docs/fluid.md)
             fluid = "gas" if model.compressible else "liquid"
             max_force_change = DEFAULT_FORCE_CHANGE[predictor, fluid]
         self.controller = IntervalController(interval, max_travel, max_force_change, max_interval)
+        if rtol is None:
+            rtol = max_force_change * TOLERANCE_PER_FORCE_CHANGE
+        self.rtol = float(rtol)
         self.dem = dem
         self.model = model
         self.grid = grid
@@ -200,8 +207,6 @@ class FluidCoupling:
             self.solver = IncompressibleSolver(grid, rtol=rtol)
             self.solver.solve(self._conductivity_now, self.velocity)
         self._gradient = np.zeros((grid.n_cells, 2))
-        self._force_per_volume = np.zeros((grid.n_cells, 2))
-        self._drag_per_volume = np.zeros(grid.n_cells)
         self.n_solves = 0
         self.solver_time = 0.0
         self._apply_seepage_force()
@@ -245,17 +250,32 @@ class FluidCoupling:
         cell_gradient(self.solver.pressure, g.nx, g.ny, g.dx, g.dy, g.periodic_x, self._gradient)
         return self._gradient
 
+    # the last solve's force and self-drag densities: views of what the grains gather
+    # (ForcePredictor.fields), set through these when a checkpoint is restored
+    @property
+    def _force_per_volume(self) -> np.ndarray:
+        return self.predictor.fields[:, 0:2]
+
+    @_force_per_volume.setter
+    def _force_per_volume(self, value) -> None:
+        self.predictor.fields[:, 0:2] = value
+
+    @property
+    def _drag_per_volume(self) -> np.ndarray:
+        return self.predictor.fields[:, 2]
+
+    @_drag_per_volume.setter
+    def _drag_per_volume(self, value) -> None:
+        self.predictor.fields[:, 2] = value
+
     def _apply_seepage_force(self, dt_fluid: float = 0.0) -> None:
         """Seepage force and self-drag per grain from the last solve; with the trend
         predictor also their rate of change since the solve before (dt_fluid [s] ago)."""
         g = self.grid
         d = self.dem
-        new = self._force_per_volume
         predictor = self.predictor
-        first = predictor.previous is None
-        if first:
-            predictor.previous = np.zeros_like(new)
-            predictor.rate = np.zeros_like(new)
+        first = not predictor.started
+        predictor.started = True
         after_a_solve = not first and dt_fluid > 0.0
         trend = after_a_solve and predictor.mode == "trend"
         measure = after_a_solve and self.controller.adaptive
@@ -276,10 +296,7 @@ class FluidCoupling:
             self.porosity,
             self._conductivity_now,
             self.model.compressible,
-            new,
-            self._drag_per_volume,
-            predictor.previous,
-            predictor.rate,
+            predictor.fields,
             float(dt_fluid),
             self.deposit.grain_volume,
             measure,
@@ -287,11 +304,8 @@ class FluidCoupling:
         )
         if measure:
             self.controller.measured(change / self._weight_density)
-        rate = predictor.rate if trend else _NO_RATE
 
         def fill(force, drag, force_rate):
-            if not trend:
-                force_rate[:] = 0.0
             return seepage_force(
                 d.pos,
                 d.vel,
@@ -302,9 +316,8 @@ class FluidCoupling:
                 g.dx,
                 g.dy,
                 g.periodic_x,
-                new,
-                self._drag_per_volume,
-                rate,
+                predictor.fields,
+                trend,
                 force,
                 drag,
                 force_rate,
@@ -341,10 +354,14 @@ class FluidCoupling:
             else f"adaptive: grain travel <= {c.max_travel:g} d, seepage-force change <= "
             f"{c.max_force_change:g} of the buoyant weight between solves"
         )
-        return how + (
-            "; the seepage force follows its trend between solves"
-            if self.predictor.mode == "trend"
-            else "; the seepage force is held between solves"
+        return (
+            how
+            + (
+                "; the seepage force follows its trend between solves"
+                if self.predictor.mode == "trend"
+                else "; the seepage force is held between solves"
+            )
+            + f"; pressure solved to a relative residual of {self.rtol:.2g}"
         )
 
     @property

@@ -6,10 +6,17 @@ from __future__ import annotations
 
 import math
 
-from .config import PREDICTORS
-from .seepage import max_speed2
+import numpy as np
 
-__all__ = ["IntervalController", "ForcePredictor", "DEFAULT_FORCE_CHANGE"]
+from .config import PREDICTORS
+from .seepage import N_FIELDS, max_speed2
+
+__all__ = [
+    "IntervalController",
+    "ForcePredictor",
+    "DEFAULT_FORCE_CHANGE",
+    "TOLERANCE_PER_FORCE_CHANGE",
+]
 
 # default bounds of the seepage-force change between solves [buoyant weight], by predictor
 # and fluid, measured against a solve at every step (benchmarks/coupling_interval.py, six
@@ -24,22 +31,53 @@ DEFAULT_FORCE_CHANGE = {
 }
 
 
+#: the pressure solves' relative residual per unit of the force-change bound: the CG stops
+#: where the seepage force's error is a small part of the error the coupling accepts
+#: between solves. Measured against solves to 1e-12 (1e-9 in the gas) from the warm start of
+#: a run, in the 400 d benchmark cell at 0.02-0.05 s and the 60 d accuracy cell: at this
+#: ratio the force's error is <= 4.7 % of the bound in the liquid (1e-5) and <= 0.33 % in
+#: air (1e-4) at its largest over the occupied cells, <= 0.1 % RMS (docs/fluid.md)
+TOLERANCE_PER_FORCE_CHANGE = 1.0 / 300.0
+
+
 class ForcePredictor:
     """The seepage force between two solves: held (plus the grains' linearised self-drag),
     or following its per-grain ``trend`` over the last interval.
 
-    ``previous``: the force density at the last solve, ``rate``: its rate of change over the
-    last interval, (n_cells, 2) [N/m3] and [N/m3/s] (None before the first solve).
+    ``fields`` (n_cells, 5) is what the grains gather at a solve
+    (:func:`granular_rt.seepage.seepage_force`): the force density g at the last solve
+    [N/m3] (x, y; ``previous``), the self-drag density [Pa s/m2] and g's rate of change over
+    the last interval [N/m3/s] (x, y; ``rate``, zero holding the force). ``previous`` and
+    ``rate`` are views of it (None before the first solve).
     """
 
     CHECKPOINT_STATE = ("previous", "rate")
 
-    def __init__(self, mode: str):
+    def __init__(self, mode: str, n_cells: int = 0):
         if mode not in PREDICTORS:
             raise ValueError(f"coupling predictor {mode!r}: must be one of {list(PREDICTORS)}")
         self.mode = mode
-        self.previous = None
-        self.rate = None
+        self.fields = np.zeros((n_cells, N_FIELDS))
+        self.started = False
+
+    @property
+    def previous(self):
+        return self.fields[:, 0:2] if self.started else None
+
+    @previous.setter
+    def previous(self, value) -> None:
+        self.started = value is not None
+        if value is not None:
+            self.fields[:, 0:2] = value
+
+    @property
+    def rate(self):
+        return self.fields[:, 3:5] if self.started else None
+
+    @rate.setter
+    def rate(self, value) -> None:
+        if value is not None:
+            self.fields[:, 3:5] = value
 
 
 class IntervalController:

@@ -12,7 +12,13 @@ from numba import njit
 from .fluid.deposition import cic_stencil
 from .fluid.operators import gradient_at
 
-__all__ = ["seepage_force", "force_densities", "max_speed2"]
+__all__ = ["seepage_force", "force_densities", "max_speed2", "N_FIELDS"]
+
+
+#: the columns of the per-cell fields the grains read (:func:`force_densities` fills them,
+#: :func:`seepage_force` gathers them): one row per cell, so that a grain's four cells
+#: touch four cache lines, not twelve
+N_FIELDS = 5  # g_x, g_y, b, r_x, r_y
 
 
 @njit(cache=True, error_model="numpy")
@@ -26,9 +32,8 @@ def seepage_force(
     dx,
     dy,
     periodic_x,
-    force_per_volume,
-    drag_per_volume,
-    rate_per_volume,
+    fields,
+    with_rate,
     out,
     out_drag,
     out_rate,
@@ -36,13 +41,13 @@ def seepage_force(
     """Seepage force and its linearised self-drag per grain (and the force's trend);
     returns the fastest drag relaxation rate max_i beta_i / m_i [1/s] (``inv_mass``: 1/m_i).
 
-    out_i = -V_i sum_c w_ic g_c + beta_i v_i and out_drag_i = beta_i = V_i sum_c w_ic b_c,
-    with g_c = grad(P)_c / (1 - Phi_c) [Pa/m] ((n_cells, 2)) and b_c = mu Phi_c / (kappa_c
-    (1 - Phi_c)) [Pa s/m2]: the DEM then applies out_i - beta_i v_i, which equals the seepage
-    force at the solve and follows the grain's own velocity changes until the next one.
-    With ``rate_per_volume`` (n_cells, 2) [Pa/m/s] not empty, also out_rate_i = -V_i sum_c
-    w_ic r_c [N/s], the trend of the pressure part at the grain."""
-    with_rate = rate_per_volume.shape[0] > 0
+    ``fields`` (n_cells, 5), by column: g_c = grad(P)_c / (1 - Phi_c) [Pa/m] (x, y), b_c =
+    mu Phi_c / (kappa_c (1 - Phi_c)) [Pa s/m2] and the rate r_c of g_c [Pa/m/s] (x, y).
+    out_i = -V_i sum_c w_ic g_c + beta_i v_i and out_drag_i = beta_i = V_i sum_c w_ic b_c:
+    the DEM then applies out_i - beta_i v_i, which equals the seepage force at the solve and
+    follows the grain's own velocity changes until the next one. With ``with_rate`` also
+    out_rate_i = -V_i sum_c w_ic r_c [N/s], the trend of the pressure part at the grain
+    (otherwise zero)."""
     fastest = 0.0
     for i in range(pos.shape[0]):
         d = diameter[i]
@@ -51,22 +56,22 @@ def seepage_force(
             pos[i, 0], pos[i, 1], nx, ny, dx, dy, periodic_x
         )
         gx = (
-            w00 * force_per_volume[c00, 0]
-            + w10 * force_per_volume[c10, 0]
-            + w01 * force_per_volume[c01, 0]
-            + w11 * force_per_volume[c11, 0]
+            w00 * fields[c00, 0]
+            + w10 * fields[c10, 0]
+            + w01 * fields[c01, 0]
+            + w11 * fields[c11, 0]
         )
         gy = (
-            w00 * force_per_volume[c00, 1]
-            + w10 * force_per_volume[c10, 1]
-            + w01 * force_per_volume[c01, 1]
-            + w11 * force_per_volume[c11, 1]
+            w00 * fields[c00, 1]
+            + w10 * fields[c10, 1]
+            + w01 * fields[c01, 1]
+            + w11 * fields[c11, 1]
         )
         beta = v * (
-            w00 * drag_per_volume[c00]
-            + w10 * drag_per_volume[c10]
-            + w01 * drag_per_volume[c01]
-            + w11 * drag_per_volume[c11]
+            w00 * fields[c00, 2]
+            + w10 * fields[c10, 2]
+            + w01 * fields[c01, 2]
+            + w11 * fields[c11, 2]
         )
         out[i, 0] = -v * gx + beta * vel[i, 0]
         out[i, 1] = -v * gy + beta * vel[i, 1]
@@ -74,17 +79,20 @@ def seepage_force(
         fastest = max(fastest, beta * inv_mass[i])
         if with_rate:
             out_rate[i, 0] = -v * (
-                w00 * rate_per_volume[c00, 0]
-                + w10 * rate_per_volume[c10, 0]
-                + w01 * rate_per_volume[c01, 0]
-                + w11 * rate_per_volume[c11, 0]
+                w00 * fields[c00, 3]
+                + w10 * fields[c10, 3]
+                + w01 * fields[c01, 3]
+                + w11 * fields[c11, 3]
             )
             out_rate[i, 1] = -v * (
-                w00 * rate_per_volume[c00, 1]
-                + w10 * rate_per_volume[c10, 1]
-                + w01 * rate_per_volume[c01, 1]
-                + w11 * rate_per_volume[c11, 1]
+                w00 * fields[c00, 4]
+                + w10 * fields[c10, 4]
+                + w01 * fields[c01, 4]
+                + w11 * fields[c11, 4]
             )
+        else:
+            out_rate[i, 0] = 0.0
+            out_rate[i, 1] = 0.0
     return fastest
 
 
@@ -108,21 +116,20 @@ def force_densities(
     porosity,
     conductivity,
     held_is_porosity,
-    new,
-    drag,
-    previous,
-    rate,
+    fields,
     dt_fluid,
     grain_volume,
     measure,
     trend,
 ):
-    """One pass over the cells after a solve: the seepage force density g = grad P / (1 -
-    Phi) (``new``; grad P cell-centred, :func:`~granular_rt.fluid.operators.gradient_at`)
-    and the self-drag density (held / K) / (1 - Phi) (``drag``; held: Phi for a gas, 1 for a
-    liquid); with ``measure`` the RMS over occupied cells of g minus what the predictor
-    expected (``previous``, plus ``rate`` dt_fluid with ``trend``); with ``trend`` the new
-    rate (g - previous) / dt_fluid. ``previous`` becomes g. Returns the RMS."""
+    """One pass over the cells after a solve, in place on ``fields`` (n_cells, 5; the
+    columns of :func:`seepage_force`): the seepage force density g = grad P / (1 - Phi)
+    (grad P cell-centred, :func:`~granular_rt.fluid.operators.gradient_at`) replaces the
+    last solve's, and the self-drag density is (held / K) / (1 - Phi) (held: Phi for a gas,
+    1 for a liquid); with ``measure`` the RMS over occupied cells of g minus what the
+    predictor expected (the last g, plus its rate times dt_fluid with ``trend``); with
+    ``trend`` the new rate (g - last g) / dt_fluid (otherwise the rate is left as it is).
+    Returns the RMS."""
     s = 0.0
     n = 0
     for j in range(ny):
@@ -132,22 +139,20 @@ def force_densities(
             grad_x, grad_y = gradient_at(pressure, i, j, nx, ny, dx, dy, periodic_x)
             gx = grad_x / solid
             gy = grad_y / solid
-            new[c, 0] = gx
-            new[c, 1] = gy
             held = porosity[c] if held_is_porosity else 1.0
-            drag[c] = (held / conductivity[c]) / solid
-            px = previous[c, 0]
-            py = previous[c, 1]
+            px = fields[c, 0]
+            py = fields[c, 1]
             if measure and grain_volume[c] > 0.0:
-                ex = px + rate[c, 0] * dt_fluid if trend else px
-                ey = py + rate[c, 1] * dt_fluid if trend else py
+                ex = px + fields[c, 3] * dt_fluid if trend else px
+                ey = py + fields[c, 4] * dt_fluid if trend else py
                 a = gx - ex
                 b = gy - ey
                 s += a * a + b * b
                 n += 1
+            fields[c, 0] = gx
+            fields[c, 1] = gy
+            fields[c, 2] = (held / conductivity[c]) / solid
             if trend:
-                rate[c, 0] = (gx - px) / dt_fluid
-                rate[c, 1] = (gy - py) / dt_fluid
-            previous[c, 0] = gx
-            previous[c, 1] = gy
+                fields[c, 3] = (gx - px) / dt_fluid
+                fields[c, 4] = (gy - py) / dt_fluid
     return math.sqrt(s / n) if n else 0.0

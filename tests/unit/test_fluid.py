@@ -290,6 +290,26 @@ def test_the_force_change_bound_defaults_by_predictor_and_fluid():
     assert FluidCoupling(_dem(50), model, grid).predictor.mode == "trend"
 
 
+def test_the_pressure_tolerance_follows_the_force_change_bound():
+    """By default the solves stop at a relative residual of the force-change bound / 300
+    (docs/fluid.md: the seepage force's error is then <= 5 % of that bound): 1e-4 in a gas
+    and 1e-5 in a liquid with the trend; a bound or a tolerance set moves or overrides it;
+    the solvers get it, and the coupling's description says it."""
+    grid = PressureGrid(25, 25, 4e-4, 4e-4)
+    for compressible, expected in ((True, 1e-4), (False, 1e-5)):
+        model = FluidModel(viscosity=1e-3, compressible=compressible, grain_diameter=1e-4)
+        coupling = FluidCoupling(_dem(50), model, grid)
+        assert coupling.rtol == pytest.approx(expected, rel=1e-12)
+        assert coupling.solver.linear.rtol == coupling.rtol
+        assert f"relative residual of {expected:.2g}" in coupling.describe()
+        looser = FluidCoupling(_dem(50), model, grid, max_force_change=0.03)
+        assert looser.rtol == pytest.approx(1e-4, rel=1e-12)
+        assert FluidCoupling(_dem(50), model, grid, rtol=1e-9).solver.linear.rtol == 1e-9
+    cfg = load_config({"numerics": {"pressure_tolerance": 1e-7}})
+    assert cfg.numerics.pressure_tolerance == 1e-7
+    assert load_config({}).numerics.pressure_tolerance is None
+
+
 def test_automatic_interval_is_reported_and_bounded():
     dem = _dem(200)
     model = FluidModel(viscosity=1e-3, compressible=False, grain_diameter=1e-4)
@@ -353,7 +373,7 @@ def test_a_failed_solve_in_a_coupled_run_names_step_residual_and_cell():
         FluidError,
         match=r"fluid solve at DEM step 3 \(t = 3e-06 s\): no "
         r"convergence after 1 iterations: relative residual "
-        r"\S+ > 1e-08 \(largest in cell \d+\)",
+        r"\S+ > 1e-05 \(largest in cell \d+\)",
     ):
         coupling.advance(3)
 

@@ -250,8 +250,15 @@ class Numerics:
         "(per-grain rate over the last interval; docs/fluid.md)",
         choices=PREDICTORS,
     )
-    pressure_tolerance: float = param(
-        1e-8, "1", "relative residual of each pressure solve", gt=0.0, le=1e-3
+    pressure_tolerance: float | None = param(
+        None,
+        "1",
+        "relative residual of each pressure solve (null: the force-change bound / 300, "
+        "1e-4 in a gas and 1e-5 in a liquid by default, where the seepage force's error is "
+        "<= 5 % of that bound; docs/fluid.md)",
+        gt=0.0,
+        le=1e-3,
+        optional=True,
     )
     threads: int | None = param(
         None,

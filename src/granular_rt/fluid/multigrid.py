@@ -10,8 +10,10 @@ Laplacian of face coefficients t. The preconditioner is one symmetric V-cycle:
   halved: with piecewise-constant transfer the Galerkin coarse Laplacian is twice too
   strong, and halving it is the classical cure), coarse diagonal terms = their sum;
 - restriction = sum over the aggregate, prolongation = injection (its transpose);
-- red-black Gauss-Seidel: red then black before the coarse correction, black then red after,
-  so that the V-cycle is symmetric and CG may use it.
+- red-black Gauss-Seidel, two sweeps: red then black before the coarse correction, black
+  then red after, so that the V-cycle is symmetric and CG may use it. Two sweeps rather than
+  one halve the CG iterations at the coupling's tolerances (4.1 -> 2.0 per liquid solve in
+  the 400 d benchmark cell, 10 % less time per solve; equal time at 1e-8).
 
 Everything runs in numba (one compiled call per solve, no Python per iteration). All levels
 live in flat arrays with zero-coefficient padding on either end, so that the interior of
@@ -178,7 +180,7 @@ class GeometricMultigrid:
     and the returned solution has zero mean.
     """
 
-    def __init__(self, grid: PressureGrid, rtol: float = 1e-8, maxiter: int = 500, sweeps: int = 1):
+    def __init__(self, grid: PressureGrid, rtol: float = 1e-8, maxiter: int = 500, sweeps: int = 2):
         self.grid = grid
         self.rtol = float(rtol)
         self.maxiter = int(maxiter)

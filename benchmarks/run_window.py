@@ -1,0 +1,116 @@
+"""A fixed window of a real run, from its checkpoint: this code against a baseline checkout.
+
+A copy of the run directory (a finished run, or one at a checkpoint, running or not) is extended by
+``--window`` seconds of simulated time with ``grt resume --t-end``, once with the code in
+``--baseline`` (a checkout's ``src``, e.g. a ``git worktree`` of the commit to compare with)
+and once with this one, interleaved ``--pairs`` times. The wall and fluid seconds of the
+window are the differences of the checkpoints' cumulative counters, so start-up,
+JIT loading and file handling are left out (a short window of each code first fills its
+numba cache). ``--tolerance`` rewrites the copy's
+``numerics.pressure_tolerance`` for this code only (``default``: the config's rule, as a new
+run gets it); the baseline keeps the run's own.
+
+    python benchmarks/run_window.py RUN_DIR --baseline /tmp/base/src --window 0.002
+        [--pairs 2] [--tolerance default]
+
+Cost: the window's simulated time twice per pair. Prints a JSON line last.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import yaml
+from machine import machine_info  # (benchmarks/machine.py)
+
+
+def _counters(run_dir: Path) -> tuple[float, int, int, float, float]:
+    """(time [s], DEM steps, fluid solves, wall [s], fluid [s]) of the run's checkpoint."""
+    from granular_rt.checkpoint import read_checkpoint
+
+    _, meta = read_checkpoint(run_dir / "checkpoint.npz")
+    dem, coupling = meta["scalars"]["dem"], meta["scalars"]["coupling"]
+    return (
+        dem["time"],
+        dem["step_count"],
+        coupling["n_solves"],
+        meta["wall_time"],
+        coupling["solver_time"],
+    )
+
+
+def window(run_dir: Path, src: Path | None, t_end: float, tolerance) -> dict:
+    """Extend a copy of run_dir to t_end with the code in src (None: this checkout)."""
+    with tempfile.TemporaryDirectory(prefix="run_window_") as tmp:
+        copy = Path(tmp) / run_dir.name
+        shutil.copytree(run_dir, copy)
+        if src is None and tolerance is not None:
+            cfg_path = copy / "config.yaml"
+            cfg = yaml.safe_load(cfg_path.read_text())
+            cfg.setdefault("numerics", {})["pressure_tolerance"] = (
+                None if tolerance == "default" else float(tolerance)
+            )
+            cfg_path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+        before = _counters(copy)
+        env = dict(os.environ)
+        here = Path(__file__).resolve().parents[1] / "src"
+        env["PYTHONPATH"] = str(src if src is not None else here)
+        cmd = [sys.executable, "-m", "granular_rt.cli", "resume", str(copy), "--t-end"]
+        subprocess.run([*cmd, repr(t_end), "-q"], env=env, check=True, stdout=subprocess.DEVNULL)
+        after = _counters(copy)
+    return {
+        "code": "baseline" if src is not None else "this",
+        "t": [before[0], after[0]],
+        "steps": after[1] - before[1],
+        "solves": after[2] - before[2],
+        "wall_s": round(after[3] - before[3], 2),
+        "fluid_s": round(after[4] - before[4], 2),
+    }
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("run_dir", type=Path)
+    ap.add_argument("--baseline", type=Path, required=True, help="the baseline's src folder")
+    ap.add_argument("--window", type=float, default=0.002, help="simulated time [s]")
+    ap.add_argument("--pairs", type=int, default=1)
+    ap.add_argument("--tolerance", default=None, help="pressure_tolerance for this code")
+    args = ap.parse_args(argv)
+    t0 = _counters(args.run_dir)[0]
+    t_end = t0 + args.window
+    for src in (args.baseline, None):  # numba compiles into each checkout's cache
+        window(args.run_dir, src, t0 + args.window / 20, args.tolerance)
+    rows = []
+    for _ in range(args.pairs):
+        for src in (args.baseline, None):
+            rows.append(window(args.run_dir, src, t_end, args.tolerance))
+            r = rows[-1]
+            print(
+                f"{r['code']:8s} {r['steps']} steps, {r['solves']} solves: {r['wall_s']} s "
+                f"(fluid {r['fluid_s']} s, {100 * r['fluid_s'] / r['wall_s']:.0f} %)",
+                file=sys.stderr,
+            )
+    base = [r["wall_s"] for r in rows if r["code"] == "baseline"]
+    this = [r["wall_s"] for r in rows if r["code"] == "this"]
+    ratios = [b / t for b, t in zip(base, this, strict=True)]
+    result = {
+        "run": args.run_dir.name,
+        "window_s": args.window,
+        "rows": rows,
+        "speedup": round(statistics.median(ratios), 3),
+        "speedup_range": [round(min(ratios), 3), round(max(ratios), 3)],
+    }
+    print(json.dumps({**result, **machine_info(threads=1)}))
+    return result
+
+
+if __name__ == "__main__":
+    main()
