@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import Config, Fluid, Numerics
+from .config import FORCE_MEASURES, Config, Fluid, Numerics
 from .coupling_control import (
     DEFAULT_FORCE_CHANGE,
     TOLERANCE_PER_FORCE_CHANGE,
@@ -128,6 +128,8 @@ class FluidCoupling:
     predictor : between solves, "hold" the seepage force (plus the linearised self-drag)
     or follow its "trend", the per-grain rate of change over the last interval; with the
     trend the force-change bound measures the departure from the predicted force.
+    force_measure : the force change as an RMS over the "grains" (cells weighted by their
+    grain volume) or over the occupied "cells" alike.
     solver : a :class:`~granular_rt.fluid.PressureSolver` of another fluid (default: the
     gas or the liquid solver, by ``model.compressible``).
     """
@@ -158,6 +160,7 @@ class FluidCoupling:
         max_interval: int = 200,
         rtol: float | None = _NUMERICS.pressure_tolerance,
         predictor: str = _NUMERICS.coupling_predictor,
+        force_measure: str = _NUMERICS.coupling_force_measure,
         solver: PressureSolver | None = None,
     ):
         box = dem.box
@@ -171,6 +174,11 @@ class FluidCoupling:
                 f"{grid.periodic_x}) does not cover the DEM box {box.width} x "
                 f"{box.height} m (periodic {box.periodic_x})"
             )
+        if force_measure not in FORCE_MEASURES:
+            raise ValueError(
+                f"force measure {force_measure!r}: must be one of {list(FORCE_MEASURES)}"
+            )
+        self.force_measure = force_measure
         self.predictor = ForcePredictor(predictor, grid.n_cells)
         if max_force_change is None:  # measured defaults (docs/fluid.md)
             fluid = "gas" if model.compressible else "liquid"
@@ -228,6 +236,7 @@ class FluidCoupling:
             max_force_change=n.coupling_max_force_change,
             rtol=n.pressure_tolerance,
             predictor=n.coupling_predictor,
+            force_measure=n.coupling_force_measure,
         )
 
     # -- grid <-> grains ---------------------------------------------------------------
@@ -301,6 +310,7 @@ class FluidCoupling:
             self.deposit.grain_volume,
             measure,
             trend,
+            self.force_measure == "grains",
         )
         if measure:
             self.controller.measured(change / self._weight_density)
@@ -352,7 +362,8 @@ class FluidCoupling:
             f"fixed interval of {c.fixed} DEM steps"
             if c.fixed
             else f"adaptive: grain travel <= {c.max_travel:g} d, seepage-force change <= "
-            f"{c.max_force_change:g} of the buoyant weight between solves"
+            f"{c.max_force_change:g} of the buoyant weight between solves (RMS over the "
+            f"{self.force_measure})"
         )
         return (
             how

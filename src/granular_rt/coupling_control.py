@@ -83,7 +83,8 @@ class ForcePredictor:
 class IntervalController:
     """DEM steps until the next fluid solve: ``fixed``, or the largest that keeps (a) the
     fastest grain's travel below ``max_travel`` d and (b) the change of the seepage force
-    density between solves below ``max_force_change`` of the grains' buoyant weight density
+    density between solves (RMS over the grains) below ``max_force_change`` of the grains'
+    buoyant weight density
     (adapting the last interval by the last change, at most doubling it), at most
     ``max_interval``."""
 

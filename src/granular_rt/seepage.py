@@ -121,17 +121,19 @@ def force_densities(
     grain_volume,
     measure,
     trend,
+    per_grain,
 ):
     """One pass over the cells after a solve, in place on ``fields`` (n_cells, 5; the
     columns of :func:`seepage_force`): the seepage force density g = grad P / (1 - Phi)
     (grad P cell-centred, :func:`~granular_rt.fluid.operators.gradient_at`) replaces the
     last solve's, and the self-drag density is (held / K) / (1 - Phi) (held: Phi for a gas,
-    1 for a liquid); with ``measure`` the RMS over occupied cells of g minus what the
-    predictor expected (the last g, plus its rate times dt_fluid with ``trend``); with
-    ``trend`` the new rate (g - last g) / dt_fluid (otherwise the rate is left as it is).
-    Returns the RMS."""
+    1 for a liquid); with ``measure`` the RMS over the grains (over cells weighted by their
+    grain volume; with ``per_grain`` false over the occupied cells alike) of g minus what
+    the predictor expected (the last g, plus its rate times
+    dt_fluid with ``trend``); with ``trend`` the new rate (g - last g) / dt_fluid (otherwise
+    the rate is left as it is). Returns the RMS."""
     s = 0.0
-    n = 0
+    volume = 0.0
     for j in range(ny):
         for i in range(nx):
             c = j * nx + i
@@ -147,12 +149,13 @@ def force_densities(
                 ey = py + fields[c, 4] * dt_fluid if trend else py
                 a = gx - ex
                 b = gy - ey
-                s += a * a + b * b
-                n += 1
+                w = grain_volume[c] if per_grain else 1.0
+                s += w * (a * a + b * b)
+                volume += w
             fields[c, 0] = gx
             fields[c, 1] = gy
             fields[c, 2] = (held / conductivity[c]) / solid
             if trend:
                 fields[c, 3] = (gx - px) / dt_fluid
                 fields[c, 4] = (gy - py) / dt_fluid
-    return math.sqrt(s / n) if n else 0.0
+    return math.sqrt(s / volume) if volume > 0.0 else 0.0

@@ -148,6 +148,11 @@ def test_a_run_config_written_before_a_key_existed_keeps_its_old_behaviour(tmp_p
     dump["numerics"]["coupling_predictor"] = "trend"
     old.write_text(yaml.safe_dump(dump))
     assert load_run_config(old).numerics.coupling_predictor == "trend"
+    # the force-change measure: over the grains now, over cells before the key existed
+    assert load_config({}).numerics.coupling_force_measure == "grains"
+    del dump["numerics"]["coupling_force_measure"]
+    old.write_text(yaml.safe_dump(dump))
+    assert load_run_config(old).numerics.coupling_force_measure == "cells"
     old.write_text("numerics: [1, 2]\n")
     with pytest.raises(ConfigError, match="numerics"):
         load_run_config(old)

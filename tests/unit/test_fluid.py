@@ -420,6 +420,32 @@ def test_the_trend_predictor_follows_the_seepage_force_between_solves():
         )
 
 
+def test_the_force_change_is_measured_over_the_grains():
+    """The force-change measure is the RMS over the grains (cells weighted by their grain
+    volume) of the departure of g = grad P / (1 - Phi) from the last solve's: a cell with
+    a grain's worth of volume counts nine times less than one with nine, and empty cells
+    not at all, so a few dilute cells do not set the interval."""
+    from granular_rt.seepage import N_FIELDS, force_densities
+
+    nx, ny, dx = 4, 1, 1e-3
+    pressure = np.array([0.0, 1.0, 3.0, 6.0])  # cell-centred grad x: 0.5, 1.5, 2.5, 1.5 kPa/m
+    porosity = np.full(4, 0.5)
+    grain_volume = np.array([1.0, 9.0, 0.0, 0.0]) * 1e-12
+    fields = np.zeros((4, N_FIELDS))
+    args = (pressure, nx, ny, dx, dx, False, porosity, np.ones(4), False)
+    rms = force_densities(*args, fields, 1e-5, grain_volume, True, False, True)
+    g = np.array([500.0, 1500.0, 2500.0, 1500.0]) / 0.5  # departure from zero
+    expected = np.sqrt((1 * g[0] ** 2 + 9 * g[1] ** 2) / 10)
+    np.testing.assert_allclose(rms, expected, rtol=1e-12)
+    np.testing.assert_allclose(fields[:, 0], g, rtol=1e-12)
+    # measured again with the same pressure: no change
+    assert force_densities(*args, fields, 1e-5, grain_volume, True, False, True) == 0.0
+    # over the occupied cells alike (what older runs resume with)
+    fields[:] = 0.0
+    rms = force_densities(*args, fields, 1e-5, grain_volume, True, False, False)
+    np.testing.assert_allclose(rms, np.sqrt((g[0] ** 2 + g[1] ** 2) / 2), rtol=1e-12)
+
+
 def test_with_the_trend_a_steadily_changing_force_counts_as_no_change():
     """The trend predictor's force-change bound measures the departure from the trend: grain
     velocities growing linearly in time (the grains held in place) change the pressure

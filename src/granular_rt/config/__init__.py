@@ -24,6 +24,7 @@ from .loading import (
 )
 from .sections import (
     AIR,
+    FORCE_MEASURES,
     PREDICTORS,
     Config,
     Contact,
@@ -50,6 +51,7 @@ __all__ = [
     "Config",
     "AIR",
     "PREDICTORS",
+    "FORCE_MEASURES",
     "param",
     "load_config",
     "load_run_config",

@@ -261,7 +261,10 @@ def _read_yaml(path: Path) -> Mapping:
 # Keys added after runs were made, with the behaviour those runs had: a run directory's
 # config.yaml (a complete dump) written before a key existed resumes with its old value,
 # not with the key's present default.
-KEYS_ADDED_LATER = {("numerics", "coupling_predictor"): "hold"}
+KEYS_ADDED_LATER = {
+    ("numerics", "coupling_predictor"): "hold",
+    ("numerics", "coupling_force_measure"): "cells",
+}
 
 
 def load_run_config(path: str | Path) -> Config:

@@ -61,6 +61,8 @@ def param(
 
 # how the seepage force is carried between two pressure solves (granular_rt.coupling)
 PREDICTORS = ("hold", "trend")
+#: how the force-change bound measures a change: over the grains, or over occupied cells
+FORCE_MEASURES = ("grains", "cells")
 # air at 20 C and 1 atm: the default fluid, and the air of the workflow's sweeps
 AIR = {"name": "air", "density": 1.2, "viscosity_mPa_s": 0.018, "compressible": True}
 
@@ -236,9 +238,9 @@ class Numerics:
         None,
         "1",
         "automatic coupling interval: largest change of the seepage force between "
-        "fluid solves (with the trend predictor: departure from its trend), in units of the "
-        "grains' buoyant weight (null: 0.03 in a gas, 0.003 in a liquid with the trend; "
-        "0.01 and 0.003 holding the force; docs/fluid.md)",
+        "fluid solves (with the trend predictor: departure from its trend), RMS over the "
+        "grains in units of their buoyant weight (null: 0.03 in a gas, 0.003 in a liquid "
+        "with the trend; 0.01 and 0.003 holding the force; docs/fluid.md)",
         gt=0.0,
         le=1.0,
         optional=True,
@@ -249,6 +251,14 @@ class Numerics:
         "seepage force between fluid solves: 'hold' it, or follow its 'trend' "
         "(per-grain rate over the last interval; docs/fluid.md)",
         choices=PREDICTORS,
+    )
+    coupling_force_measure: str = param(
+        "grains",
+        "-",
+        "what the force-change bound's RMS runs over: the 'grains' (cells weighted by their "
+        "grain volume) or the occupied 'cells' alike (a few dilute cells then set the "
+        "interval; docs/fluid.md)",
+        choices=FORCE_MEASURES,
     )
     pressure_tolerance: float | None = param(
         None,
