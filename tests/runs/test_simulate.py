@@ -208,9 +208,13 @@ def _write_format_1(run: Path) -> None:
         meta = json.loads(str(z["meta"]))
     arrays, scalars = {}, {}
     plain = (bool, int, float, str, type(None), np.bool_, np.integer, np.floating)
+    from granular_rt.state import declared_state
+
     for prefix, obj in sim.components.items():
         own = {}
-        for name, value in vars(obj).items():
+        # (what is now a view, e.g. the coupling's force densities, was an attribute then)
+        attributes = {**{n: getattr(obj, n) for n in declared_state(obj)}, **vars(obj)}
+        for name, value in attributes.items():
             if isinstance(value, np.ndarray):
                 arrays[f"{prefix}/{name}"] = value
             elif isinstance(value, plain):
