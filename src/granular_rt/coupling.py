@@ -134,14 +134,14 @@ class FluidCoupling:
     gas or the liquid solver, by ``model.compressible``).
     """
 
-    #: what a checkpoint holds (granular_rt.state): the last solve's fields and forces and
-    #: the counters (the controller's and the predictor's state are their own)
+    #: what a checkpoint holds (granular_rt.state): the last solve's fields, its drag density
+    #: and the counters (the controller's and the predictor's state are their own; the force
+    #: density is the predictor's ``previous``, held there)
     CHECKPOINT_STATE = (
         "porosity",
         "_conductivity_now",
         "velocity",
         "_gradient",
-        "_force_per_volume",
         "_drag_per_volume",
         "_weight_density",
         "n_solves",
