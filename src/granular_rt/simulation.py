@@ -204,7 +204,16 @@ class Simulation:
         coupling = FluidCoupling.from_config(cfg, dem)  # (it sets the DEM's external force)
         sim = cls(cfg, files.path, dem, coupling)
         restore_components(sim.components, arrays, meta, files.checkpoint)
-        dem.derive_list_arrays()
+        saved_chunks = dem.restored()
+        if saved_chunks != dem.n_chunks:
+            log.info(
+                "the checkpoint was written with %d thread(s), this run has %d: its neighbour "
+                "list is split again, and the run continues as one with %d thread(s) (not bit "
+                "for bit the uninterrupted run)",
+                saved_chunks,
+                dem.n_chunks,
+                dem.n_chunks,
+            )
         sim.lock = lock
         sim.field_writer.count = meta["n_field_records"]
         if sim.grain_writer is not None:

@@ -334,9 +334,43 @@ def test_a_restored_state_steps_bit_for_bit():
     assert not any(f"dem/{name}" in arrays for name in derived)
     copy = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam)  # list of t = 0
     restore(copy, "dem", arrays, scalars)
-    copy.derive_list_arrays()
+    assert copy.restored() == copy.n_chunks  # same chunks: nothing split again
     assert original.wall_grains.size > 0
     original.step(100)
     copy.step(100)
     np.testing.assert_array_equal(copy.pos, original.pos)
     np.testing.assert_array_equal(copy.hist, original.hist)
+
+
+@pytest.mark.parametrize("saved, resumed", [(1, 2), (2, 1), (2, 3)])
+def test_a_state_restored_with_another_thread_count_continues_the_same_motion(saved, resumed):
+    """A checkpoint written with one thread count and resumed with another (another
+    numerics.threads, or null threads on another machine) has its list split again into the
+    new engine's chunks: the per-chunk arrays match the chunks (a mismatch wrote past them),
+    the last evaluation's largest overlap and wall force are kept, and the motion is the
+    same to rounding (the chunk-crossing reactions are summed in another order)."""
+    from granular_rt.state import capture, restore
+
+    pos, vel, diam, box = _random_gas(seed=5, speed=0.5)
+    pos[:, 1] = np.clip(pos[:, 1], 0.6 * D, None)
+    law = make_law(e=0.5, mu=0.5, k_n=1e3)
+    original = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam, threads=saved)
+    original.step(600)
+    arrays, scalars = {}, {}
+    capture(original, "dem", arrays, scalars)
+    copy = make_dem(pos, vel, law=law, dt=_dt(), box=box, diameter=diam, threads=resumed)
+    restore(copy, "dem", arrays, scalars)
+    assert copy.restored() == saved
+    assert copy.chunk_lo.size == resumed + 1 and copy.chunk_lo[-1] == copy.n_grains
+    for name in ("_chunk_overlap", "_chunk_overlap_grain", "_chunk_wall_force"):
+        assert getattr(copy, name).shape[0] == resumed, name
+    assert copy.max_overlap() == original.max_overlap()
+    np.testing.assert_allclose(copy.wall_forces(), original.wall_forces(), rtol=1e-12, atol=0)
+    original.step(1)
+    copy.step(1)
+    scale = np.abs(original.force).max()
+    np.testing.assert_allclose(copy.force, original.force, rtol=0, atol=1e-12 * scale)
+    original.step(200)
+    copy.step(200)
+    # 200 steps amplify rounding (1e-16 relative) by far less than 1e7
+    np.testing.assert_allclose(copy.pos, original.pos, rtol=0, atol=1e-9 * D)

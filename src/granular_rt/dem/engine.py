@@ -223,6 +223,46 @@ class DEM:
         self._spill = np.zeros((nbr_j.size if self.n_chunks > 1 else 0, 3))
         self.n_rebuilds += 1
 
+    def restored(self) -> int:
+        """Make a restored state consistent with this engine's thread count: derive the
+        list's arrays (:meth:`derive_list_arrays`) and, where the checkpoint was written with
+        another number of chunks (another ``numerics.threads``, or null threads on a machine
+        with another core count), split the list again into this engine's chunks, folding the
+        last force evaluation's per-chunk diagnostics into the first. Between steps the
+        chunk-crossing reactions are already added (``_spill`` is zero), so the grains' state
+        is unchanged; the run continues as one that used this thread count from here.
+        Returns the checkpoint's chunk count."""
+        saved_chunks = self.chunk_lo.size - 1
+        if saved_chunks != self.n_chunks:
+            contacts = (
+                contacts_per_grain(
+                    self.pos,
+                    self.radius,
+                    self.nbr_start,
+                    self.nbr_j,
+                    self.box.width,
+                    self.box.periodic_x,
+                )
+                if self.n_chunks > 1
+                else None
+            )
+            self.chunk_lo = balanced_chunks(self.nbr_start, self.n_chunks, contacts)
+            worst = int(np.argmax(self._chunk_overlap)) if self._chunk_overlap.size else 0
+            overlap = np.zeros(self.n_chunks)
+            overlap_grain = np.zeros(self.n_chunks, dtype=np.int64)
+            wall_force = np.zeros((self.n_chunks, 4, 2))
+            if self._chunk_overlap.size:
+                overlap[0] = self._chunk_overlap[worst]
+                overlap_grain[0] = self._chunk_overlap_grain[worst]
+                wall_force[0] = self._chunk_wall_force.sum(axis=0)
+            self._chunk_overlap, self._chunk_overlap_grain = overlap, overlap_grain
+            self._chunk_wall_force = wall_force
+        self.derive_list_arrays()
+        if saved_chunks != self.n_chunks:
+            self._cross_k = crossing_entries(self.nbr_owner, self.nbr_j, self.chunk_lo)
+            self._spill = np.zeros((self.nbr_j.size if self.n_chunks > 1 else 0, 3))
+        return saved_chunks
+
     def derive_list_arrays(self) -> np.ndarray:
         """The arrays that follow from the list, its build positions and the chunks: each
         entry's owner, the pairs' damping constants and the wall flags. Called by
