@@ -47,17 +47,24 @@ def _counters(run_dir: Path) -> tuple[float, int, int, float, float]:
     )
 
 
-def window(run_dir: Path, src: Path | None, t_end: float, tolerance) -> dict:
-    """Extend a copy of run_dir to t_end with the code in src (None: this checkout)."""
+def window(
+    run_dir: Path, src: Path | None, t_end: float, tolerance, threads: int | None = None
+) -> dict:
+    """Extend a copy of run_dir to t_end with the code in src (None: this checkout; then
+    ``tolerance`` and ``threads``, if given, replace the run's own)."""
     with tempfile.TemporaryDirectory(prefix="run_window_") as tmp:
         copy = Path(tmp) / run_dir.name
         shutil.copytree(run_dir, copy)
-        if src is None and tolerance is not None:
+        if src is None and (tolerance is not None or threads is not None):
             cfg_path = copy / "config.yaml"
             cfg = yaml.safe_load(cfg_path.read_text())
-            cfg.setdefault("numerics", {})["pressure_tolerance"] = (
-                None if tolerance == "default" else float(tolerance)
-            )
+            numerics = cfg.setdefault("numerics", {})
+            if tolerance is not None:
+                numerics["pressure_tolerance"] = (
+                    None if tolerance == "default" else float(tolerance)
+                )
+            if threads is not None:
+                numerics["threads"] = int(threads)
             cfg_path.write_text(yaml.safe_dump(cfg, sort_keys=False))
         before = _counters(copy)
         env = dict(os.environ)
@@ -68,6 +75,7 @@ def window(run_dir: Path, src: Path | None, t_end: float, tolerance) -> dict:
         after = _counters(copy)
     return {
         "code": "baseline" if src is not None else "this",
+        "threads": threads,
         "t": [before[0], after[0]],
         "steps": after[1] - before[1],
         "solves": after[2] - before[2],
