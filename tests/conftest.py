@@ -41,6 +41,7 @@ def make_dem(
     threads=1,
     max_overlap=0.2 * D,
     skin=0.3 * D,
+    plates=None,
 ):
     pos = np.asarray(pos, dtype=float)
     n = len(pos)
@@ -61,6 +62,7 @@ def make_dem(
         skin=skin,
         max_overlap=max_overlap,
         threads=threads,
+        plates=plates,
     )
 
 

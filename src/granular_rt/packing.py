@@ -24,6 +24,7 @@ from .dem import (
     Box,
     ContactLaw,
     DEMError,
+    PlateFriction,
     contact_time,
     sphere_mass,
     stiffness_for_impact,
@@ -37,6 +38,7 @@ __all__ = [
     "deposit_pack",
     "settle",
     "dem_from_config",
+    "plates_from_config",
     "prepare_pack",
     "PackInfo",
 ]
@@ -151,10 +153,25 @@ def contact_law_from_config(cfg: Config) -> tuple[ContactLaw, float, float]:
     return law, dt, t_c
 
 
+def plates_from_config(cfg: Config) -> PlateFriction | None:
+    """The plates' friction of the config (None where ``plates.friction`` is 0)."""
+    p = cfg.plates
+    if p.friction <= 0.0:
+        return None
+    return PlateFriction(p.friction, p.redirection, p.gap_d * cfg.grains.diameter)
+
+
 def dem_from_config(
-    cfg: Config, pos, diameter, *, gravity_sign: float = -1.0, drag_rate: float = 0.0
+    cfg: Config,
+    pos,
+    diameter,
+    *,
+    gravity_sign: float = -1.0,
+    drag_rate: float = 0.0,
+    plates: bool = True,
 ) -> DEM:
-    """A DEM of the config's cell, contact law and numerics for the given grains."""
+    """A DEM of the config's cell, contact law, plates and numerics for the given grains
+    (``plates=False``: without the plates' friction, as the pack is prepared)."""
     d = cfg.grains.diameter
     law, dt, _ = contact_law_from_config(cfg)
     box = Box(cfg.domain.width_d * d, cfg.domain.height_d * d, cfg.domain.periodic_x)
@@ -174,6 +191,7 @@ def dem_from_config(
         max_overlap=cfg.numerics.max_overlap * d,
         threads=cfg.numerics.threads,
         drag_rate=drag_rate,
+        plates=plates_from_config(cfg) if plates else None,
     )
 
 
@@ -227,7 +245,9 @@ def prepare_pack(
     solid = float(np.sum(np.pi * diam**2 / 4) / (dom.width_d * d * top))
     pos[:, 1] = dom.height_d * d - pos[:, 1]  # turn the cell over
     law, dt, t_c = contact_law_from_config(cfg)
-    dem = dem_from_config(cfg, pos, diam, gravity_sign=+1.0, drag_rate=settle_drag_rate(cfg, law))
+    dem = dem_from_config(
+        cfg, pos, diam, gravity_sign=+1.0, drag_rate=settle_drag_rate(cfg, law), plates=False
+    )
     steps = settle(
         dem,
         gravity=cfg.run.gravity,
@@ -240,6 +260,7 @@ def prepare_pack(
     dem.vel[:] = 0.0
     dem.omega[:] = 0.0
     dem.set_gravity((0.0, -cfg.run.gravity))
+    dem.set_plates(plates_from_config(cfg))  # from t = 0: the pack settled without them
     dem.time = 0.0
     dem.step_count = 0
     info = PackInfo(

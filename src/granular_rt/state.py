@@ -6,7 +6,8 @@ give back (numpy arrays, plain scalars, or None). Nothing else is saved: workspa
 constants and what follows from the configuration are rebuilt when a run is resumed, so a
 buffer added to an object later does not become part of the checkpoint format by accident.
 Restoring overwrites the declared attributes of a freshly built object, so that the resumed
-run continues bit for bit.
+run continues bit for bit. A name in ``CHECKPOINT_STATE_ADDED`` was declared later: a
+checkpoint written before it is restored without it (the attribute keeps its built value).
 """
 
 from __future__ import annotations
@@ -59,11 +60,14 @@ def restore(obj, prefix: str, arrays, scalars: dict, path="checkpoint") -> None:
     """Set obj's declared attributes from what :func:`capture` stored under ``prefix``
     (entries a checkpoint holds beyond them, as older formats do, are left out)."""
     own = scalars.get(prefix, {})
+    added = getattr(type(obj), "CHECKPOINT_STATE_ADDED", ())
     for name in declared_state(obj):
         key = f"{prefix}/{name}"
         if key in arrays:
             setattr(obj, name, np.array(arrays[key]))
         elif name in own:
             setattr(obj, name, own[name])
+        elif name in added:
+            continue  # declared after the checkpoint was written: as built
         else:
             raise FileError(f"{path}: holds no {key} (a checkpoint of another version)")

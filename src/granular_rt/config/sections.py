@@ -15,6 +15,7 @@ __all__ = [
     "Fluid",
     "Domain",
     "Contact",
+    "Plates",
     "Numerics",
     "Packing",
     "Output",
@@ -198,6 +199,29 @@ class Contact:
 
 
 @dataclass(frozen=True)
+class Plates:
+    """The two plates of a Hele-Shaw cell: the grains' friction on them (off at
+    ``friction: 0``, a 2D cell), bounded by the in-plane stress redirected onto the plates
+    (``docs/dem.md``, "The plates of a Hele-Shaw cell")."""
+
+    friction: float = param(
+        0.0,
+        "1",
+        "grain-plate friction coefficient mu_p (0: no plate friction)",
+        ge=0.0,
+        le=2.0,
+    )
+    redirection: float = param(
+        0.5,
+        "1",
+        "Janssen coefficient K: plate-normal stress / in-plane mean stress",
+        gt=0.0,
+        le=2.0,
+    )
+    gap_d: float = param(7.0, "d", "plate gap b (1 mm at 140 um is 7.1 d)", ge=1.0, le=1000.0)
+
+
+@dataclass(frozen=True)
 class Numerics:
     """Time stepping, neighbour search and the run's guards."""
 
@@ -347,6 +371,7 @@ class Config:
     fluid: Fluid = field(default_factory=Fluid)
     domain: Domain = field(default_factory=Domain)
     contact: Contact = field(default_factory=Contact)
+    plates: Plates = field(default_factory=Plates)
     numerics: Numerics = field(default_factory=Numerics)
     packing: Packing = field(default_factory=Packing)
     output: Output = field(default_factory=Output)

@@ -8,12 +8,14 @@ from .parameters import (
     stiffness_for_impact,
     stiffness_for_overlap,
 )
+from .plates import PlateFriction
 
 __all__ = [
     "DEM",
     "Box",
     "DEMError",
     "ContactLaw",
+    "PlateFriction",
     "contact_time",
     "damping_ratio",
     "stiffness_for_impact",

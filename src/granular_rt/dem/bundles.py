@@ -11,8 +11,9 @@ from __future__ import annotations
 from collections import namedtuple
 
 __all__ = [
-    "Grains", "BodyForces", "VerletList", "ContactParams", "Cell", "ChunkOutputs", "grains",
-    "body_forces", "verlet_list", "contact_params", "cell", "chunk_outputs",
+    "Grains", "BodyForces", "VerletList", "ContactParams", "Cell", "ChunkOutputs", "Plates",
+    "grains", "body_forces", "verlet_list", "contact_params", "cell", "chunk_outputs",
+    "plates",
 ]  # fmt: skip
 
 #: per-grain arrays: state (N, 2) / (N,), predicted velocities, forces, properties, and the
@@ -37,6 +38,9 @@ VerletList = namedtuple(
 ContactParams = namedtuple("ContactParams", "k_n k_t gt_ratio mu k_n_w k_t_w damp_w mu_w")
 #: the box [m]; periodic in x or with side walls
 Cell = namedtuple("Cell", "width height periodic")
+#: the plates' friction (granular_rt.dem.plates): whether it acts, mu_p, K / b [1/m], the
+#: springs to the plates [m] (N, 2) and the per-grain normal load [N] (N,)
+Plates = namedtuple("Plates", "enabled friction load_per_radius hist load")
 #: what each chunk reports per step: a rebuild due, a bad grain and its kind, the largest
 #: squared speed, the largest overlap and its grain, the force on each wall
 ChunkOutputs = namedtuple(
@@ -80,4 +84,12 @@ def chunk_outputs(dem) -> ChunkOutputs:
     return ChunkOutputs(
         dem._chunk_rebuild, dem._chunk_bad_grain, dem._chunk_bad_kind, dem._chunk_speed2,
         dem._chunk_overlap, dem._chunk_overlap_grain, dem._chunk_wall_force,
+    )  # fmt: skip
+
+
+def plates(dem) -> Plates:
+    p = dem.plates
+    return Plates(
+        p is not None, p.friction if p else 0.0, p.load_per_radius if p else 0.0,
+        dem.plate_hist, dem._plate_load,
     )  # fmt: skip

@@ -34,6 +34,7 @@ from .neighbors import (
     transfer_history,
 )
 from .parameters import ContactLaw
+from .plates import PlateFriction
 from .stepping import STOP_BAD_STATE, STOP_OVERLAP, STOP_REBUILD, advance, drift, step_forces
 from .walls import elastic_energy
 
@@ -70,6 +71,8 @@ class DEM:
     gravity : (gx, gy) [m/s2]; skin : Verlet skin [m]; max_overlap : guard [m].
     threads : numba threads and chunk count (None: numba's default).
     drag_rate : background damping rate [1/s] (preparation only; 0 for physics).
+    plates : the friction of a Hele-Shaw cell's plates (None: a 2D cell without it;
+    :mod:`granular_rt.dem.plates`).
     """
 
     #: what a checkpoint holds (granular_rt.state): the grains, the external force, the
@@ -82,9 +85,12 @@ class DEM:
             "external_force external_drag external_force_rate external_time has_external_force "
             "vel_pred omega_pred force torque wall_hist gravity grain_id time step_count "
             "n_rebuilds n_sorts lag _lag_sorted nbr_start nbr_j hist pos_build chunk_lo _cross_k "
-            "_spill _chunk_overlap _chunk_overlap_grain _chunk_wall_force"
+            "_spill _chunk_overlap _chunk_overlap_grain _chunk_wall_force plate_hist"
         ).split()
     )
+    #: declared state that checkpoints written before it existed do not hold (restored as
+    #: built: the plates' springs are zero without plate friction)
+    CHECKPOINT_STATE_ADDED = ("plate_hist",)
 
     def __init__(
         self,
@@ -103,6 +109,7 @@ class DEM:
         max_overlap: float,
         threads: int | None = None,
         drag_rate: float = 0.0,
+        plates: PlateFriction | None = None,
     ):
         self.pos = np.ascontiguousarray(pos, dtype=np.float64).copy()
         n = self.pos.shape[0]
@@ -129,6 +136,9 @@ class DEM:
         self.force = np.zeros((n, 2))
         self.torque = np.zeros(n)
         self.wall_hist = np.zeros((n, 4, 2))
+        self.plates = plates
+        self.plate_hist = np.zeros((n, 2))  # springs to the plates [m]
+        self._plate_load = np.zeros(n)  # the normal load on the plates' bound [N]
         self.box = box
         self.law = law
         self.dt = float(dt)
@@ -170,7 +180,7 @@ class DEM:
         (
             "pos vel omega vel_pred omega_pred diameter radius mass inertia inv_mass inv_inertia "
             "buoyant_mass external_force external_drag external_force_rate force torque wall_hist "
-            "grain_id"
+            "plate_hist grain_id"
         ).split()
     )
 
@@ -320,22 +330,28 @@ class DEM:
         Returns the largest overlap [m]."""
         b = bundles
         return step_forces(speed2, self.dt, spring_dt, b.grains(self), b.verlet_list(self),
-                           b.contact_params(self.law), b.cell(self),
-                           b.chunk_outputs(self))  # fmt: skip
+                           b.contact_params(self.law), b.cell(self), b.chunk_outputs(self),
+                           b.plates(self))  # fmt: skip
 
     def _advance(self, n_steps: int, kick_factor: float) -> tuple[int, float, int, float]:
         """Up to n_steps steps in compiled code (:func:`stepping.advance`)."""
         b = bundles
         return advance(n_steps, kick_factor, self.time, self.dt, self.max_overlap_allowed,
                        b.grains(self), b.body_forces(self), b.verlet_list(self),
-                       b.contact_params(self.law), b.cell(self),
-                       b.chunk_outputs(self))  # fmt: skip
+                       b.contact_params(self.law), b.cell(self), b.chunk_outputs(self),
+                       b.plates(self))  # fmt: skip
 
     def _evaluate_forces(self) -> None:
         """Forces and torques at the current state, without advancing time or springs
         (after a change of gravity, external force or state from outside)."""
         speed2 = self._kick_drift(0.0, 0.0)[2]
         self._contact_forces(0.0, speed2)
+
+    def set_plates(self, plates: PlateFriction | None) -> None:
+        """Let the plates' friction act from now on (None: no more), springs from zero."""
+        self.plates = plates
+        self.plate_hist[:] = 0.0
+        self._evaluate_forces()
 
     def set_gravity(self, gravity) -> None:
         """Change gravity (e.g. turn the cell over) and re-evaluate the forces."""

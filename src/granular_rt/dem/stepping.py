@@ -17,6 +17,7 @@ from numba import njit
 from .forces import compute_forces
 from .integrate import kick_drift
 from .neighbors import add_spills
+from .plates import plate_forces, plate_load
 
 __all__ = [
     "advance",
@@ -49,9 +50,10 @@ def drift(g, body, nl, cell, out, ext_elapsed, dt, kick_factor):
 
 
 @njit(cache=True)
-def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out):
+def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out, plates):
     """The contact and wall forces of a step (:func:`granular_rt.dem.forces.compute_forces`)
-    with the reactions of chunk-crossing pairs added; springs advance by v_t spring_dt [s].
+    with the reactions of chunk-crossing pairs added, and the plates' friction where it acts
+    (:mod:`granular_rt.dem.plates`); springs advance by v_t spring_dt [s].
     ``speed2`` [m2/s2] bounds the grains' squared predicted speed: |v_n| dt / 2 <=
     (|v_i| + |v_j|) dt / 2 <= max |v| dt, so pairs that close may feel the step-weighted
     dashpot. Returns the largest overlap [m]."""
@@ -65,15 +67,23 @@ def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out):
     )  # fmt: skip
     if nl.cross_k.size:
         add_spills(nl.cross_k, nl.nbr_j, nl.spill, g.force, g.torque)
+    if plates.enabled:
+        plate_load(g.pos, g.radius, nl.nbr_owner, nl.nbr_j, law.k_n, law.k_n_w, cell.width,
+                   cell.height, cell.periodic, plates.load)  # fmt: skip
+        plate_forces(g.vel, g.vel_pred, g.force, g.radius, g.mass, plates.load, plates.hist,
+                     plates.friction, plates.load_per_radius, law.k_t_w,
+                     law.damp_w * law.gt_ratio, spring_dt)  # fmt: skip
     return max_ov
 
 
 @njit(cache=True)
-def advance(n_steps, kick_factor, time, dt, max_overlap_allowed, g, body, nl, law, cell, out):
+def advance(
+    n_steps, kick_factor, time, dt, max_overlap_allowed, g, body, nl, law, cell, out, plates
+):
     """Take up to ``n_steps`` steps from ``time`` [s]; the first kicks by ``kick_factor``
     dt (1/2 after a closing half kick, 1 in a run of steps), later ones by dt. The grains
-    ``g``, body forces, Verlet list ``nl``, contact law, cell and per-chunk outputs are the
-    bundles of :mod:`granular_rt.dem.bundles`.
+    ``g``, body forces, Verlet list ``nl``, contact law, cell, per-chunk outputs and plates
+    are the bundles of :mod:`granular_rt.dem.bundles`.
 
     Returns ``(steps, time, stop, speed2)``: the steps taken, the time after them [s],
     why it stopped (``STOP_*``) and the last drift's largest squared predicted speed
@@ -91,7 +101,7 @@ def advance(n_steps, kick_factor, time, dt, max_overlap_allowed, g, body, nl, la
             return s + 1, time, STOP_BAD_STATE, speed2
         if rebuild:
             return s + 1, time, STOP_REBUILD, speed2
-        max_ov = step_forces(speed2, dt, dt, g, nl, law, cell, out)
+        max_ov = step_forces(speed2, dt, dt, g, nl, law, cell, out, plates)
         if max_ov > max_overlap_allowed:
             return s + 1, time, STOP_OVERLAP, speed2
     return n_steps, time, STOP_DONE, speed2
