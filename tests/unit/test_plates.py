@@ -116,3 +116,29 @@ def test_the_plates_springs_are_checkpointed_and_older_checkpoints_restore():
     older, _ = _row(plates.friction)
     restore(older, "dem", arrays, scalars)
     assert not older.plate_hist.any()
+
+
+@pytest.mark.parametrize("n", [3, 10, 40])
+def test_a_column_between_plates_saturates_as_janssen_says(n):
+    """A single file of n grains on the floor between frictionless side walls, the plates
+    pulled up slowly so that their friction is mobilised everywhere (as Janssen experiments
+    pull theirs). Grain k from the top carries f_k (1 + a) = f_(k-1) (1 - a) + W with
+    a = mu_p K r / b, so the floor load saturates at W / (2 a) (5 W here, reached within
+    ~20 grains). Tolerance: the column's residual oscillation after the settling time."""
+    mu, redirection, gap = 0.4, 0.5, D
+    box = Box(D, (n + 4) * D)
+    law = make_law(e=0.5, mu=0.5, k_n=K_N, mu_wall=0.0)
+    dt = contact_time(K_N, 0.5 * grain_mass(), 0.5) / 40
+    pos = np.c_[np.full(n, 0.5 * D), (np.arange(n) + 0.5) * 1.02 * D + 0.005 * D]
+    pulled = PlateFriction(mu, redirection, gap, velocity=(0.0, 1e-3 * np.sqrt(9.81 * D)))
+    dem = make_dem(pos, law=law, dt=dt, box=box, gravity=(0.0, -9.81), plates=pulled)
+    dem.step(60000)
+    weight = grain_mass() * 9.81
+    a = mu * redirection * (0.5 * D) / gap
+    expected = 0.0
+    for _ in range(n):
+        expected = (expected * (1 - a) + weight) / (1 + a)
+    floor = -dem.wall_forces()[0, 1]
+    assert floor == pytest.approx(expected, rel=2e-3)
+    if n >= 40:  # saturated: the floor holds W / (2 a), the plates the rest
+        assert floor == pytest.approx(weight / (2 * a), rel=1e-3)

@@ -39,8 +39,9 @@ ContactParams = namedtuple("ContactParams", "k_n k_t gt_ratio mu k_n_w k_t_w dam
 #: the box [m]; periodic in x or with side walls
 Cell = namedtuple("Cell", "width height periodic")
 #: the plates' friction (granular_rt.dem.plates): whether it acts, mu_p, K / b [1/m], the
-#: springs to the plates [m] (N, 2) and the per-grain normal load [N] (N,)
-Plates = namedtuple("Plates", "enabled friction load_per_radius hist load")
+#: plates' velocity [m/s], the springs to the plates [m] (N, 2) and the per-grain normal
+#: load [N] (N,)
+Plates = namedtuple("Plates", "enabled friction load_per_radius ux uy hist load")
 #: what each chunk reports per step: a rebuild due, a bad grain and its kind, the largest
 #: squared speed, the largest overlap and its grain, the force on each wall
 ChunkOutputs = namedtuple(
@@ -89,7 +90,8 @@ def chunk_outputs(dem) -> ChunkOutputs:
 
 def plates(dem) -> Plates:
     p = dem.plates
+    u = p.velocity if p else (0.0, 0.0)
     return Plates(
         p is not None, p.friction if p else 0.0, p.load_per_radius if p else 0.0,
-        dem.plate_hist, dem._plate_load,
+        float(u[0]), float(u[1]), dem.plate_hist, dem._plate_load,
     )  # fmt: skip

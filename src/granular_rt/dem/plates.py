@@ -38,6 +38,9 @@ class PlateFriction:
     friction: float
     redirection: float
     gap: float
+    #: the plates' velocity [m/s] in the plane (0 in a cell; a Janssen test pulls them to
+    #: mobilise the friction everywhere, as the experiments of Vanel and Clement pull theirs)
+    velocity: tuple[float, float] = (0.0, 0.0)
 
     @property
     def load_per_radius(self) -> float:
@@ -83,23 +86,37 @@ def plate_load(pos, radius, nbr_owner, nbr_j, k_n, k_n_w, width, height, periodi
 
 @njit(cache=True, error_model="numpy")
 def plate_forces(
-    vel, vel_pred, force, radius, mass, load, hist, friction, load_per_radius, k_t, damp, spring_dt
+    vel,
+    vel_pred,
+    force,
+    radius,
+    mass,
+    load,
+    hist,
+    friction,
+    load_per_radius,
+    ux,
+    uy,
+    k_t,
+    damp,
+    spring_dt,
 ):
-    """Add the plates' force on every grain: F = -k_t xi - gamma v*, capped at F_max
-    (module docstring). The spring xi [m] advances by the half-step velocity times
-    ``spring_dt`` [s]; ``damp`` is the walls' tangential damping constant (gamma = damp
-    sqrt(m_i)). A capped spring is reset so that it gives the cap (sliding)."""
+    """Add the plates' force on every grain: F = -k_t xi - gamma (v* - u), capped at F_max
+    (module docstring), u = (ux, uy) the plates' velocity [m/s]. The spring xi [m] advances
+    by the half-step velocity relative to the plates times ``spring_dt`` [s]; ``damp`` is the
+    walls' tangential damping constant (gamma = damp sqrt(m_i)). A capped spring is reset
+    so that it gives the cap (sliding)."""
     for i in range(radius.size):
         fmax = friction * load_per_radius * radius[i] * load[i]
         if fmax <= 0.0:
             hist[i, 0] = 0.0
             hist[i, 1] = 0.0
             continue
-        hx = hist[i, 0] + vel[i, 0] * spring_dt
-        hy = hist[i, 1] + vel[i, 1] * spring_dt
+        hx = hist[i, 0] + (vel[i, 0] - ux) * spring_dt
+        hy = hist[i, 1] + (vel[i, 1] - uy) * spring_dt
         gamma = damp * math.sqrt(mass[i])
-        vx = vel_pred[i, 0]
-        vy = vel_pred[i, 1]
+        vx = vel_pred[i, 0] - ux
+        vy = vel_pred[i, 1] - uy
         fx = -k_t * hx - gamma * vx
         fy = -k_t * hy - gamma * vy
         f2 = fx * fx + fy * fy

@@ -71,8 +71,8 @@ def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out, plates):
         plate_load(g.pos, g.radius, nl.nbr_owner, nl.nbr_j, law.k_n, law.k_n_w, cell.width,
                    cell.height, cell.periodic, plates.load)  # fmt: skip
         plate_forces(g.vel, g.vel_pred, g.force, g.radius, g.mass, plates.load, plates.hist,
-                     plates.friction, plates.load_per_radius, law.k_t_w,
-                     law.damp_w * law.gt_ratio, spring_dt)  # fmt: skip
+                     plates.friction, plates.load_per_radius, plates.ux, plates.uy,
+                     law.k_t_w, law.damp_w * law.gt_ratio, spring_dt)  # fmt: skip
     return max_ov
 
 
