@@ -26,8 +26,11 @@ from machine import machine_info  # (benchmarks/machine.py)
 WIDTH_D = 400.0
 
 
-def standard_config(n_grains: int, threads: int, skin: float | None = None):
-    """The benchmark's configuration: pack height from N at the pack's density."""
+def standard_config(
+    n_grains: int, threads: int, skin: float | None = None, plate_friction: float = 0.0
+):
+    """The benchmark's configuration: pack height from N at the pack's density (with the
+    plates' friction mu_p if given: the cost of a Hele-Shaw cell's plates)."""
     from granular_rt.config import load_config
 
     pack_height_d = n_grains / (WIDTH_D * 1.03)  # random disk packs: ~1.03 grains per d^2
@@ -43,6 +46,7 @@ def standard_config(n_grains: int, threads: int, skin: float | None = None):
             "contact": {"restitution": 0.5, "friction": 0.5, "impact_speed": 0.0},
             "numerics": {"threads": threads, **({"skin": skin} if skin else {})},
             "packing": {"settle_tolerance": 1e-6},
+            **({"plates": {"friction": plate_friction}} if plate_friction else {}),
             "run": {"seed": 1},
         }
     )
@@ -76,6 +80,9 @@ def main(argv=None) -> dict:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--cache", type=Path, default=None, help="folder to keep built packs in")
     ap.add_argument("--skin", type=float, default=None, help="Verlet skin [d] (default: config)")
+    ap.add_argument(
+        "--plate-friction", type=float, default=0.0, help="plates' friction mu_p (0: none)"
+    )
     args = ap.parse_args(argv)
 
     import numba
@@ -84,7 +91,7 @@ def main(argv=None) -> dict:
     from granular_rt.packing import dem_from_config
 
     pos, diam, build_s = build_pack(args.grains, args.cache)
-    cfg = standard_config(args.grains, args.threads, args.skin)
+    cfg = standard_config(args.grains, args.threads, args.skin, args.plate_friction)
     t0 = time.perf_counter()
     dem = dem_from_config(cfg, pos, diam)
     dem.step(5)  # JIT compilation (cached on disk after the first run) and first list build
@@ -108,6 +115,7 @@ def main(argv=None) -> dict:
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
         "dt": dem.dt,
         "skin_d": cfg.numerics.skin,
+        "plate_friction": args.plate_friction,
     }
     print(json.dumps({**result, **machine_info(threads=args.threads)}))
     sys.stdout.flush()
