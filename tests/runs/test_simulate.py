@@ -790,6 +790,22 @@ def test_a_liquid_run_extended_is_bit_identical_to_one_run(tmp_path, predictor):
     assert _same(one / "fields.nc", two / "fields.nc", FIELDS) == dict.fromkeys(FIELDS, True)
 
 
+def test_a_run_with_plate_friction_extended_is_bit_identical_to_one_run(tmp_path):
+    """The springs to the plates are checkpointed: a walled run with the plates' friction,
+    extended from its end (0.02 -> 0.04 s), equals one run to 0.04 s bit for bit (and differs
+    from the run without them)."""
+    base = [s for s in SMALL if not s.startswith(("run.t_end", "output.grains_interval"))]
+    base += ["output.grains_interval=null"]
+    plates = ["plates.friction=0.3"]
+    one, two, flat = tmp_path / "one", tmp_path / "two", tmp_path / "flat"
+    for run, extra in ((one, plates + ["run.t_end=0.04"]), (two, plates + ["run.t_end=0.02"]),
+                       (flat, ["run.t_end=0.04"])):  # fmt: skip
+        assert main(["simulate", str(EXAMPLE), *_sets(base + extra), "-o", str(run), "-q"]) == 0
+    assert main(["resume", str(two), "--t-end", "0.04", "-q"]) == 0
+    assert _same(one / "fields.nc", two / "fields.nc", FIELDS) == dict.fromkeys(FIELDS, True)
+    assert not _same(one / "fields.nc", flat / "fields.nc", ["kinetic_energy"])["kinetic_energy"]
+
+
 def test_a_full_disk_stops_the_run_in_one_line_and_loses_nothing(reference, tmp_path):
     """On a 600 kB tmpfs (root mounts one; elsewhere skipped) the run stops when a record or
     a checkpoint no longer fits: exit 1, one line, said in run.log, no temporaries left; the
