@@ -217,21 +217,31 @@ class DEM:
         transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist, old_index)
         self.nbr_start, self.nbr_j, self.hist = nbr_start, nbr_j, hist
         self.pos_build = self.pos.copy()
-        contacts = (
-            contacts_per_grain(
-                self.pos, self.radius, nbr_start, nbr_j, self.box.width, self.box.periodic_x
-            )
-            if self.n_chunks > 1
-            else None
-        )
-        self.chunk_lo = balanced_chunks(nbr_start, self.n_chunks, contacts)
+        self._balance_chunks()
         clear_far_wall_history(self.derive_list_arrays(), self.wall_hist)
         self.lag = int(np.max(nbr_j - self.nbr_owner)) if nbr_j.size else 0
         if self._lag_sorted is None or resort:
             self._lag_sorted = self.lag  # the reference: right after the first build or sort
-        self._cross_k = crossing_entries(self.nbr_owner, nbr_j, self.chunk_lo)
-        self._spill = np.zeros((nbr_j.size if self.n_chunks > 1 else 0, 3))
+        self._chunk_crossings()
         self.n_rebuilds += 1
+
+    def _balance_chunks(self) -> None:
+        """Cut the grains into this engine's chunks, balanced by the list's work."""
+        contacts = (
+            contacts_per_grain(
+                self.pos, self.radius, self.nbr_start, self.nbr_j, self.box.width,
+                self.box.periodic_x,
+            )
+            if self.n_chunks > 1
+            else None
+        )  # fmt: skip
+        self.chunk_lo = balanced_chunks(self.nbr_start, self.n_chunks, contacts)
+
+    def _chunk_crossings(self) -> None:
+        """The list entries whose partner lies in a later chunk, and their reaction store
+        (after :meth:`derive_list_arrays`, which gives the entries' owners)."""
+        self._cross_k = crossing_entries(self.nbr_owner, self.nbr_j, self.chunk_lo)
+        self._spill = np.zeros((self.nbr_j.size if self.n_chunks > 1 else 0, 3))
 
     def restored(self) -> int:
         """Make a restored state consistent with this engine's thread count: derive the
@@ -244,19 +254,7 @@ class DEM:
         Returns the checkpoint's chunk count."""
         saved_chunks = self.chunk_lo.size - 1
         if saved_chunks != self.n_chunks:
-            contacts = (
-                contacts_per_grain(
-                    self.pos,
-                    self.radius,
-                    self.nbr_start,
-                    self.nbr_j,
-                    self.box.width,
-                    self.box.periodic_x,
-                )
-                if self.n_chunks > 1
-                else None
-            )
-            self.chunk_lo = balanced_chunks(self.nbr_start, self.n_chunks, contacts)
+            self._balance_chunks()
             worst = int(np.argmax(self._chunk_overlap)) if self._chunk_overlap.size else 0
             overlap = np.zeros(self.n_chunks)
             overlap_grain = np.zeros(self.n_chunks, dtype=np.int64)
@@ -269,8 +267,7 @@ class DEM:
             self._chunk_wall_force = wall_force
         self.derive_list_arrays()
         if saved_chunks != self.n_chunks:
-            self._cross_k = crossing_entries(self.nbr_owner, self.nbr_j, self.chunk_lo)
-            self._spill = np.zeros((self.nbr_j.size if self.n_chunks > 1 else 0, 3))
+            self._chunk_crossings()
         return saved_chunks
 
     def derive_list_arrays(self) -> np.ndarray:
