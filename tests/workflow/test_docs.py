@@ -1,4 +1,5 @@
-"""docs/reproduction.md shows only workflow outputs of config/paper.yaml and its companion."""
+"""docs/reproduction.md shows only workflow outputs of config/paper.yaml and its companion,
+and of config/hele_shaw.yaml (the Hele-Shaw cell)."""
 
 import re
 import subprocess
@@ -12,12 +13,10 @@ DOC = ROOT / "docs" / "reproduction.md"
 IMG = ROOT / "docs" / "img" / "reproduction"
 
 
-@pytest.fixture(scope="module")
-def paper_outputs(tmp_path_factory):
-    """Every output file of config/paper.yaml's jobs (a dry run into an empty folder)."""
-    out = tmp_path_factory.mktemp("docs") / "paper"
+def dry_run_outputs(config: str, out) -> set:
+    """Every output file of a config's jobs (a dry run into an empty folder)."""
     r = subprocess.run(
-        [*SNAKEMAKE, "-n", "--configfile", "config/paper.yaml", "--config", f"output={out}"],
+        [*SNAKEMAKE, "-n", "--configfile", config, "--config", f"output={out}"],
         capture_output=True,
         text=True,
         cwd=ROOT,
@@ -27,7 +26,20 @@ def paper_outputs(tmp_path_factory):
     for line in (r.stdout + r.stderr).splitlines():
         if line.strip().startswith("output:"):
             outputs.update(p.strip() for p in line.split("output:", 1)[1].split(","))
+    return outputs
+
+
+@pytest.fixture(scope="module")
+def paper_outputs(tmp_path_factory):
+    """The outputs of config/paper.yaml (and its companion, in OUT_periodic) and of
+    config/hele_shaw.yaml (in OUT_hele_shaw)."""
+    out = tmp_path_factory.mktemp("docs") / "paper"
+    outputs = dry_run_outputs("config/paper.yaml", out)
+    outputs |= dry_run_outputs("config/hele_shaw.yaml", f"{out}_hele_shaw")
     return out, outputs
+
+
+_PARTS = ("", "_periodic", "_hele_shaw")
 
 
 def test_every_figure_of_the_reproduction_is_a_workflow_output(paper_outputs):
@@ -37,10 +49,12 @@ def test_every_figure_of_the_reproduction_is_a_workflow_output(paper_outputs):
     assert shown == set(sources) == kept
     out, outputs = paper_outputs
     for name, source in sources.items():
-        path = source.replace("results/paper_periodic/", f"{out}_periodic/").replace(
-            "results/paper/", f"{out}/"
+        path = (
+            source.replace("results/paper_periodic/", f"{out}_periodic/")
+            .replace("results/hele_shaw/", f"{out}_hele_shaw/")
+            .replace("results/paper/", f"{out}/")
         )
-        assert path in outputs, f"{name}: {source} is not made by config/paper.yaml"
+        assert path in outputs, f"{name}: {source} is made by neither config"
 
 
 def test_every_table_the_reproduction_cites_is_a_workflow_output(paper_outputs):
@@ -48,9 +62,7 @@ def test_every_table_the_reproduction_cites_is_a_workflow_output(paper_outputs):
     assert {"exponents.md", "seeds_air.md", "windows_air.md"} <= cited
     out, outputs = paper_outputs
     for table in cited:
-        assert f"{out}/tables/{table}" in outputs or f"{out}_periodic/tables/{table}" in outputs, (
-            table
-        )
+        assert any(f"{out}{part}/tables/{table}" in outputs for part in _PARTS), table
 
 
 def test_the_refresh_copies_what_it_finds_and_reports_the_rest(tmp_path):

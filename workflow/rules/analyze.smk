@@ -210,3 +210,22 @@ rule sensitivity:
     shell:
         "grt table {input:q} -o {output.csv:q} --baseline study_base {params.changes:q} "
         "> {log:q} 2>&1"
+
+
+# how long each run's detachment front lasts (the pack stays up)
+rule fronts:
+    input:
+        expand(f"{OUT}/profiles/{{run}}.nc", run=SWEEP.simulated),
+    output:
+        csv=report(
+            f"{OUT}/tables/fronts.csv",
+            category="fronts",
+            caption="../report/fronts.rst",
+        ),
+        md=f"{OUT}/tables/fronts.md",
+    log:
+        f"{OUT}/logs/fronts.log",
+    conda:
+        "../envs/granular-rt.yaml"
+    shell:
+        "grt fronts {input:q} -o {output.csv:q} > {log:q} 2>&1"

@@ -1,5 +1,5 @@
 """The commands of the analysis: profiles, reduce, profiles-from-images, spectra, scaling,
-windows, seeds, fingers, table."""
+windows, seeds, fingers, fronts, table."""
 
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ __all__ = [
     "cmd_windows",
     "cmd_seeds",
     "cmd_fingers",
+    "cmd_fronts",
     "cmd_table",
 ]
 
@@ -288,6 +289,19 @@ def cmd_fingers(args) -> int:
             f"{np.nanmedian(spread):.3f} over {spread.size} times",
             file=sys.stderr,
         )
+    return 0
+
+
+def cmd_fronts(args) -> int:
+    from ..analysis.lifetime import lifetime_row, write_lifetimes
+    from ..io import open_input
+
+    rows = [
+        lifetime_row(open_input(Path(p), "a profiles.nc"), Path(p).stem, args.fall, args.jump)
+        for p in args.profiles
+    ]
+    for p in write_lifetimes(Path(args.output), rows, args.fall, args.jump):
+        print(p)
     return 0
 
 

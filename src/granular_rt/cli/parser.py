@@ -11,6 +11,7 @@ __all__ = ["build_parser", "reference_markdown"]
 
 from .analyze import (
     cmd_fingers,
+    cmd_fronts,
     cmd_profiles,
     cmd_profiles_from_images,
     cmd_reduce,
@@ -253,6 +254,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--figure", help="FIG.png: both quantities versus time")
     p.add_argument("--group", help="a title for the figure")
     p.set_defaults(func=cmd_fingers)
+    p = sub.add_parser(
+        "fronts",
+        help="how long each run's detachment front lasts (the pack stays up), from profiles",
+    )
+    p.add_argument("profiles", nargs="+", help="profiles.nc files of grt profiles, one per run")
+    p.add_argument("-o", "--output", required=True, help="fronts.csv (.md beside it)")
+    p.add_argument(
+        "--fall",
+        type=float,
+        default=defaults.FRONT_FALL,
+        help="the front ends when it falls this far below its highest rise [d]",
+    )
+    p.add_argument(
+        "--jump",
+        type=float,
+        default=defaults.FRONT_JUMP,
+        help="the front ends when it jumps this far up in one record [d]",
+    )
+    p.set_defaults(func=cmd_fronts)
     p = sub.add_parser("table", help="merge exponent tables (one row per group)")
     p.add_argument("tables", nargs="+", help="exponents .csv files")
     p.add_argument("-o", "--output", required=True, help="exponents.csv (.md, .tex beside it)")

@@ -1,0 +1,169 @@
+"""How long a run's detachment front lasts: the pack stays up while its lower boundary rises
+as grains leave it, and the front ends when the pack stops being one.
+
+From a run's profiles (``grt profiles``: the front at every kept record, the dropped records
+listed), the front's last time is the last record before the first of
+
+- **lost**: a record without a front, or whose band no longer fits above the floor (the pack
+  has emptied, or lies on the floor);
+- **fell back**: once the front has risen ``fall`` d (default 5) above its first height, it
+  lies more than ``fall`` d below its highest rise so far, as when the pack slides down
+  between side walls as a plug (its lower boundary moves down with it, where grains leaving
+  it can only move it up). Before the first fingers detach the front may sink by a few d as
+  the pack's base dilates; that is not a fall;
+- **broke through**: the front jumps more than ``jump`` d (default 25) up in one record, as
+  when bubbles reach the top wall and the rows under it no longer hold a compact pack.
+
+A front that meets none of them lasts to the run's end (``reason`` "the run's end": the true
+lifetime is longer). Both thresholds lie well above the front's fluctuations from record to
+record in fingering cells (1-3 d at records 5 ms apart, docs/analysis.md) and well below the
+plug's fall and the break-through (tens of d).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..atomic import write_text
+from . import defaults
+from .spectra import AnalysisError
+
+__all__ = ["FALL_D", "JUMP_D", "front_lifetime", "lifetime_row", "write_lifetimes"]
+
+FALL_D = defaults.FRONT_FALL  # [d] below the highest rise so far: the pack sliding down
+JUMP_D = defaults.FRONT_JUMP  # [d] up in one record: the pack broken through
+
+LOST, FELL_BACK, BROKE_THROUGH, RUN_END = "lost", "fell back", "broke through", "the run's end"
+
+
+def front_lifetime(
+    times: np.ndarray,
+    kept: np.ndarray,
+    height: np.ndarray,
+    d: float,
+    fall: float = FALL_D,
+    jump: float = JUMP_D,
+) -> tuple[float, str, float]:
+    """(last time of the front [s], why it ended, its highest rise [d] until then).
+
+    ``times`` [s] are all the run's records, ``kept`` [s] those with a front, ``height`` [m]
+    the front at the kept records (module docstring)."""
+    if fall <= 0 or jump <= 0:
+        raise AnalysisError(f"fall {fall:g} d and jump {jump:g} d: must be > 0")
+    times = np.sort(np.asarray(times, dtype=np.float64))
+    kept = np.asarray(kept, dtype=np.float64)
+    if kept.size == 0:
+        raise AnalysisError("no record with a front")
+    height = np.asarray(height, dtype=np.float64)
+    rise = (height - height[0]) / d
+    # records of the same time: within a quarter of their spacing
+    tol = 0.25 * (np.min(np.diff(times)) if times.size > 1 else 1.0)
+    start = int(np.argmin(np.abs(times - kept[0])))
+    highest, last, previous = rise[0], float(kept[0]), rise[0]
+    for t in times[start + 1 :]:
+        i = int(np.argmin(np.abs(kept - t)))
+        if abs(kept[i] - t) > tol:
+            return last, LOST, highest
+        r = rise[i]
+        if highest > fall and r < highest - fall:
+            return last, FELL_BACK, highest
+        if r - previous > jump:
+            return last, BROKE_THROUGH, highest
+        highest, last, previous = max(highest, r), float(t), r
+    return last, RUN_END, highest
+
+
+def _times_of(profiles: xr.Dataset) -> np.ndarray:
+    kept = profiles["time"].values
+    dropped = str(profiles.attrs.get("dropped_times", "none"))
+    extra = [float(v) for v in dropped.split(",")] if dropped.strip() != "none" else []
+    return np.sort(np.concatenate([kept, np.array(extra, dtype=np.float64)]))
+
+
+def lifetime_row(profiles: xr.Dataset, name: str, fall: float = FALL_D, jump: float = JUMP_D):
+    """One run's row: its name, grain diameter [um], seed, front's last time [s], reason,
+    highest rise [d]."""
+    for key in ("grain_diameter",):
+        if key not in profiles.attrs:
+            raise AnalysisError(f"{name}: no attribute {key} (not a profiles.nc of grt profiles)")
+    if "front_height" not in profiles:
+        raise AnalysisError(f"{name}: no variable front_height (not a profiles.nc)")
+    d = float(profiles.attrs["grain_diameter"])
+    last, reason, highest = front_lifetime(
+        _times_of(profiles),
+        profiles["time"].values,
+        profiles["front_height"].values,
+        d,
+        fall,
+        jump,
+    )
+    return {
+        "run": name,
+        "fluid": str(profiles.attrs.get("fluid", "")),
+        "diameter_um": round(d * 1e6, 3),
+        "seed": profiles.attrs.get("seed", ""),
+        "front_ends_s": last,
+        "reason": reason,
+        "highest_rise_d": highest,
+        "run_end_s": float(_times_of(profiles)[-1]),
+    }
+
+
+COLUMNS = [
+    "run",
+    "fluid",
+    "diameter_um",
+    "seed",
+    "front_ends_s",
+    "reason",
+    "highest_rise_d",
+    "run_end_s",
+]
+
+
+def _point(run: str) -> str:
+    return run.rsplit("_seed~", 1)[0]
+
+
+def write_lifetimes(path: Path, rows: list[dict], fall: float = FALL_D, jump: float = JUMP_D):
+    """tables/fronts.csv (a row per run) and .md (a row per point: the seeds' times)."""
+    path = Path(path)
+    if path.suffix != ".csv":
+        raise AnalysisError(f"{path}: must end in .csv (the .md goes beside it)")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows = sorted(rows, key=lambda r: (_point(r["run"]), str(r["seed"])))
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    write_text(path, buf.getvalue())
+    md = [
+        f"How long the detachment front lasts: its last time before it is lost, falls back "
+        f"{fall:g} d below its highest rise (the pack sliding down) or jumps {jump:g} d in "
+        "a record (broken through); '>' where it lasted to the run's end.",
+        "",
+        "| point | runs | front ends [s], mean (min-max) | each seed [s] | why "
+        "| highest rise [d] |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    points: dict[str, list[dict]] = {}
+    for r in rows:
+        points.setdefault(_point(r["run"]), []).append(r)
+    for point, got in points.items():
+        ends = np.array([r["front_ends_s"] for r in got])
+        censored = any(r["reason"] == RUN_END for r in got)
+        each = ", ".join(
+            (">" if r["reason"] == RUN_END else "") + f"{r['front_ends_s']:.3g}" for r in got
+        )
+        reasons = sorted({r["reason"] for r in got})
+        rise = ", ".join(f"{r['highest_rise_d']:.0f}" for r in got)
+        mean = f"{'>' if censored else ''}{ends.mean():.3g} ({ends.min():.3g}-{ends.max():.3g})"
+        md.append(f"| {point} | {len(got)} | {mean} | {each} | {', '.join(reasons)} | {rise} |")
+    write_text(path.with_suffix(".md"), "\n".join(md) + "\n")
+    return [path, path.with_suffix(".md")]

@@ -1,0 +1,106 @@
+"""How long a detachment front lasts (granular_rt.analysis.lifetime), on front histories of
+known ending: a plug's fall, a break-through, a lost front, one that outlives the run."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from granular_rt.analysis import lifetime
+from granular_rt.analysis.spectra import AnalysisError
+from granular_rt.cli import main
+from granular_rt.io import write_atomic
+from granular_rt.testing import profile_dataset
+
+D = 140e-6
+TIMES = np.round(np.arange(0, 0.2501, 0.005), 6)  # records every 5 ms
+
+
+def history(rise_d, kept=None):
+    """The front's height [m] from its rise in d, at the kept records (default: all)."""
+    kept = TIMES[: len(rise_d)] if kept is None else kept
+    return kept, 0.01 + np.asarray(rise_d, dtype=float) * D
+
+
+def rising(n, rate_d=0.5, sink_d=0.0):
+    """A front that first sinks by sink_d over 8 records (the base dilating), then rises."""
+    r = rate_d * np.arange(n, dtype=float)
+    r[:8] = -np.linspace(0, sink_d, 8)
+    return r
+
+
+def test_a_front_that_keeps_rising_lasts_to_the_run_s_end():
+    kept, h = history(rising(TIMES.size, sink_d=8.0))  # sinks 8 d first: not a fall
+    last, reason, highest = lifetime.front_lifetime(TIMES, kept, h, D)
+    assert reason == lifetime.RUN_END
+    assert last == pytest.approx(0.25)
+    assert highest == pytest.approx(0.5 * (TIMES.size - 1), rel=1e-9)
+
+
+def test_a_plug_sliding_down_ends_the_front_before_it_falls_back():
+    """Rises 0.5 d a record to 15 d (0.15 s), then falls 1.2 d a record: the first record
+    more than 5 d below 15 d is the fifth after (10.2 d at 0.175 s), the last before it 0.17 s."""
+    r = np.concatenate([rising(31), 15.0 - 1.2 * np.arange(1, 21)])
+    kept, h = history(r)
+    last, reason, highest = lifetime.front_lifetime(TIMES, kept, h, D)
+    assert reason == lifetime.FELL_BACK
+    assert last == pytest.approx(0.17)
+    assert highest == pytest.approx(15.0)
+
+
+def test_a_break_through_ends_the_front_before_the_jump():
+    r = rising(TIMES.size)
+    r[30:] += 40.0  # bubbles reach the top: the front jumps 40.5 d at 0.15 s
+    kept, h = history(r)
+    last, reason, _ = lifetime.front_lifetime(TIMES, kept, h, D)
+    assert (reason, last) == (lifetime.BROKE_THROUGH, pytest.approx(0.145))
+    # a jump below the threshold is a finger leaving, not an end
+    r = rising(TIMES.size)
+    r[30:] += 20.0
+    assert lifetime.front_lifetime(TIMES, *history(r), D)[1] == lifetime.RUN_END
+
+
+def test_a_front_lost_ends_at_the_last_record_that_had_one():
+    kept, h = history(rising(21))  # records to 0.1 s only: later ones dropped
+    last, reason, _ = lifetime.front_lifetime(TIMES, kept, h, D)
+    assert (reason, last) == (lifetime.LOST, pytest.approx(0.1))
+    # a record missing in between ends it too (the band left the cell there)
+    keep = np.ones(TIMES.size, bool)
+    keep[12] = False
+    kept, h = history(rising(TIMES.size)[keep], TIMES[keep])
+    assert lifetime.front_lifetime(TIMES, kept, h, D)[:2] == (pytest.approx(0.055), lifetime.LOST)
+
+
+def test_bad_thresholds_and_empty_histories_are_refused():
+    kept, h = history(rising(10))
+    with pytest.raises(AnalysisError, match="must be > 0"):
+        lifetime.front_lifetime(TIMES, kept, h, D, fall=0)
+    with pytest.raises(AnalysisError, match="no record"):
+        lifetime.front_lifetime(TIMES, [], [], D)
+
+
+def profiles_file(path, rise_d, kept, seed):
+    """A profiles.nc as grt profiles writes it: the kept records, the dropped ones listed."""
+    rho = np.full((len(kept), 32), 0.4)
+    ds = profile_dataset(rho, kept, D, D, periodic=False)
+    ds["front_height"] = ("time", 0.01 + np.asarray(rise_d, dtype=float) * D)
+    dropped = [t for t in TIMES if not np.isclose(kept, t).any()]
+    ds.attrs.update(
+        seed=seed, fluid="air", dropped_times=", ".join(f"{t:.6g}" for t in dropped) or "none"
+    )
+    return write_atomic(ds, path)
+
+
+def test_grt_fronts_writes_a_row_per_run_and_a_line_per_point(tmp_path):
+    name = "fluid~air_viscosity~18_diameter~140_seed~{}"
+    a = profiles_file(tmp_path / f"{name.format(0)}.nc", rising(21), TIMES[:21], 0)
+    b = profiles_file(tmp_path / f"{name.format(1)}.nc", rising(TIMES.size), TIMES, 1)
+    out = tmp_path / "tables" / "fronts.csv"
+    assert main(["fronts", str(a), str(b), "-o", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert [(r["seed"], r["reason"]) for r in rows] == [("0", "lost"), ("1", "the run's end")]
+    assert [float(r["front_ends_s"]) for r in rows] == pytest.approx([0.1, 0.25])
+    md = out.with_suffix(".md").read_text()
+    # the mean is a lower bound where a seed outlived its run
+    assert "| fluid~air_viscosity~18_diameter~140 | 2 | >0.175 (0.1-0.25) | 0.1, >0.25 |" in md
+    assert main(["fronts", str(a), "-o", str(tmp_path / "fronts.txt")]) == 2
