@@ -45,11 +45,12 @@ analysis:
     groups: [air_fingering, air]
     k_windows: [[0.3, 1.05], [0.2, 1.05]]   # (the cut at 1 d cells: d k 1.05)
     t_windows: [[0.03, 0.1], [0.03, 0.16], [0.03, 0.23], [0.05, 0.23]]
-# a periodic cell 400 d wide (the paper's are 350-400 d) for the 210 um air, three seeds:
-# does the spectrum's low-k part flatten as the cell holds more fingers?
+# a periodic cell 400 d wide (the paper's are 350-400 d) for the 210 um air: does the
+# spectrum's low-k part flatten as the cell holds more fingers? Two seeds (a run is ~51,000
+# grains, 1-2 h of one core), against the sweep's three 200 d runs of the same size.
 studies:
   point: {fluid: air, diameter_um: 210}
-  seeds: 3
+  seeds: 2
   variants:
     width400: {domain.width_d: 400}
 resources:
