@@ -40,6 +40,20 @@ def test_the_seed_scatter_has_a_row_per_seed_and_their_scatter(smoke):
     assert rows["air seed 0"]["n_runs"] == "2"  # one seed of each of the two sizes
 
 
+def test_the_fronts_table_has_a_row_per_run(smoke):
+    """How long each run's front lasted: within its run, for a reason the table names."""
+    with open(smoke / "tables" / "fronts.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert sorted(r["run"] for r in rows) == sorted(p.name for p in (smoke / "runs").iterdir())
+    for r in rows:
+        assert r["reason"] in ("lost", "fell back", "broke through", "the run's end"), r
+        assert 0 < float(r["front_ends_s"]) <= float(r["run_end_s"]) + 1e-9, r
+    assert (
+        "| fluid~air_viscosity~18_diameter~140 | 2 |"
+        in (smoke / "tables" / "fronts.md").read_text()
+    )
+
+
 def test_the_runs_are_kept_reduced(smoke):
     """reduced/RUN.nc of every run: the field near the front, all records, a few percent of
     fields.nc; its profiles are the fields' own to the 8-bit step."""
