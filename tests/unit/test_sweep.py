@@ -122,6 +122,24 @@ def test_the_papers_sweep_runs_and_aliases(paper):
     ]
 
 
+def test_the_reanalysis_configs_leave_out_what_the_reduced_fields_do_not_hold(tmp_path):
+    """config/reanalysis/: config/paper.yaml's walled air, or its liquids, alone; each run
+    whose reduced field data/paper/ holds, and no other."""
+    held = {p.stem for p in (ROOT / "data" / "paper" / "paper").glob("*.nc")}
+    for extra, groups in (
+        ("paper_air", ["air", "air_fingering"]),
+        ("paper_liquids", ["liquid_18uPas", "liquid_73uPas", "liquid_900uPas", "liquids"]),
+    ):
+        config = sweep_config("config/paper.yaml", f"config/reanalysis/{extra}.yaml")
+        for key in ("studies", "stages", "companion"):
+            assert key not in config or not config[key], (extra, key)
+        part = Sweep({**config, "reduced_data": str(ROOT / "data" / "paper")})
+        assert list(part.groups) == groups
+        assert set(part.runs) <= held and len(part.runs) in (9, 12), extra
+        assert set(part.window_scan_groups) <= set(groups)
+    assert len(held) == 21  # the two together: every run of the sweep's grid
+
+
 def test_the_papers_run_settings_layer_in_order(paper):
     liquid = paper.run_settings("fluid~liquid_viscosity~900_diameter~140_seed~1")
     assert liquid["fluid.name"] == "liquid_900uPas" and liquid["fluid.compressible"] is False

@@ -66,13 +66,28 @@ class RunName:
         return name if self.study is None else f"study~{self.study}_{name}"
 
 
+# keys that a later config file may set to null to leave an earlier file's value out
+NULLABLE = (
+    ("studies",),
+    ("stages",),
+    ("companion",),
+    ("air", "subgroups"),
+    ("liquids", "t_window_by_viscosity"),
+    ("liquids", "set_by_viscosity"),
+    ("analysis", "window_scan", "by_group"),
+)
+
+
 def drop_nulls(config: dict) -> None:
-    """``studies: null`` and ``air: {subgroups: null}`` in a later config file leave an
-    earlier file's studies and subgroups out (before the schema is checked)."""
-    if "studies" in config and config["studies"] is None:
-        del config["studies"]
-    if isinstance(config.get("air"), dict) and config["air"].get("subgroups", {}) is None:
-        del config["air"]["subgroups"]
+    """``studies: null``, ``air: {subgroups: null}`` and the other keys of ``NULLABLE`` set
+    to null in a later config file leave an earlier file's value out (before the schema is
+    checked): a second file analyses part of a sweep."""
+    for path in NULLABLE:
+        parent = config
+        for key in path[:-1]:
+            parent = parent.get(key) if isinstance(parent, dict) else None
+        if isinstance(parent, dict) and path[-1] in parent and parent[path[-1]] is None:
+            del parent[path[-1]]
 
 
 def tag(value) -> str:
