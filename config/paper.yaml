@@ -99,7 +99,8 @@ analysis:
   # wavelengths of 6 analysis cells (d k = 1.05); the window scan below also fits fixed ones
   k_window: null
   n_boot: 100
-  seed_scatter: [air_fingering, air]   # tables/seeds_*: each seed alone, and the scatter
+  # tables/seeds_*: each seed alone, and the scatter
+  seed_scatter: [air_fingering, air, liquid_18uPas, liquid_73uPas, liquid_900uPas]
   size_times: [0.05, 0.1]
   # tested against every group, and set beside ours in tables/exponents.md
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}

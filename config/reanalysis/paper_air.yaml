@@ -8,4 +8,5 @@ studies: null
 stages: null
 companion: null
 analysis:
+  seed_scatter: [air_fingering, air]
   window_scan: {groups: [air_fingering, air], by_group: null}

@@ -262,7 +262,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert int(counts["profiles_alt"]) == 3 * int(counts["profiles"])
     assert counts["windows"] == "5"  # air_fingering, air, liquid_18uPas; by_group two liquids
     assert counts["stages"] == "5"  # walled_early, walled_late, periodic, two liquids
-    assert counts["companion_simulate"] == "15"  # the periodic sweep and its 400 d study
+    assert counts["companion_simulate"] == "14"  # the periodic sweep, its 400 d study (2 seeds)
     # the companion's jobs write under OUTPUT_periodic; the rest of this test is the sweep's
     lines = [line for line in text.splitlines() if f"{tmp_path}_periodic/" not in line]
     scan = {line.split("--group ")[1].split()[0]: line for line in lines if "grt windows" in line}
@@ -364,13 +364,13 @@ def test_the_periodic_air_sweep_builds_its_jobs(tmp_path):
 
     alone = commands("config/paper_periodic.yaml", tmp_path / "alone", tmp_path / "alone")
     sims = [s for s in alone if "grt simulate" in s]
-    assert len(sims) == 15 and all(
+    assert len(sims) == 14 and all(
         "fluid.name=air" in s and "domain.periodic_x=True" in s and "run.t_end=0.25" in s
         for s in sims
     )
-    # the 400 d study: three seeds of 210 um
+    # the 400 d study: two seeds of 210 um
     wide = [s for s in sims if "domain.width_d=400" in s]
-    assert len(wide) == 3 and all("grains.diameter_um=210" in s for s in wide)
+    assert len(wide) == 2 and all("grains.diameter_um=210" in s for s in wide)
     fits = [s for s in alone if "grt scaling" in s]
     assert len(fits) == 4 and all("--t-window 0.03 0.23 " in s for s in fits)
     companion = commands("config/paper.yaml", tmp_path / "paper", tmp_path / "paper_periodic")
