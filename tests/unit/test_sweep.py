@@ -138,6 +138,9 @@ def test_the_reanalysis_configs_leave_out_what_the_reduced_fields_do_not_hold(tm
         assert set(part.runs) <= held and len(part.runs) in (9, 12), extra
         assert set(part.window_scan_groups) <= set(groups)
     assert len(held) == 21  # the two together: every run of the sweep's grid
+    # the window scan left out entirely
+    config = sweep_config("config/paper.yaml", extra="analysis: {window_scan: null}")
+    assert Sweep(config).window_scan_groups == []
 
 
 def test_the_papers_run_settings_layer_in_order(paper):

@@ -74,6 +74,7 @@ NULLABLE = (
     ("air", "subgroups"),
     ("liquids", "t_window_by_viscosity"),
     ("liquids", "set_by_viscosity"),
+    ("analysis", "window_scan"),
     ("analysis", "window_scan", "by_group"),
 )
 
