@@ -48,6 +48,19 @@ def test_a_plug_sliding_down_ends_the_front_before_it_falls_back():
     assert highest == pytest.approx(15.0)
 
 
+def test_a_dip_at_one_record_is_not_a_fall():
+    """A dense blob under the front: 6 d down at one record, back at the next."""
+    r = rising(TIMES.size)
+    r[20] -= 6.0
+    kept, h = history(r)
+    assert lifetime.front_lifetime(TIMES, kept, h, D)[1] == lifetime.RUN_END
+    # down at the run's last two records: a fall, ended before it
+    r = rising(TIMES.size)
+    r[-2:] -= 12.0
+    last, reason, _ = lifetime.front_lifetime(TIMES, *history(r), D)
+    assert (reason, last) == (lifetime.FELL_BACK, pytest.approx(0.24))
+
+
 def test_a_break_through_ends_the_front_before_the_jump():
     r = rising(TIMES.size)
     r[30:] += 40.0  # bubbles reach the top: the front jumps 40.5 d at 0.15 s

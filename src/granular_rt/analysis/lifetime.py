@@ -7,10 +7,11 @@ listed), the front's last time is the last record before the first of
 - **lost**: a record without a front, or whose band no longer fits above the floor (the pack
   has emptied, or lies on the floor);
 - **fell back**: once the front has risen ``fall`` d (default 5) above its first height, it
-  lies more than ``fall`` d below its highest rise so far, as when the pack slides down
-  between side walls as a plug (its lower boundary moves down with it, where grains leaving
-  it can only move it up). Before the first fingers detach the front may sink by a few d as
-  the pack's base dilates; that is not a fall;
+  lies more than ``fall`` d below its highest rise so far at two records in a row, as when
+  the pack slides down between side walls as a plug (its lower boundary moves down with it,
+  where grains leaving it can only move it up). A dip at one record that comes back is a
+  dense blob under the front, and before the first fingers detach the front may sink by a
+  few d as the pack's base dilates; neither is a fall;
 - **broke through**: the front jumps more than ``jump`` d (default 25) up in one record, as
   when bubbles reach the top wall and the rows under it no longer hold a compact pack.
 
@@ -65,16 +66,24 @@ def front_lifetime(
     tol = 0.25 * (np.min(np.diff(times)) if times.size > 1 else 1.0)
     start = int(np.argmin(np.abs(times - kept[0])))
     highest, last, previous = rise[0], float(kept[0]), rise[0]
+    below = None  # (the last time before it, the highest rise) while the front is down
     for t in times[start + 1 :]:
         i = int(np.argmin(np.abs(kept - t)))
         if abs(kept[i] - t) > tol:
             return last, LOST, highest
         r = rise[i]
-        if highest > fall and r < highest - fall:
-            return last, FELL_BACK, highest
         if r - previous > jump:
             return last, BROKE_THROUGH, highest
-        highest, last, previous = max(highest, r), float(t), r
+        if highest > fall and r < highest - fall:
+            if below is not None:  # a second record down: the pack is falling
+                return below[0], FELL_BACK, below[1]
+            below = (last, highest)
+        else:
+            below = None  # a dip that came back: a blob under the front, not a fall
+            highest = max(highest, r)
+        last, previous = float(t), r
+    if below is not None:  # the run ends during a fall
+        return below[0], FELL_BACK, below[1]
     return last, RUN_END, highest
 
 
