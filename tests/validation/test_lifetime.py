@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from granular_rt.analysis import lifetime
+from granular_rt.analysis.front import top_empties
 from granular_rt.analysis.spectra import AnalysisError
 from granular_rt.cli import main
 from granular_rt.io import write_atomic
@@ -90,6 +91,22 @@ def test_bad_thresholds_and_empty_histories_are_refused():
         lifetime.front_lifetime(TIMES, kept, h, D, fall=0)
     with pytest.raises(AnalysisError, match="no record"):
         lifetime.front_lifetime(TIMES, [], [], D)
+
+
+def test_the_pack_s_top_empties_when_its_top_band_holds_less_than_half():
+    """A pack of 0.8 in the rows 100-150 d, whose top 20 d lose 0.1 a record from 0.02 s:
+    under half (0.4) at the record at which they hold 0.3 (0.04 s), and never if they keep
+    0.5."""
+    y = (np.arange(160) + 0.5) * D
+    times = np.round(np.arange(0, 0.1001, 0.005), 6)
+    s = np.zeros((times.size, y.size))
+    s[:, 100:150] = 0.8
+    top = (y > y[149] - 20 * D) & (y < 150 * D)
+    for i, t in enumerate(times):
+        s[i, top] = max(0.8 - 0.1 * max(round((t - 0.015) / 0.005), 0), 0.0)
+    assert top_empties(times, y, s, 0.8, D) == pytest.approx(0.04)
+    s[:, top] = np.maximum(s[:, top], 0.5)
+    assert np.isnan(top_empties(times, y, s, 0.8, D))
 
 
 def profiles_file(path, rise_d, kept, seed):

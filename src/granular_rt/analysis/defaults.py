@@ -9,6 +9,7 @@ __all__ = [
     "WINDOW_ABOVE",
     "FRONT_FALL",
     "FRONT_JUMP",
+    "TOP_BAND",
 ]
 
 BAND = 10.0  # [d] band under the detachment front whose row means are the profile
@@ -18,3 +19,4 @@ WINDOW_BELOW = 25.0  # [d] rows a reduced field keeps under the front
 WINDOW_ABOVE = 5.0  # [d] ... and over it
 FRONT_FALL = 5.0  # [d] a front this far below its highest rise has ended (the pack sliding)
 FRONT_JUMP = 25.0  # [d] ... or one jumping this far up in a record (the pack broken through)
+TOP_BAND = 20.0  # [d] the pack's top rows whose emptying ends its hanging from the lid

@@ -5,6 +5,10 @@ the mean of s over the rows of the pack at the first time (rows above half the m
 each time the front is where s, followed downwards from the top of the cell (past any gap
 against the top wall), first falls below ``threshold`` x s_pack (default 0.5), interpolated
 linearly between rows. NaN where no compact pack is left.
+
+The pack's top empties when the mean of s over the rows within ``band`` (20 d) under the
+pack's top at the first time falls below ``threshold`` x s_pack: the pack has left the lid,
+or broken into columns hanging from it.
 """
 
 from __future__ import annotations
@@ -13,9 +17,16 @@ import numpy as np
 
 from . import defaults
 
-__all__ = ["DEFAULT_THRESHOLD", "pack_solid_fraction", "front_height"]
+__all__ = [
+    "DEFAULT_THRESHOLD",
+    "TOP_BAND",
+    "pack_solid_fraction",
+    "front_height",
+    "top_empties",
+]
 
 DEFAULT_THRESHOLD = defaults.THRESHOLD
+TOP_BAND = defaults.TOP_BAND  # [d]
 
 
 def pack_solid_fraction(mean_profile_t0: np.ndarray) -> float:
@@ -46,3 +57,24 @@ def front_height(
         a, b = row[j - 1], row[j]
         out[i] = y[j - 1] + (level - a) / (b - a) * (y[j] - y[j - 1])
     return out
+
+
+def top_empties(
+    times: np.ndarray,
+    y: np.ndarray,
+    mean_solid: np.ndarray,
+    s_pack: float,
+    d: float,
+    band: float = TOP_BAND,
+    threshold: float = DEFAULT_THRESHOLD,
+) -> float:
+    """The first time [s] at which the pack's top ``band`` d hold less than ``threshold`` x
+    s_pack (module docstring); NaN if they never do."""
+    s = np.asarray(mean_solid, dtype=np.float64)
+    level = threshold * s_pack
+    pack = np.nonzero(s[0] >= level)[0]
+    if pack.size == 0:
+        return float("nan")
+    rows = (y > y[pack[-1]] - band * d) & (y <= y[pack[-1]])
+    empty = np.nonzero(s[:, rows].mean(axis=1) < level)[0]
+    return float(times[empty[0]]) if empty.size else float("nan")

@@ -19,6 +19,10 @@ A front that meets none of them lasts to the run's end (``reason`` "the run's en
 lifetime is longer). Both thresholds lie well above the front's fluctuations from record to
 record in fingering cells (1-3 d at records 5 ms apart, docs/analysis.md) and well below the
 plug's fall and the break-through (tens of d).
+
+Beside it the table gives when the pack's top empties (``pack_top_empties`` of the profiles,
+:func:`granular_rt.analysis.front.top_empties`): the pack has left the lid, or broken into
+columns hanging from it.
 """
 
 from __future__ import annotations
@@ -120,6 +124,7 @@ def lifetime_row(profiles: xr.Dataset, name: str, fall: float = FALL_D, jump: fl
         "reason": reason,
         "highest_rise_d": highest,
         "run_end_s": float(_times_of(profiles)[-1]),
+        "top_empties_s": float(profiles.attrs.get("pack_top_empties", float("nan"))),
     }
 
 
@@ -132,6 +137,7 @@ COLUMNS = [
     "reason",
     "highest_rise_d",
     "run_end_s",
+    "top_empties_s",
 ]
 
 
@@ -155,11 +161,13 @@ def write_lifetimes(path: Path, rows: list[dict], fall: float = FALL_D, jump: fl
     md = [
         f"How long the detachment front lasts: its last time before it is lost, falls back "
         f"{fall:g} d below its highest rise (the pack sliding down) or jumps {jump:g} d in "
-        "a record (broken through); '>' where it lasted to the run's end.",
+        "a record (broken through); '>' where it lasted to the run's end. The pack's top "
+        "empties when its top 20 d hold less than half its solid fraction (it has left "
+        "the lid, or broken into hanging columns); '>' where it had not by the run's end.",
         "",
         "| point | runs | front ends [s], mean (min-max) | each seed [s] | why "
-        "| highest rise [d] |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| highest rise [d] | the pack's top empties, each seed [s] |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     points: dict[str, list[dict]] = {}
     for r in rows:
@@ -172,7 +180,15 @@ def write_lifetimes(path: Path, rows: list[dict], fall: float = FALL_D, jump: fl
         )
         reasons = sorted({r["reason"] for r in got})
         rise = ", ".join(f"{r['highest_rise_d']:.0f}" for r in got)
+        top = ", ".join(
+            f"{r['top_empties_s']:.3g}"
+            if np.isfinite(r["top_empties_s"])
+            else f">{r['run_end_s']:.3g}"
+            for r in got
+        )
         mean = f"{'>' if censored else ''}{ends.mean():.3g} ({ends.min():.3g}-{ends.max():.3g})"
-        md.append(f"| {point} | {len(got)} | {mean} | {each} | {', '.join(reasons)} | {rise} |")
+        md.append(
+            f"| {point} | {len(got)} | {mean} | {each} | {', '.join(reasons)} | {rise} | {top} |"
+        )
     write_text(path.with_suffix(".md"), "\n".join(md) + "\n")
     return [path, path.with_suffix(".md")]

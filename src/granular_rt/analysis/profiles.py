@@ -20,7 +20,7 @@ import xarray as xr
 from ..cf import time_coord
 from ..provenance import file_attrs
 from . import defaults
-from .front import DEFAULT_THRESHOLD, front_height, pack_solid_fraction
+from .front import DEFAULT_THRESHOLD, TOP_BAND, front_height, pack_solid_fraction, top_empties
 from .reduced import SolidFraction
 from .spectra import AnalysisError
 
@@ -120,6 +120,11 @@ def profiles_from_fields(
             "cell_d": round(src.cell / d, 9),
             "input": name,
             "dropped_times": ", ".join(f"{t[i]:.6g}" for i in dropped) or "none",
+            # when the pack's top empties [s] (NaN: never; analysis/front.py)
+            "pack_top_empties": top_empties(
+                t, src.native_y, src.native_mean, s_pack, d, TOP_BAND, threshold
+            ),
+            "pack_top_band_d": TOP_BAND,
         },
     )
     if not math.isclose(src.cell, float(fields["x"].values[1] - fields["x"].values[0])):
