@@ -100,15 +100,15 @@ def _times_of(profiles: xr.Dataset) -> np.ndarray:
 
 def lifetime_row(profiles: xr.Dataset, name: str, fall: float = FALL_D, jump: float = JUMP_D):
     """One run's row: its name, grain diameter [um], seed, front's last time [s], reason,
-    highest rise [d]."""
-    for key in ("grain_diameter",):
-        if key not in profiles.attrs:
-            raise AnalysisError(f"{name}: no attribute {key} (not a profiles.nc of grt profiles)")
-    if "front_height" not in profiles:
-        raise AnalysisError(f"{name}: no variable front_height (not a profiles.nc)")
+    highest rise [d], the run's last record [s], when the pack's top empties [s]."""
+    if "grain_diameter" not in profiles.attrs or "front_height" not in profiles:
+        raise AnalysisError(
+            f"{name}: no grain_diameter or front_height (not a profiles.nc of grt profiles)"
+        )
     d = float(profiles.attrs["grain_diameter"])
+    times = _times_of(profiles)
     last, reason, highest = front_lifetime(
-        _times_of(profiles),
+        times,
         profiles["time"].values,
         profiles["front_height"].values,
         d,
@@ -123,7 +123,7 @@ def lifetime_row(profiles: xr.Dataset, name: str, fall: float = FALL_D, jump: fl
         "front_ends_s": last,
         "reason": reason,
         "highest_rise_d": highest,
-        "run_end_s": float(_times_of(profiles)[-1]),
+        "run_end_s": float(times[-1]),
         "top_empties_s": float(profiles.attrs.get("pack_top_empties", float("nan"))),
     }
 
@@ -162,8 +162,9 @@ def write_lifetimes(path: Path, rows: list[dict], fall: float = FALL_D, jump: fl
         f"How long the detachment front lasts: its last time before it is lost, falls back "
         f"{fall:g} d below its highest rise (the pack sliding down) or jumps {jump:g} d in "
         "a record (broken through); '>' where it lasted to the run's end. The pack's top "
-        "empties when its top 20 d hold less than half its solid fraction (it has left "
-        "the lid, or broken into hanging columns); '>' where it had not by the run's end.",
+        f"empties when its top {defaults.TOP_BAND:g} d hold less than half its solid "
+        "fraction (it has left the lid, or broken into hanging columns); '>' where it had "
+        "not by the run's end.",
         "",
         "| point | runs | front ends [s], mean (min-max) | each seed [s] | why "
         "| highest rise [d] | the pack's top empties, each seed [s] |",
