@@ -20,8 +20,10 @@ set-resources:
   reduce: {mem_mb: 2000}
   size_snapshots: {mem_mb: 2000}
   exponents: {mem_mb: 500, runtime: 5}
+  fronts: {mem_mb: 500, runtime: 5}
   sensitivity: {mem_mb: 500, runtime: 5}
   companion_reduce: {mem_mb: 2000}
   companion_size_snapshots: {mem_mb: 2000}
   companion_exponents: {mem_mb: 500, runtime: 5}
+  companion_fronts: {mem_mb: 500, runtime: 5}
   companion_sensitivity: {mem_mb: 500, runtime: 5}
