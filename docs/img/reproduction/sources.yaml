@@ -16,3 +16,4 @@ periodic_master_air.png: results/paper_periodic/figures/master_air.png
 periodic_master_air_fingering.png: results/paper_periodic/figures/master_air_fingering.png
 periodic_sizes_air.png: results/paper_periodic/figures/sizes_air.png
 periodic_size_invariance_air.png: results/paper_periodic/figures/size_invariance_air.png
+hele_shaw_size_invariance_air.png: results/hele_shaw/figures/size_invariance_air.png
