@@ -143,17 +143,18 @@ def test_the_reanalysis_configs_leave_out_what_the_reduced_fields_do_not_hold(tm
     assert Sweep(config).window_scan_groups == []
 
 
-def test_the_hele_shaw_reanalysis_asks_for_the_held_runs_of_its_sweep():
-    """config/reanalysis/hele_shaw.yaml: runs of config/hele_shaw.yaml only, each held in
-    data/paper/hele_shaw/, every size of the sweep and every variant of its study."""
-    full = Sweep(sweep_config("config/hele_shaw.yaml"))
-    config = sweep_config("config/hele_shaw.yaml", "config/reanalysis/hele_shaw.yaml")
-    part = Sweep({**config, "reduced_data": str(ROOT / "data" / "paper")})
-    assert part.missing_reduced_data() == []
-    assert set(part.runs) < set(full.runs)
-    assert sorted({RunName.parse(r).diameter for r in part.groups["air"]}) == [80, 140, 210]
-    assert set(part.study_groups) == set(full.study_groups) and len(part.study_groups) == 6
-    assert not config.get("stages")
+def test_data_paper_holds_every_run_of_the_hele_shaw_sweep():
+    """config/hele_shaw.yaml analyses from data/paper/ as it is: data/paper/hele_shaw/
+    holds the reduced field of every run it asks for (three sizes, three seeds, and the
+    six variants of its study, two seeds), and nothing else."""
+    sweep = Sweep(
+        {**sweep_config("config/hele_shaw.yaml"), "reduced_data": str(ROOT / "data" / "paper")}
+    )
+    held = {p.stem for p in (ROOT / "data" / "paper" / "hele_shaw").glob("*.nc")}
+    assert sweep.missing_reduced_data() == []
+    assert held == set(sweep.runs) and len(held) == 3 * 3 + 6 * 2
+    assert sorted({RunName.parse(r).diameter for r in sweep.groups["air"]}) == [80, 140, 210]
+    assert len(sweep.study_groups) == 6
 
 
 def test_the_papers_run_settings_layer_in_order(paper):
