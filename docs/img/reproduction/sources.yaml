@@ -1,6 +1,8 @@
 # Where every figure of docs/reproduction.md comes from: a workflow output of
 #   snakemake --cores 2 --configfile config/paper.yaml
-# (results/paper_periodic/ is its companion sweep). After a run,
+# (results/paper_periodic/ is its companion sweep), or of
+#   snakemake --cores 2 --configfile config/hele_shaw.yaml
+# (results/hele_shaw/). After a run,
 #   python docs/img/reproduction/refresh.py
 # copies them here, palette-reduced. tests/workflow/test_docs.py checks that this list, the
 # figures docs/reproduction.md shows and the workflow's targets agree.
@@ -17,3 +19,4 @@ periodic_master_air_fingering.png: results/paper_periodic/figures/master_air_fin
 periodic_sizes_air.png: results/paper_periodic/figures/sizes_air.png
 periodic_size_invariance_air.png: results/paper_periodic/figures/size_invariance_air.png
 hele_shaw_size_invariance_air.png: results/hele_shaw/figures/size_invariance_air.png
+stages_hele_shaw.png: results/hele_shaw/figures/stages/hele_shaw.png
