@@ -18,6 +18,9 @@ grain diameter and one time unit per second unless told otherwise.
   function g is monotonic (a flat spectrum below the crossover, as the paper's) or, with
   ``low_k_exponent`` m > 0, peaked: S ~ k^m below the crossover, as in spectra whose long
   wavelengths are suppressed (our fingers' spectra peak at the finger scale).
+- :func:`with_front`: a detachment front for such profiles, with a band that fills and a
+  front that breaks through at given times, after which the profiles are noise: the living
+  window's test (docs/analysis.md).
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ __all__ = [
     "family_vicsek_surrogate",
     "profile_dataset",
     "fv_spectrum",
+    "with_front",
 ]
 
 
@@ -318,4 +322,40 @@ def family_vicsek_surrogate(
                     **({} if spectral_zeta is None else {"spectral_zeta": spectral_zeta}),
                 )
             )
+    return out
+
+
+# -- a front that lives and dies -------------------------------------------------------------
+
+
+def with_front(
+    ds: xr.Dataset,
+    rng: np.random.Generator,
+    *,
+    fills_at: float | None = None,
+    ends_at: float | None = None,
+    rise_d_per_s: float = 200.0,
+    jump_d: float = 60.0,
+    dead_noise: float = 1.0,
+) -> xr.Dataset:
+    """The profiles of ``ds`` under a detachment front that rises at ``rise_d_per_s``
+    [d/s] from 100 d: before ``fills_at`` [s] the band holds a tenth of the solid (the
+    profile scaled by 0.1: the band still filling), after ``ends_at`` [s] the front has
+    jumped ``jump_d`` d up (broken through) and the profiles are white noise of standard
+    deviation ``dead_noise`` about 0.5, a dead front's rows. ``front_height`` [m] is set
+    at every time."""
+    d = float(ds.attrs["grain_diameter"])
+    t = ds["time"].values
+    height = (100.0 + rise_d_per_s * t) * d
+    rho = ds["density_profile"].values.copy()
+    if fills_at is not None:
+        early = t < fills_at
+        rho[early] *= 0.1
+    if ends_at is not None:
+        late = t > ends_at
+        height[late] += jump_d * d
+        rho[late] = 0.5 + dead_noise * rng.standard_normal((int(late.sum()), rho.shape[1]))
+    out = ds.copy()
+    out["density_profile"] = (("time", "x"), rho, ds["density_profile"].attrs)
+    out["front_height"] = (("time",), height, {"units": "m", "long_name": "front height"})
     return out

@@ -100,10 +100,15 @@ def _pair(**changes):
     return [a, b]
 
 
-def test_replicates_are_averaged_at_their_common_times():
+def test_replicates_are_averaged_at_the_times_each_has():
     a, b = _pair()
     sp = spectra_dataset([a, b.isel(time=[1])])
-    assert list(sp.time.values) == [2.0] and sp.attrs["times_in_all_replicates"] == 1
+    assert list(sp.time.values) == [1.0, 2.0] and sp.attrs["times_in_all_replicates"] == 1
+    assert sp["n_alive"].values.tolist() == [1, 2]
+    assert np.isnan(sp["replicate_power"].values[1, 0]).all()
+    # the mean is over the replicates that have the time
+    k, s = power_spectrum(a["density_profile"].values, 1.0, True)
+    np.testing.assert_allclose(sp["power"].values[0], s[0], rtol=1e-12)
 
 
 @pytest.mark.parametrize(

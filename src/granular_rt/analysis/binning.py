@@ -14,6 +14,10 @@ grain diameter d), for example all grain sizes of the air runs. Lengths are in u
   the log of a mean over a log bin is not (its modes' spread in k weighs the mean towards the
   bin's low end by an amount that grows with the steepness and with the number of modes: on
   S ~ k^-3, 1.03 for zeta = 1 in a 150 d cell). Its error is sqrt(psi'(n) / modes).
+- A file's replicates may live over different times (``replicate_alive`` of
+  :func:`~granular_rt.analysis.spectra.spectra_dataset`): each time averages the n(t)
+  replicates alive then, with the bias and error of n(t); a time none of them has (in a
+  bootstrap resample) is left out.
 - Where a file has more than ``max_times`` times after t = 0, neighbouring times are averaged
   (their bias-corrected logs) in log-spaced time bins (PHYSICS_NOTES pitfall 3); a curve's
   time is their geometric mean.
@@ -38,6 +42,8 @@ __all__ = [
     "check_spectra",
     "high_k_cut",
     "grid_spacing",
+    "alive_mask",
+    "replicate_mean",
     "CUT_CELLS",
     "CUT_DIAMETERS",
 ]
@@ -59,7 +65,7 @@ class Curve:
     k_hi: float  # the high-k cut in d k
     mode_dk: np.ndarray  # the unbinned modes: d k ...
     mode_power: np.ndarray  # ... and their mean periodogram S [m] (replicates, times)
-    n_samples: int  # replicate spectra averaged into each mode's value
+    n_samples: int  # replicate spectra averaged into each mode's value (mean over times)
 
     @property
     def power(self) -> np.ndarray:
@@ -70,6 +76,26 @@ class Curve:
         return self.dk <= self.k_hi * (1 + 1e-9)
 
 
+def alive_mask(ds: xr.Dataset) -> np.ndarray:
+    """(replicate, time) bool: where each replicate's spectrum is used (all, in files
+    without ``replicate_alive``)."""
+    if "replicate_alive" in ds:
+        return ds["replicate_alive"].values.astype(bool)
+    return np.ones((ds.sizes["replicate"], ds.sizes["time"]), dtype=bool)
+
+
+def replicate_mean(values: np.ndarray, alive: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the mean over the replicates alive at each time, their count): ``values``
+    (replicate, time, ...), ``alive`` (replicate, time); NaN where none is."""
+    n = alive.sum(axis=0)
+    extra = (1,) * (values.ndim - 2)
+    total = np.where(alive.reshape(alive.shape + extra), values, 0.0).sum(axis=0)
+    count = n.reshape(n.shape + extra)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = total / count
+    return np.where(count > 0, mean, np.nan), n
+
+
 def check_spectra(ds: xr.Dataset, name: str) -> None:
     """Stop with a message naming the file where a spectra dataset cannot be analysed."""
     for var in ("replicate_power", "replicate_variance"):
@@ -78,8 +104,11 @@ def check_spectra(ds: xr.Dataset, name: str) -> None:
     for attr in ("grain_diameter", "length"):
         if attr not in ds.attrs:
             raise AnalysisError(f"{name}: no attribute {attr}")
-    if not np.all(np.isfinite(ds["replicate_power"].values)):
-        raise AnalysisError(f"{name}: replicate_power is not finite everywhere")
+    alive = alive_mask(ds)
+    if alive.shape != ds["replicate_power"].shape[:2]:
+        raise AnalysisError(f"{name}: replicate_alive does not match replicate_power's shape")
+    if not np.all(np.isfinite(ds["replicate_power"].values[alive])):
+        raise AnalysisError(f"{name}: replicate_power is not finite where its replicate is alive")
     t = ds["time"].values
     if np.any(np.diff(t) <= 0):
         raise AnalysisError(f"{name}: time is not increasing")
@@ -128,29 +157,34 @@ def binned_group(
     bins_per_decade: int = 8,
     max_times: int = 16,
     cut_scale: float = 1.0,
+    k_max: float | None = None,
 ) -> list[Curve]:
     """Log-binned curves of every file of a group (module docstring); ``replicates``: the
-    replicate indices to use per file (a bootstrap resample), default all."""
+    replicate indices to use per file (a bootstrap resample), default all; ``k_max``: a
+    high-k cut in d k below the files' own (to analyse other cells over the same k range)."""
     edges = _edges(spectra, bins_per_decade)
     curves = []
     for f, ds in enumerate(spectra):
         d = float(ds.attrs["grain_diameter"])
         dk = d * ds["k"].values[1:]
         rp = ds["replicate_power"].values[:, :, 1:].astype(np.float64)
+        alive = alive_mask(ds)
         if replicates is not None:
-            rp = rp[replicates[f]]
-        n_rep = rp.shape[0]
-        mean = rp.mean(axis=0)
+            rp, alive = rp[replicates[f]], alive[replicates[f]]
+        mean, n_t = replicate_mean(rp, alive)  # (time, mode), (time,)
         which = np.digitize(dk, edges) - 1
         bins, counts = np.unique(which, return_counts=True)
         member = (which[None, :] == bins[:, None]).astype(np.float64) / counts[:, None]
         centres = np.exp(member @ np.log(dk))
-        bias = psi(n_rep) - math.log(n_rep)
-        err = np.sqrt(polygamma(1, n_rep) / counts)
+        n_safe = np.maximum(n_t, 1)
+        bias = psi(n_safe) - np.log(n_safe)  # (time,)
+        var_log = polygamma(1, n_safe)  # (time,): of a mode's ln S
         k_hi = high_k_cut(ds, cut_scale)
-        t = ds["time"].values
-        with np.errstate(divide="ignore"):
-            log_modes = np.log(mean) - bias  # (time, mode): unbiased ln S at each time
+        if k_max is not None:  # (a more cautious cut moves it as it moves the own)
+            k_hi = min(k_hi, float(k_max) / cut_scale)
+        t = np.where(n_t > 0, ds["time"].values, -1.0)  # (a time none has is left out)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            log_modes = np.log(mean) - bias[:, None]  # (time, mode): unbiased ln S
         for group in _time_bins(t, max_times):
             lm = log_modes[group].mean(axis=0)  # geometric mean over the time bin
             finite = np.isfinite(lm)
@@ -161,6 +195,7 @@ def binned_group(
                 with np.errstate(invalid="ignore", divide="ignore"):
                     log_power = (used @ np.where(finite, lm, 0.0)) / used.sum(axis=1)
                 log_power[~np.isfinite(log_power)] = -np.inf
+            err = np.sqrt(var_log[group].sum() / counts) / group.size
             curves.append(
                 Curve(
                     f,
@@ -168,11 +203,11 @@ def binned_group(
                     d,
                     centres,
                     log_power,
-                    err / np.sqrt(group.size),
+                    err,
                     k_hi,
                     dk,
                     mean[group].mean(axis=0),
-                    n_rep,
+                    int(round(float(n_t[group].mean()))),
                 )
             )
     return curves

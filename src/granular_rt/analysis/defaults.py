@@ -10,6 +10,7 @@ __all__ = [
     "FRONT_FALL",
     "FRONT_JUMP",
     "TOP_BAND",
+    "BAND_FILL",
 ]
 
 BAND = 10.0  # [d] band under the detachment front whose row means are the profile
@@ -20,3 +21,4 @@ WINDOW_ABOVE = 5.0  # [d] ... and over it
 FRONT_FALL = 5.0  # [d] a front this far below its highest rise has ended (the pack sliding)
 FRONT_JUMP = 25.0  # [d] ... or one jumping this far up in a record (the pack broken through)
 TOP_BAND = 20.0  # [d] the pack's top rows whose emptying ends its hanging from the lid
+BAND_FILL = 0.75  # a run's fit starts once its band holds this fraction of its usual solid fraction

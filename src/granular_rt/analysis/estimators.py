@@ -38,7 +38,7 @@ from scipy.optimize import least_squares, minimize_scalar
 
 from ..errors import AnalysisError
 from . import collapse as col
-from .binning import Curve, binned_group, grid_spacing
+from .binning import Curve, alive_mask, binned_group, grid_spacing, replicate_mean
 
 __all__ = ["Estimate", "estimate", "BETA_SPAN"]
 
@@ -96,11 +96,12 @@ def _beta(spectra, replicates, z, tau, xi_lo_cells=8.0, xi_hi_fraction=0.25):
         d = float(ds.attrs["grain_diameter"])
         length = float(ds.attrs["length"])
         t = ds["time"].values
-        var = ds["replicate_variance"].values
+        var, alive = ds["replicate_variance"].values, alive_mask(ds)
         if replicates is not None:
-            var = var[replicates[f]]
-        sigma = np.sqrt(var.mean(axis=0))
-        m = (t > 0) & (sigma > 0)
+            var, alive = var[replicates[f]], alive[replicates[f]]
+        sigma = np.sqrt(replicate_mean(var, alive)[0])
+        with np.errstate(invalid="ignore"):
+            m = (t > 0) & (sigma > 0)
         if use_xi:
             xi = 2 * np.pi * d * (np.clip(t, 1e-300, None) / tau) ** (1.0 / z)
             m &= (xi >= xi_lo_cells * grid_spacing(ds)) & (xi <= xi_hi_fraction * length)
@@ -193,13 +194,13 @@ def _zeta_hdc(spectra, replicates, z, tau):
         dx = grid_spacing(ds)
         k = ds["k"].values
         dkk = k[1] - k[0]
-        rp = ds["replicate_power"].values.astype(np.float64)
+        rp, alive = ds["replicate_power"].values.astype(np.float64), alive_mask(ds)
         if replicates is not None:
-            rp = rp[replicates[f]]
-        mean = rp.mean(axis=0)
+            rp, alive = rp[replicates[f]], alive[replicates[f]]
+        mean, n_t = replicate_mean(rp, alive)
         lags = dx * np.arange(1, nk)
         for i, t in enumerate(ds["time"].values):
-            if t <= 0:
+            if t <= 0 or n_t[i] == 0:
                 continue
             # lags up to a quarter of 1 / k_c(t) (= xi / (8 pi)): measured on the exact
             # references, the power law of C(l) holds there (Edwards-Wilkinson 0.50, the
@@ -277,11 +278,12 @@ def estimate(
     t_lo_factor=1.0,
     t_hi_factor=1.0,
     start=None,
+    k_max=None,
 ) -> Estimate:
     """The point estimates of a group; ``start``: search for the best collapse from there
-    only (else over the whole box)."""
+    only (else over the whole box); ``k_max``: a high-k cut in d k below the files' own."""
     spectra = _narrow(spectra, t_lo_factor, t_hi_factor)
-    curves = binned_group(spectra, replicates, bins_per_decade, cut_scale=cut_scale)
+    curves = binned_group(spectra, replicates, bins_per_decade, cut_scale=cut_scale, k_max=k_max)
     data = col.collapse_data(curves)
     best = col.best_point(data, None, start)
     tau, level = _tau(data, best.zeta, best.z)

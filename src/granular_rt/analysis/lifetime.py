@@ -20,6 +20,15 @@ lifetime is longer). Both thresholds lie well above the front's fluctuations fro
 record in fingering cells (1-3 d at records 5 ms apart, docs/analysis.md) and well below the
 plug's fall and the break-through (tens of d).
 
+A run's front is alive, and its profiles a measurement of the interface under it, from the
+record at which the band under the front has filled to the front's last time
+(:func:`living_window`): the band has filled at the first record at which its mean solid
+fraction reaches ``fill`` (0.75) of its median over the records up to the front's end. Before
+that the band lies in the clear gap under a pack whose fingers are only starting to detach
+(its mean rises from a few % to its usual value within 10-20 ms in air), and its fluctuations
+measure how much solid has arrived, not how the interface roughens. Every fit uses a run's
+profiles only inside its living window (:func:`granular_rt.analysis.spectra.spectra_dataset`).
+
 Beside it the table gives when the pack's top empties (``pack_top_empties`` of the profiles,
 :func:`granular_rt.analysis.front.top_empties`): the pack has left the lid, or broken into
 columns hanging from it.
@@ -29,6 +38,7 @@ from __future__ import annotations
 
 import csv
 import io
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -38,12 +48,24 @@ from ..atomic import write_text
 from . import defaults
 from .spectra import AnalysisError
 
-__all__ = ["FALL_D", "JUMP_D", "front_lifetime", "lifetime_row", "write_lifetimes"]
+__all__ = [
+    "FALL_D",
+    "JUMP_D",
+    "FILL",
+    "LivingWindow",
+    "front_lifetime",
+    "band_filled",
+    "living_window",
+    "lifetime_row",
+    "write_lifetimes",
+]
 
 FALL_D = defaults.FRONT_FALL  # [d] below the highest rise so far: the pack sliding down
 JUMP_D = defaults.FRONT_JUMP  # [d] up in one record: the pack broken through
+FILL = defaults.BAND_FILL  # the band has filled at this fraction of its median solid fraction
 
 LOST, FELL_BACK, BROKE_THROUGH, RUN_END = "lost", "fell back", "broke through", "the run's end"
+NO_FRONT = "no front"
 
 
 def front_lifetime(
@@ -91,6 +113,59 @@ def front_lifetime(
     return last, RUN_END, highest
 
 
+def band_filled(times: np.ndarray, band_mean: np.ndarray, end: float, fill: float = FILL):
+    """The first time [s] at which the band's mean solid fraction ``band_mean`` (at
+    ``times``) reaches ``fill`` of its median over the times up to ``end`` (the front's
+    last time); the first time where that median is not above 0."""
+    if not 0.0 < fill <= 1.0:
+        raise AnalysisError(f"band fill fraction {fill:g}: must be > 0 and <= 1")
+    times = np.asarray(times, dtype=np.float64)
+    band_mean = np.asarray(band_mean, dtype=np.float64)
+    alive = times <= end * (1 + 1e-9)
+    if not alive.any():
+        raise AnalysisError(f"no record up to the front's end {end:g} s")
+    level = fill * float(np.median(band_mean[alive]))
+    if not level > 0:
+        return float(times[0])
+    reached = np.flatnonzero(alive & (band_mean >= level))
+    return float(times[reached[0]])
+
+
+@dataclass(frozen=True)
+class LivingWindow:
+    """A run's living front: from ``start`` (its band filled) to ``end`` (its last time)
+    [s]; ``reason``: why it ends (one of the reasons of :func:`front_lifetime`, or
+    "no front" for profiles without one, whose every time is used)."""
+
+    start: float
+    end: float
+    reason: str
+
+    def text(self) -> str:
+        return f"{self.start:.4g}-{self.end:.4g} s ({self.reason})"
+
+
+def living_window(
+    profiles: xr.Dataset,
+    name: str = "profiles",
+    fall: float = FALL_D,
+    jump: float = JUMP_D,
+    fill: float = FILL,
+) -> LivingWindow:
+    """The times [s] over which a run's profiles measure a living front (module
+    docstring). Profiles without ``front_height`` (synthetic interfaces) live throughout."""
+    t = profiles["time"].values.astype(np.float64)
+    if "front_height" not in profiles or "grain_diameter" not in profiles.attrs:
+        return LivingWindow(float(t[0]), float(t[-1]), NO_FRONT)
+    d = float(profiles.attrs["grain_diameter"])
+    end, reason, _ = front_lifetime(
+        _times_of(profiles), t, profiles["front_height"].values, d, fall, jump
+    )
+    band_mean = profiles["density_profile"].values.mean(axis=-1)
+    start = band_filled(t, band_mean, end, fill)
+    return LivingWindow(start, end, reason)
+
+
 def _times_of(profiles: xr.Dataset) -> np.ndarray:
     kept = profiles["time"].values
     dropped = str(profiles.attrs.get("dropped_times", "none"))
@@ -99,8 +174,9 @@ def _times_of(profiles: xr.Dataset) -> np.ndarray:
 
 
 def lifetime_row(profiles: xr.Dataset, name: str, fall: float = FALL_D, jump: float = JUMP_D):
-    """One run's row: its name, grain diameter [um], seed, front's last time [s], reason,
-    highest rise [d], the run's last record [s], when the pack's top empties [s]."""
+    """One run's row: its name, grain diameter [um], seed, when its band filled [s], its
+    front's last time [s], why it ended, its highest rise [d], the run's last record [s],
+    when the pack's top empties [s]."""
     if "grain_diameter" not in profiles.attrs or "front_height" not in profiles:
         raise AnalysisError(
             f"{name}: no grain_diameter or front_height (not a profiles.nc of grt profiles)"
@@ -115,11 +191,13 @@ def lifetime_row(profiles: xr.Dataset, name: str, fall: float = FALL_D, jump: fl
         fall,
         jump,
     )
+    band_mean = profiles["density_profile"].values.mean(axis=-1)
     return {
         "run": name,
         "fluid": str(profiles.attrs.get("fluid", "")),
         "diameter_um": round(d * 1e6, 3),
         "seed": profiles.attrs.get("seed", ""),
+        "band_filled_s": band_filled(profiles["time"].values, band_mean, last),
         "front_ends_s": last,
         "reason": reason,
         "highest_rise_d": highest,
@@ -133,6 +211,7 @@ COLUMNS = [
     "fluid",
     "diameter_um",
     "seed",
+    "band_filled_s",
     "front_ends_s",
     "reason",
     "highest_rise_d",
@@ -164,11 +243,13 @@ def write_lifetimes(path: Path, rows: list[dict], fall: float = FALL_D, jump: fl
         "a record (broken through); '>' where it lasted to the run's end. The pack's top "
         f"empties when its top {defaults.TOP_BAND:g} d hold less than half its solid "
         "fraction (it has left the lid, or broken into hanging columns); '>' where it had "
-        "not by the run's end.",
+        f"not by the run's end. The band has filled when its mean solid fraction first "
+        f"reaches {FILL:g} of its median up to the front's end: the fits use each run "
+        "from then to its front's end.",
         "",
-        "| point | runs | front ends [s], mean (min-max) | each seed [s] | why "
-        "| highest rise [d] | the pack's top empties, each seed [s] |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| point | runs | band filled, each seed [s] | front ends [s], mean (min-max) "
+        "| each seed [s] | why | highest rise [d] | the pack's top empties, each seed [s] |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     points: dict[str, list[dict]] = {}
     for r in rows:
@@ -188,8 +269,10 @@ def write_lifetimes(path: Path, rows: list[dict], fall: float = FALL_D, jump: fl
             for r in got
         )
         mean = f"{'>' if censored else ''}{ends.mean():.3g} ({ends.min():.3g}-{ends.max():.3g})"
+        filled = ", ".join(f"{r['band_filled_s']:.3g}" for r in got)
         md.append(
-            f"| {point} | {len(got)} | {mean} | {each} | {', '.join(reasons)} | {rise} | {top} |"
+            f"| {point} | {len(got)} | {filled} | {mean} | {each} | {', '.join(reasons)} "
+            f"| {rise} | {top} |"
         )
     write_text(path.with_suffix(".md"), "\n".join(md) + "\n")
     return [path, path.with_suffix(".md")]

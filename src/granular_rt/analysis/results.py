@@ -91,6 +91,7 @@ class ScalingResult:
     variants: list = field(default_factory=list)  # (choice, label, {exponent: value})
     notes: list = field(default_factory=list)
     master_level: float = math.nan  # the master curve's plateau level (for the figure)
+    coverage_runs: str = ""  # the runs each time's fit uses (scaling.coverage_text)
 
     def exponent(self, name: str) -> Exponent:
         return getattr(self, name)

@@ -40,7 +40,7 @@ import xarray as xr
 
 from . import collapse as col
 from . import defaults
-from .binning import check_spectra
+from .binning import alive_mask, check_spectra
 from .consistency import region, test_exponents, threshold
 from .estimators import Estimate, estimate
 from .local_exponent import plateau
@@ -53,6 +53,8 @@ __all__ = [
     "ScalingResult",
     "fit_group",
     "restrict_times",
+    "every_time",
+    "living_coverage",
     "error_text",
     "LEVEL",
     "EXPONENTS",
@@ -98,6 +100,53 @@ def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.D
             )
         out.append(ds.isel(time=np.flatnonzero(keep)))
     return out
+
+
+def every_time(spectra: list[xr.Dataset]) -> list[xr.Dataset]:
+    """The spectra with every time of every replicate used by the fits, the dead fronts'
+    too (``grt scaling --all-times``: to see what the living window changes)."""
+    out = []
+    for ds in spectra:
+        present = np.isfinite(ds["replicate_variance"].values)
+        out.append(ds.assign(replicate_alive=(("replicate", "time"), present.astype(np.int8))))
+    return out
+
+
+def living_coverage(spectra: list[xr.Dataset], names=None) -> list[tuple[float, int]]:
+    """(time [s], runs whose living front the fits use then) over the files of a group,
+    for the times t > 0 at which any is; an AnalysisError naming a file with fewer than
+    two such times."""
+    names = names or [f"spectra #{i + 1}" for i in range(len(spectra))]
+    counts: dict[float, int] = {}
+    for ds, name in zip(spectra, names, strict=True):
+        t = ds["time"].values
+        n = alive_mask(ds).sum(axis=0)
+        used = (t > 0) & (n > 0)
+        if used.sum() < 2:
+            raise AnalysisError(
+                f"{name}: {int(used.sum())} time(s) after t = 0 with a living front in the "
+                f"window (its records: {t[0]:g} .. {t[-1]:g} s); a fit needs >= 2"
+            )
+        for ti, ni in zip(t[used], n[used], strict=True):
+            key = round(float(ti), 6)
+            counts[key] = counts.get(key, 0) + int(ni)
+    return sorted(counts.items())
+
+
+def coverage_text(coverage: list[tuple[float, int]]) -> str:
+    """"9 runs 0.045-0.125 s, 8 0.13-0.135 s, 3 0.14 s": the runs that each time's fit uses,
+    in spans of the same count."""
+    spans: list[list] = []
+    for t, n in coverage:
+        if spans and spans[-1][2] == n:
+            spans[-1][1] = t
+        else:
+            spans.append([t, t, n])
+    parts = [
+        f"{n} {'run' if n == 1 else 'runs'} {a:.4g}" + (f"-{b:.4g}" if b > a else "") + " s"
+        for a, b, n in spans
+    ]
+    return ", ".join(parts)
 
 
 def _zoom(est: Estimate, res: ScalingResult) -> col.Landscape:
@@ -156,22 +205,26 @@ def fit_group(
     references: dict | None = None,
     level: float = LEVEL,
     progress=None,
+    k_max: float | None = None,
 ) -> ScalingResult:
     """The exponents of a group (module docstring), with their errors.
 
     ``alternatives``: {choice: [group, ...]}, the same runs analysed otherwise (each group a
-    list of spectra in the order of ``spectra``), e.g. {"band": [band_5d, band_20d]};
+    list of spectra in the order of ``spectra``) whose shifts estimate the same quantity;
     ``references``: {name: (zeta, z, beta or nan)} to test against the data; ``progress``:
-    called with (done, total) as the bootstrap and the variants go."""
+    called with (done, total) as the bootstrap and the variants go; ``k_max``: a high-k cut
+    in d k below the files' own (another analysis cell over the nominal's k range).
+    Each file's replicates enter at the times its ``replicate_alive`` marks (their living
+    fronts, :func:`granular_rt.analysis.spectra.spectra_dataset`)."""
     names = names or [f"spectra #{i + 1}" for i in range(len(spectra))]
     if not spectra:
         raise AnalysisError("no spectra given")
     for ds, name in zip(spectra, names, strict=True):
         check_spectra(ds, name)
-    est = estimate(spectra, k_window=k_window, bins_per_decade=bins_per_decade)
+    coverage = living_coverage(spectra, names)
+    est = estimate(spectra, k_window=k_window, bins_per_decade=bins_per_decade, k_max=k_max)
     grid = col.landscape(est.data)  # (the same grid as the search's: the figure's landscape)
-    t_first = min(float(t[t > 0].min()) for t in (ds["time"].values for ds in spectra))
-    t_last = max(float(ds["time"].values.max()) for ds in spectra)
+    t_first, t_last = coverage[0][0], coverage[-1][0]
     n_rep = [ds.sizes["replicate"] for ds in spectra]
     plat = plateau(est.curves, est.z if not est.z_at_bound else math.nan, est.tau)
     res = ScalingResult(
@@ -194,6 +247,7 @@ def fit_group(
         n_boot=0,
         landscape=grid,
         master_level=est.master_level,
+        coverage_runs=coverage_text(coverage),
     )
     _point_status(res, est, k_window)
 
@@ -213,7 +267,12 @@ def fit_group(
             reps = [rng.integers(0, n, max(n - 1, 1)) for n in n_rep]
             try:
                 b = estimate(
-                    spectra, reps, k_window=k_window, bins_per_decade=bins_per_decade, start=theta
+                    spectra,
+                    reps,
+                    k_window=k_window,
+                    bins_per_decade=bins_per_decade,
+                    start=theta,
+                    k_max=k_max,
                 )
             except AnalysisError:
                 continue
@@ -268,6 +327,7 @@ def fit_group(
                 k_window=k_window,
                 bins_per_decade=bins_per_decade,
                 start=theta if same_data else None,
+                k_max=k_max,
                 **kw,
             ).values()
         except AnalysisError as exc:

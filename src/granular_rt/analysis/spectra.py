@@ -13,6 +13,8 @@ c_m = 1 for m = 0 and the Nyquist wavenumber (N even), 2 otherwise: a one-sided 
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import xarray as xr
 
@@ -84,20 +86,40 @@ def _segments(ds: xr.Dataset, n: int) -> list[xr.Dataset]:
     return out
 
 
+def _union_times(series: list[np.ndarray]) -> np.ndarray:
+    """The sorted union of several records' times, times within 1e-9 (relative) one."""
+    t = np.sort(np.concatenate(series))
+    keep = np.ones(t.size, bool)
+    keep[1:] = ~np.isclose(t[1:], t[:-1], rtol=1e-9, atol=1e-12)
+    return t[keep]
+
+
 def spectra_dataset(
-    profiles: list[xr.Dataset], names=None, segments: int = 4, periodic: bool | None = None
+    profiles: list[xr.Dataset],
+    names=None,
+    segments: int = 4,
+    periodic: bool | None = None,
+    living: bool = True,
 ) -> xr.Dataset:
-    """The replicate-averaged spectra of profile datasets that share d and x, at the times
-    they all have. A single replicate is cut into ``segments`` segments along x (each at
-    least 64 points; windowed as non-periodic), which then serve as the samples of the
-    bootstrap (and are averaged into the spectrum, at their coarser k spacing).
+    """The spectra of profile datasets that share d and x (the replicates of one point), at
+    every time some replicate has a profile: ``replicate_power`` each replicate's (NaN at the
+    times it has none), ``power`` their mean. ``replicate_alive`` marks the times the fits
+    use: with ``living`` (the default) each replicate's living front only
+    (:func:`granular_rt.analysis.lifetime.living_window`: from its band's filling to its
+    front's end), without it every time it has.
+    A single replicate is cut into ``segments`` segments along x (each at least 64 points;
+    windowed as non-periodic), which then serve as the samples of the bootstrap (and are
+    averaged into the spectrum, at their coarser k spacing).
     ``periodic``: whether the profiles are periodic in x (no window) or not (the Hann
     window); None takes the profiles' ``periodic`` attribute. The choice is recorded."""
+    from .lifetime import living_window
+
     if not profiles:
         raise AnalysisError("no profiles given")
     names = names or [f"profiles #{i + 1}" for i in range(len(profiles))]
     for ds, name in zip(profiles, names, strict=True):
         _check_profiles(ds, name)
+    windows = [living_window(ds, name) for ds, name in zip(profiles, names, strict=True)]
     samples_are = "replicates"
     declared = bool(int(profiles[0].attrs.get("periodic", 0)))
     if periodic is None:
@@ -110,6 +132,7 @@ def spectra_dataset(
     if len(profiles) == 1 and segments > 1 and profiles[0].sizes["x"] // segments >= 64:
         profiles = _segments(profiles[0], segments)
         names = [f"{names[0]} segment {i + 1}" for i in range(segments)]
+        windows = windows * segments
         samples_are = f"{segments} segments of the single replicate's profile"
         periodic, periodic_from = False, "segments of one replicate are not periodic"
     ref, ref_name = profiles[0], names[0]
@@ -125,24 +148,37 @@ def spectra_dataset(
             raise AnalysisError(
                 f"{name}: its x grid differs from {ref_name}'s: replicates must share the x grid"
             )
-    # the times all replicates have (profiles may drop times where no front is found)
+    # every time at which a replicate has a profile (profiles drop the times without a front)
+    times = _union_times([ds.time.values for ds in profiles])
     common = ref.time.values
     for ds in profiles[1:]:
         t = ds.time.values
         common = common[np.isclose(common[:, None], t[None, :], rtol=1e-9, atol=1e-12).any(axis=1)]
-    if common.size < 1:
+    if common.size < 1:  # (the records of one point's runs share their times)
         raise AnalysisError(f"the replicates {', '.join(names)} have no time in common")
-    profiles = [ds.sel(time=common, method="nearest") for ds in profiles]
-    ref = profiles[0]
     dx = float(ref.x[1] - ref.x[0])
-    samples, variances = [], []
-    for ds in profiles:
-        k, s = power_spectrum(ds["density_profile"].values, dx, periodic)
-        samples.append(s)
-        variances.append(ds["density_profile"].values.var(axis=-1))
-    n = len(profiles)
-    power = np.mean(samples, axis=0)
-    variance = np.mean(variances, axis=0)
+    n, nt = len(profiles), times.size
+    nk = ref.sizes["x"] // 2 + 1
+    samples = np.full((n, nt, nk), np.nan)
+    variances = np.full((n, nt), np.nan)
+    fronts = np.full((n, nt), np.nan)
+    alive = np.zeros((n, nt), dtype=bool)
+    for r, (ds, w) in enumerate(zip(profiles, windows, strict=True)):
+        t = ds.time.values
+        idx = np.argmin(np.abs(times[:, None] - t[None, :]), axis=0)
+        _, s = power_spectrum(ds["density_profile"].values, dx, periodic)
+        samples[r, idx] = s
+        variances[r, idx] = ds["density_profile"].values.var(axis=-1)
+        if "front_height" in ds:
+            fronts[r, idx] = ds["front_height"].values
+        alive[r, idx] = (t >= w.start * (1 - 1e-9)) & (t <= w.end * (1 + 1e-9)) if living else True
+    k = 2.0 * np.pi * np.fft.rfftfreq(ref.sizes["x"], d=dx)
+    n_alive = alive.sum(axis=0)
+    with warnings.catch_warnings():  # (a time no replicate has: none, by construction)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        power = np.nanmean(samples, axis=0)
+        variance = np.nanmean(variances, axis=0)
+        front_mean = np.nanmean(fronts, axis=0)
     out = xr.Dataset(
         {
             "power": (
@@ -151,8 +187,8 @@ def spectra_dataset(
                 {
                     "units": "m",
                     "long_name": "one-sided power spectrum of the profile "
-                    "(density^2 m per rad), averaged over replicates; sum(power dk) = "
-                    "windowed variance",
+                    "(density^2 m per rad), averaged over the replicates that have one; "
+                    "sum(power dk) = windowed variance",
                 },
             ),
             "variance": (
@@ -161,25 +197,39 @@ def spectra_dataset(
                 {
                     "units": "1",
                     "long_name": "variance sigma^2 of the profile along x, "
-                    "averaged over replicates",
+                    "averaged over the replicates that have one",
                 },
             ),
             "replicate_power": (
                 ("replicate", "time", "k"),
-                np.array(samples, dtype=np.float32),
+                samples.astype(np.float32),
                 {
                     "units": "m",
-                    "long_name": "power spectrum of each replicate (for bootstrap errors)",
+                    "long_name": "power spectrum of each replicate (for bootstrap errors); "
+                    "NaN where the replicate has no profile",
                 },
             ),
             "replicate_variance": (
                 ("replicate", "time"),
-                np.array(variances),
+                variances,
                 {"units": "1", "long_name": "variance of each replicate's profile"},
+            ),
+            "replicate_alive": (
+                ("replicate", "time"),
+                alive.astype(np.int8),
+                {
+                    "units": "1",
+                    "long_name": "1 where the fits use the replicate's profile (its living front)",
+                },
+            ),
+            "n_alive": (
+                ("time",),
+                n_alive.astype(np.int32),
+                {"units": "1", "long_name": "replicates the fits use at each time"},
             ),
         },
         coords={
-            "time": time_coord(ref.time.values),
+            "time": time_coord(times),
             "k": ("k", k, {"units": "rad/m", "long_name": "wavenumber"}),
         },
         attrs={
@@ -190,7 +240,12 @@ def spectra_dataset(
             "periodic_from": periodic_from,
             "window": "none (periodic)" if periodic else "Hann, mean(w^2) = 1",
             "length": float(ref.sizes["x"] * dx),
-            "times_in_all_replicates": int(common.size),
+            "times_in_all_replicates": int(np.isfinite(variances).all(axis=0).sum()),
+            "living": (
+                "the fits use each replicate from its band's filling to its front's end"
+                if living
+                else "the fits use every time of every replicate"
+            ),
             # incomplete if any replicate's profiles come from an incomplete run
             "complete": min(int(ds.attrs.get("complete", 1)) for ds in profiles),
             **file_attrs(
@@ -200,8 +255,19 @@ def spectra_dataset(
             ),
         },
     )
+    if living:
+        out["replicate_living_start"] = (
+            ("replicate",),
+            np.array([w.start for w in windows]),
+            {"units": "s", "long_name": "when the replicate's band under the front filled"},
+        )
+        out["replicate_living_end"] = (
+            ("replicate",),
+            np.array([w.end for w in windows]),
+            {"units": "s", "long_name": "the last time of the replicate's front"},
+        )
+        out.attrs["replicate_front_ends"] = "; ".join(w.reason for w in windows)
     if all("front_height" in ds for ds in profiles):
-        fronts = np.array([ds["front_height"].values for ds in profiles])
         out["replicate_front_height"] = (
             ("replicate", "time"),
             fronts,
@@ -209,7 +275,10 @@ def spectra_dataset(
         )
         out["front_height"] = (
             ("time",),
-            fronts.mean(axis=0),
-            {"units": "m", "long_name": "detachment front height, averaged over replicates"},
+            front_mean,
+            {
+                "units": "m",
+                "long_name": "detachment front height, averaged over the replicates that have one",
+            },
         )
     return out
