@@ -18,6 +18,8 @@ grain diameter and one time unit per second unless told otherwise.
   function g is monotonic (a flat spectrum below the crossover, as the paper's) or, with
   ``low_k_exponent`` m > 0, peaked: S ~ k^m below the crossover, as in spectra whose long
   wavelengths are suppressed (our fingers' spectra peak at the finger scale).
+- :func:`with_grain_noise`: white noise at the grain-noise floor of
+  :func:`granular_rt.analysis.spectra.grain_noise_floor`, as a band of grains adds it.
 - :func:`with_front`: a detachment front for such profiles, with a band that fills and a
   front that breaks through at given times, after which the profiles are noise: the living
   window's test (docs/analysis.md).
@@ -39,6 +41,7 @@ __all__ = [
     "profile_dataset",
     "fv_spectrum",
     "with_front",
+    "with_grain_noise",
 ]
 
 
@@ -236,21 +239,42 @@ def fractional_brownian(
 # -- Family-Vicsek surrogate ---------------------------------------------------------------
 
 
-def fv_spectrum(k, t, d, *, zeta, z, tau, amplitude=1e-6, low_k_exponent=0.0, spectral_zeta=None):
+def fv_spectrum(
+    k,
+    t,
+    d,
+    *,
+    zeta,
+    z,
+    tau,
+    amplitude=1e-6,
+    low_k_exponent=0.0,
+    spectral_zeta=None,
+    peak_height=1.0,
+):
     """S(k, t) = C (dk)^-(1+2 zeta) g(u), u = d k (t / tau)^(1/z), with
     g(u) = u^(a+m) / (1 + u^(a+m)), a = 1 + 2 zeta, m = ``low_k_exponent``: above the crossover
     (u >> 1) S ~ k^-(1+2 zeta); below it S is flat (m = 0) or rises as k^m (m > 0, a peak at
-    u = (m / a)^(1 / (a + m))). With ``spectral_zeta`` zeta_s, g is multiplied by
-    (1 + u^2)^(zeta - zeta_s): anomalous scaling, S ~ k^-(1+2 zeta_s) t^(2 (zeta - zeta_s) / z)
-    above the crossover (Ramasco, Lopez and Rodriguez, PRL 84, 2199, 2000)."""
+    u = (m / a)^(1 / (a + m))). With ``peak_height`` P > 1, g is multiplied by
+    1 + (P - 1) exp(-(ln u)^2 / (2 x 0.5^2)): a scaling function that rises to P / 2 times
+    its large-u value at the crossover and falls back within a factor ~4 in u (still
+    Family-Vicsek: kappa(X) < 0 on the falling flank, 0 beyond). With ``spectral_zeta``
+    zeta_s, g is multiplied by (1 + u^2)^(zeta - zeta_s): anomalous scaling,
+    S ~ k^-(1+2 zeta_s) t^(2 (zeta - zeta_s) / z) above the crossover (Ramasco, Lopez and
+    Rodriguez, PRL 84, 2199, 2000)."""
     a = 1.0 + 2.0 * zeta
     b = a + low_k_exponent
     u = d * np.asarray(k) * (np.asarray(t) / tau) ** (1.0 / z)
     dk = d * np.asarray(k)
     g = u**b / (1.0 + u**b)
+    if peak_height != 1.0:
+        g = g * (1.0 + (peak_height - 1.0) * np.exp(-np.log(u) ** 2 / (2 * PEAK_WIDTH**2)))
     if spectral_zeta is not None:
         g = g * (1.0 + u * u) ** (zeta - spectral_zeta)
     return amplitude * d * dk ** (-a) * g
+
+
+PEAK_WIDTH = 0.5  # the scaling function's peak: its standard deviation in ln u
 
 
 def family_vicsek_surrogate(
@@ -267,12 +291,13 @@ def family_vicsek_surrogate(
     amplitude: float = 1e-6,
     low_k_exponent: float = 0.0,
     spectral_zeta: float | None = None,
+    peak_height: float = 1.0,
 ) -> list[xr.Dataset]:
     """Gaussian profiles with the Family-Vicsek spectrum of :func:`fv_spectrum`, ``n_points``
     cells of one grain diameter, for each grain size [m] (several sizes collapse in units of d:
     the same tau for all), independent at each time [s]. Not periodic (the default) means cut
-    from a profile four times longer. ``low_k_exponent``, ``spectral_zeta``: see
-    :func:`fv_spectrum`."""
+    from a profile four times longer. ``low_k_exponent``, ``spectral_zeta``, ``peak_height``:
+    see :func:`fv_spectrum`."""
     times = np.asarray(times, dtype=np.float64)
     out = []
     for d in np.atleast_1d(diameters):
@@ -293,6 +318,7 @@ def family_vicsek_surrogate(
                     amplitude=amplitude,
                     low_k_exponent=low_k_exponent,
                     spectral_zeta=spectral_zeta,
+                    peak_height=peak_height,
                 )
                 # one-sided S with sum S dk = variance: |F_m|^2 = S 2 pi N / (c_m dx)
                 c = np.full(k.size, 2.0)
@@ -319,6 +345,7 @@ def family_vicsek_surrogate(
                     z=z,
                     tau=tau,
                     low_k_exponent=low_k_exponent,
+                    peak_height=peak_height,
                     **({} if spectral_zeta is None else {"spectral_zeta": spectral_zeta}),
                 )
             )
@@ -359,3 +386,24 @@ def with_front(
     out["density_profile"] = (("time", "x"), rho, ds["density_profile"].attrs)
     out["front_height"] = (("time",), height, {"units": "m", "long_name": "front height"})
     return out
+
+
+def with_grain_noise(
+    ds: xr.Dataset,
+    rng: np.random.Generator,
+    *,
+    band_d: float = 10.0,
+    pack_solid_fraction: float = 0.0,
+) -> xr.Dataset:
+    """The profiles of ``ds`` with white noise added at the grain-noise floor that :func:`granular_rt.analysis.spectra.grain_noise_floor` estimates for a band
+    of ``band_d`` d of monodisperse grains packed at ``pack_solid_fraction`` (0: at random)
+    holding the profile's mean solid fraction; the attributes it reads are set."""
+    from .analysis.spectra import grain_noise_floor
+
+    out = ds.assign_attrs(band_height_d=float(band_d), pack_solid_fraction=pack_solid_fraction)
+    floor = grain_noise_floor(out)  # [m], per time
+    dx = float(ds["x"].values[1] - ds["x"].values[0])
+    sigma = np.sqrt(np.pi * floor / dx)  # white noise of variance s^2: S = s^2 dx / pi
+    rho = ds["density_profile"].values
+    noisy = rho + sigma[:, None] * rng.standard_normal(rho.shape)
+    return out.assign(density_profile=(("time", "x"), noisy, ds["density_profile"].attrs))

@@ -66,6 +66,7 @@ class Curve:
     mode_dk: np.ndarray  # the unbinned modes: d k ...
     mode_power: np.ndarray  # ... and their mean periodogram S [m] (replicates, times)
     n_samples: int  # replicate spectra averaged into each mode's value (mean over times)
+    noise_floor: float = 0.0  # the grain-noise floor S_g [m] (spectra.grain_noise_floor)
 
     @property
     def power(self) -> np.ndarray:
@@ -183,6 +184,10 @@ def binned_group(
         if k_max is not None:  # (a more cautious cut moves it as it moves the own)
             k_hi = min(k_hi, float(k_max) / cut_scale)
         t = np.where(n_t > 0, ds["time"].values, -1.0)  # (a time none has is left out)
+        floor = np.zeros(t.size)
+        if "replicate_noise_floor" in ds:
+            fl = ds["replicate_noise_floor"].values
+            floor = replicate_mean(fl[replicates[f]] if replicates is not None else fl, alive)[0]
         with np.errstate(divide="ignore", invalid="ignore"):
             log_modes = np.log(mean) - bias[:, None]  # (time, mode): unbiased ln S
         for group in _time_bins(t, max_times):
@@ -208,6 +213,7 @@ def binned_group(
                     dk,
                     mean[group].mean(axis=0),
                     int(round(float(n_t[group].mean()))),
+                    float(floor[group].mean()),
                 )
             )
     return curves

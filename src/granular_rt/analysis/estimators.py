@@ -39,6 +39,7 @@ from scipy.optimize import least_squares, minimize_scalar
 from ..errors import AnalysisError
 from . import collapse as col
 from .binning import Curve, alive_mask, binned_group, grid_spacing, replicate_mean
+from .kappa import kappa_by_x
 
 __all__ = ["Estimate", "estimate", "BETA_SPAN"]
 
@@ -252,6 +253,8 @@ class Estimate:
     data: col.CollapseData
     curves: list
     k_range: tuple
+    kappa_x: np.ndarray  # kappa in the bands of X of .kappa (NaN: no data)
+    kappa_x_centres: np.ndarray  # the bands' geometric-mean X
 
     def values(self) -> dict:
         return {
@@ -293,6 +296,7 @@ def estimate(
     windows = _slope_windows(curves, k_window, z_use, tau, slope_lo_factor)
     alpha, k_used = _whittle_slope(curves, windows)
     kappa = _kappa(curves, z_use, tau)
+    kappa_x, kappa_x_centres = kappa_by_x(curves, z_use, tau)
     zeta_hdc = (
         _zeta_hdc(spectra, replicates, best.z, tau) if z_ok and math.isfinite(tau) else math.nan
     )
@@ -316,4 +320,6 @@ def estimate(
         data,
         curves,
         (lo, hi),
+        kappa_x,
+        kappa_x_centres,
     )

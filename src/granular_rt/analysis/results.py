@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass, field
 
 from . import collapse as col
+from .kappa import KappaProfile
 from .local_exponent import Plateau
 
 __all__ = ["Exponent", "ExponentTest", "ScalingResult", "error_text", "EXPONENTS"]
@@ -92,6 +93,7 @@ class ScalingResult:
     notes: list = field(default_factory=list)
     master_level: float = math.nan  # the master curve's plateau level (for the figure)
     coverage_runs: str = ""  # the runs each time's fit uses (scaling.coverage_text)
+    kappa_x: KappaProfile | None = None  # kappa in bands of X, its errors and verdict
 
     def exponent(self, name: str) -> Exponent:
         return getattr(self, name)

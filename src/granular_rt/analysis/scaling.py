@@ -34,6 +34,7 @@ or when an estimator has too little data; never a number at a bound.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import xarray as xr
@@ -43,6 +44,7 @@ from . import defaults
 from .binning import alive_mask, check_spectra
 from .consistency import region, test_exponents, threshold
 from .estimators import Estimate, estimate
+from .kappa import X_EDGES, KappaProfile, verdict
 from .local_exponent import plateau
 from .results import EXPONENTS, Exponent, ExponentTest, ScalingResult, error_text
 from .spectra import AnalysisError
@@ -248,6 +250,7 @@ def fit_group(
         landscape=grid,
         master_level=est.master_level,
         coverage_runs=coverage_text(coverage),
+        kappa_x=KappaProfile(X_EDGES, est.kappa_x_centres, est.kappa_x),
     )
     _point_status(res, est, k_window)
 
@@ -255,6 +258,7 @@ def fit_group(
     theta = (est.zeta, est.z)
     references = dict(references or {})
     boots, delta_best, delta_ref = [], [], {k: [] for k in references}
+    boot_kx = []
     rng = np.random.default_rng(seed)
     n_variants = len(INTERNAL_VARIANTS) + sum(len(g) for g in (alternatives or {}).values())
     total = (n_boot if max(n_rep) > 1 else 0) + n_variants
@@ -277,6 +281,7 @@ def fit_group(
             except AnalysisError:
                 continue
             boots.append(b.values())
+            boot_kx.append(b.kappa_x)
             delta_best.append(col.quality(b.data, *theta) - b.quality)
             for name, ref in references.items():
                 delta_ref[name].append(col.quality(b.data, ref[0], ref[1]) - b.quality)
@@ -292,6 +297,11 @@ def fit_group(
             v = np.array([b[key] for b in boots])
             v = v[np.isfinite(v)]
             res.exponent(key).stat = float(np.std(v, ddof=1)) if v.size > 1 else math.nan
+        kx = np.array(boot_kx)
+        with warnings.catch_warnings():  # (bands no resample sees)
+            warnings.simplefilter("ignore", RuntimeWarning)
+            res.kappa_x.stat = np.nanstd(kx, axis=0, ddof=1)
+        res.kappa_x.stat[np.isfinite(kx).sum(axis=0) < 2] = math.nan
         delta_best = np.array(delta_best)
         delta_best = delta_best[np.isfinite(delta_best)]
         res.threshold = threshold(delta_best, level)
@@ -314,6 +324,7 @@ def fit_group(
                 )
             variants.append((choice, _label(group, i), group, {}))
     shifts: dict = {}
+    kx_shifts: dict = {}
     for choice, label, group, kw in variants:
         done += 1
         if progress is not None:
@@ -322,18 +333,22 @@ def fit_group(
         # collapse is the nominal one (a new search could only add the search's own noise)
         same_data = group is spectra and set(kw) <= {"slope_lo_factor"}
         try:
-            v = estimate(
+            got = estimate(
                 group,
                 k_window=k_window,
                 bins_per_decade=bins_per_decade,
                 start=theta if same_data else None,
                 k_max=k_max,
                 **kw,
-            ).values()
+            )
         except AnalysisError as exc:
             res.notes.append(f"variant {choice} ({label}) not fitted: {exc}")
             continue
+        v = got.values()
         res.variants.append((choice, label, v))
+        shift = np.abs(got.kappa_x - res.kappa_x.value)
+        old = kx_shifts.get(choice, np.full(shift.size, math.nan))
+        kx_shifts[choice] = np.fmax(old, shift)
         for key in EXPONENTS:
             nominal = res.exponent(key)
             if math.isfinite(v[key]) and math.isfinite(nominal.value):
@@ -344,6 +359,11 @@ def fit_group(
         e.sys_parts = shifts.get(key, {})
         if e.determined:
             e.sys = math.sqrt(sum(s * s for s in e.sys_parts.values()))
+    if kx_shifts:
+        parts = np.array(list(kx_shifts.values()))
+        seen = np.isfinite(parts).any(axis=0)
+        res.kappa_x.sys = np.where(seen, np.sqrt(np.nansum(parts**2, axis=0)), math.nan)
+    res.kappa_x.verdict, res.kappa_x.reason = verdict(res.kappa_x)
 
     # the tests of given exponents
     for name, ref in references.items():

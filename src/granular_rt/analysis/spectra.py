@@ -22,7 +22,14 @@ from ..cf import time_coord
 from ..errors import AnalysisError
 from ..provenance import file_attrs
 
-__all__ = ["AnalysisError", "power_spectrum", "hann_window", "spectra_dataset"]
+__all__ = [
+    "AnalysisError",
+    "power_spectrum",
+    "hann_window",
+    "spectra_dataset",
+    "grain_noise_floor",
+    "hard_disk_compressibility",
+]
 
 
 def hann_window(n: int) -> np.ndarray:
@@ -74,6 +81,50 @@ def _check_profiles(ds: xr.Dataset, name: str) -> None:
         raise AnalysisError(f"{name}: only {x.size} points along x (at least 8 needed)")
     if not np.allclose(np.diff(x), x[1] - x[0], rtol=1e-6):
         raise AnalysisError(f"{name}: x is not evenly spaced")
+
+
+def hard_disk_compressibility(phi: float) -> float:
+    """S(k -> 0) of a fluid of hard disks at area fraction ``phi`` (scaled-particle theory:
+    (1 - phi)^3 / (1 + phi)): 1 for grains at random, 0.0038 at a settled pack's 0.81."""
+    return (1.0 - phi) ** 3 / (1.0 + phi)
+
+
+def grain_noise_floor(ds: xr.Dataset) -> np.ndarray | None:
+    """The grain-noise floor S_g(t) [m] of a profiles.nc's spectra (per time; None where the
+    file has no band height, pack solid fraction or grain diameter, as synthetic interfaces).
+
+    Grains at random (Poisson) places in a band of height h give a column of width dx a
+    solid-fraction variance phi <a^2> / (<a> h dx), phi the band's mean solid fraction and a
+    a grain's disk area (diameters uniform in d (1 -+ p), p the run's polydispersity:
+    <a^2> / <a> = (pi / 4) d^2 (1 + 2 p^2 + p^4 / 5) / (1 + p^2 / 3)): white noise of
+    S = phi <a^2> / (<a> pi h) in this module's one-sided convention, whatever dx. Grains
+    packed as in the pack are anticorrelated, which lowers that by the packing's structure
+    factor at k -> 0; the band's solid is the pack's, fallen in fingers, so
+
+        S_g = phi <a^2> / (<a> pi h) x (1 - phi_p)^3 / (1 + phi_p),
+
+    phi_p the pack's solid fraction (hard disks, :func:`hard_disk_compressibility`). In the
+    settled pack of the experiment's cell (phi_p 0.81) bands of 5-20 d inside it have
+    0.004-0.008 of the random (Poisson) level at d k < 1, against the formula's 0.0038
+    (docs/analysis.md). Grains dispersed between the fingers would raise the floor towards
+    the Poisson level, 1 / 0.0038 times higher."""
+    for key in ("band_height_d", "grain_diameter", "pack_solid_fraction"):
+        if key not in ds.attrs:
+            return None
+    d = float(ds.attrs["grain_diameter"])
+    h = float(ds.attrs["band_height_d"]) * d
+    p = 0.0
+    if "config_json" in ds.attrs:
+        import json
+
+        try:
+            p = float(json.loads(ds.attrs["config_json"])["grains"]["polydispersity"])
+        except (ValueError, KeyError, TypeError):
+            p = 0.0
+    a2_over_a = 0.25 * np.pi * d * d * (1 + 2 * p * p + p**4 / 5) / (1 + p * p / 3)
+    phi = ds["density_profile"].values.mean(axis=-1)
+    structure = hard_disk_compressibility(float(ds.attrs["pack_solid_fraction"]))
+    return phi * a2_over_a / (np.pi * h) * structure
 
 
 def _segments(ds: xr.Dataset, n: int) -> list[xr.Dataset]:
@@ -162,6 +213,7 @@ def spectra_dataset(
     samples = np.full((n, nt, nk), np.nan)
     variances = np.full((n, nt), np.nan)
     fronts = np.full((n, nt), np.nan)
+    floors = np.full((n, nt), np.nan)
     alive = np.zeros((n, nt), dtype=bool)
     for r, (ds, w) in enumerate(zip(profiles, windows, strict=True)):
         t = ds.time.values
@@ -171,6 +223,9 @@ def spectra_dataset(
         variances[r, idx] = ds["density_profile"].values.var(axis=-1)
         if "front_height" in ds:
             fronts[r, idx] = ds["front_height"].values
+        floor = grain_noise_floor(ds)
+        if floor is not None:
+            floors[r, idx] = floor
         alive[r, idx] = (t >= w.start * (1 - 1e-9)) & (t <= w.end * (1 + 1e-9)) if living else True
     k = 2.0 * np.pi * np.fft.rfftfreq(ref.sizes["x"], d=dx)
     n_alive = alive.sum(axis=0)
@@ -255,6 +310,16 @@ def spectra_dataset(
             ),
         },
     )
+    if np.isfinite(floors[np.isfinite(variances)]).all():
+        out["replicate_noise_floor"] = (
+            ("replicate", "time"),
+            floors,
+            {
+                "units": "m",
+                "long_name": "grain-noise floor of each replicate's spectrum (white; "
+                "spectra.grain_noise_floor: an upper bound in dense bands)",
+            },
+        )
     if living:
         out["replicate_living_start"] = (
             ("replicate",),
