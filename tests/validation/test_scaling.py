@@ -373,3 +373,33 @@ def test_time_window_takes_records_a_dem_step_off_their_nominal_time():
     kept = restrict_times([ds], (0.0, 0.1))[0]["time"].values
     assert kept.size == 21
     assert abs(kept[-1] - 0.1) < 1e-6
+
+
+@pytest.mark.parametrize("periodic", [True, False], ids=["periodic", "walled"])
+def test_beta_of_a_peaked_scaling_function_over_the_runs_times(periodic):
+    """beta from the width on the surrogate whose scaling function rises to three times its
+    large-X value at the crossover (peak_height 6), over the runs' span of times (0.03-0.23
+    s, records every 5 ms) in the experiment's 400 d cells, three sizes x three replicates:
+    the width's log is corrected for its bias at its effective degrees of freedom, which
+    fall as the peak moves to the longest wavelengths."""
+    rng = np.random.default_rng(7 if periodic else 8)
+    times = np.arange(0.03, 0.2301, 0.005)
+    group = [
+        spectra_dataset(
+            testing.family_vicsek_surrogate(
+                rng,
+                [d],
+                times,
+                n_points=400,
+                n_replicates=3,
+                low_k_exponent=2.0,
+                peak_height=6.0,
+                periodic=periodic,
+            )
+        )
+        for d in (80e-6, 140e-6, 210e-6)
+    ]
+    res = fit_group(group, n_boot=0)
+    # measured: 0.741 (periodic), 0.742 (walled); over 16 seeds at the true z and tau,
+    # 0.752 +- 0.012 (one seed's scatter)
+    assert res.beta.value == pytest.approx(0.75, abs=0.05)

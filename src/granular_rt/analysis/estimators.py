@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
+from scipy.special import polygamma, psi
 
 from ..errors import AnalysisError
 from . import collapse as col
@@ -89,8 +90,24 @@ def _within_slope(groups):
     return num / den if den > 0 else math.nan
 
 
+def _width_dof(ds, replicates, f) -> np.ndarray:
+    """The effective degrees of freedom of each time's replicate-mean variance: a Gaussian
+    profile's variance is a sum of its modes' periodograms, each exponential (2 degrees of
+    freedom), so nu = 2 n (sum S)^2 / sum S^2 over the modes (Satterthwaite), n the
+    replicates averaged. A spectrum peaked at a few modes has few, and its log's bias
+    psi(nu / 2) - ln(nu / 2) grows as the peak moves to the longest wavelengths."""
+    rp, alive = ds["replicate_power"].values[:, :, 1:].astype(np.float64), alive_mask(ds)
+    if replicates is not None:
+        rp, alive = rp[replicates[f]], alive[replicates[f]]
+    mean, n_t = replicate_mean(rp, alive)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return 2.0 * n_t * mean.sum(axis=1) ** 2 / (mean * mean).sum(axis=1)
+
+
 def _beta(spectra, replicates, z, tau, xi_lo_cells=8.0, xi_hi_fraction=0.25):
-    """(beta, (t_first, t_last) used, reason or "")."""
+    """(beta, (t_first, t_last) used, reason or ""): the slope of ln sigma on ln t, each
+    time's ln sigma^2 corrected for the log's bias and weighted by its variance at the
+    variance's effective degrees of freedom (:func:`_width_dof`)."""
     use_xi = math.isfinite(z) and math.isfinite(tau)
     groups, used = [], []
     for f, ds in enumerate(spectra):
@@ -100,14 +117,17 @@ def _beta(spectra, replicates, z, tau, xi_lo_cells=8.0, xi_hi_fraction=0.25):
         var, alive = ds["replicate_variance"].values, alive_mask(ds)
         if replicates is not None:
             var, alive = var[replicates[f]], alive[replicates[f]]
-        sigma = np.sqrt(replicate_mean(var, alive)[0])
+        var = replicate_mean(var, alive)[0]
+        nu = _width_dof(ds, replicates, f)
         with np.errstate(invalid="ignore"):
-            m = (t > 0) & (sigma > 0)
+            m = (t > 0) & (var > 0) & (nu > 0)
         if use_xi:
             xi = 2 * np.pi * d * (np.clip(t, 1e-300, None) / tau) ** (1.0 / z)
             m &= (xi >= xi_lo_cells * grid_spacing(ds)) & (xi <= xi_hi_fraction * length)
         if m.sum() >= 2:
-            groups.append((np.log(t[m]), np.log(sigma[m]), np.ones(int(m.sum()))))
+            half = nu[m] / 2.0
+            log_sigma = 0.5 * (np.log(var[m]) - (psi(half) - np.log(half)))
+            groups.append((np.log(t[m]), log_sigma, 1.0 / polygamma(1, half)))
             used.extend(t[m].tolist())
     if len(used) < 3 or max(used) < BETA_SPAN * min(used):
         span = f" ({min(used):.3g}-{max(used):.3g} s)" if used else ""
