@@ -28,6 +28,7 @@ rule all:
         expand("{out}/tables/exponents.{ext}", out=OUT, ext=["csv", "md", "tex"]),
         expand("{out}/figures/master_{group}.png", out=OUT, group=SWEEP.groups),
         expand("{out}/tables/fronts.{ext}", out=OUT, ext=["csv", "md"]),
+        expand("{out}/tables/dependence.{ext}", out=OUT, ext=["csv", "md"]),
         # (the figures of the fields themselves need the runs, not their reduced data)
         expand(
             "{out}/figures/snapshots/{run}.png",

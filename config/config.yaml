@@ -40,8 +40,9 @@ analysis:
   band_d: 10          # band under the detachment front [d]
   cell_d: 1           # analysis cell [d]: a multiple of output.analysis_cell; null = it
   threshold: 0.5      # front: fraction of the pack's solid fraction
-  # the same runs analysed otherwise, each an entry of every exponent's systematic error
-  systematics: {band_d: [5, 20], cell_d: [0.5]}
+  # the same runs with another observable (band, cell): each group fitted with each, beside
+  # the nominal fit (tables/dependence.md), not in its errors
+  dependence: {band_d: [5, 20], cell_d: [0.5]}
   k_window: null      # zeta_s's window in d k ([lo, hi]); null = from 3 k_c(t) to the cut
   # [lo, hi] s: the times the fit uses (the fingers have detached by 0.03 s; the front
   # is found until the pack's bubbles reach the top wall, ~0.17 s)

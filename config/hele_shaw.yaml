@@ -44,7 +44,7 @@ analysis:
   cell_d: 1
   t_window: null       # (air.t_window above)
   threshold: 0.5
-  systematics: {band_d: [5, 20], cell_d: [0.5]}   # (config/paper.yaml)
+  dependence: {band_d: [5, 20], cell_d: [0.5]}   # (config/paper.yaml)
   k_window: null
   n_boot: 100
   seed_scatter: [air]

@@ -92,9 +92,9 @@ analysis:
   cell_d: 1            # the profiles' cells: blocks of 2 x 2 of the runs' 0.5 d cells
   t_window: null       # (each fluid's own, above)
   threshold: 0.5
-  # the same runs analysed otherwise, each an entry of every exponent's systematic error
-  # (docs/analysis.md): bands of half and twice the height, the runs' own 0.5 d cells
-  systematics: {band_d: [5, 20], cell_d: [0.5]}
+  # the same runs with another observable (docs/analysis.md): bands of half and twice the
+  # height, the runs' own 0.5 d cells; each group fitted with each (tables/dependence.md)
+  dependence: {band_d: [5, 20], cell_d: [0.5]}
   # zeta_s's window in d k: null = from 3 k_c(t) (the collapse's crossover) to the cut at
   # wavelengths of 6 analysis cells (d k = 1.05); the window scan below also fits fixed ones
   k_window: null

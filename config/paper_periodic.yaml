@@ -35,7 +35,7 @@ analysis:
   cell_d: 1            # blocks of 2 x 2 of the runs' 0.5 d cells
   t_window: null       # (air.t_window above)
   threshold: 0.5
-  systematics: {band_d: [5, 20], cell_d: [0.5]}   # (config/paper.yaml)
+  dependence: {band_d: [5, 20], cell_d: [0.5]}   # (config/paper.yaml)
   k_window: null          # zeta_s from 3 k_c(t) to the cut (config/paper.yaml)
   n_boot: 100
   seed_scatter: [air_fingering, air]   # tables/seeds_*: each seed alone, and the scatter

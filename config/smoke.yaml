@@ -20,7 +20,7 @@ analysis:
   band_d: 5
   cell_d: 1
   t_window: null
-  systematics: {band_d: [8], cell_d: [0.5]}
+  dependence: {band_d: [8], cell_d: [0.5]}
   k_window: [0.2, 1.0]   # too small a cell for the automatic window
   n_boot: 10
   seed_scatter: [air]

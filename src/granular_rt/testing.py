@@ -268,7 +268,7 @@ def fv_spectrum(
     dk = d * np.asarray(k)
     g = u**b / (1.0 + u**b)
     if peak_height != 1.0:
-        g = g * (1.0 + (peak_height - 1.0) * np.exp(-np.log(u) ** 2 / (2 * PEAK_WIDTH**2)))
+        g = g * (1.0 + (peak_height - 1.0) * np.exp(-(np.log(u) ** 2) / (2 * PEAK_WIDTH**2)))
     if spectral_zeta is not None:
         g = g * (1.0 + u * u) ** (zeta - spectral_zeta)
     return amplitude * d * dk ** (-a) * g
@@ -395,8 +395,9 @@ def with_grain_noise(
     band_d: float = 10.0,
     pack_solid_fraction: float = 0.0,
 ) -> xr.Dataset:
-    """The profiles of ``ds`` with white noise added at the grain-noise floor that :func:`granular_rt.analysis.spectra.grain_noise_floor` estimates for a band
-    of ``band_d`` d of monodisperse grains packed at ``pack_solid_fraction`` (0: at random)
+    """The profiles of ``ds`` with white noise added at the grain-noise floor that
+    :func:`granular_rt.analysis.spectra.grain_noise_floor` estimates for a band of
+    ``band_d`` d of monodisperse grains packed at ``pack_solid_fraction`` (0: at random)
     holding the profile's mean solid fraction; the attributes it reads are set."""
     from .analysis.spectra import grain_noise_floor
 

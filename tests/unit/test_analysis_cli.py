@@ -410,3 +410,50 @@ def test_windows_gives_a_row_per_fit_window_and_says_which_have_no_fit(spectra_f
     bad = rows["fv dk 0.5-1 t 0.02-1 s"]
     assert bad["zeta_s"] == "nan" and float(bad["zeta"]) == pytest.approx(0.75, abs=0.08)
     assert "zeta_s: no curve has half a decade of the k window below the cut" in bad["reasons"]
+
+
+def test_the_band_is_a_dependence_not_an_error(tmp_path, capsys):
+    """--dependence band: the same runs with another band are fitted in full and reported
+    beside the nominal (the dependence table, the figure), and the nominal's errors hold
+    only the k and t windows: a band whose profiles are the nominal's doubled in amplitude
+    moves nothing but what the fit should not see anyway."""
+    rng = np.random.default_rng(31)
+    nominal, other = [], []
+    for d in (80e-6, 210e-6, 570e-6):
+        runs = testing.family_vicsek_surrogate(
+            rng, [d], np.geomspace(0.02, 1.0, 16), n_points=512, n_replicates=3
+        )
+        for band, bucket in ((10, nominal), (5, other)):
+            reps = [ds.assign_attrs(band_height_d=float(band), cell_d=1.0) for ds in runs]
+            if band == 5:  # another observable: rougher by a factor 2 at every k
+                reps = [ds.assign(density_profile=2 * ds.density_profile) for ds in reps]
+            paths = [
+                write_atomic(ds, tmp_path / f"b{band}_{int(d * 1e6)}_{i}.nc")
+                for i, ds in enumerate(reps)
+            ]
+            spec = tmp_path / f"s{band}_{int(d * 1e6)}.nc"
+            assert main(["spectra", *map(str, paths), "-o", str(spec)]) == 0
+            bucket.append(str(spec))
+    table, dep = tmp_path / "exponents.csv", tmp_path / "dep" / "air.csv"
+    args = ["scaling", *nominal, "--group", "air", "--table", str(table), "--n-boot", "4"]
+    args += ["--dependence", "band", *other, "--dependence-table", str(dep)]
+    args += ["--figure", str(tmp_path / "master.png")]
+    assert main(args) == 0
+    assert "with band 5 d, cell 1 d (band)" in capsys.readouterr().err
+    row = next(csv.DictReader(table.open()))
+    assert "band" not in row["systematics"] and "k range" in row["systematics"]
+    rows = list(csv.DictReader(dep.open()))
+    assert [(r["choice"], r["setting"]) for r in rows] == [
+        ("nominal", "band 10 d, cell 1 d"),
+        ("band", "band 5 d, cell 1 d"),
+    ]
+    # a factor 2 in amplitude leaves the exponents (measured: the same to 1e-3)
+    assert float(rows[1]["zeta"]) == pytest.approx(float(rows[0]["zeta"]), abs=0.02)
+    assert (tmp_path / "master.png").stat().st_size > 0
+    merged = tmp_path / "dependence.csv"
+    assert main(["table", str(dep), "-o", str(merged), "--dependence"]) == 0
+    assert "band 5 d, cell 1 d" in merged.with_suffix(".md").read_text()
+    assert main(["table", str(dep), str(dep), "-o", str(merged), "--dependence"]) == 2
+    assert "repeat a group's setting" in capsys.readouterr().err
+    assert main(["table", str(table), "-o", str(merged), "--dependence"]) == 2
+    assert "not dependence tables" in capsys.readouterr().err

@@ -198,9 +198,9 @@ def test_the_papers_fit_options(paper):
     assert paper.t_window_options("air_fingering") == ["--t-window", 0.03, 0.1]
     assert paper.t_window_options("study_long") == ["--t-window", 0.03, 0.1]
     assert paper.t_window_options("liquids") == []
-    systematics = paper.systematic_options("air_fingering")
-    assert systematics.count("--systematic") == 3 and len(systematics) == 3 * (2 + 3)
-    assert "results/paper/spectra/band20/fluid~air_viscosity~18_diameter~80.nc" in systematics
+    dependence = paper.dependence_options("air_fingering")
+    assert dependence.count("--dependence") == 3 and len(dependence) == 3 * (2 + 3)
+    assert "results/paper/spectra/band20/fluid~air_viscosity~18_diameter~80.nc" in dependence
     scan = paper.scan_options("liquid_900uPas")
     assert scan.count("--k-window") == 3 and scan.count("--t-window") == 3
     assert paper.change_options()[:2] == ["--change", "study_width200=domain.width_d = 200"]

@@ -30,7 +30,7 @@ rule profiles:
         "grt profiles {input:q} -o {output:q} {params.options:q} > {log:q} 2>&1"
 
 
-# the alternative analyses of analysis.systematics (another band, another analysis cell)
+# the other analyses of analysis.dependence (another band, another analysis cell)
 rule profiles_alt:
     input:
         lambda wc: SWEEP.reduced_of(wc.run),
@@ -81,11 +81,12 @@ rule scaling:
         ),
         alternatives=lambda wc: [
             f"{OUT}/spectra/{alt}/{p}.nc"
-            for alt in SWEEP.systematics
+            for alt in SWEEP.dependences
             for p in SWEEP.all_groups[wc.group]
         ],
     output:
         table=f"{OUT}/scaling/{{group}}.csv",
+        dependence=f"{OUT}/scaling/dependence/{{group}}.csv",
         figure=report(
             f"{OUT}/figures/master_{{group}}.png",
             category="master curves",
@@ -102,12 +103,13 @@ rule scaling:
         window=lambda wc: SWEEP.k_window_options(wc.group),
         n_boot=SWEEP.n_boot,
         t_window=lambda wc: SWEEP.t_window_options(wc.group),
-        systematics=lambda wc: SWEEP.systematic_options(wc.group),
+        dependence=lambda wc: SWEEP.dependence_options(wc.group),
         test=SWEEP.test_options(),
     shell:
         "grt scaling {input.nominal:q} --group {wildcards.group:q} --table {output.table:q} "
-        "--figure {output.figure:q} --n-boot {params.n_boot:q} {params.window:q} "
-        "{params.t_window:q} {params.systematics:q} {params.test:q} > {log:q} 2>&1"
+        "--dependence-table {output.dependence:q} --figure {output.figure:q} "
+        "--n-boot {params.n_boot:q} {params.window:q} {params.t_window:q} "
+        "{params.dependence:q} {params.test:q} > {log:q} 2>&1"
 
 
 # the exponents of a group over several fit windows (analysis.window_scan)
@@ -187,6 +189,25 @@ rule exponents:
         reference=SWEEP.reference_options(),
     shell:
         "grt table {input:q} -o {output.csv:q} {params.reference:q} > {log:q} 2>&1"
+
+
+# each group's exponents at each band and cell of analysis.dependence, the nominal first
+rule dependence:
+    input:
+        expand(f"{OUT}/scaling/dependence/{{group}}.csv", group=SWEEP.all_groups),
+    output:
+        csv=report(
+            f"{OUT}/tables/dependence.csv",
+            category="exponents",
+            caption="../report/dependence.rst",
+        ),
+        md=f"{OUT}/tables/dependence.md",
+    log:
+        f"{OUT}/logs/dependence.log",
+    conda:
+        "../envs/granular-rt.yaml"
+    shell:
+        "grt table {input:q} -o {output.csv:q} --dependence > {log:q} 2>&1"
 
 
 # the studies: each variant's exponents beside the point's own, and the shifts

@@ -101,11 +101,12 @@ properties:
         oneOf:
           - {type: "null"}
           - {type: number, exclusiveMinimum: 0}
-      systematics:
+      dependence:
         type: object
         additionalProperties: false
-        description: the same runs analysed otherwise, each an entry of every group's
-          systematic error (beside the fit's own k-range and time-window variants)
+        description: the same runs analysed with another observable (band, cell), each
+          group fitted in full with each and reported beside the nominal fit
+          (tables/dependence.md, the master figure's last panel), not in its errors
         properties:
           band_d:
             type: array
@@ -122,7 +123,8 @@ properties:
           - {type: "null"}
           - {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
       t_window:
-        description: times [s] the scaling fit uses ([lo, hi]; null = all)
+        description: times [s] the scaling fit uses ([lo, hi]; null = all), inside each
+          run's living front (from its band's filling to its front's end)
         oneOf:
           - {type: "null"}
           - {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}

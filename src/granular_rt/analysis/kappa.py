@@ -10,10 +10,11 @@ zeta_s)) above the crossover: one kappa = 2 (zeta - zeta_s) / z < 0 at every X.
 
 The estimator: in bands of X a factor 2 wide (from X = 1.5), one slope of ln(S - S_g) on
 ln t over the log-binned curves' points whose X lies in the band, an offset per file and k
-bin, weights 1 / err^2, in bands with at least 4 such bins; S_g the grain-noise floor (:func:`.spectra.grain_noise_floor`),
-points where S < 2 S_g left out. Its errors are :mod:`.scaling`'s (bootstrap, and the
-shifts of the k and t windows); the verdict (:func:`verdict`) reads the bands from X = 3
-on (above the crossover, where the table's kappa starts):
+bin, weights 1 / err^2, in bands with at least 4 such bins; S_g the grain-noise floor
+(:func:`.spectra.grain_noise_floor`), points where S < 2 S_g left out. Its errors are
+:mod:`.scaling`'s (bootstrap, and the shifts of the k and t windows); the verdict
+(:func:`verdict`) reads the bands from X = 3 on (above the crossover, where the table's
+kappa starts):
 
 - "intrinsic anomalous": kappa is the same in every band (chi^2 of a constant, p >= 0.05)
   and that constant below zero by more than 3 of its total errors;
@@ -133,7 +134,9 @@ class KappaProfile:
     def text(self) -> str:
         """ "X 3-6: -0.41 +- 0.08; X 6-12: ...": the determined bands."""
         parts = []
-        for lo, hi, v, e in zip(self.edges[:-1], self.edges[1:], self.value, self.error, strict=True):
+        for lo, hi, v, e in zip(
+            self.edges[:-1], self.edges[1:], self.value, self.error, strict=True
+        ):
             if math.isfinite(v):
                 err = f"{e:.2g}" if math.isfinite(e) and e > 0 else "n/a"
                 parts.append(f"X {lo:g}-{hi:g}: {v:.3f} +- {err}")

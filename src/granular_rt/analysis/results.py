@@ -94,6 +94,8 @@ class ScalingResult:
     master_level: float = math.nan  # the master curve's plateau level (for the figure)
     coverage_runs: str = ""  # the runs each time's fit uses (scaling.coverage_text)
     kappa_x: KappaProfile | None = None  # kappa in bands of X, its errors and verdict
+    dependence: list = field(default_factory=list)  # (choice, label, ScalingResult)
+    dependence_label: str = ""  # the nominal's band and cell ("band 10 d, cell 1 d")
 
     def exponent(self, name: str) -> Exponent:
         return getattr(self, name)

@@ -13,11 +13,19 @@ Errors:
   every file (the windows held at those chosen on all the data). A resample draws n - 1 of a
   file's n replicates (with replacement): for a mean that has the variance of the n-replicate
   mean, where drawing n underestimates it by a factor (n - 1) / n, a third for three seeds;
-- systematic: paired re-analyses of the same runs, one "choice" at a time: the k range (the cut
-  at 8 cells and 4 d instead of 6 and 3; the slope window's start x/ 2^(1/2)), the time window
-  (its start x 1.5, its end / 1.5, beta's window ending at L/8), and any alternative spectra of
-  the same runs the caller gives (``alternatives``: the band under the front, the analysis
-  cell). Per choice the largest shift from the nominal value; the choices in quadrature.
+- systematic: paired re-analyses of the same runs, one "choice" at a time, among the choices
+  that estimate the same quantity: the k range (the cut at 8 cells and 4 d instead of 6 and
+  3; the slope window's start x/ 2^(1/2)), the time window inside the fronts' lives (its
+  start x 1.5, its end / 1.5, beta's window ending at L/8), and any alternative spectra of
+  the same runs the caller gives as such (``alternatives``). Per choice the largest shift
+  from the nominal value; the choices in quadrature.
+
+The choices that define the observable (the band under the front, the analysis cell) change
+what is measured, not how well: the same runs analysed with them (``dependences``) are fitted
+in full, each with its own errors, and reported beside the nominal fit as a dependence
+(``ScalingResult.dependence``), never inside its error bar. They keep the nominal's high-k
+cut, so that no choice counts a k range twice (a cell of 0.5 d would move the cut from
+d k 1.05 to 2.09, which the k range's own choice already covers).
 
 The consistent region of (zeta, z) at ``LEVEL`` (95 %) is calibrated by the bootstrap: with
 Delta(theta) = Q(theta) - Q_min the quality's excess over its minimum, the region is
@@ -136,7 +144,7 @@ def living_coverage(spectra: list[xr.Dataset], names=None) -> list[tuple[float, 
 
 
 def coverage_text(coverage: list[tuple[float, int]]) -> str:
-    """"9 runs 0.045-0.125 s, 8 0.13-0.135 s, 3 0.14 s": the runs that each time's fit uses,
+    """ "9 runs 0.045-0.125 s, 8 0.13-0.135 s, 3 0.14 s": the runs that each time's fit uses,
     in spans of the same count."""
     spans: list[list] = []
     for t, n in coverage:
@@ -208,11 +216,15 @@ def fit_group(
     level: float = LEVEL,
     progress=None,
     k_max: float | None = None,
+    dependences: dict | None = None,
 ) -> ScalingResult:
     """The exponents of a group (module docstring), with their errors.
 
     ``alternatives``: {choice: [group, ...]}, the same runs analysed otherwise (each group a
     list of spectra in the order of ``spectra``) whose shifts estimate the same quantity;
+    ``dependences``: {choice: [group, ...]} in the same form, the same runs analysed with
+    another observable (the band's height, the analysis cell): each fitted in full at the
+    nominal's high-k cut, in ``res.dependence`` as (choice, label, result);
     ``references``: {name: (zeta, z, beta or nan)} to test against the data; ``progress``:
     called with (done, total) as the bootstrap and the variants go; ``k_max``: a high-k cut
     in d k below the files' own (another analysis cell over the nominal's k range).
@@ -251,6 +263,7 @@ def fit_group(
         master_level=est.master_level,
         coverage_runs=coverage_text(coverage),
         kappa_x=KappaProfile(X_EDGES, est.kappa_x_centres, est.kappa_x),
+        dependence_label=_label(spectra, 0),
     )
     _point_status(res, est, k_window)
 
@@ -364,6 +377,33 @@ def fit_group(
         seen = np.isfinite(parts).any(axis=0)
         res.kappa_x.sys = np.where(seen, np.sqrt(np.nansum(parts**2, axis=0)), math.nan)
     res.kappa_x.verdict, res.kappa_x.reason = verdict(res.kappa_x)
+
+    # the observable's dependence: the same runs with another band or cell, fitted in full
+    cut = min(c.k_hi for c in est.curves)
+    for choice, groups in (dependences or {}).items():
+        for i, group in enumerate(groups):
+            if len(group) != len(spectra):
+                raise AnalysisError(
+                    f"dependence {choice} #{i + 1}: {len(group)} files for "
+                    f"a group of {len(spectra)}"
+                )
+            label = _label(group, i)
+            try:
+                other = fit_group(
+                    group,
+                    names=[f"{n} ({label})" for n in names],
+                    n_boot=n_boot,
+                    seed=seed,
+                    k_window=k_window,
+                    bins_per_decade=bins_per_decade,
+                    references=references,
+                    level=level,
+                    k_max=cut,
+                )
+            except AnalysisError as exc:
+                res.notes.append(f"{choice} {label} not fitted: {exc}")
+                continue
+            res.dependence.append((choice, label, other))
 
     # the tests of given exponents
     for name, ref in references.items():

@@ -310,6 +310,9 @@ def spectra_dataset(
             ),
         },
     )
+    for key in ("band_height_d", "cell_d", "front_threshold", "fluid"):
+        if key in ref.attrs:  # (what the profiles measured: a dependence's label)
+            out.attrs[key] = ref.attrs[key]
     if np.isfinite(floors[np.isfinite(variances)]).all():
         out["replicate_noise_floor"] = (
             ("replicate", "time"),

@@ -91,30 +91,37 @@ def cmd_spectra(args) -> int:
     from ..io import open_input, write_atomic
 
     profiles = [open_input(Path(p), "a profiles.nc") for p in args.profiles]
-    out = spectra_dataset(profiles, names=[str(p) for p in args.profiles], periodic=args.periodic)
+    out = spectra_dataset(
+        profiles,
+        names=[str(p) for p in args.profiles],
+        periodic=args.periodic,
+        living=not args.all_times,
+    )
     print(write_atomic(out, Path(args.output)))
     return 0
 
 
-def _open_group(paths, t_window):
-    from ..analysis.scaling import restrict_times
+def _open_group(paths, t_window, all_times=False):
+    from ..analysis.scaling import every_time, restrict_times
     from ..io import open_input
 
     spectra = [open_input(Path(p), "a spectra.nc") for p in paths]
-    return restrict_times(spectra, t_window, names=[str(p) for p in paths])
+    spectra = restrict_times(spectra, t_window, names=[str(p) for p in paths])
+    return every_time(spectra) if all_times else spectra
 
 
-def _alternatives(args, n_files, t_window) -> dict:
-    """--systematic CHOICE FILE ...: the same runs analysed otherwise, by choice."""
+def _alternatives(args, n_files, t_window, option="systematic") -> dict:
+    """--systematic (or --dependence) CHOICE FILE ...: the same runs analysed otherwise,
+    by choice."""
     out: dict = {}
-    for item in args.systematic or []:
+    for item in getattr(args, option) or []:
         choice, files = item[0], item[1:]
         if len(files) != n_files:
             raise FileError(
-                f"--systematic {choice}: {len(files)} files for a group of "
+                f"--{option} {choice}: {len(files)} files for a group of "
                 f"{n_files} (one per file of the group, in its order)"
             )
-        out.setdefault(choice, []).append(_open_group(files, t_window))
+        out.setdefault(choice, []).append(_open_group(files, t_window, args.all_times))
     return out
 
 
@@ -163,6 +170,16 @@ def _summary(group, res) -> str:
             f"quality {t.quality:.3g} against {t.quality_best:.3g} at the best; "
             f"{collapse}; with total errors {t.verdict}"
         )
+    if res.coverage_runs:
+        lines.append(f"  living fronts: {res.coverage_runs}")
+    if res.kappa_x is not None:
+        lines.append(f"  kappa(X): {res.kappa_x.text() or 'no band'}")
+        lines.append(f"  kappa(X) verdict: {res.kappa_x.verdict} ({res.kappa_x.reason})")
+    for choice, label, other in res.dependence:
+        lines.append(
+            f"  with {label} ({choice}): "
+            + "; ".join(f"{k} = {other.exponent(k).text()}" for k in ("zeta", "z", "beta"))
+        )
     for n in res.notes:
         lines.append(f"  note: {n}")
     return "\n".join(lines)
@@ -174,7 +191,9 @@ def cmd_scaling(args) -> int:
 
     if args.n_boot < 0:
         raise FileError(f"--n-boot {args.n_boot}: must be >= 0")
-    spectra = _open_group(args.spectra, args.t_window)
+    if args.dependence_table and Path(args.dependence_table).suffix != ".csv":
+        raise FileError(f"--dependence-table {args.dependence_table}: must end in .csv")
+    spectra = _open_group(args.spectra, args.t_window, args.all_times)
     group = args.group or Path(args.spectra[0]).stem
     window = tuple(args.k_window) if args.k_window else None
     bar = work_bar("resamples and variants")
@@ -186,6 +205,7 @@ def cmd_scaling(args) -> int:
             k_window=window,
             references=_references(args),
             alternatives=_alternatives(args, len(spectra), args.t_window),
+            dependences=_alternatives(args, len(spectra), args.t_window, "dependence"),
             progress=bar.step if bar else None,
         )
     finally:
@@ -193,6 +213,11 @@ def cmd_scaling(args) -> int:
             bar.close()
     if args.table:
         for p in write_table(Path(args.table), result_row(group, res)):
+            print(p)
+    if args.dependence_table:
+        from ..analysis.table import dependence_rows, write_dependence
+
+        for p in write_dependence(Path(args.dependence_table), dependence_rows(group, res)):
             print(p)
     if args.figure:
         from ..plotting.scaling import plot_scaling
@@ -220,7 +245,7 @@ def cmd_windows(args) -> int:
             )
             try:
                 res = fit_group(
-                    _open_group(args.spectra, t_window),
+                    _open_group(args.spectra, t_window, args.all_times),
                     names=names,
                     n_boot=args.n_boot,
                     k_window=tuple(k_window),
@@ -243,7 +268,7 @@ def cmd_seeds(args) -> int:
     from ..analysis.spectra import AnalysisError
     from ..analysis.table import result_row, scatter_row, write_rows
 
-    spectra = _open_group(args.spectra, args.t_window)
+    spectra = _open_group(args.spectra, args.t_window, args.all_times)
     names = [str(p) for p in args.spectra]
     group = args.group or Path(args.spectra[0]).stem
     n = {ds.sizes["replicate"] for ds in spectra}
@@ -322,6 +347,17 @@ def cmd_table(args) -> int:
                 "or rows without one)"
             )
         rows += got
+    if args.dependence:
+        from ..analysis.table import DEPENDENCE_COLUMNS, write_dependence
+
+        if any(set(r) != set(DEPENDENCE_COLUMNS) for r in rows):
+            raise FileError("not dependence tables of grt scaling --dependence-table")
+        keys = [(r["group"], r["setting"]) for r in rows]
+        if len(set(keys)) != len(keys):
+            raise FileError(f"the tables repeat a group's setting: {sorted(keys)}")
+        for p in write_dependence(Path(args.output), rows):
+            print(p)
+        return 0
     groups = [r["group"] for r in rows]
     if len(set(groups)) != len(groups):
         raise FileError(f"the tables repeat a group: {sorted(groups)}")

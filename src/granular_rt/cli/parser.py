@@ -183,6 +183,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="the profiles are periodic in x (no window) or not (Hann window); "
         "default: the files' periodic attribute",
     )
+    p.add_argument(
+        "--all-times",
+        action="store_true",
+        help="mark every time of every replicate for the fits, not only its living front "
+        "(from its band's filling to its front's end)",
+    )
     p.set_defaults(func=cmd_spectra)
     p = sub.add_parser("scaling", help="Family-Vicsek exponents of a group of spectra")
     p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
@@ -196,9 +202,29 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         action="append",
         metavar=("CHOICE", "FILE"),
-        help="the same runs analysed otherwise (say the band under the front): "
-        "CHOICE then one spectra.nc per file of the group, in its order; "
-        "repeatable; each choice's largest shift enters the systematic error",
+        help="the same runs analysed otherwise, estimating the same quantity: CHOICE then "
+        "one spectra.nc per file of the group, in its order; repeatable; each choice's "
+        "largest shift enters the systematic error",
+    )
+    p.add_argument(
+        "--dependence",
+        nargs="+",
+        action="append",
+        metavar=("CHOICE", "FILE"),
+        help="the same runs with another observable (the band under the front, the "
+        "analysis cell): CHOICE then one spectra.nc per file of the group, in its order; "
+        "repeatable; each fitted in full at the nominal's high-k cut and reported beside "
+        "it (--dependence-table, the figure), not in its errors",
+    )
+    p.add_argument(
+        "--dependence-table",
+        help="dependence.csv: the nominal fit and each --dependence (.md beside it)",
+    )
+    p.add_argument(
+        "--all-times",
+        action="store_true",
+        help="fit every time of every replicate, the dead fronts' too (to see what the "
+        "living window changes)",
     )
     p.add_argument(
         "--test-exponents",
@@ -235,6 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="a time window [s] (repeatable; default: all times)",
     )
     p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
+    p.add_argument("--all-times", action="store_true", help="fit every time, the dead fronts' too")
     p.set_defaults(func=cmd_windows)
     p = sub.add_parser(
         "seeds",
@@ -244,6 +271,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--group", help="the group's name (default: first file)")
     p.add_argument("--table", required=True, help="seeds.csv (.md and .tex beside it)")
     _window_options(p, "the zeta slope's window in d k (default: automatic)")
+    p.add_argument("--all-times", action="store_true", help="fit every time, the dead fronts' too")
     p.set_defaults(func=cmd_seeds)
     p = sub.add_parser(
         "fingers",
@@ -293,6 +321,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME:zeta=V,z=V,beta=V",
         help="published values to compare with: a row of them and a column of "
         "each group's shift from them in units of its errors (.md, .tex)",
+    )
+    p.add_argument(
+        "--dependence",
+        action="store_true",
+        help="merge dependence tables (grt scaling --dependence-table) instead",
     )
     p.set_defaults(func=cmd_table)
     p = sub.add_parser("info", help="what a NetCDF file holds, its provenance, completeness")

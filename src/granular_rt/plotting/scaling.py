@@ -1,9 +1,11 @@
 """The Family-Vicsek figure of a group (like the paper's spectra and Family-Vicsek figures),
-six panels: raw spectra; spectra in units of d; the collapse at the best (zeta, z) with its
-asymptotes; the local exponent against the scaled wavenumber, with the plateau if there is
-one; the collapse quality's landscape over (zeta, z) with the consistent region and the
-tested exponents; sigma(t) with the beta fit. A colour per time, a line style per file (grain
-size); the title says which exponents are determined, and why not."""
+eight panels: raw spectra; spectra in units of d; the collapse at the best (zeta, z) with
+its asymptotes; the local exponent against the scaled wavenumber, with the plateau if there
+is one; the collapse quality's landscape over (zeta, z) with the consistent region and the
+tested exponents; sigma(t) with the beta fit; kappa in bands of X with its verdict; the
+exponents against the band under the front (the observable's dependence). A colour per
+time, a line style per file (grain size); the title says which exponents are determined,
+and why not."""
 
 from __future__ import annotations
 
@@ -18,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..analysis.binning import binned_group  # noqa: E402
+from ..analysis.binning import alive_mask, binned_group, replicate_mean  # noqa: E402
 from ..analysis.local_exponent import local_zeta  # noqa: E402
 from ..analysis.results import ScalingResult, error_text  # noqa: E402
 from .common import save_figure  # noqa: E402
@@ -47,7 +49,7 @@ def plot_scaling(
     z = result.z.value if result.z.determined else _best(result)[1]
     tau = result.tau.value if result.tau.determined else 1.0
     a = 1.0 + 2.0 * zeta
-    fig, ax = plt.subplots(2, 3, figsize=(17, 9.5), constrained_layout=True)
+    fig, ax = plt.subplots(2, 4, figsize=(22, 9.5), constrained_layout=True)
     ax = ax.ravel()
     for c in curves:
         ls = STYLES[c.file % len(STYLES)]
@@ -91,6 +93,8 @@ def plot_scaling(
     _local(ax[3], result)
     _landscape(ax[4], result)
     _sigma(ax[5], spectra, result, colour)
+    _kappa_x(ax[6], result)
+    _dependence(ax[7], result)
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(t_all.min(), t_all.max()))
     fig.colorbar(sm, ax=ax[:3], label="t [s]", shrink=0.8)
     lines = [", ".join(_short(result.exponent(k), k) for k in ("zeta", "z", "gamma", "beta"))]
@@ -105,6 +109,88 @@ def plot_scaling(
         lines.append(textwrap.fill("; ".join(why), 150))
     fig.suptitle(((group + ": ") if group else "") + "\n".join(lines), fontsize=10)
     return save_figure(fig, output, dpi)
+
+
+def _kappa_x(ax, result: ScalingResult) -> None:
+    p = result.kappa_x
+    m = np.isfinite(p.value) if p is not None else np.zeros(0, bool)
+    if not m.any():
+        ax.text(0.5, 0.5, "kappa(X): no band", transform=ax.transAxes, ha="center")
+        ax.set_axis_off()
+        return
+    err = np.where(np.isfinite(p.error), p.error, 0.0)
+    ax.errorbar(p.centres[m], p.value[m], yerr=err[m], fmt="ko", capsize=3, label="kappa(X)")
+    for lo, hi in zip(p.edges[:-1][m], p.edges[1:][m], strict=True):
+        ax.axvspan(lo, hi, color="0.9" if lo < 3 else "white", zorder=0)
+    ax.axhline(0.0, color="tab:green", lw=1, label="Family-Vicsek above the peak")
+    ax.set_xscale("log")
+    ax.set(xlabel="X = d k (t / tau)^(1/z)", ylabel="kappa: S ~ t^kappa at fixed k")
+    ax.set_title(textwrap.fill(f"{p.verdict}: {p.reason}", 60), fontsize=8)
+    ax.legend(fontsize=8)
+
+
+def _dependence(ax, result: ScalingResult) -> None:
+    """The exponents at each band height (and analysis cell), statistical errors as bars
+    and the total as a lighter bar: a dependence, not part of the error."""
+    rows = [("nominal", _setting(result.dependence_label), result)] + [
+        (choice, _setting(label), r) for choice, label, r in result.dependence
+    ]
+    if len(rows) < 2:
+        ax.text(0.5, 0.5, "no other band or cell", transform=ax.transAxes, ha="center")
+        ax.set_axis_off()
+        return
+    bands = sorted({b for _, (b, _), _ in rows if math.isfinite(b)})
+    if not bands:
+        ax.set_axis_off()
+        return
+    nominal_cell = rows[0][1][1]
+    for key, colour, shift in (
+        ("zeta", "tab:blue", -0.04),
+        ("z", "tab:red", 0.0),
+        ("beta", "tab:green", 0.04),
+    ):
+        for choice, (band, cell), r in rows:
+            e = r.exponent(key)
+            if not e.determined or not math.isfinite(band):
+                continue
+            x = band * (1 + shift)
+            other_cell = math.isfinite(cell) and not math.isclose(cell, nominal_cell)
+            marker = "s" if other_cell else ("o" if choice == "nominal" else "D")
+            tot = e.error if math.isfinite(e.error) else 0.0
+            ax.errorbar(x, e.value, yerr=tot, fmt="none", ecolor=colour, alpha=0.3, lw=4)
+            ax.errorbar(
+                x,
+                e.value,
+                yerr=e.stat if math.isfinite(e.stat) else 0.0,
+                fmt=marker,
+                color=colour,
+                mfc="none" if other_cell else colour,
+                capsize=3,
+            )
+        ax.plot([], [], "o", color=colour, label=key)
+    ax.plot([], [], "s", color="k", mfc="none", label="another cell (same band)")
+    ax.set_xscale("log")
+    ax.set_xticks(bands)
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set(
+        xlabel="band under the front [d]",
+        ylabel="exponent",
+        title="against the band (bars: stat; shade: total)",
+    )
+    ax.legend(fontsize=8)
+
+
+def _setting(label: str) -> tuple[float, float]:
+    """(band [d], cell [d]) from a label "band 10 d, cell 1 d" (NaN where absent)."""
+    band = cell = math.nan
+    for part in label.split(","):
+        words = part.split()
+        if len(words) == 3 and words[0] == "band":
+            band = float(words[1])
+        elif len(words) == 3 and words[0] == "cell":
+            cell = float(words[1])
+    return band, cell
 
 
 def _best(result: ScalingResult):
@@ -192,8 +278,9 @@ def _landscape(ax, result: ScalingResult) -> None:
 def _sigma(ax, spectra, result: ScalingResult, colour) -> None:
     for f, ds in enumerate(spectra):
         t = ds["time"].values
-        s = np.sqrt(ds["replicate_variance"].values.mean(axis=0))
-        m = (t > 0) & (s > 0)
+        s = np.sqrt(replicate_mean(ds["replicate_variance"].values, alive_mask(ds))[0])
+        with np.errstate(invalid="ignore"):
+            m = (t > 0) & (s > 0)
         ax.loglog(
             t[m],
             s[m],

@@ -45,13 +45,13 @@ class Sweep(JobOptions):
                     for s in range(self.study.get("seeds", 1))
                 ]
         self.points = sorted({RunName.parse(r).point for r in self.runs})
-        systematics = self.analysis.get("systematics") or {}
-        self.systematic_bands = list(systematics.get("band_d", []) or [])
-        # the same runs analysed otherwise: ALT -> (choice, analysis overrides)
-        self.systematics = {
+        dependence = self.analysis.get("dependence") or {}
+        self.dependence_bands = list(dependence.get("band_d", []) or [])
+        # the same runs with another observable: ALT -> (choice, analysis overrides)
+        self.dependences = {
             f"{choice}{tag(v)}": (choice, {key: v})
             for key, choice in (("band_d", "band"), ("cell_d", "cell"))
-            for v in systematics.get(key, []) or []
+            for v in dependence.get(key, []) or []
         }
         self.groups = self._groups()
         self.liquid_t_windows = self._liquid_t_windows()

@@ -1,5 +1,5 @@
 """The options of a sweep's jobs: each profile's band, threshold and cell, each fit's
-windows, systematic analyses and reference test, each rule's resources (the methods
+windows, the observable's other analyses (dependence) and reference test, each rule's resources (the methods
 :class:`~granular_rt.sweep.Sweep` inherits)."""
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ RESOURCES = {
 
 class JobOptions:
     """The per-job options of a :class:`~granular_rt.sweep.Sweep` (which sets the
-    attributes these read: analysis, variants, systematics, study, liquid_t_windows, ...)."""
+    attributes these read: analysis, variants, dependences, study, liquid_t_windows, ...)."""
 
     def analysis_value(self, run: str, key: str, default):
         """analysis.<key> of a run: its variant's, else the sweep's, else ``default``."""
@@ -34,8 +34,8 @@ class JobOptions:
         """grt profiles' options of a run (alt: one of its alternative analyses)."""
 
         def value(key, default):
-            if alt is not None and key in self.systematics[alt][1]:
-                return self.systematics[alt][1][key]
+            if alt is not None and key in self.dependences[alt][1]:
+                return self.dependences[alt][1][key]
             return self.analysis_value(run, key, default)
 
         cell = value("cell_d", None)
@@ -48,7 +48,7 @@ class JobOptions:
 
     def reduce_below(self) -> float:
         """grt reduce --below: the reduced window reaches past the widest band analysed."""
-        bands = [self.analysis.get("band_d", defaults.BAND)] + self.systematic_bands
+        bands = [self.analysis.get("band_d", defaults.BAND)] + self.dependence_bands
         return max([defaults.WINDOW_BELOW] + [float(b) + REDUCE_MARGIN for b in bands])
 
     @property
@@ -84,13 +84,13 @@ class JobOptions:
         window = self._variant_value(group, "k_window") or self.analysis.get("k_window")
         return ["--k-window", *window] if window else []
 
-    def systematic_options(self, group: str) -> list[str]:
-        """--systematic options of a group's fit: one per alternative analysis."""
+    def dependence_options(self, group: str) -> list[str]:
+        """--dependence options of a group's fit: one per other analysis of the observable."""
         return [
             a
-            for alt, (choice, _) in self.systematics.items()
+            for alt, (choice, _) in self.dependences.items()
             for a in (
-                "--systematic",
+                "--dependence",
                 choice,
                 *(f"{self.out}/spectra/{alt}/{p}.nc" for p in self.all_groups[group]),
             )
