@@ -1,6 +1,11 @@
 """docs/reproduction.md shows only workflow outputs of config/paper.yaml and its companion,
-and of config/hele_shaw.yaml (the Hele-Shaw cell)."""
+of config/hele_shaw.yaml (the Hele-Shaw cell) and of config/experiment.yaml (the
+experiment's cell), and every number it and the README quote as value +- stat +- sys is a
+kept table's (docs/tables/)."""
 
+import csv
+import importlib.util
+import math
 import re
 import subprocess
 
@@ -11,6 +16,7 @@ from .conftest import ROOT, SNAKEMAKE
 
 DOC = ROOT / "docs" / "reproduction.md"
 IMG = ROOT / "docs" / "img" / "reproduction"
+TABLES = ROOT / "docs" / "tables"
 
 
 def dry_run_outputs(config: str, out) -> set:
@@ -36,10 +42,24 @@ def paper_outputs(tmp_path_factory):
     out = tmp_path_factory.mktemp("docs") / "paper"
     outputs = dry_run_outputs("config/paper.yaml", out)
     outputs |= dry_run_outputs("config/hele_shaw.yaml", f"{out}_hele_shaw")
+    outputs |= dry_run_outputs("config/experiment.yaml", f"{out}_experiment")
     return out, outputs
 
 
-_PARTS = ("", "_periodic", "_hele_shaw")
+_PARTS = ("", "_periodic", "_hele_shaw", "_experiment")
+
+
+def _local(source: str, out) -> str:
+    """A results/ path of sources.yaml as the dry runs' outputs name it."""
+    for sweep, part in (
+        ("paper_periodic", "_periodic"),
+        ("hele_shaw", "_hele_shaw"),
+        ("experiment", "_experiment"),
+        ("paper", ""),
+    ):
+        if source.startswith(f"results/{sweep}/"):
+            return source.replace(f"results/{sweep}/", f"{out}{part}/")
+    return source
 
 
 def test_every_figure_of_the_reproduction_is_a_workflow_output(paper_outputs):
@@ -49,12 +69,7 @@ def test_every_figure_of_the_reproduction_is_a_workflow_output(paper_outputs):
     assert shown == set(sources) == kept
     out, outputs = paper_outputs
     for name, source in sources.items():
-        path = (
-            source.replace("results/paper_periodic/", f"{out}_periodic/")
-            .replace("results/hele_shaw/", f"{out}_hele_shaw/")
-            .replace("results/paper/", f"{out}/")
-        )
-        assert path in outputs, f"{name}: {source} is made by neither config"
+        assert _local(source, out) in outputs, f"{name}: {source} is made by no config"
 
 
 def test_every_table_the_reproduction_cites_is_a_workflow_output(paper_outputs):
@@ -66,8 +81,6 @@ def test_every_table_the_reproduction_cites_is_a_workflow_output(paper_outputs):
 
 
 def test_the_refresh_copies_what_it_finds_and_reports_the_rest(tmp_path):
-    import importlib.util
-
     import numpy as np
     from PIL import Image
 
@@ -89,3 +102,60 @@ def test_the_refresh_copies_what_it_finds_and_reports_the_rest(tmp_path):
     assert copy.mode == "P" and copy.size == (300, 40)
     back = np.asarray(copy.convert("L"), dtype=float)
     assert np.abs(back - grey).max() <= 255 / 64  # 64 levels of grey
+
+
+def _refresh():
+    spec = importlib.util.spec_from_file_location("tables_refresh", TABLES / "refresh.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_every_kept_table_is_a_workflow_output(paper_outputs):
+    sources = yaml.safe_load((TABLES / "sources.yaml").read_text())
+    kept = {str(p.relative_to(TABLES)) for p in TABLES.rglob("*") if p.suffix in (".md", ".csv")}
+    assert set(sources) == kept
+    out, outputs = paper_outputs
+    for name, source in sources.items():
+        assert _local(source, out) in outputs, f"{name}: {source} is made by no config"
+
+
+def test_the_pages_table_blocks_hold_the_kept_tables():
+    refresh = _refresh()
+    for page in refresh.PAGES:
+        text = page.read_text()
+        assert refresh.filled(text) == text, f"{page}: python docs/tables/refresh.py"
+
+
+def _cells() -> set:
+    """Every exponent of every kept table as its .md shows it: value +- stat +- sys."""
+    from granular_rt.analysis.results import error_text
+
+    cells = set()
+    for path in TABLES.rglob("*.csv"):
+        with path.open() as f:
+            for row in csv.DictReader(f):
+                for key in row:
+                    if f"{key}_stat" not in row or f"{key}_sys" not in row:
+                        continue
+                    try:
+                        v, st, sy = (
+                            float(row[k] or "nan") for k in (key, f"{key}_stat", f"{key}_sys")
+                        )
+                    except ValueError:
+                        continue
+                    if math.isfinite(v):
+                        cells.add(f"{v:.3f} +- {error_text(st)} +- {error_text(sy)}")
+    return cells
+
+
+def test_every_number_the_pages_quote_is_a_kept_tables():
+    """A "value +- stat +- sys" in the README or docs/reproduction.md is, character for
+    character, a cell of one of the tables docs/tables/ keeps (the workflow's)."""
+    cells = _cells()
+    pattern = re.compile(r"-?\d+\.\d{3} \+- (?:[0-9.e-]+|n/a) \+- (?:[0-9.e-]+|n/a)")
+    for page in _refresh().PAGES:
+        quoted = pattern.findall(page.read_text())
+        assert quoted, page
+        missing = sorted(set(quoted) - cells)
+        assert not missing, f"{page.name} quotes what no kept table holds: {missing[:8]}"

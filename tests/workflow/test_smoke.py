@@ -11,8 +11,9 @@ from .conftest import ROOT, SNAKEMAKE, smk
 
 def test_the_table_has_a_row_per_group_with_exponents_or_reasons(smoke):
     """Every exponent of every group is a number with its errors, or nan with the reason;
-    the systematic error holds the alternative analyses (band, cell) of analysis.systematics,
-    and every group is tested against analysis.reference."""
+    the systematic error holds the k and t windows only, the other analyses (band, cell) of
+    analysis.dependence are fitted beside (tables/dependence.*), and every group is tested
+    against analysis.reference."""
     with open(smoke / "tables" / "exponents.csv") as f:
         rows = list(csv.DictReader(f))
     assert [r["group"] for r in rows] == ["air", "liquid_900uPas"]
@@ -26,7 +27,17 @@ def test_the_table_has_a_row_per_group_with_exponents_or_reasons(smoke):
         assert r["test_name"] == "paper" and r["verdict"], r["group"]
     assert rows[0]["n_runs"] == "4"  # two sizes x two seeds
     log = (smoke / "logs" / "scaling" / "air.log").read_text()
-    assert "systematic parts: k range" in log and "band" in log and "cell" in log, log
+    assert "systematic parts: k range" in log and "with band 8 d, cell 1 d (band)" in log, log
+    assert "with band 5 d, cell 0.5 d (cell)" in log, log
+    assert all("band" not in r["systematics"] for r in rows)
+    with open(smoke / "tables" / "dependence.csv") as f:
+        dep = [(r["group"], r["choice"], r["setting"]) for r in csv.DictReader(f)]
+    assert ("air", "nominal", "band 5 d, cell 1 d") in dep and (
+        "air",
+        "band",
+        "band 8 d, cell 1 d",
+    ) in dep
+    assert ("air", "cell", "band 5 d, cell 0.5 d") in dep
     md = (smoke / "tables" / "exponents.md").read_text()
     assert "+- 0.000" not in md and "| test of paper |" in md
     assert (smoke / "tables" / "exponents.tex").stat().st_size > 100
@@ -257,8 +268,8 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert counts["simulate"] == "43"  # 21 of the sweep, 22 of the studies (2 reuse the sweep's)
     assert counts["reduce"] == "43"
     assert counts["scaling"] == "18"  # 6 groups, the study's base and 11 variants
-    # every run's profiles and spectra again for the three alternatives of
-    # analysis.systematics (bands of 5 and 20 d, cells of 0.5 d)
+    # every run's profiles and spectra again for the three other analyses of
+    # analysis.dependence (bands of 5 and 20 d, cells of 0.5 d)
     assert int(counts["profiles_alt"]) == 3 * int(counts["profiles"])
     assert counts["windows"] == "5"  # air_fingering, air, liquid_18uPas; by_group two liquids
     assert counts["stages"] == "5"  # walled_early, walled_late, periodic, two liquids
@@ -319,7 +330,7 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
     assert sum("--band 5 " in line for line in profiles) == int(counts["profiles"])
     # the air groups' fits (the sweep's and the studies') use air.t_window, each liquid its
     # liquids.t_window_by_viscosity, the group of all liquids none; all test the paper's
-    # exponents and take the alternative analyses' spectra for the systematic error
+    # exponents and take the other analyses' spectra as a dependence
     fits = {line.split("--group ")[1].split()[0]: line for line in lines if "grt scaling" in line}
     assert len(fits) == 18
     sizes = {
@@ -339,7 +350,8 @@ def test_the_papers_sweep_builds_its_jobs(tmp_path):
             assert f"--t-window {t_window} " in line, line[:300]
         assert "--k-window" not in line, (group, line[:300])  # from 3 k_c
         assert "--test-exponents 0.75 1.0 0.75 --test-name paper" in line
-        assert line.count("--systematic band ") == 2 and line.count("--systematic cell ") == 1
+        assert line.count("--dependence band ") == 2 and line.count("--dependence cell ") == 1
+        assert "--systematic" not in line
 
 
 def test_the_periodic_air_sweep_builds_its_jobs(tmp_path):
@@ -482,7 +494,8 @@ def test_a_companion_sweep_is_made_by_the_same_command(tmp_path):
         with open(folder / "tables" / "exponents.csv") as f:
             rows = list(csv.DictReader(f))
         assert [row["group"] for row in rows] == ["air"] and rows[0]["n_runs"] == "2"
-        assert math.isfinite(float(rows[0]["zeta"]))
+        # (cells this small fit little: a number, or the reason there is none)
+        assert math.isfinite(float(rows[0]["zeta"])) or "zeta: " in rows[0]["reasons"]
         runs = sorted((folder / "runs").glob("*/config.yaml"))
         assert len(runs) == 2
         for run in runs:

@@ -81,7 +81,7 @@ rule scaling:
         ),
         alternatives=lambda wc: [
             f"{OUT}/spectra/{alt}/{p}.nc"
-            for alt in SWEEP.dependences
+            for alt in SWEEP.group_dependences(wc.group)
             for p in SWEEP.all_groups[wc.group]
         ],
     output:

@@ -13,16 +13,17 @@ Sub-commands so far:
   grt reduce RUN/fields.nc -o reduced.nc                 the field near the front, compact
   grt profiles-from-images DIR --grain-diameter M --pixel-size M --frame-rate HZ -o P.nc
   grt spectra P1.nc [P2.nc ...] -o spectra.nc [--periodic | --no-periodic]   replicates
+      (each used by the fits over its living front only; --all-times: every record)
   grt scaling S1.nc [S2.nc ...] [--group NAME] --table exponents.csv [--figure FIG.png]
-      [--k-window LO HI] [--t-window T0 T1] [--systematic CHOICE S1' S2' ...]
-      [--test-exponents ZETA Z [BETA] --test-name NAME]
+      [--k-window LO HI] [--t-window T0 T1] [--dependence CHOICE S1' S2' ...
+      --dependence-table dependence.csv] [--test-exponents ZETA Z [BETA] --test-name NAME]
   grt windows S1.nc [S2.nc ...] --table windows.csv --k-window LO HI [--k-window ...]
       [--t-window T0 T1 ...]                             exponents per fit window
   grt seeds S1.nc [S2.nc ...] --table seeds.csv [--k-window LO HI] [--t-window T0 T1]
                                                          each seed alone, their scatter
   grt fingers S1.nc [S2.nc ...] -o fingers.nc [--figure FIG.png]   size invariance in d
   grt table T1.csv [T2.csv ...] -o exponents.csv [--baseline GROUP --change GROUP=TEXT]
-      [--reference NAME:zeta=V,z=V,beta=V]
+      [--reference NAME:zeta=V,z=V,beta=V] [--dependence]
 """
 
 from __future__ import annotations

@@ -84,14 +84,28 @@ class JobOptions:
         window = self._variant_value(group, "k_window") or self.analysis.get("k_window")
         return ["--k-window", *window] if window else []
 
+    def group_dependences(self, group: str) -> list[str]:
+        """The other analyses of the observable a group is fitted with (ALT names): those
+        of analysis.dependence but one that equals the group's own (a study's variant of
+        the band at one of the dependence's bands)."""
+        defaults_ = {"band_d": defaults.BAND, "cell_d": None}
+        out = []
+        for alt, (_, setting) in self.dependences.items():
+            ((key, value),) = setting.items()
+            own = self._variant_value(group, key)
+            own = self.analysis.get(key, defaults_[key]) if own is None else own
+            if own is None or float(own) != float(value):
+                out.append(alt)
+        return out
+
     def dependence_options(self, group: str) -> list[str]:
         """--dependence options of a group's fit: one per other analysis of the observable."""
         return [
             a
-            for alt, (choice, _) in self.dependences.items()
+            for alt in self.group_dependences(group)
             for a in (
                 "--dependence",
-                choice,
+                self.dependences[alt][0],
                 *(f"{self.out}/spectra/{alt}/{p}.nc" for p in self.all_groups[group]),
             )
         ]

@@ -1,0 +1,33 @@
+# Where every table of docs/reproduction.md and the README comes from: a workflow output of
+#   snakemake --cores 2 --configfile config/paper.yaml --config reduced_data=data/paper
+# (results/paper_periodic/ is its companion sweep), of
+#   snakemake --cores 2 --configfile config/hele_shaw.yaml --config reduced_data=data/paper
+# (results/hele_shaw/), or of config/experiment.yaml the same way (results/experiment/).
+# After a run, python docs/tables/refresh.py copies them here and fills the pages' table
+# blocks; tests/workflow/test_docs.py checks that the blocks are these tables, that these
+# are the workflow's outputs, and that every number the pages quote is in them.
+periodic/exponents.md: results/paper_periodic/tables/exponents.md
+periodic/exponents.csv: results/paper_periodic/tables/exponents.csv
+periodic/dependence.md: results/paper_periodic/tables/dependence.md
+periodic/dependence.csv: results/paper_periodic/tables/dependence.csv
+periodic/fronts.md: results/paper_periodic/tables/fronts.md
+periodic/windows_air_fingering.md: results/paper_periodic/tables/windows_air_fingering.md
+periodic/windows_air_fingering.csv: results/paper_periodic/tables/windows_air_fingering.csv
+periodic/seeds_air_fingering.md: results/paper_periodic/tables/seeds_air_fingering.md
+periodic/seeds_air_fingering.csv: results/paper_periodic/tables/seeds_air_fingering.csv
+walled/exponents.md: results/paper/tables/exponents.md
+walled/exponents.csv: results/paper/tables/exponents.csv
+walled/dependence.md: results/paper/tables/dependence.md
+walled/dependence.csv: results/paper/tables/dependence.csv
+walled/fronts.md: results/paper/tables/fronts.md
+walled/windows_air_fingering.md: results/paper/tables/windows_air_fingering.md
+walled/windows_air_fingering.csv: results/paper/tables/windows_air_fingering.csv
+walled/sensitivity.md: results/paper/tables/sensitivity.md
+hele_shaw/exponents.md: results/hele_shaw/tables/exponents.md
+hele_shaw/exponents.csv: results/hele_shaw/tables/exponents.csv
+hele_shaw/dependence.md: results/hele_shaw/tables/dependence.md
+hele_shaw/dependence.csv: results/hele_shaw/tables/dependence.csv
+hele_shaw/fronts.md: results/hele_shaw/tables/fronts.md
+hele_shaw/windows_air.md: results/hele_shaw/tables/windows_air.md
+hele_shaw/windows_air.csv: results/hele_shaw/tables/windows_air.csv
+hele_shaw/sensitivity.md: results/hele_shaw/tables/sensitivity.md
