@@ -35,6 +35,7 @@ air:
   # the cell's 1 mm gap in units of d (12.5 d at 80 um, 4.76 d at 210 um)
   set_by_diameter:
     "140": {plates.gap_d: 7.14}
+  # the paper's window, inside which each run is used over its living front only
   t_window: [0.03, 0.23]
 liquids:
   viscosities_mPa_s: []
@@ -50,10 +51,12 @@ analysis:
   seed_scatter: [air, study_periodic]
   size_times: [0.05, 0.1, 0.15, 0.2, 0.25]
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
+  # do zeta, z and kappa stop moving as the window's end moves out (inside the fronts'
+  # lives: each run's own window bounds these)?
   window_scan:
     groups: [air, study_periodic]
-    k_windows: [[0.3, 1.05], [0.2, 1.05]]
-    t_windows: [[0.03, 0.1], [0.03, 0.16], [0.03, 0.23], [0.05, 0.23]]
+    k_windows: [[0.3, 1.05]]
+    t_windows: [[0.03, 0.1], [0.03, 0.13], [0.03, 0.16], [0.03, 0.2], [0.03, 0.23], [0.03, 0.3]]
 # the same cell periodic in x, without plates: three seeds
 studies:
   point: {fluid: air, diameter_um: 140}

@@ -16,8 +16,10 @@ set-resources:
   exponents: {mem_mb: 500, runtime: 5}
   fronts: {mem_mb: 500, runtime: 5}
   sensitivity: {mem_mb: 500, runtime: 5}
+  dependence: {mem_mb: 500, runtime: 5}
   companion_reduce: {mem_mb: 2000}
   companion_size_snapshots: {mem_mb: 2000}
   companion_exponents: {mem_mb: 500, runtime: 5}
   companion_fronts: {mem_mb: 500, runtime: 5}
   companion_sensitivity: {mem_mb: 500, runtime: 5}
+  companion_dependence: {mem_mb: 500, runtime: 5}

@@ -122,25 +122,35 @@ def test_the_papers_sweep_runs_and_aliases(paper):
     ]
 
 
-def test_the_reanalysis_configs_leave_out_what_the_reduced_fields_do_not_hold(tmp_path):
-    """config/reanalysis/: config/paper.yaml's walled air, or its liquids, alone; each run
-    whose reduced field data/paper/ holds, and no other."""
+def test_the_reanalysis_config_leaves_out_what_the_reduced_fields_do_not_hold(tmp_path):
+    """config/reanalysis/paper.yaml: config/paper.yaml's walled air and liquids without
+    its studies; exactly the runs whose reduced fields data/paper/ holds."""
     held = {p.stem for p in (ROOT / "data" / "paper" / "paper").glob("*.nc")}
-    for extra, groups in (
-        ("paper_air", ["air", "air_fingering"]),
-        ("paper_liquids", ["liquid_18uPas", "liquid_73uPas", "liquid_900uPas", "liquids"]),
-    ):
-        config = sweep_config("config/paper.yaml", f"config/reanalysis/{extra}.yaml")
-        for key in ("studies", "stages", "companion"):
-            assert key not in config or not config[key], (extra, key)
-        part = Sweep({**config, "reduced_data": str(ROOT / "data" / "paper")})
-        assert list(part.groups) == groups
-        assert set(part.runs) <= held and len(part.runs) in (9, 12), extra
-        assert set(part.window_scan_groups) <= set(groups)
-    assert len(held) == 21  # the two together: every run of the sweep's grid
+    config = sweep_config("config/paper.yaml", "config/reanalysis/paper.yaml")
+    for key in ("studies", "stages", "companion"):
+        assert key not in config or not config[key], key
+    part = Sweep({**config, "reduced_data": str(ROOT / "data" / "paper")})
+    assert part.missing_reduced_data() == []
+    assert set(part.runs) == held and len(held) == 21  # every run of the sweep's grid
+    assert set(part.window_scan_groups) <= set(part.groups)
     # the window scan left out entirely
     config = sweep_config("config/paper.yaml", extra="analysis: {window_scan: null}")
     assert Sweep(config).window_scan_groups == []
+
+
+def test_data_paper_holds_every_run_of_the_experiments_cell():
+    """config/experiment.yaml analyses from data/paper/ as it is, once data/paper/experiment/
+    holds the reduced field of every run it asks for (two variants, three seeds): its
+    names are those runs and no other."""
+    sweep = Sweep(
+        {**sweep_config("config/experiment.yaml"), "reduced_data": str(ROOT / "data" / "paper")}
+    )
+    held = {p.stem for p in (ROOT / "data" / "paper" / "experiment").glob("*.nc")}
+    assert held <= set(sweep.runs) and len(sweep.runs) == 2 * 3
+    assert sorted(sweep.missing_reduced_data()) == sorted(
+        str(ROOT / "data" / "paper" / "experiment" / f"{r}.nc") for r in set(sweep.runs) - held
+    )
+    assert list(sweep.study_groups) == ["study_base", "study_periodic"]
 
 
 def test_data_paper_holds_every_run_of_the_hele_shaw_sweep():

@@ -99,3 +99,27 @@ def test_the_floor_is_subtracted():
     # measured: -1.02 (-0.81 .. -1.25 in three bands) subtracted, -0.43 left in
     assert np.nanmean(subtracted) == pytest.approx(-1.0, abs=0.15)
     assert np.nanmean(raw) > -0.7
+
+
+def test_the_verdict_reads_each_band_and_its_error():
+    """The verdict's rules on profiles built by hand (bands X 1.5-3, 3-6, ..., 24-48): a
+    kappa within 2 errors of zero is Family-Vicsek only where its error is small; an
+    uncertain one is undecided, and so is one that varies and stays below zero."""
+    from granular_rt.analysis.kappa import X_EDGES, KappaProfile, verdict
+
+    def profile(values, errors):
+        n = len(X_EDGES) - 1
+        v = np.full(n, np.nan)
+        e = np.full(n, np.nan)
+        v[: len(values)], e[: len(errors)] = values, errors
+        return KappaProfile(X_EDGES, np.sqrt(X_EDGES[:-1] * X_EDGES[1:]), v, stat=e)
+
+    # the crossover's band (X 1.5-3) is not read
+    assert verdict(profile([0.9, 0.05, -0.04, 0.02], [0.1] * 4))[0] == "Family-Vicsek"
+    got, why = verdict(profile([0.0, -1.5, -2.0, -1.0], [0.1, 1.7, 2.6, 1.2]))
+    assert got == "undecided" and "too uncertain" in why
+    assert verdict(profile([0.0, -1.0, -1.1, -0.9], [0.1] * 4))[0] == "intrinsic anomalous"
+    got, why = verdict(profile([0.0, -1.5, -0.6, -0.05], [0.1, 0.1, 0.1, 0.1]))
+    assert got == "Family-Vicsek with a peaked scaling function", why
+    got, why = verdict(profile([0.0, -1.5, -0.6, -0.9], [0.1, 0.1, 0.1, 0.1]))
+    assert got == "undecided" and "varies with X" in why

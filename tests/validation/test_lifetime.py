@@ -131,6 +131,8 @@ def test_grt_fronts_writes_a_row_per_run_and_a_line_per_point(tmp_path):
     assert [(r["seed"], r["reason"]) for r in rows] == [("0", "lost"), ("1", "the run's end")]
     assert [float(r["front_ends_s"]) for r in rows] == pytest.approx([0.1, 0.25])
     md = out.with_suffix(".md").read_text()
-    # the mean is a lower bound where a seed outlived its run
-    assert "| fluid~air_viscosity~18_diameter~140 | 2 | >0.175 (0.1-0.25) | 0.1, >0.25 |" in md
+    # the band (a uniform 0.4) is filled from the first record; the mean end is a lower
+    # bound where a seed outlived its run
+    row = "| fluid~air_viscosity~18_diameter~140 | 2 | 0, 0 | >0.175 (0.1-0.25) | 0.1, >0.25 |"
+    assert row in md
     assert main(["fronts", str(a), "-o", str(tmp_path / "fronts.txt")]) == 2

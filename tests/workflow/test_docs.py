@@ -19,10 +19,12 @@ IMG = ROOT / "docs" / "img" / "reproduction"
 TABLES = ROOT / "docs" / "tables"
 
 
-def dry_run_outputs(config: str, out) -> set:
-    """Every output file of a config's jobs (a dry run into an empty folder)."""
+def dry_run_outputs(config, out) -> set:
+    """Every output file of a config's jobs (a dry run into an empty folder); ``config``:
+    a config file, or a list of them (merged in order)."""
+    configs = [config] if isinstance(config, str) else list(config)
     r = subprocess.run(
-        [*SNAKEMAKE, "-n", "--configfile", config, "--config", f"output={out}"],
+        [*SNAKEMAKE, "-n", "--configfile", *configs, "--config", f"output={out}"],
         capture_output=True,
         text=True,
         cwd=ROOT,
@@ -43,15 +45,19 @@ def paper_outputs(tmp_path_factory):
     outputs = dry_run_outputs("config/paper.yaml", out)
     outputs |= dry_run_outputs("config/hele_shaw.yaml", f"{out}_hele_shaw")
     outputs |= dry_run_outputs("config/experiment.yaml", f"{out}_experiment")
+    outputs |= dry_run_outputs(
+        ["config/paper.yaml", "config/reanalysis/paper.yaml"], f"{out}_reanalysis"
+    )
     return out, outputs
 
 
-_PARTS = ("", "_periodic", "_hele_shaw", "_experiment")
+_PARTS = ("", "_periodic", "_hele_shaw", "_experiment", "_reanalysis")
 
 
 def _local(source: str, out) -> str:
     """A results/ path of sources.yaml as the dry runs' outputs name it."""
     for sweep, part in (
+        ("reanalysis/paper", "_reanalysis"),
         ("paper_periodic", "_periodic"),
         ("hele_shaw", "_hele_shaw"),
         ("experiment", "_experiment"),

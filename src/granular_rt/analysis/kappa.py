@@ -18,7 +18,8 @@ kappa starts):
 
 - "intrinsic anomalous": kappa is the same in every band (chi^2 of a constant, p >= 0.05)
   and that constant below zero by more than 3 of its total errors;
-- "Family-Vicsek": every band within 2 total errors of zero;
+- "Family-Vicsek": every band within 2 total errors of zero, and their weighted mean's
+  error below 0.2 (a kappa too uncertain to be told from zero is "undecided");
 - "Family-Vicsek with a peaked scaling function": kappa's tail (the bands from X = 12 on,
   pooled with weights 1 / err^2) within 2 total errors of zero and its error below 0.2, the
   bands not all so: kappa goes to zero at large X;
@@ -40,7 +41,7 @@ X_VERDICT = 3.0  # the verdict reads the bands from here on (above the crossover
 X_TAIL = 12.0  # kappa's tail: the bands from here on (a factor 4 above the crossover's)
 ZERO_ERRORS = 2.0  # "zero": within this many total errors
 NEGATIVE_ERRORS = 3.0  # "below zero": by more than this many total errors
-INFORMATIVE = 0.2  # the largest X's band decides only with a total error below this
+INFORMATIVE = 0.2  # "zero" decides only with a total error below this (the tail, the mean)
 NOISE_MARGIN = 2.0  # a point is used where S >= this x the grain-noise floor
 MIN_CELLS = 4  # a band's kappa needs this many k bins (of any file) seen at two times
 
@@ -165,9 +166,15 @@ def verdict(profile: KappaProfile) -> tuple[str, str]:
             f"{p_const:.2g}; {bands}), below zero by more than {NEGATIVE_ERRORS:g} total errors"
         )
     zero = np.abs(v) <= ZERO_ERRORS * e
-    if zero.all():
+    if zero.all() and mean_err < INFORMATIVE:
         return "Family-Vicsek", (
-            f"kappa within {ZERO_ERRORS:g} total errors of zero in every band ({bands})"
+            f"kappa within {ZERO_ERRORS:g} total errors of zero in every band ({bands}; "
+            f"together {mean:.3f} +- {mean_err:.2g})"
+        )
+    if zero.all():
+        return "undecided", (
+            f"kappa is within {ZERO_ERRORS:g} total errors of zero in every band but too "
+            f"uncertain to say it is zero (together {mean:.3f} +- {mean_err:.2g}; {bands})"
         )
     tail, tail_err = profile.tail()
     tail_text = f"{tail:.3f} +- {tail_err:.2g} at X >= {X_TAIL:g}"

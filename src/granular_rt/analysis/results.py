@@ -43,9 +43,9 @@ class Exponent:
 
 
 def error_text(e: float) -> str:
-    """An error to two significant digits; n/a where unknown (nan) or not measured (0: all
-    resamples or variants gave the same value)."""
-    return f"{e:.2g}" if math.isfinite(e) and e > 0 else "n/a"
+    """An error to two significant digits; n/a where unknown (nan) or not measured (0, or
+    rounding's 1e-16: all resamples or variants gave the same value)."""
+    return f"{e:.2g}" if math.isfinite(e) and e > 1e-9 else "n/a"  # (1e-16: resamples alike)
 
 
 @dataclass

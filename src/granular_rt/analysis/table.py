@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -72,6 +73,7 @@ COLUMNS = (
         "test_p_total",
         "verdict",
         "kappa_verdict",
+        "kappa_reason",
         "kappa_x",
         "runs_by_time",
         "reasons",
@@ -129,6 +131,7 @@ def result_row(group: str, r: ScalingResult) -> dict:
             "systematics": systematics_text(r),
             "runs_by_time": r.coverage_runs,
             "kappa_verdict": r.kappa_x.verdict if r.kappa_x is not None else "",
+            "kappa_reason": r.kappa_x.reason if r.kappa_x is not None else "",
             "kappa_x": r.kappa_x.text() if r.kappa_x is not None else "",
         }
     )
@@ -397,9 +400,13 @@ def write_dependence(path: Path, rows: list[dict]) -> list[Path]:
         raise ValueError(f"{path}: must end in .csv (the .md goes beside it)")
     path.parent.mkdir(parents=True, exist_ok=True)
     order = {"nominal": 0}
+
+    def numbers(setting: str) -> list[float]:  # "band 5 d, cell 1 d" -> [5, 1]
+        return [float(v) for v in re.findall(r"[0-9.]+(?= d)", setting)]
+
     rows = sorted(
         ({k: _fmt(v) for k, v in r.items()} for r in rows),
-        key=lambda r: (r["group"], order.get(r["choice"], 1), r["setting"]),
+        key=lambda r: (r["group"], order.get(r["choice"], 1), r["choice"], numbers(r["setting"])),
     )
     buf = io.StringIO()
     w = csv.DictWriter(

@@ -1,6 +1,6 @@
 """The options of a sweep's jobs: each profile's band, threshold and cell, each fit's
-windows, the observable's other analyses (dependence) and reference test, each rule's resources (the methods
-:class:`~granular_rt.sweep.Sweep` inherits)."""
+windows, the observable's other analyses (dependence) and reference test, each rule's
+resources (the methods :class:`~granular_rt.sweep.Sweep` inherits)."""
 
 from __future__ import annotations
 
