@@ -1,6 +1,9 @@
 # Where every table of docs/reproduction.md and the README comes from: a workflow output of
-#   snakemake --cores 2 --configfile config/paper.yaml --config reduced_data=data/paper
-# (results/paper_periodic/ is its companion sweep), of
+#   snakemake --cores 2 --configfile config/paper_periodic.yaml --config reduced_data=data/paper
+# (results/paper_periodic/), of
+#   snakemake --cores 2 --configfile config/paper.yaml config/reanalysis/paper.yaml \
+#     --config reduced_data=data/paper
+# (results/reanalysis/paper/: the walled sweep without its studies), of
 #   snakemake --cores 2 --configfile config/hele_shaw.yaml --config reduced_data=data/paper
 # (results/hele_shaw/), or of config/experiment.yaml the same way (results/experiment/).
 # After a run, python docs/tables/refresh.py copies them here and fills the pages' table
@@ -15,14 +18,14 @@ periodic/windows_air_fingering.md: results/paper_periodic/tables/windows_air_fin
 periodic/windows_air_fingering.csv: results/paper_periodic/tables/windows_air_fingering.csv
 periodic/seeds_air_fingering.md: results/paper_periodic/tables/seeds_air_fingering.md
 periodic/seeds_air_fingering.csv: results/paper_periodic/tables/seeds_air_fingering.csv
-walled/exponents.md: results/paper/tables/exponents.md
-walled/exponents.csv: results/paper/tables/exponents.csv
-walled/dependence.md: results/paper/tables/dependence.md
-walled/dependence.csv: results/paper/tables/dependence.csv
-walled/fronts.md: results/paper/tables/fronts.md
-walled/windows_air_fingering.md: results/paper/tables/windows_air_fingering.md
-walled/windows_air_fingering.csv: results/paper/tables/windows_air_fingering.csv
-walled/sensitivity.md: results/paper/tables/sensitivity.md
+periodic/sensitivity.md: results/paper_periodic/tables/sensitivity.md
+walled/exponents.md: results/reanalysis/paper/tables/exponents.md
+walled/exponents.csv: results/reanalysis/paper/tables/exponents.csv
+walled/dependence.md: results/reanalysis/paper/tables/dependence.md
+walled/dependence.csv: results/reanalysis/paper/tables/dependence.csv
+walled/fronts.md: results/reanalysis/paper/tables/fronts.md
+walled/windows_air_fingering.md: results/reanalysis/paper/tables/windows_air_fingering.md
+walled/windows_air_fingering.csv: results/reanalysis/paper/tables/windows_air_fingering.csv
 hele_shaw/exponents.md: results/hele_shaw/tables/exponents.md
 hele_shaw/exponents.csv: results/hele_shaw/tables/exponents.csv
 hele_shaw/dependence.md: results/hele_shaw/tables/dependence.md

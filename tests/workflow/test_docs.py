@@ -80,7 +80,7 @@ def test_every_figure_of_the_reproduction_is_a_workflow_output(paper_outputs):
 
 def test_every_table_the_reproduction_cites_is_a_workflow_output(paper_outputs):
     cited = set(re.findall(r"tables/([A-Za-z0-9_]+\.md)", DOC.read_text()))
-    assert {"exponents.md", "seeds_air.md", "windows_air.md"} <= cited
+    assert {"exponents.md", "fronts.md", "dependence.md", "windows_air.md"} <= cited
     out, outputs = paper_outputs
     for table in cited:
         assert any(f"{out}{part}/tables/{table}" in outputs for part in _PARTS), table
@@ -161,7 +161,41 @@ def test_every_number_the_pages_quote_is_a_kept_tables():
     cells = _cells()
     pattern = re.compile(r"-?\d+\.\d{3} \+- (?:[0-9.e-]+|n/a) \+- (?:[0-9.e-]+|n/a)")
     for page in _refresh().PAGES:
-        quoted = pattern.findall(page.read_text())
+        quoted = pattern.findall(" ".join(page.read_text().split()))  # (across line ends)
         assert quoted, page
         missing = sorted(set(quoted) - cells)
         assert not missing, f"{page.name} quotes what no kept table holds: {missing[:8]}"
+
+
+EXPERIMENT = ROOT / "data" / "paper" / "experiment"
+
+
+def _experiment_run_text(name: str, row: dict) -> str:
+    """How docs/reproduction.md states one run of the experiment's cell."""
+    variant = "periodic" if name.startswith("study~periodic_") else "plates"
+    seed = name.rsplit("~", 1)[1]
+    if row["reason"] == "the run's end":
+        life = f"outlives the run's {row['run_end_s']:.3g} s"
+    else:
+        life = f"lives to {row['front_ends_s']:.3g} s ({row['reason']})"
+    return (
+        f"{variant}, seed {seed}: the band fills at {row['band_filled_s']:.3g} s, the front "
+        f"{life}, its highest rise {row['highest_rise_d']:.0f} d"
+    )
+
+
+@pytest.mark.parametrize("path", sorted(EXPERIMENT.glob("*.nc")), ids=lambda p: p.stem)
+def test_the_experiment_s_fronts_are_its_kept_runs(path, tmp_path):
+    """Each kept run of the experiment's cell is on the page as grt profiles and grt fronts
+    read it from data/paper/experiment/ (the workflow's defaults: band 10 d, threshold 0.5,
+    cells of 1 d)."""
+    import xarray as xr
+
+    from granular_rt.analysis.lifetime import lifetime_row
+    from granular_rt.cli import main
+
+    profiles = tmp_path / "profiles.nc"
+    assert main(["profiles", str(path), "-o", str(profiles)]) == 0
+    with xr.open_dataset(profiles) as p:
+        row = lifetime_row(p.load(), path.stem)
+    assert _experiment_run_text(path.stem, row) in " ".join(DOC.read_text().split())
