@@ -281,7 +281,7 @@ class FluidCoupling:
     # -- grid <-> grains ---------------------------------------------------------------
     def _update_deposit(self) -> None:
         d = self.dem
-        self.deposit.update(d.pos, d.vel, d.diameter)
+        self.deposit.update(d.pos, d.vel, d.diameter, d.chunk_lo)
 
     def _conductivity(self, porosity):
         return self.model.conductivity(porosity)
@@ -372,6 +372,7 @@ class FluidCoupling:
                 force,
                 drag,
                 force_rate,
+                d.chunk_lo,
             )
 
         relaxation_rate = d.set_external_force(fill)  # [1/s]

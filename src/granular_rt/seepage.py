@@ -7,12 +7,13 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+import numpy as np
+from numba import njit, prange
 
 from .fluid.deposition import cic_stencil
 from .fluid.operators import gradient_at
 
-__all__ = ["seepage_force", "force_densities", "max_speed2", "N_FIELDS"]
+__all__ = ["seepage_force", "seepage_grains", "force_densities", "max_speed2", "N_FIELDS"]
 
 
 #: the columns of the per-cell fields the grains read (:func:`force_densities` fills them,
@@ -21,8 +22,41 @@ __all__ = ["seepage_force", "force_densities", "max_speed2", "N_FIELDS"]
 N_FIELDS = 5  # g_x, g_y, b, r_x, r_y
 
 
-@njit(cache=True, error_model="numpy")
+@njit(parallel=True, cache=True)
 def seepage_force(
+    pos,
+    vel,
+    diameter,
+    inv_mass,
+    nx,
+    ny,
+    dx,
+    dy,
+    periodic_x,
+    fields,
+    with_rate,
+    out,
+    out_drag,
+    out_rate,
+    chunk_lo,
+):
+    """:func:`seepage_grains` over the grains' chunks ``chunk_lo`` (the DEM's: one per
+    thread) in parallel; each grain's force is its own, so the result is the same bit for
+    bit whatever the chunks. Returns the fastest drag relaxation rate [1/s]."""
+    n_chunks = chunk_lo.size - 1
+    fastest = np.zeros(n_chunks)
+    for c in prange(n_chunks):
+        fastest[c] = seepage_grains(
+            chunk_lo[c], chunk_lo[c + 1], pos, vel, diameter, inv_mass, nx, ny, dx, dy,
+            periodic_x, fields, with_rate, out, out_drag, out_rate,
+        )  # fmt: skip
+    return fastest.max() if n_chunks else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def seepage_grains(
+    lo,
+    hi,
     pos,
     vel,
     diameter,
@@ -47,9 +81,9 @@ def seepage_force(
     the DEM then applies out_i - beta_i v_i, which equals the seepage force at the solve and
     follows the grain's own velocity changes until the next one. With ``with_rate`` also
     out_rate_i = -V_i sum_c w_ic r_c [N/s], the trend of the pressure part at the grain
-    (otherwise zero)."""
+    (otherwise zero). Grains lo..hi-1."""
     fastest = 0.0
-    for i in range(pos.shape[0]):
+    for i in range(lo, hi):
         d = diameter[i]
         v = math.pi * d * d * d / 6.0
         c00, c10, c01, c11, w00, w10, w01, w11 = cic_stencil(

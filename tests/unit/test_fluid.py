@@ -59,6 +59,54 @@ def test_deposition_conserves_area_volume_and_momentum(periodic):
     np.testing.assert_allclose(got, 3.0 * pos[inner, 0] + 2.0 * pos[inner, 1], rtol=1e-12)
 
 
+@pytest.mark.parametrize("chunks", [[0, 250, 500], [0, 1, 77, 300, 499, 500], [0, 0, 500, 500]])
+def test_a_deposit_in_chunks_is_the_serial_deposit_to_rounding(chunks):
+    """The threaded deposit (per-chunk sums added in chunk order) against the serial one:
+    the same sums in another order, so equal to a few ulps; and the same chunks twice give
+    the same bits."""
+    from granular_rt.fluid import GrainDeposit
+
+    rng = np.random.default_rng(1)
+    g = PressureGrid(13, 9, 2 * D, 2 * D, periodic_x=True)
+    n = 500
+    pos = np.c_[rng.uniform(0, g.width, n), rng.uniform(0, g.height, n)]
+    vel = rng.normal(size=(n, 2))
+    diam = D * rng.uniform(0.9, 1.1, n)
+    serial = deposit(g, pos, vel, diam)
+    lo = np.array(chunks, dtype=np.int64)
+    a = GrainDeposit(g).update(pos, vel, diam, lo)
+    b = GrainDeposit(g).update(pos, vel, diam, lo)
+    for name in ("grain_area", "grain_volume", "area_fraction", "velocity"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+        np.testing.assert_allclose(getattr(a, name), getattr(serial, name), rtol=1e-13, atol=0)
+
+
+def test_the_seepage_gather_is_the_same_bits_in_any_chunks():
+    """Each grain's seepage force is its own: any chunking gives the same bits."""
+    from granular_rt.seepage import N_FIELDS, seepage_force
+
+    rng = np.random.default_rng(2)
+    g = PressureGrid(13, 9, 2 * D, 2 * D)
+    n = 400
+    pos = np.c_[rng.uniform(0, g.width, n), rng.uniform(0, g.height, n)]
+    vel = rng.normal(size=(n, 2))
+    diam = D * rng.uniform(0.9, 1.1, n)
+    inv_mass = 1.0 / (1050 * np.pi * diam**3 / 6)
+    fields = rng.normal(size=(g.n_cells, N_FIELDS))
+    results = []
+    for chunks in ([0, n], [0, 1, 150, 399, n], [0, 200, 200, n]):
+        out, drag, rate = np.empty((n, 2)), np.empty(n), np.empty((n, 2))
+        lo = np.array(chunks, dtype=np.int64)
+        args = (pos, vel, diam, inv_mass, g.nx, g.ny, g.dx, g.dy, False, fields, True)
+        fastest = seepage_force(*args, out, drag, rate, lo)
+        results.append((fastest, out, drag, rate))
+    for fastest, out, drag, rate in results[1:]:
+        assert fastest == results[0][0]
+        for x, y in zip((out, drag, rate), results[0][1:], strict=True):
+            np.testing.assert_array_equal(x, y)
+    assert results[0][0] == pytest.approx(np.max(results[0][2] * inv_mass))
+
+
 def test_mappings_and_closures_values():
     # the mapping sends 2D hexagonal packing onto fcc
     assert 1 - porosity_from_area_fraction(np.pi / (2 * np.sqrt(3))) == pytest.approx(

@@ -13,11 +13,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .grid import PressureGrid
 
-__all__ = ["cic_stencil", "deposit_grains", "GrainDeposit", "deposit", "interpolate"]
+__all__ = [
+    "cic_stencil",
+    "deposit_grains",
+    "deposit_chunks",
+    "GrainDeposit",
+    "deposit",
+    "interpolate",
+]
 
 
 @njit(inline="always", cache=True, error_model="numpy")
@@ -87,12 +94,13 @@ def _add(sums, c, w, a, v, vx, vy):
 
 
 @njit(cache=True, error_model="numpy")
-def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, sums):
+def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, sums, lo=0, hi=-1):
     """Accumulate per cell (rows of ``sums``, (n_cells, 4), zeroed here) the disk area [m2],
-    the sphere volume [m3] and the volume-weighted velocity sum_i w V_i v_i [m4/s]. One row
-    per cell: a grain's four cells touch four cache lines, not sixteen."""
+    the sphere volume [m3] and the volume-weighted velocity sum_i w V_i v_i [m4/s] of the
+    grains lo..hi-1 (hi < 0: to the last). One row per cell: a grain's four cells touch
+    four cache lines, not sixteen."""
     sums[:] = 0.0
-    for g in range(pos.shape[0]):
+    for g in range(lo, pos.shape[0] if hi < 0 else hi):
         d = diameter[g]
         a = 0.25 * math.pi * d * d
         v = a * d * (2.0 / 3.0)  # pi d^3 / 6
@@ -105,6 +113,31 @@ def deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, sums):
         _add(sums, c10, w10, a, v, vx, vy)
         _add(sums, c01, w01, a, v, vx, vy)
         _add(sums, c11, w11, a, v, vx, vy)
+
+
+#: the most memory the per-chunk sums of a threaded deposit may take [bytes] (a larger grid
+#: or more threads deposit serially)
+PARTS_BYTES = 64 * 2**20
+
+
+@njit(parallel=True, cache=True)
+def deposit_chunks(pos, vel, diameter, nx, ny, dx, dy, periodic_x, chunk_lo, parts, sums):
+    """:func:`deposit_grains` of each chunk of grains (``chunk_lo``, one per thread) into its
+    own ``parts[c]`` in parallel, then their sum per cell in chunk order into ``sums``: the
+    same for a given chunking run to run; another chunking changes only the order of the
+    additions (rounding)."""
+    n_chunks = chunk_lo.size - 1
+    for c in prange(n_chunks):
+        deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, parts[c],
+                       chunk_lo[c], chunk_lo[c + 1])  # fmt: skip
+    n_cells = sums.shape[0]
+    for b in prange(n_chunks):  # the cells in as many blocks
+        for cell in range(b * n_cells // n_chunks, (b + 1) * n_cells // n_chunks):
+            for k in range(4):
+                total = parts[0, cell, k]
+                for c in range(1, n_chunks):
+                    total += parts[c, cell, k]
+                sums[cell, k] = total
 
 
 class GrainDeposit:
@@ -124,12 +157,22 @@ class GrainDeposit:
         self.grain_area = np.zeros(n)
         self.grain_volume = np.zeros(n)
         self._sums = np.zeros((n, 4))
+        self._parts = None  # per chunk of grains (a threaded deposit)
         self.area_fraction = np.zeros(n)
         self.velocity = np.zeros((n, 2))
 
-    def update(self, pos, vel, diameter) -> GrainDeposit:
+    def update(self, pos, vel, diameter, chunk_lo=None) -> GrainDeposit:
+        """Deposit the grains; ``chunk_lo``: their bounds per thread (the DEM's chunks),
+        deposited in parallel where there are several."""
         g = self.grid
-        deposit_grains(pos, vel, diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x, self._sums)
+        chunks = 0 if chunk_lo is None else chunk_lo.size - 1
+        if chunks <= 1 or chunks * g.n_cells * 32 > PARTS_BYTES:
+            deposit_grains(pos, vel, diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x, self._sums)
+        else:
+            if self._parts is None or self._parts.shape[0] != chunks:
+                self._parts = np.empty((chunks, g.n_cells, 4))
+            deposit_chunks(pos, vel, diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x, chunk_lo,
+                           self._parts, self._sums)  # fmt: skip
         _finish(
             self._sums,
             g.cell_area,
