@@ -22,7 +22,7 @@ contact:
   friction: 0.5
   overlap_target: 0.005   # k_n from a 0.5 % d maximal overlap under the pack's weight
 numerics:
-  steps_per_contact: 20   # dt = t_c / 20 of the lightest pair
+  steps_per_contact: 16   # dt = t_c / 16 of the lightest pair
   skin: 0.3               # Verlet skin [d]
   pressure_cell: 2        # pressure-grid cell [d]
   coupling_interval: null # DEM steps per fluid solve (null: adaptive, see docs/fluid.md)

@@ -47,6 +47,23 @@ DIAGNOSTICS = {
         "f8",
     ),
     "max_overlap": ("1", "largest contact overlap in mean grain diameters", "f8"),
+    "peak_overlap": (
+        "1",
+        "largest contact overlap in mean grain diameters over every step since the last record",
+        "f8",
+    ),
+    "peak_impact_speed": (
+        "m/s",
+        "largest normal approach speed of the grain-grain contacts that closed since the last "
+        "record",
+        "f8",
+    ),
+    "peak_wall_impact_speed": (
+        "m/s",
+        "largest normal approach speed of the grain-wall contacts that closed since the last "
+        "record",
+        "f8",
+    ),
     "fluid_mass": (
         "kg/m",
         "gas mass per metre of cell depth (compressible runs; NaN for liquids)",
@@ -192,7 +209,8 @@ class FieldsFile:
             ds["solid_fraction"][k] = solid_fraction.astype(np.float32)
             ds["pressure"][k] = pressure.astype(np.float32)
             for name in DIAGNOSTICS:
-                ds[name][k] = diagnostics[name]
+                if name in ds.variables:  # (a run begun before a diagnostic existed)
+                    ds[name][k] = diagnostics[name]
             return k + 1
 
 

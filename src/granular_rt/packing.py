@@ -109,25 +109,40 @@ def impact_speed(cfg: Config) -> float:
     return float(np.sqrt(2.0 * cfg.run.gravity * gap))
 
 
-def contact_law_from_config(cfg: Config) -> tuple[ContactLaw, float, float]:
-    """The contact law, time step [s] and lightest-pair contact time [s] of a config."""
+def stiffness_criteria(cfg: Config) -> dict[str, float]:
+    """The two stiffnesses k_n is the stiffer of [N/m] (``docs/dem.md``): ``weight`` (the
+    pack's column weight on its deepest contact at ``contact.overlap_target``) and ``impact``
+    (the largest grain closing at ``impact_speed`` [m/s] at ``contact.impact_overlap``)."""
     g, c = cfg.grains, cfg.contact
     d = g.diameter
     m_b = float(sphere_mass(np.array(d), g.density - cfg.fluid.density))
-    k_n = c.normal_stiffness or max(
-        stiffness_for_overlap(
+    speed = impact_speed(cfg)
+    return {
+        "weight": stiffness_for_overlap(
             buoyant_weight=m_b * cfg.run.gravity,
             n_layers=cfg.domain.pack_height_d,
             diameter=d,
             overlap_target=c.overlap_target,
         ),
-        stiffness_for_impact(
+        "impact": stiffness_for_impact(
             mass=float(sphere_mass(np.array(d * (1 + g.polydispersity)), g.density)),
-            speed=impact_speed(cfg),
+            speed=speed,
             diameter=d,
             overlap_target=c.impact_overlap,
         ),
-    )
+        "impact_speed": speed,
+    }
+
+
+def contact_law_from_config(cfg: Config) -> tuple[ContactLaw, float, float]:
+    """The contact law, time step [s] and lightest-pair contact time [s] of a config."""
+    g, c = cfg.grains, cfg.contact
+    d = g.diameter
+    if c.normal_stiffness:
+        k_n = c.normal_stiffness
+    else:
+        k = stiffness_criteria(cfg)
+        k_n = max(k["weight"], k["impact"])
     e_w = c.wall_restitution if c.wall_restitution is not None else c.restitution
     mu_w = c.wall_friction if c.wall_friction is not None else c.friction
     law = ContactLaw.from_targets(

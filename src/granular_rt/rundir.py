@@ -59,7 +59,8 @@ class RunDirectory:
     """The files of a run directory: ``config.yaml`` (the effective configuration, written
     first), ``run.log``, ``fields.nc.part`` while running and ``fields.nc`` once complete
     (``grains.nc.part`` / ``grains.nc`` likewise if grains are recorded), ``checkpoint.npz``
-    and the records up to it (``fields.nc.ckpt``, ``grains.nc.ckpt``), ``run.lock``."""
+    and the records up to it (``fields.nc.ckpt``, ``grains.nc.ckpt``), ``run.lock``, and
+    ``stopped.txt`` once a guard or a failed solve has stopped the run (its message)."""
 
     path: Path
 
@@ -76,6 +77,7 @@ class RunDirectory:
     grains = property(lambda self: self.path / "grains.nc")
     grains_ckpt = property(lambda self: self.path / "grains.nc.ckpt")
     checkpoint = property(lambda self: self.path / "checkpoint.npz")
+    stopped = property(lambda self: self.path / "stopped.txt")
 
 
 class RunLock:

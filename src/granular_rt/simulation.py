@@ -31,7 +31,7 @@ from .io import (
     FileError,
     allow_concurrent_access,
 )
-from .packing import dem_from_config, prepare_pack
+from .packing import dem_from_config, prepare_pack, stiffness_criteria
 from .preflight import check_size, check_writable
 from .progress import settling_progress, time_bar
 from .rundir import FILE_ONLY, RunDirectory, RunLock, check_new_run, log_to_run_dir
@@ -53,6 +53,7 @@ class Simulation:
         self.run_dir = Path(run_dir)
         self.files = RunDirectory(self.run_dir)
         self.dem = dem
+        dem.take_peaks()  # (the pack's settling is not the run's; a resume restores its own)
         self.coupling = coupling
         self.end_step = int(round(cfg.run.t_end / dem.dt))
         self.field_writer = FieldWriter(self.files, cfg, dem.dt, self.end_step)
@@ -103,7 +104,20 @@ class Simulation:
             "grid_analysis": f"{a.nx} x {a.ny} cells of {a.dx:.6g} x {a.dy:.6g} m",
             "coupling": self.coupling.describe(),
             "dem_time_step": self.dem.dt,
+            **self._stiffness_attrs(),
         }
+
+    def _stiffness_attrs(self) -> dict:
+        """k_n and what it came from [N/m, m/s] (``contact.normal_stiffness`` given: that)."""
+        attrs = {"normal_stiffness": self.dem.law.k_n}
+        if not self.cfg.contact.normal_stiffness:
+            k = stiffness_criteria(self.cfg)
+            attrs |= {
+                "normal_stiffness_weight": k["weight"],
+                "normal_stiffness_impact": k["impact"],
+                "impact_speed": k["impact_speed"],
+            }
+        return attrs
 
     # -- start / resume ------------------------------------------------------------------
     @classmethod
@@ -184,6 +198,14 @@ class Simulation:
         load_run_config(files.config)  # (a directory that is no run stays as it is)
         lock = RunLock(run_dir).acquire()
         cfg = load_run_config(files.config)  # (as the lock's holder found it)
+        if files.stopped.exists():
+            # (the steps from the last checkpoint are deterministic: they would stop again)
+            reason = files.stopped.read_text().strip().splitlines()[0]
+            raise RunError(
+                f"{files.path} was stopped: {reason}. Resuming would replay the steps from "
+                "its last checkpoint to the same stop; simulate it again with other settings "
+                "in a new directory"
+            )
         if t_end is not None:
             return cls._extend(files.path, cfg, float(t_end), lock)
         try:
@@ -355,6 +377,7 @@ class Simulation:
                     self.coupling.advance(stop - dem.step_count)
                 except (DEMError, FluidError) as exc:
                     log.error("stopped: %s", exc, extra=FILE_ONLY)
+                    write_text(files.stopped, f"{exc}\n")
                     raise RunError(
                         f"{exc}. The last checkpoint (step <= {dem.step_count}) "
                         f"and the {self.n_field_records} records written so far "

@@ -76,9 +76,13 @@ class FieldWriter(_Records):
     def write_if_due(self, dem, coupling, wall_time: float) -> None:
         if not self.schedule.due(dem.step_count):
             return
+        peak_overlap, impact_pair, impact_wall = dem.take_peaks()
         diagnostics = {
             "kinetic_energy": dem.kinetic_energy(),
             "max_overlap": dem.max_overlap() / self.grain_diameter,
+            "peak_overlap": peak_overlap / self.grain_diameter,
+            "peak_impact_speed": impact_pair,
+            "peak_wall_impact_speed": impact_wall,
             "fluid_mass": coupling.fluid_mass(),
             "n_grains": dem.n_grains,
             "wall_time": wall_time,

@@ -12,6 +12,8 @@ import pytest
 import xarray as xr
 
 from granular_rt.cli import main
+from granular_rt.config import load_run_config
+from granular_rt.packing import stiffness_criteria
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "config" / "example.yaml"
@@ -55,6 +57,9 @@ FIELDS = [
     "pressure",
     "kinetic_energy",
     "max_overlap",
+    "peak_overlap",
+    "peak_impact_speed",
+    "peak_wall_impact_speed",
     "fluid_mass",
     "n_grains",
     "coupling_interval",
@@ -86,6 +91,15 @@ def test_fields_file_schema_and_provenance(reference):
             "created",
         ):
             assert key in ds.attrs
+        # the stiffness and the criteria it is the stiffer of, from the config's own numbers
+        cfg = load_run_config(reference / "config.yaml")
+        k = stiffness_criteria(cfg)
+        assert ds.attrs["normal_stiffness"] == max(k["weight"], k["impact"])
+        assert ds.attrs["normal_stiffness_weight"] == k["weight"]
+        assert ds.attrs["impact_speed"] == pytest.approx(np.sqrt(2 * 9.81 * 20 * d), rel=1e-12)
+        # the peaks since each record bound the values at it; the first record is the start
+        assert np.all(ds.peak_overlap[1:] >= ds.max_overlap[1:]) and ds.peak_overlap[0] == 0
+        assert float(ds.peak_impact_speed.max()) > 0 and ds.peak_impact_speed.units == "m/s"
         assert ds.sizes["time"] == 13  # t = 0, 0.005, ..., 0.06
         np.testing.assert_allclose(ds.time, np.arange(13) * 0.005, atol=2e-6)
         assert ds.sizes["x"] == 30 and ds.sizes["y"] == 30  # analysis cell = d
@@ -306,6 +320,15 @@ def test_a_guard_stops_the_run_and_keeps_what_was_written(tmp_path):
     with xr.open_dataset(run / "fields.nc.part") as ds:
         assert ds.sizes["time"] >= 1 and ds.attrs["complete"] == 0
     assert (run / "checkpoint.npz").exists()
+    assert "overlap" in (run / "stopped.txt").read_text()
+    # resuming would replay the same steps to the same stop (what a workflow's retry does):
+    # refused at once, in one line, touching nothing but the lock it held to look
+    before = {f.name: f.stat().st_mtime_ns for f in run.iterdir() if f.name != "run.lock"}
+    r = grt("resume", str(run), "-q")
+    assert r.returncode == 1 and "Traceback" not in r.stderr, r.stderr
+    assert "was stopped" in r.stderr and "overlap" in r.stderr and "new directory" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert {f.name: f.stat().st_mtime_ns for f in run.iterdir() if f.name != "run.lock"} == before
 
 
 def test_a_run_directory_is_checked_before_it_is_trusted(reference, tmp_path):
@@ -449,7 +472,7 @@ BAD = [
     ("domain.width_d=1", "domain.width_d = 1: must be >= 4"),
     ("numerics.pressure_cell=0.5", "numerics.pressure_cell = 0.5: must be >= 1"),
     ("numerics.dt=1e-3", "numerics.dt = 0.001: must be <= t_c / steps_per_contact"),
-    ("numerics.steps_per_contact=5", "numerics.steps_per_contact = 5: must be >= 20"),
+    ("numerics.steps_per_contact=5", "numerics.steps_per_contact = 5: must be >= 10"),
     ("run.t_end=0", "run.t_end = 0: must be > 0"),
     ("run.t_end=-1", "run.t_end = -1: must be > 0"),
     ("run.seed=-3", "run.seed = -3: must be >= 0"),

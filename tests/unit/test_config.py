@@ -59,7 +59,7 @@ BAD = [
     ({"contact": {"friction": -0.1}}, "contact.friction = -0.1: must be >= 0"),
     ({"contact": {"overlap_target": 0.2}}, "contact.overlap_target = 0.2: must be > 0 and <= 0.05"),
     ({"contact": {"normal_stiffness": -3}}, "contact.normal_stiffness = -3: must be > 0"),
-    ({"numerics": {"steps_per_contact": 5}}, "numerics.steps_per_contact = 5: must be >= 20"),
+    ({"numerics": {"steps_per_contact": 5}}, "numerics.steps_per_contact = 5: must be >= 10"),
     (
         {"numerics": {"steps_per_contact": 20.5}},
         "numerics.steps_per_contact = 20.5: must be an integer",

@@ -3,6 +3,7 @@
 
 import csv
 import os
+import re
 import shutil
 import socket
 import subprocess
@@ -205,3 +206,96 @@ def test_the_figures_exist(slurm_smoke):
     out, _ = slurm_smoke
     figs = list((out / "figures").rglob("*.png"))
     assert len(figs) == 11 and all(f.stat().st_size > 20_000 for f in figs)
+
+
+# One run longer than its job's time limit (1 min, SLURM's least): killed at the limit, it
+# writes its checkpoint on SIGTERM and the rule's retry resumes it, as many times as it takes.
+# ~940,000 steps of 3,000 grains, ~2.5 min of one core here (40 steps per contact: what
+# matters is its length), so at least two jobs whatever the cluster's timing.
+LONG_RUN = """\
+base_config: config/example.yaml
+set:
+  domain.width_d: 100
+  domain.height_d: 80
+  domain.pack_height_d: 30
+  domain.periodic_x: false
+  run.t_end: 0.6
+  output.field_interval: 0.01
+  numerics.steps_per_contact: 40
+seeds: 1
+air:
+  diameters_um: [140]
+liquids:
+  viscosities_mPa_s: []
+  diameter_um: 140
+resources:
+  simulate: {threads: 1, mem_mb: 1500, runtime: 1, resubmits: 8}
+"""
+LONG_RUN_NAME = "fluid~air_viscosity~18_diameter~140_seed~0"
+
+
+def _long_run(args, out, config, env=None):
+    target = out / "runs" / LONG_RUN_NAME / "fields.nc"
+    return subprocess.Popen(
+        [
+            *SNAKEMAKE,
+            *args,
+            "--configfile",
+            str(config),
+            "--config",
+            f"output={out}",
+            "--",
+            str(target),
+        ],  # fmt: skip
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        cwd=ROOT,
+        env=env,
+    )
+
+
+def test_a_run_longer_than_its_time_limit_continues_in_the_next_job(cluster, tmp_path):
+    """Each job stopped at the time limit leaves a checkpoint; the retried job resumes it;
+    the finished run equals one never stopped (the same records, bit for bit: one thread,
+    the same seed), none lost, none twice."""
+    env, _ = cluster
+    config = tmp_path / "long.yaml"
+    config.write_text(LONG_RUN)
+    local = _long_run(["--cores", "1"], tmp_path / "local", config)
+    remote = _long_run(
+        ["--profile", "profiles/slurm", "--jobs", "1", "--slurm-status-command", "squeue",
+         "--slurm-no-account", "--slurm-logdir", str(tmp_path / "slurm_logs"),
+         "--slurm-init-seconds-before-status-checks", "2", "--seconds-between-status-checks",
+         "2"],
+        tmp_path / "cluster",
+        config,
+        env,
+    )  # fmt: skip
+    remote_log, _ = remote.communicate(timeout=1500)
+    local_log, _ = local.communicate(timeout=600)
+    assert local.returncode == 0, local_log[-3000:]
+    assert remote.returncode == 0, remote_log[-4000:]
+    jobs = remote_log.count("has been submitted with SLURM jobid")
+    run_log = (tmp_path / "cluster" / "runs" / LONG_RUN_NAME / "run.log").read_text()
+    stops = run_log.count("SIGTERM: checkpoint written")
+    assert jobs >= 2, f"the run finished within one job ({jobs}): lengthen it"
+    assert stops == jobs - 1 and run_log.count("resumed at step") == jobs - 1, run_log
+    ids = re.findall(r"submitted with SLURM jobid (\d+)", remote_log)
+    states = []
+    for job in ids:
+        r = subprocess.run(
+            ["scontrol", "-o", "show", "job", job], capture_output=True, text=True, env=env
+        )
+        states.append(_field(r.stdout, "JobState"))
+    assert states == ["TIMEOUT"] * (jobs - 1) + ["COMPLETED"], states
+    with (
+        xr.open_dataset(tmp_path / "local" / "runs" / LONG_RUN_NAME / "fields.nc") as a,
+        xr.open_dataset(tmp_path / "cluster" / "runs" / LONG_RUN_NAME / "fields.nc") as b,
+    ):
+        assert b.sizes["time"] == a.sizes["time"] == 61
+        np.testing.assert_array_equal(b["time"].values, a["time"].values)
+        for name in a.data_vars:
+            if name != "wall_time":
+                np.testing.assert_array_equal(b[name].values, a[name].values, err_msg=name)
+        assert b.attrs["complete"] == 1 and b.attrs["n_dem_steps"] == a.attrs["n_dem_steps"]

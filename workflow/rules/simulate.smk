@@ -1,5 +1,7 @@
-# One run per sweep row. A run directory that already holds a run (an interrupted job) is
-# resumed from its checkpoint instead of started again; fields.nc appears only when complete.
+# One run per sweep row. A run directory that already holds a run (an interrupted job, or
+# one its time limit stopped: the rule is retried up to resources.simulate.resubmits times)
+# is resumed from its checkpoint instead of started again; fields.nc appears only when
+# complete.
 rule simulate:
     input:
         config["base_config"],
@@ -7,6 +9,7 @@ rule simulate:
         f"{OUT}/runs/{{run}}/fields.nc",
     log:
         f"{OUT}/logs/simulate/{{run}}.log",
+    retries: SWEEP.resource("simulate", "resubmits")
     conda:
         "../envs/granular-rt.yaml"
     threads: SWEEP.resource("simulate", "threads")

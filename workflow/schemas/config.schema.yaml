@@ -225,7 +225,12 @@ properties:
         properties:
           threads: {type: integer, minimum: 1, description: numba threads of a run}
           mem_mb: {type: integer, minimum: 1}
-          runtime: {type: integer, minimum: 1, description: "[min]"}
+          runtime: {type: integer, minimum: 1, description: "[min] a job's time limit"}
+          resubmits:
+            type: integer
+            minimum: 0
+            description: jobs a run may take after its first, each continuing from the
+              checkpoint its time limit left (a run stopped by a guard fails at once)
       scaling:
         type: object
         additionalProperties: false

@@ -77,10 +77,15 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_resume(args) -> int:
+    from ..errors import RunError
     from ..simulation import Simulation
 
     _console_log(args.quiet)
-    sim = Simulation.resume(Path(args.run_dir), t_end=args.t_end)
+    try:
+        sim = Simulation.resume(Path(args.run_dir), t_end=args.t_end)
+    except RunError as exc:  # (a run a guard stopped)
+        print(f"grt {args.command}: error: {exc}", file=sys.stderr)
+        return 1
     return _run(sim, args)
 
 

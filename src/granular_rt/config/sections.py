@@ -181,11 +181,11 @@ class Contact:
         le=0.05,
     )
     impact_overlap: float = param(
-        0.02,
+        0.04,
         "d",
-        "target maximal overlap of a grain hitting the "
-        "floor at impact_speed, also used to derive k_n (the "
-        "stiffer of the two wins)",
+        "undamped peak overlap of the largest grain hitting the floor at impact_speed, also "
+        "used to derive k_n (the stiffer of the two wins; runs' largest overlaps measure 0.76 "
+        "of it at e = 0.5)",
         gt=0.0,
         le=0.05,
     )
@@ -241,7 +241,12 @@ class Numerics:
         None, "s", "DEM time step (null: t_c / steps_per_contact)", gt=0.0, le=1.0, optional=True
     )
     steps_per_contact: int = param(
-        20, "1", "time steps per contact duration t_c when dt is derived", ge=20, le=10000
+        16,
+        "1",
+        "time steps per contact duration t_c when dt is derived (restitution within 0.7 %, "
+        "contact time within 0.4 %)",
+        ge=10,
+        le=10000,
     )
     skin: float = param(0.3, "d", "Verlet-list skin", gt=0.0, le=2.0)
     max_overlap: float = param(0.05, "d", "guard: stop if any overlap exceeds this", gt=0.0, le=0.5)

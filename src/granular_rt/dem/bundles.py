@@ -48,10 +48,12 @@ Cell = namedtuple("Cell", "width height periodic")
 Plates = namedtuple("Plates", "enabled friction load_per_radius ux uy hist load")
 #: what each chunk reports per step: a rebuild due, a bad grain and its kind, the largest
 #: squared predicted and drift speeds, the largest overlap and its grain, the force on each
-#: wall
+#: wall, the largest approach speed of the contacts closing (grain-grain, grain-wall); and
+#: ``peaks``, the step loop's running maxima of the last three since they were taken
+#: (:meth:`granular_rt.dem.DEM.take_peaks`)
 ChunkOutputs = namedtuple(
     "ChunkOutputs",
-    "rebuild bad_grain bad_kind speed2 drift2 overlap overlap_grain wall_force",
+    "rebuild bad_grain bad_kind speed2 drift2 overlap overlap_grain wall_force onset peaks",
 )
 
 
@@ -91,6 +93,7 @@ def chunk_outputs(dem) -> ChunkOutputs:
     return ChunkOutputs(
         dem._chunk_rebuild, dem._chunk_bad_grain, dem._chunk_bad_kind, dem._chunk_speed2,
         dem._chunk_drift2, dem._chunk_overlap, dem._chunk_overlap_grain, dem._chunk_wall_force,
+        dem._chunk_onset, dem.peaks,
     )  # fmt: skip
 
 

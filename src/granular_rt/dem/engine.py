@@ -88,12 +88,12 @@ class DEM:
             "external_force external_drag external_force_rate external_time has_external_force "
             "vel_pred omega_pred force torque wall_hist gravity grain_id time step_count "
             "n_rebuilds n_sorts lag _lag_sorted nbr_start nbr_j hist pos_build chunk_lo _cross_k "
-            "_spill _chunk_overlap _chunk_overlap_grain _chunk_wall_force plate_hist"
+            "_spill _chunk_overlap _chunk_overlap_grain _chunk_wall_force plate_hist peaks"
         ).split()
     )
     #: declared state that checkpoints written before it existed do not hold (restored as
-    #: built: the plates' springs are zero without plate friction)
-    CHECKPOINT_STATE_ADDED = ("plate_hist",)
+    #: built: the plates' springs are zero without plate friction, the peaks zero)
+    CHECKPOINT_STATE_ADDED = ("plate_hist", "peaks")
 
     def __init__(
         self,
@@ -173,6 +173,10 @@ class DEM:
         self._chunk_overlap = np.zeros(self.n_chunks)
         self._chunk_overlap_grain = np.zeros(self.n_chunks, dtype=np.int64)
         self._chunk_wall_force = np.zeros((self.n_chunks, 4, 2))
+        self._chunk_onset = np.zeros((self.n_chunks, 2))
+        # since the last take_peaks: the largest overlap [m], the largest approach speeds
+        # [m/s] of closing grain-grain and grain-wall contacts
+        self.peaks = np.zeros(3)
         cutoff = 2.0 * float(self.radius.max(initial=0.0)) + self.skin
         self.grid = CellGrid(box.width, box.height, cutoff, box.periodic_x)
         self._cell_start = np.zeros(self.grid.ncx * self.grid.ncy + 1, dtype=np.int64)
@@ -275,6 +279,7 @@ class DEM:
                 wall_force[0] = self._chunk_wall_force.sum(axis=0)
             self._chunk_overlap, self._chunk_overlap_grain = overlap, overlap_grain
             self._chunk_wall_force = wall_force
+            self._chunk_onset = np.zeros((self.n_chunks, 2))
         self.derive_list_arrays()
         if saved_chunks != self.n_chunks:
             self._chunk_crossings()
@@ -487,6 +492,14 @@ class DEM:
     def max_overlap(self) -> float:
         """Largest overlap [m] at the last force evaluation."""
         return float(self._chunk_overlap.max())
+
+    def take_peaks(self) -> tuple[float, float, float]:
+        """The largest overlap [m] and the largest normal approach speeds [m/s] of the
+        grain-grain and grain-wall contacts that closed, over every force evaluation since
+        the last call (or the start); resets them."""
+        overlap, pair, wall = (float(v) for v in self.peaks)
+        self.peaks[:] = 0.0
+        return overlap, pair, wall
 
     def contact_count(self) -> int:
         """Number of grain-grain pairs in contact."""

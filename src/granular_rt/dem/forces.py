@@ -62,6 +62,7 @@ def compute_forces(
     chunk_overlap,
     chunk_overlap_grain,
     chunk_wall_force,
+    chunk_onset,
 ):
     """Add contact and wall forces and torques to ``force`` and ``torque``.
 
@@ -91,8 +92,11 @@ def compute_forces(
 
     Springs advance with the half-step velocities ``vel``, ``omega``; dashpots use the
     predicted full-step velocities ``vel_pred``, ``omega_pred``. Per chunk it records the
-    largest overlap [m] and its grain, and the force the grains exert on each wall,
-    ``chunk_wall_force[t, wall, xy]`` [N]; returns the largest overlap [m].
+    largest overlap [m] and its grain, the force the grains exert on each wall,
+    ``chunk_wall_force[t, wall, xy]`` [N], and the largest normal approach speed [m/s] of
+    the contacts that close in this step, ``chunk_onset[t, 0]`` between grains and
+    ``chunk_onset[t, 1]`` at walls (a contact closes where its last normal force was zero
+    and this one is not); returns the largest overlap [m].
     """
     n_chunks = chunk_lo.size - 1
     # flat views: the kernel indexes 1D arrays with unsigned indices (no wrap-around code)
@@ -113,7 +117,7 @@ def compute_forces(
                 k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active, box_w, periodic, sweep_reach
             )
         n_kept = np.uint64(kept[c])
-        max_ov, max_ov_i = _pair_forces(
+        max_ov, max_ov_i, onset = _pair_forces(
             k_lo,
             k_lo + n_kept,
             hi,
@@ -145,7 +149,7 @@ def compute_forces(
         for w in range(4):
             chunk_wall_force[c, w, 0] = 0.0
             chunk_wall_force[c, w, 1] = 0.0
-        w_ov, w_ov_i = wall_forces(
+        w_ov, w_ov_i, w_onset = wall_forces(
             c,
             wall_lo[c],
             wall_lo[c + 1],
@@ -179,6 +183,8 @@ def compute_forces(
             max_ov_i = w_ov_i
         chunk_overlap[c] = max_ov
         chunk_overlap_grain[c] = max_ov_i
+        chunk_onset[c, 0] = onset
+        chunk_onset[c, 1] = w_onset
     return chunk_overlap.max()
 
 
@@ -241,9 +247,11 @@ def _pair_forces(
     spring_dt,
 ):
     """Contact law for the kept pairs ``active[q_lo:q_hi]`` of a chunk whose grains end
-    before ``hi``; returns the largest overlap [m] and its grain."""
+    before ``hi``; returns the largest overlap [m], its grain, and the largest approach
+    speed p_n [m/s] of the pairs whose contact closes in this step."""
     max_ov = 0.0
     max_ov_i = -1
+    onset = 0.0
     quarter_dt2 = 0.25 * dt * dt
     half_w = 0.5 * box_w if periodic else np.inf
     inv_k_t = 1.0 / k_t
@@ -289,13 +297,14 @@ def _pair_forces(
         inv_m_eff = inv_mass[i] + inv_mass[j]
         gamma_n = pair_damp[k0]
         inv_den = pair_damp[k1]
+        f_old = h[k1]
         f_n, f_t, xi = contact_law(
             delta,
             p_n,
             p_t,
             v_t,
             h[k0],
-            h[k1],
+            f_old,
             inv_m_eff,
             gamma_n,
             inv_den,
@@ -326,4 +335,6 @@ def _pair_forces(
         if delta > max_ov:
             max_ov = delta
             max_ov_i = np.int64(i)
-    return max_ov, max_ov_i
+        if f_old == 0.0 and f_n != 0.0:
+            onset = max(onset, p_n)
+    return max_ov, max_ov_i, onset

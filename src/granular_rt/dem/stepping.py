@@ -70,7 +70,8 @@ def sweep_due(nl, reach):
 def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out, plates):
     """The contact and wall forces of a step (:func:`granular_rt.dem.forces.compute_forces`)
     with the reactions of chunk-crossing pairs added, and the plates' friction where it acts
-    (:mod:`granular_rt.dem.plates`); springs advance by v_t spring_dt [s].
+    (:mod:`granular_rt.dem.plates`); springs advance by v_t spring_dt [s]. Raises
+    ``out.peaks`` to this step's largest overlap [m] and closing speeds [m/s].
     ``speed2`` [m2/s2] bounds the grains' squared predicted speed: |v_n| dt / 2 <=
     (|v_i| + |v_j|) dt / 2 <= max |v| dt, so pairs that close may feel the step-weighted
     dashpot. Returns the largest overlap [m]."""
@@ -87,8 +88,12 @@ def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out, plates):
         nl.kept, sweep, nl.sweep[0], nl.wall_hist, nl.wall_grains, nl.wall_mask, nl.wall_lo,
         nl.chunk_lo, nl.spill, cell.width, cell.height, cell.periodic, reach, law.k_n,
         law.k_t, law.gt_ratio, law.mu, law.k_n_w, law.k_t_w, law.damp_w, law.mu_w, dt,
-        spring_dt, out.overlap, out.overlap_grain, out.wall_force,
+        spring_dt, out.overlap, out.overlap_grain, out.wall_force, out.onset,
     )  # fmt: skip
+    out.peaks[0] = max(out.peaks[0], max_ov)
+    for c in range(out.onset.shape[0]):
+        out.peaks[1] = max(out.peaks[1], out.onset[c, 0])
+        out.peaks[2] = max(out.peaks[2], out.onset[c, 1])
     if nl.cross_k.size:
         add_spills(nl.cross_k, nl.nbr_j, nl.spill, g.force, g.torque)
     if plates.enabled:

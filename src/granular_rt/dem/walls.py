@@ -55,9 +55,11 @@ def wall_forces(
 ):
     """Wall forces on the grains ``wall_grains[w_lo:w_hi]`` (chunk c): the partner is at
     rest with infinite mass, the normal n points from the grain to the wall. Returns the
-    largest wall overlap [m] and its grain."""
+    largest wall overlap [m], its grain, and the largest approach speed p_n [m/s] of the
+    wall contacts that close in this step."""
     max_ov = 0.0
     max_ov_i = -1
+    onset = 0.0
     inv_k_t_w = 1.0 / k_t_w
     for q in range(w_lo, w_hi):
         i = np.uint64(wall_grains[q])
@@ -107,13 +109,14 @@ def wall_forces(
             v_t = -vxi * ny + vyi * nx + wri
             p_n = pxi * nx + pyi * ny
             p_t = -pxi * ny + pyi * nx + pwri
+            f_old = wh[q0 + _1]
             f_n, f_t, xi = contact_law(
                 delta,
                 p_n,
                 p_t,
                 v_t,
                 wh[q0],
-                wh[q0 + _1],
+                f_old,
                 inv_mi,
                 gamma_w,
                 inv_den_w,
@@ -137,10 +140,12 @@ def wall_forces(
             if delta > max_ov:
                 max_ov = delta
                 max_ov_i = np.int64(i)
+            if f_old == 0.0 and f_n != 0.0:
+                onset = max(onset, p_n)
         f[ix] += fxi
         f[iy] += fyi
         torque[i] += ti
-    return max_ov, max_ov_i
+    return max_ov, max_ov_i, onset
 
 
 @njit(cache=True)

@@ -12,9 +12,11 @@ __all__ = ["JobOptions", "RESOURCES", "REDUCE_MARGIN"]
 # rows a reduced field keeps over the widest band analysed [d]
 REDUCE_MARGIN = 5.0
 # the resources of the rules whose cost grows with the sweep's runs, unless its config's
-# resources: section sets them (every other rule's come from the profiles)
+# resources: section sets them (every other rule's come from the profiles); a run may take
+# 1 + resubmits jobs of `runtime` minutes, each continuing from the checkpoint the last one
+# wrote when its time limit stopped it
 RESOURCES = {
-    "simulate": {"threads": 1, "mem_mb": 2000, "runtime": 60},
+    "simulate": {"threads": 1, "mem_mb": 2000, "runtime": 60, "resubmits": 3},
     "scaling": {"mem_mb": 2000, "runtime": 30},
 }
 
@@ -151,6 +153,6 @@ class JobOptions:
 
     def resource(self, rule: str, key: str):
         """resources.<rule>.<key> of the sweep config, else :data:`RESOURCES`'s
-        (``rule``: simulate or scaling; mem_mb [MB], runtime [min], threads)."""
+        (``rule``: simulate or scaling; mem_mb [MB], runtime [min], threads, resubmits)."""
         own = (self.config.get("resources") or {}).get(rule, {}) or {}
         return own.get(key, RESOURCES[rule][key])
