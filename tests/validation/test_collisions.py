@@ -2,19 +2,21 @@
 
 For m_eff, k_n and e the analytic contact lasts t_c = pi / (omega_0 sqrt(1 - zeta^2)) and
 the normal relative speed comes out reduced by e. The contact is resolved by the default
-20 steps of the lightest pair; the scheme's impulse-weighted, pair-implicit dashpot is
-second order, 0.4 % worst case over impact phases at e = 0.3 in a 1D model, so 1 % is a
-tolerance with margin that a first-order dashpot (11 % at e = 0.3) fails.
+16 steps of the lightest pair; the scheme's impulse-weighted, pair-implicit dashpot is
+second order, 0.67 % worst case over e = 0.3-0.9 and seven impact phases at 16 steps
+(0.43 % at 20), so 1 % is a tolerance with margin that a first-order dashpot (11 % at
+e = 0.3 and 20 steps) fails.
 """
 
 import numpy as np
 import pytest
 
+from granular_rt.config.sections import Numerics
 from granular_rt.dem import Box, contact_time, damping_ratio
 
 from ..conftest import D, contact_interval, grain_mass, make_dem, make_law
 
-STEPS_PER_CONTACT = 20
+STEPS_PER_CONTACT = Numerics().steps_per_contact  # the default resolution (16)
 PHASES = (0.0, 0.37, 0.71)  # where in a step the surfaces meet (fraction of dt)
 V0 = 0.05  # [m/s] approach speed of each grain (the grain for the wall)
 K_N = 1e3  # [N/m]
@@ -99,8 +101,8 @@ def test_the_peaks_are_the_closing_speed_and_the_analytic_largest_overlap(e, wal
     """What a run records of its contacts: the approach speed where a contact closes (the
     predicted end-of-step speed of the step the surfaces meet in: exact without other
     forces, to rounding) and the largest overlap over every step, against the analytic
-    peak of the damped oscillator within 1 % (sampled at 20 steps per contact the sampled
-    peak lies within 1 - cos(pi / 40) = 0.3 % of the true one; the scheme's own error is
+    peak of the damped oscillator within 1 % (sampled at 16 steps per contact the sampled
+    peak lies within 1 - cos(pi / 32) = 0.5 % of the true one; the scheme's own error is
     below that, as restitution and contact time show)."""
     peaks = []
     _collide(e, phase, wall, peaks)

@@ -249,7 +249,13 @@ class Numerics:
         le=10000,
     )
     skin: float = param(0.3, "d", "Verlet-list skin", gt=0.0, le=2.0)
-    max_overlap: float = param(0.05, "d", "guard: stop if any overlap exceeds this", gt=0.0, le=0.5)
+    max_overlap: float = param(
+        0.08,
+        "d",
+        "guard: stop if any overlap exceeds this (2.2 times the largest the runs measure)",
+        gt=0.0,
+        le=0.5,
+    )
     max_steps: int = param(
         10**9,
         "1",

@@ -1,0 +1,125 @@
+"""The same runs at two stiffnesses, side by side: the time step's paired validation.
+
+Reads two analyses of one point's seeds (``config/timestep/*.yaml``, once from the reduced
+fields made at the former stiffness, once from today's) and compares what the science reads
+off them: each seed's front (the band filled, the front's end and why, its highest rise),
+the finger wavelength lambda / d and the front rise / d of the seeds' mean spectra at a few
+times, and the exponents with their errors; each exponent's difference is given in units
+of the two statistical errors combined, sqrt(s_former^2 + s_today^2).
+
+    python benchmarks/paired_stiffness.py results/timestep/former/paper_periodic \\
+        results/timestep/today/paper_periodic [--times 0.05 0.1 0.15]
+
+Cost: seconds. Prints a JSON line last.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from machine import machine_info  # (benchmarks/machine.py)
+
+EXPONENTS = ("zeta", "z", "beta", "zeta_s", "kappa")
+
+
+def _rows(path: Path) -> list[dict]:
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def read(out: Path, times: list[float]) -> dict:
+    """What one analysis says: fronts per seed, lambda / d and rise / d at ``times``, the
+    exponents of its group ``air``."""
+    import xarray as xr
+
+    from granular_rt.analysis.fingers import finger_wavelength, front_rise
+
+    fronts = sorted(_rows(out / "tables" / "fronts.csv"), key=lambda r: int(r["seed"]))
+    (spectra,) = sorted((out / "spectra").glob("*.nc"))
+    with xr.open_dataset(spectra) as s:
+        d = float(s.attrs["grain_diameter"])
+        lam = finger_wavelength(s) / d
+        rise = front_rise(s) / d
+        at = {
+            t: (float(lam.sel(time=t, method="nearest")), float(rise.sel(time=t, method="nearest")))
+            for t in times
+        }
+    (row,) = [r for r in _rows(out / "tables" / "exponents.csv") if r["group"] == "air"]
+    exps = {x: tuple(float(row[k]) for k in (x, f"{x}_stat", f"{x}_sys")) for x in EXPONENTS}
+    return {
+        "band_filled": [float(r["band_filled_s"]) for r in fronts],
+        "front_ends": [float(r["front_ends_s"]) for r in fronts],
+        "why": [r["reason"] for r in fronts],
+        "highest_rise": [float(r["highest_rise_d"]) for r in fronts],
+        "wavelength_rise": at,
+        "exponents": exps,
+        "t_window": (float(row["t_window_lo"]), float(row["t_window_hi"])),
+    }
+
+
+def _list(values, fmt="{:.3g}") -> str:
+    return ", ".join(fmt.format(v) for v in values)
+
+
+def _value(v, s, y) -> str:
+    return "undetermined" if math.isnan(v) else f"{v:.3f} +- {s:.2g} +- {y:.2g}"
+
+
+def table(former: dict, today: dict) -> str:
+    lines = ["| | former stiffness | today's | today - former |", "| --- | --- | --- | --- |"]
+    for key, label in (
+        ("band_filled", "band filled, each seed [s]"),
+        ("front_ends", "front ends, each seed [s]"),
+        ("highest_rise", "highest rise, each seed [d]"),
+    ):
+        a, b = np.array(former[key]), np.array(today[key])
+        lines.append(f"| {label} | {_list(a)} | {_list(b)} | mean {np.mean(b - a):+.3g} |")
+    lines.append(f"| why | {', '.join(former['why'])} | {', '.join(today['why'])} | |")
+    for t in former["wavelength_rise"]:
+        (la, ra), (lb, rb) = former["wavelength_rise"][t], today["wavelength_rise"][t]
+        lines.append(
+            f"| lambda / d, rise / d at {t:g} s (seeds' mean spectrum) | {la:.1f}, {ra:.1f} | "
+            f"{lb:.1f}, {rb:.1f} | {lb - la:+.1f}, {rb - ra:+.1f} |"
+        )
+    for x in EXPONENTS:
+        (a, sa, ya), (b, sb, yb) = former["exponents"][x], today["exponents"][x]
+        if math.isnan(a) or math.isnan(b):
+            lines.append(f"| {x} | {_value(a, sa, ya)} | {_value(b, sb, yb)} | |")
+            continue
+        combined = math.hypot(sa, sb)
+        lines.append(
+            f"| {x} | {a:.3f} +- {sa:.2g} +- {ya:.2g} | {b:.3f} +- {sb:.2g} +- {yb:.2g} | "
+            f"{b - a:+.3f} ({(b - a) / combined:+.2f} combined stat. errors) |"
+        )
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("former", type=Path)
+    ap.add_argument("today", type=Path)
+    ap.add_argument("--times", type=float, nargs="+", default=[0.05, 0.1, 0.15])
+    args = ap.parse_args()
+    former, today = read(args.former, args.times), read(args.today, args.times)
+    print(table(former, today))
+    print(
+        json.dumps(
+            {
+                "benchmark": "paired_stiffness",
+                "former": str(args.former),
+                "today": str(args.today),
+                "results": {"former": former, "today": today},
+                "machine": machine_info(1),
+            },
+            default=str,
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()
