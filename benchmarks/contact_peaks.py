@@ -106,7 +106,12 @@ def peaks(run_dir: Path) -> dict:
         overlap = ds.peak_overlap.values
         t = ds.time.values
         return {
-            "run": run_dir.name,
+            "run": (
+                f"{run_dir.parent.parent.name}, seed {cfg.run.seed}"
+                if run_dir.parent.name == "runs"
+                else run_dir.name
+            ),
+            "width_d": cfg.domain.width_d,
             "diameter_um": round(d * 1e6),
             "fluid": f"{cfg.fluid.name} {cfg.fluid.viscosity * 1e3:g} mPa s",
             "cell": "periodic" if cfg.domain.periodic_x
@@ -133,14 +138,14 @@ def _logged_k_n(run_dir: Path) -> float:
 
 
 def table(rows: list[dict]) -> str:
-    head = ("| run | d [um] | fluid | cell | to [s] | k_n [N/m] | v_ff [m/s] | wall impact "
-            "[m/s] (/ v_ff, at [s]) | pair impact [m/s] (/ v_ff, at [s]) | largest overlap "
-            "[d] (/ impact_overlap, at [s]) |")  # fmt: skip
+    head = ("| run | d [um] | fluid | cell, width [d] | to [s] | k_n [N/m] | v_ff [m/s] | "
+            "wall impact [m/s] (/ v_ff, at [s]) | pair impact [m/s] (/ v_ff, at [s]) | "
+            "largest overlap [d] (/ impact_overlap, at [s]) |")  # fmt: skip
     lines = [head, "|" + " --- |" * 10]
     for r in rows:
         ff = r["free_fall"]
         lines.append(
-            f"| {r['run']} | {r['diameter_um']} | {r['fluid']} | {r['cell']} | "
+            f"| {r['run']} | {r['diameter_um']} | {r['fluid']} | {r['cell']}, {r['width_d']:g} | "
             f"{r['t_end']:.3g} | {r['normal_stiffness']:.3g} | {ff:.3f} | "
             f"{r['wall_impact']:.3f} ({r['wall_impact'] / ff:.2f}, {r['wall_impact_at']:.3f}) | "
             f"{r['pair_impact']:.3f} ({r['pair_impact'] / ff:.2f}, {r['pair_impact_at']:.3f}) | "

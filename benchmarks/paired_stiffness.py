@@ -8,7 +8,10 @@ times, and the exponents with their errors; each exponent's difference is given 
 of the two statistical errors combined, sqrt(s_former^2 + s_today^2).
 
     python benchmarks/paired_stiffness.py results/timestep/former/paper_periodic \\
-        results/timestep/today/paper_periodic [--times 0.05 0.1 0.15]
+        results/timestep/today/paper_periodic [--times 0.05 0.1 0.15] \\
+        [--runs data/paper/paper_periodic data/timestep/paper_periodic]
+
+(``--runs``: the two folders of reduced fields, for each run's k_n and dt.)
 
 Cost: seconds. Prints a JSON line last.
 """
@@ -62,6 +65,25 @@ def read(out: Path, times: list[float]) -> dict:
     }
 
 
+def stiffness(folder: Path, diameter_um: int = 140) -> list[tuple[float, float]]:
+    """(k_n [N/m], dt [s]) of each seed's reduced field in ``folder`` (k_n from the file, or
+    derived from its configuration where it was written before k_n was recorded)."""
+    import xarray as xr
+
+    from granular_rt.config import load_config
+    from granular_rt.packing import contact_law_from_config
+
+    out = []
+    for path in sorted(folder.glob(f"fluid~*_diameter~{diameter_um}_seed~*.nc")):
+        with xr.open_dataset(path) as ds:
+            a = ds.attrs
+            k_n = a.get("normal_stiffness")
+            if k_n is None:
+                k_n = contact_law_from_config(load_config(json.loads(a["config_json"])))[0].k_n
+            out.append((float(k_n), float(a["dem_time_step"])))
+    return out
+
+
 def _list(values, fmt="{:.3g}") -> str:
     return ", ".join(fmt.format(v) for v in values)
 
@@ -72,6 +94,15 @@ def _value(v, s, y) -> str:
 
 def table(former: dict, today: dict) -> str:
     lines = ["| | former stiffness | today's | today - former |", "| --- | --- | --- | --- |"]
+    if "stiffness" in former:
+        a, b = former["stiffness"], today["stiffness"]
+        lines.append(
+            "| k_n [N/m], dt [us], each seed | "
+            + "; ".join(f"{k:.3g}, {dt * 1e6:.3g}" for k, dt in a)
+            + " | "
+            + "; ".join(f"{k:.3g}, {dt * 1e6:.3g}" for k, dt in b)
+            + f" | dt x {np.mean([y[1] for y in b]) / np.mean([x[1] for x in a]):.2f} |"
+        )
     for key, label in (
         ("band_filled", "band filled, each seed [s]"),
         ("front_ends", "front ends, each seed [s]"),
@@ -104,8 +135,11 @@ def main() -> None:
     ap.add_argument("former", type=Path)
     ap.add_argument("today", type=Path)
     ap.add_argument("--times", type=float, nargs="+", default=[0.05, 0.1, 0.15])
+    ap.add_argument("--runs", type=Path, nargs=2, metavar=("FORMER", "TODAY"))
     args = ap.parse_args()
     former, today = read(args.former, args.times), read(args.today, args.times)
+    if args.runs:
+        former["stiffness"], today["stiffness"] = (stiffness(p) for p in args.runs)
     print(table(former, today))
     print(
         json.dumps(
