@@ -729,11 +729,14 @@ def test_a_finished_run_extended_with_t_end_equals_one_run_to_the_later_end(refe
     # not later than now: refused, nothing changed
     r = grt("resume", str(run), "--t-end", "0.02")
     assert r.returncode == 2
-    assert re.search(
-        r"new end t_end = 0.02 s: the run is finished at t = 0\.030\d* s; a new end "
+    m = re.search(
+        r"new end t_end = 0.02 s: the run is finished at t = ([0-9.]+) s; a new end "
         r"must be later",
         r.stderr,
-    ), r.stderr
+    )
+    with xr.open_dataset(kept) as ds:
+        dt = ds.attrs["dem_time_step"]
+    assert m and abs(float(m.group(1)) - 0.03) <= 0.5 * dt, r.stderr  # (t_end to a step)
     assert (run / "fields.nc").exists()
     assert main(["resume", str(run), "--t-end", "0.06", "-q"]) == 0
     assert yaml.safe_load((run / "config.yaml").read_text())["run"]["t_end"] == 0.06

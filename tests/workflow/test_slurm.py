@@ -210,7 +210,7 @@ def test_the_figures_exist(slurm_smoke):
 
 # One run longer than its job's time limit (1 min, SLURM's least): killed at the limit, it
 # writes its checkpoint on SIGTERM and the rule's retry resumes it, as many times as it takes.
-# ~940,000 steps of 3,000 grains, ~2.5 min of one core here (40 steps per contact: what
+# ~940,000 steps of 3,000 grains, ~3.5 min of one core here (40 steps per contact: what
 # matters is its length), so at least two jobs whatever the cluster's timing.
 LONG_RUN = """\
 base_config: config/example.yaml
