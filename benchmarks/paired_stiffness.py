@@ -1,15 +1,16 @@
 """The same runs at two stiffnesses, side by side: the time step's paired validation.
 
-Reads two analyses of one point's seeds (``config/timestep/*.yaml``, once from the reduced
-fields made at the former stiffness, once from today's) and compares what the science reads
-off them: each seed's front (the band filled, the front's end and why, its highest rise),
-the finger wavelength lambda / d and the front rise / d of the seeds' mean spectra at a few
-times, and the exponents with their errors; each exponent's difference is given in units
-of the two statistical errors combined, sqrt(s_former^2 + s_today^2).
+Reads two analyses A and B of one point's seeds (``config/timestep/*.yaml``, e.g. once from
+the reduced fields made with stiffer contacts, once from those at the defaults) and
+compares what the science reads off them: each seed's front (the band filled, the front's
+end and why, its highest rise), the finger wavelength lambda / d and the front rise / d of
+the seeds' mean spectra at a few times, and the exponents with their errors; each
+exponent's difference is given in units of the two statistical errors combined,
+sqrt(s_A^2 + s_B^2).
 
-    python benchmarks/paired_stiffness.py results/timestep/former/paper_periodic \\
-        results/timestep/today/paper_periodic [--times 0.05 0.1 0.15] \\
-        [--runs data/paper/paper_periodic data/timestep/paper_periodic]
+    python benchmarks/paired_stiffness.py results/timestep/stiff/paper_periodic \\
+        results/timestep/default/paper_periodic [--times 0.05 0.1 0.15] \\
+        [--runs data/paper/paper_periodic data/timestep/paper_periodic] [--labels A B]
 
 (``--runs``: the two folders of reduced fields, for each run's k_n and dt.)
 
@@ -92,10 +93,11 @@ def _value(v, s, y) -> str:
     return "undetermined" if math.isnan(v) else f"{v:.3f} +- {s:.2g} +- {y:.2g}"
 
 
-def table(former: dict, today: dict) -> str:
-    lines = ["| | former stiffness | today's | today - former |", "| --- | --- | --- | --- |"]
-    if "stiffness" in former:
-        a, b = former["stiffness"], today["stiffness"]
+def table(a_side: dict, b_side: dict, labels=("A", "B")) -> str:
+    a_, b_ = labels
+    lines = [f"| | {a_} | {b_} | B - A |", "| --- | --- | --- | --- |"]
+    if "stiffness" in a_side:
+        a, b = a_side["stiffness"], b_side["stiffness"]
         lines.append(
             "| k_n [N/m], dt [us], each seed | "
             + "; ".join(f"{k:.3g}, {dt * 1e6:.3g}" for k, dt in a)
@@ -108,17 +110,17 @@ def table(former: dict, today: dict) -> str:
         ("front_ends", "front ends, each seed [s]"),
         ("highest_rise", "highest rise, each seed [d]"),
     ):
-        a, b = np.array(former[key]), np.array(today[key])
+        a, b = np.array(a_side[key]), np.array(b_side[key])
         lines.append(f"| {label} | {_list(a)} | {_list(b)} | mean {np.mean(b - a):+.3g} |")
-    lines.append(f"| why | {', '.join(former['why'])} | {', '.join(today['why'])} | |")
-    for t in former["wavelength_rise"]:
-        (la, ra), (lb, rb) = former["wavelength_rise"][t], today["wavelength_rise"][t]
+    lines.append(f"| why | {', '.join(a_side['why'])} | {', '.join(b_side['why'])} | |")
+    for t in a_side["wavelength_rise"]:
+        (la, ra), (lb, rb) = a_side["wavelength_rise"][t], b_side["wavelength_rise"][t]
         lines.append(
             f"| lambda / d, rise / d at {t:g} s (seeds' mean spectrum) | {la:.1f}, {ra:.1f} | "
             f"{lb:.1f}, {rb:.1f} | {lb - la:+.1f}, {rb - ra:+.1f} |"
         )
     for x in EXPONENTS:
-        (a, sa, ya), (b, sb, yb) = former["exponents"][x], today["exponents"][x]
+        (a, sa, ya), (b, sb, yb) = a_side["exponents"][x], b_side["exponents"][x]
         if math.isnan(a) or math.isnan(b):
             lines.append(f"| {x} | {_value(a, sa, ya)} | {_value(b, sb, yb)} | |")
             continue
@@ -132,22 +134,24 @@ def table(former: dict, today: dict) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("former", type=Path)
-    ap.add_argument("today", type=Path)
+    ap.add_argument("a_side", type=Path, metavar="A")
+    ap.add_argument("b_side", type=Path, metavar="B")
     ap.add_argument("--times", type=float, nargs="+", default=[0.05, 0.1, 0.15])
-    ap.add_argument("--runs", type=Path, nargs=2, metavar=("FORMER", "TODAY"))
+    ap.add_argument("--runs", type=Path, nargs=2, metavar=("RUNS_A", "RUNS_B"))
+    ap.add_argument("--labels", nargs=2, default=["A", "B"], metavar=("A", "B"))
     args = ap.parse_args()
-    former, today = read(args.former, args.times), read(args.today, args.times)
+    a_side, b_side = read(args.a_side, args.times), read(args.b_side, args.times)
     if args.runs:
-        former["stiffness"], today["stiffness"] = (stiffness(p) for p in args.runs)
-    print(table(former, today))
+        a_side["stiffness"], b_side["stiffness"] = (stiffness(p) for p in args.runs)
+    print(table(a_side, b_side, args.labels))
     print(
         json.dumps(
             {
                 "benchmark": "paired_stiffness",
-                "former": str(args.former),
-                "today": str(args.today),
-                "results": {"former": former, "today": today},
+                "a": str(args.a_side),
+                "b": str(args.b_side),
+                "labels": args.labels,
+                "results": {"a": a_side, "b": b_side},
                 "machine": machine_info(1),
             },
             default=str,

@@ -1,12 +1,13 @@
-# The time step's paired validation (docs/dem.md): the 140 um point of config/hele_shaw.yaml alone,
-# its three seeds, analysed as that sweep analyses them, from the reduced fields made at the
-# former stiffness (data/paper/hele_shaw/) or at today's (data/timestep/hele_shaw/):
+# The time step's paired validation (docs/dem.md): the 140 um point of config/hele_shaw.yaml
+# alone, its three seeds, analysed as that sweep analyses them, from the reduced fields made
+# with stiffer contacts (impact_overlap 2 % d, 20 steps per contact: data/paper/hele_shaw/)
+# or at the defaults (data/timestep/hele_shaw/):
 #   snakemake --cores 2 --configfile config/timestep/hele_shaw.yaml --config reduced_data=data/paper \
-#     output=results/timestep/former/hele_shaw
+#     output=results/timestep/stiff/hele_shaw
 #   snakemake --cores 2 --configfile config/timestep/hele_shaw.yaml --config reduced_data=data/timestep
 # (the output folder's last part names the folder of reduced_data the runs are read from)
 base_config: config/example.yaml
-output: results/timestep/today/hele_shaw
+output: results/timestep/default/hele_shaw
 set: {domain.width_d: 200, domain.height_d: 245, domain.pack_height_d: 125, domain.periodic_x: false,
   output.field_interval: 0.005, output.analysis_cell: 0.5, plates.friction: 0.16, plates.redirection: 0.5,
   plates.gap_flow: true}

@@ -1,12 +1,13 @@
-# The time step's paired validation (docs/dem.md): the 140 um point of config/paper_periodic.yaml alone,
-# its three seeds, analysed as that sweep analyses them, from the reduced fields made at the
-# former stiffness (data/paper/paper_periodic/) or at today's (data/timestep/paper_periodic/):
+# The time step's paired validation (docs/dem.md): the 140 um point of config/paper_periodic.yaml
+# alone, its three seeds, analysed as that sweep analyses them, from the reduced fields made
+# with stiffer contacts (impact_overlap 2 % d, 20 steps per contact: data/paper/paper_periodic/)
+# or at the defaults (data/timestep/paper_periodic/):
 #   snakemake --cores 2 --configfile config/timestep/periodic.yaml --config reduced_data=data/paper \
-#     output=results/timestep/former/paper_periodic
+#     output=results/timestep/stiff/paper_periodic
 #   snakemake --cores 2 --configfile config/timestep/periodic.yaml --config reduced_data=data/timestep
 # (the output folder's last part names the folder of reduced_data the runs are read from)
 base_config: config/example.yaml
-output: results/timestep/today/paper_periodic
+output: results/timestep/default/paper_periodic
 set: {domain.width_d: 200, domain.height_d: 245, domain.pack_height_d: 125, domain.periodic_x: true,
   output.field_interval: 0.005, output.analysis_cell: 0.5}
 seeds: 3
