@@ -280,7 +280,10 @@ def test_a_run_longer_than_its_time_limit_continues_in_the_next_job(cluster, tmp
     run_log = (tmp_path / "cluster" / "runs" / LONG_RUN_NAME / "run.log").read_text()
     stops = run_log.count("SIGTERM: checkpoint written")
     assert jobs >= 2, f"the run finished within one job ({jobs}): lengthen it"
-    assert stops == jobs - 1 and run_log.count("resumed at step") == jobs - 1, run_log
+    # every retry resumes; each but the last was stopped at the limit, by SIGTERM while
+    # stepping or after its run had completed (Snakemake then removes fields.nc, and the
+    # retry rebuilds it from the final checkpoint without stepping)
+    assert run_log.count("resumed at step") == jobs - 1 and 1 <= stops <= jobs - 1, run_log
     ids = re.findall(r"submitted with SLURM jobid (\d+)", remote_log)
     states = []
     for job in ids:
