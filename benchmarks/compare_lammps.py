@@ -7,6 +7,10 @@ neighbour skin; LAMMPS runs pair gran/hooke/history + fix wall/gran + fix enforc
 second of the stepping loop alone (LAMMPS's "Loop time"; our loop, JIT excluded).
 
     python benchmarks/compare_lammps.py --grains 40000 --steps 2000 [--threads 1] [--pairs 5]
+        [--case resting]
+
+``--case`` picks the standard case's variant (``dem_throughput.py``): the pack falling
+(default) or resting on the lid with its contacts, as an experiment-sized run's pack is.
 
 With ``--pairs P`` the two codes run P times in turn (ours, LAMMPS, ours, ...), and the
 medians and ranges are reported: the machine's speed drifts by ~10 % from run to run, for
@@ -64,7 +68,12 @@ def write_lammps_data(path: Path, pos, diam, density, width, height):
 
 
 def run_lammps(
-    n_grains: int, steps: int, threads: int, cache: Path, skin: float | None = None
+    n_grains: int,
+    steps: int,
+    threads: int,
+    cache: Path,
+    skin: float | None = None,
+    case: str = "falling",
 ) -> dict:
     """Run the LAMMPS twin; returns its throughput and total mass."""
     from granular_rt.dem import sphere_mass
@@ -100,6 +109,7 @@ def run_lammps(
             W=width,
             H=height,
             skin=cfg.numerics.skin * d,
+            gy=ours.GRAVITY_SIGN[case],
         )
         cmd = [lmp, "-in", str(HERE / "lammps_dem.in"), "-log", str(Path(tmp) / "log"), "-nocite"]
         for k, v in variables.items():
@@ -132,6 +142,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--pairs", type=int, default=1, help="side-by-side runs, interleaved")
     ap.add_argument("--cache", type=Path, default=HERE / "out")
     ap.add_argument("--skin", type=float, default=None, help="Verlet skin [d], both codes")
+    ap.add_argument("--case", choices=ours.CASES, default="falling")
     args = ap.parse_args(argv)
     if args.pairs < 1:
         ap.error(f"--pairs {args.pairs}: at least 1")
@@ -148,14 +159,19 @@ def main(argv=None) -> dict:
                 str(args.threads),
                 "--cache",
                 str(args.cache),
+                "--case",
+                args.case,
                 *skin,
             ]
         )
-        theirs = run_lammps(args.grains, args.steps, args.threads, args.cache, args.skin)
+        theirs = run_lammps(
+            args.grains, args.steps, args.threads, args.cache, args.skin, args.case
+        )
         ours_ps.append(mine["particle_steps_per_second"])
         theirs_ps.append(theirs["particle_steps_per_second"])
         ratios.append(ours_ps[-1] / theirs_ps[-1])
     result = {
+        "case": args.case,
         "grains": mine["grains"],
         "steps": args.steps,
         "threads": args.threads,
@@ -168,6 +184,7 @@ def main(argv=None) -> dict:
         "lammps_all": theirs_ps,
         "mass_check": round(theirs["total_mass"] / theirs["our_total_mass"], 6),
         "skin_d": mine["skin_d"],
+        "contacts_per_grain": mine["contacts_per_grain"],
     }
     print(json.dumps({**result, **machine_info(threads=args.threads)}))
     return result

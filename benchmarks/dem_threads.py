@@ -11,6 +11,7 @@ caches and memory). Threads cannot do better than that; the ratio of the two is 
 parallel efficiency of the code itself.
 
     python benchmarks/dem_threads.py --grains 40000 --steps 2000 --threads 2 --pairs 5
+        [--case resting]
 
 Cost: ~10 s per pair at 40,000 grains once the pack is built (cached in benchmarks/out/).
 Prints a JSON line last.
@@ -30,6 +31,9 @@ from machine import machine_info  # (benchmarks/machine.py)
 HERE = Path(__file__).resolve().parent
 
 
+CASE = ["--case", "falling"]  # the standard case's variant (set from --case)
+
+
 def _command(grains: int, steps: int, threads: int, cache: Path) -> list[str]:
     return [
         sys.executable,
@@ -42,6 +46,7 @@ def _command(grains: int, steps: int, threads: int, cache: Path) -> list[str]:
         str(threads),
         "--cache",
         str(cache),
+        *CASE,
     ]
 
 
@@ -76,9 +81,11 @@ def main(argv=None) -> dict:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--pairs", type=int, default=5)
     ap.add_argument("--cache", type=Path, default=HERE / "out")
+    ap.add_argument("--case", choices=("falling", "resting"), default="falling")
     args = ap.parse_args(argv)
     if args.pairs < 1 or args.threads < 2:
         ap.error("--pairs must be >= 1 and --threads >= 2")
+    CASE[1] = args.case
     throughput(args.grains, args.steps, 1, args.cache)  # builds and caches the pack
     one, many, apart = [], [], []
     for _ in range(args.pairs):
@@ -88,6 +95,7 @@ def main(argv=None) -> dict:
     ratios = [b / a for a, b in zip(one, many, strict=True)]
     ceiling = [c / a for a, c in zip(one, apart, strict=True)]
     result = {
+        "case": args.case,
         "grains": args.grains,
         "steps": args.steps,
         "threads": args.threads,

@@ -10,6 +10,12 @@ the checkpoints' counters, so start-up is left out.
 
     python benchmarks/run_threads.py RUN_DIR [--threads 2] [--window 0.001] [--pairs 2]
 
+Projection to more threads: each part (the fluid's, the rest) is given the serial fraction
+e that Amdahl's law needs for the speed-up measured on T threads (Karp and Flatt:
+e = (1/S - 1/T) / (1 - 1/T)), and the window's time on n threads is the sum of the parts'
+T_1 (e + (1 - e) / n). It assumes the cores scale as the threads do (no shared-bandwidth
+ceiling), so it bounds what more cores can give from above.
+
 Cost: the window's simulated time twice per pair. Prints a JSON line last.
 """
 
@@ -23,6 +29,19 @@ from pathlib import Path
 
 from machine import machine_info  # (benchmarks/machine.py)
 from run_window import _counters, window  # (benchmarks/run_window.py)
+
+
+def serial_fraction(speedup: float, threads: int) -> float:
+    """Karp-Flatt: Amdahl's serial fraction for a measured speed-up on ``threads``."""
+    return (1.0 / speedup - 1.0 / threads) / (1.0 - 1.0 / threads)
+
+
+def projected_speedup(
+    fluid_one: float, rest_one: float, e_fluid: float, e_rest: float, n: int
+) -> float:
+    """Amdahl per part: the window's one-thread time over its projected time on n threads."""
+    t_n = fluid_one * (e_fluid + (1 - e_fluid) / n) + rest_one * (e_rest + (1 - e_rest) / n)
+    return (fluid_one + rest_one) / t_n
 
 
 def main(argv=None) -> dict:
@@ -64,6 +83,17 @@ def main(argv=None) -> dict:
         "outside_fluid_speedup": round(
             statistics.median(a / b for a, b in zip(dem_one, dem_many, strict=True)), 3
         ),
+    }
+    fluid_one = statistics.median(r["fluid_s"] for r in rows if r["threads"] == 1)
+    fluid_many = statistics.median(r["fluid_s"] for r in rows if r["threads"] == args.threads)
+    rest_one, rest_many = statistics.median(dem_one), statistics.median(dem_many)
+    e_fluid = min(max(serial_fraction(fluid_one / fluid_many, args.threads), 0.0), 1.0)
+    e_rest = min(max(serial_fraction(rest_one / rest_many, args.threads), 0.0), 1.0)
+    result["fluid_speedup"] = round(fluid_one / fluid_many, 3)
+    result["serial_fraction"] = {"fluid": round(e_fluid, 3), "rest": round(e_rest, 3)}
+    result["projected_speedup"] = {
+        n: round(projected_speedup(fluid_one, rest_one, e_fluid, e_rest, n), 2)
+        for n in (args.threads, 4, 8, 16)
     }
     print(json.dumps({**result, **machine_info(threads=args.threads)}))
     return result

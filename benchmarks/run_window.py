@@ -11,7 +11,12 @@ numba cache). ``--tolerance`` rewrites the copy's
 run gets it); the baseline keeps the run's own.
 
     python benchmarks/run_window.py RUN_DIR --baseline /tmp/base/src --window 0.002
-        [--pairs 2] [--tolerance default]
+        [--pairs 2] [--tolerance default] [--baseline-run BASE_RUN_DIR] [--threads T]
+
+``--baseline-run`` gives the baseline its own run of the same cell (the same seed, made with
+the baseline's code and defaults, e.g. another stiffness), extended from its own checkpoint
+by the same window: a comparison of the two codes as each runs by default. ``--threads``
+sets both codes' thread count (default: the runs' own).
 
 Cost: the window's simulated time twice per pair. Prints a JSON line last.
 """
@@ -51,15 +56,15 @@ def window(
     run_dir: Path, src: Path | None, t_end: float, tolerance, threads: int | None = None
 ) -> dict:
     """Extend a copy of run_dir to t_end with the code in src (None: this checkout; then
-    ``tolerance`` and ``threads``, if given, replace the run's own)."""
+    ``tolerance``, if given, replaces the run's own; ``threads``, if given, for both)."""
     with tempfile.TemporaryDirectory(prefix="run_window_") as tmp:
         copy = Path(tmp) / run_dir.name
         shutil.copytree(run_dir, copy)
-        if src is None and (tolerance is not None or threads is not None):
+        if (src is None and tolerance is not None) or threads is not None:
             cfg_path = copy / "config.yaml"
             cfg = yaml.safe_load(cfg_path.read_text())
             numerics = cfg.setdefault("numerics", {})
-            if tolerance is not None:
+            if src is None and tolerance is not None:
                 numerics["pressure_tolerance"] = (
                     None if tolerance == "default" else float(tolerance)
                 )
@@ -91,15 +96,18 @@ def main(argv=None) -> dict:
     ap.add_argument("--window", type=float, default=0.002, help="simulated time [s]")
     ap.add_argument("--pairs", type=int, default=1)
     ap.add_argument("--tolerance", default=None, help="pressure_tolerance for this code")
+    ap.add_argument("--baseline-run", type=Path, default=None, help="the baseline's own run")
+    ap.add_argument("--threads", type=int, default=None, help="threads of both codes")
     args = ap.parse_args(argv)
-    t0 = _counters(args.run_dir)[0]
-    t_end = t0 + args.window
-    for src in (args.baseline, None):  # numba compiles into each checkout's cache
-        window(args.run_dir, src, t0 + args.window / 20, args.tolerance)
+    runs = {args.baseline: args.baseline_run or args.run_dir, None: args.run_dir}
+    starts = {src: _counters(run)[0] for src, run in runs.items()}
+    for src, run in runs.items():  # numba compiles into each checkout's cache
+        window(run, src, starts[src] + args.window / 20, args.tolerance, args.threads)
     rows = []
     for _ in range(args.pairs):
-        for src in (args.baseline, None):
-            rows.append(window(args.run_dir, src, t_end, args.tolerance))
+        for src, run in runs.items():
+            t_end = starts[src] + args.window
+            rows.append(window(run, src, t_end, args.tolerance, args.threads))
             r = rows[-1]
             print(
                 f"{r['code']:8s} {r['steps']} steps, {r['solves']} solves: {r['wall_s']} s "
@@ -111,12 +119,13 @@ def main(argv=None) -> dict:
     ratios = [b / t for b, t in zip(base, this, strict=True)]
     result = {
         "run": args.run_dir.name,
+        "baseline_run": str(runs[args.baseline]),
         "window_s": args.window,
         "rows": rows,
         "speedup": round(statistics.median(ratios), 3),
         "speedup_range": [round(min(ratios), 3), round(max(ratios), 3)],
     }
-    print(json.dumps({**result, **machine_info(threads=1)}))
+    print(json.dumps({**result, **machine_info(threads=args.threads or 1)}))
     return result
 
 
