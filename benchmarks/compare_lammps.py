@@ -164,9 +164,7 @@ def main(argv=None) -> dict:
                 *skin,
             ]
         )
-        theirs = run_lammps(
-            args.grains, args.steps, args.threads, args.cache, args.skin, args.case
-        )
+        theirs = run_lammps(args.grains, args.steps, args.threads, args.cache, args.skin, args.case)
         ours_ps.append(mine["particle_steps_per_second"])
         theirs_ps.append(theirs["particle_steps_per_second"])
         ratios.append(ours_ps[-1] / theirs_ps[-1])
