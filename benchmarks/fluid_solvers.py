@@ -10,6 +10,10 @@ preconditions the new one. The first (cold) solve, which builds the hierarchy, i
 separately.
 
     python benchmarks/fluid_solvers.py [--sizes 64 128 256 512] [--solves 10] [--method pyamg]
+        [--threads 2] [--threaded-cells N]
+
+``--threads`` gives numba that many threads (the multigrid smooths the levels of at least
+``--threaded-cells`` cells on all of them; default: ``multigrid.THREADED_CELLS``).
 
 Cost: about 30 s. Prints a JSON line last: seconds per warm solve and per unknown.
 """
@@ -94,12 +98,22 @@ def main(argv=None) -> dict:
         choices=["multigrid", "pyamg"],
         help="linear solver (pyamg: the library alternative, for comparison)",
     )
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--threaded-cells", type=int, default=None, help="smoother's threshold")
     args = ap.parse_args(argv)
+    import numba
+
+    from granular_rt.fluid import multigrid
+
+    numba.set_num_threads(args.threads)
+    if args.threaded_cells is not None:
+        multigrid.THREADED_CELLS = args.threaded_cells
     rng = np.random.default_rng(0)
     time_solver("incompressible", 16, 2, rng, args.method)  # JIT compilation
     time_solver("compressible", 16, 2, rng, args.method)
     result = {
         "method": args.method,
+        "threaded_cells": multigrid.THREADED_CELLS,
     }
     for kind in ("incompressible", "compressible"):
         rows = [time_solver(kind, n, args.solves, rng, args.method) for n in args.sizes]
@@ -112,7 +126,7 @@ def main(argv=None) -> dict:
             )
         per = [r["ns_per_unknown"] for r in rows]
         result[kind] = {"sizes": rows, "per_unknown_ratio_max_min": round(max(per) / min(per), 2)}
-    print(json.dumps({**result, **machine_info(threads=1)}))
+    print(json.dumps({**result, **machine_info(threads=args.threads)}))
     return result
 
 

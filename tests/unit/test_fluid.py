@@ -209,6 +209,59 @@ def test_multigrid_matches_a_direct_solve(periodic, shape):
 
 
 @pytest.mark.parametrize("periodic", [False, True])
+@pytest.mark.parametrize("shape", [(17, 11), (64, 48), (3, 2), (200, 243)])
+def test_the_threaded_smoother_is_the_one_pass_sweep_bit_for_bit(periodic, shape):
+    """One colour at a time with the rows shared among threads, forward and reverse, on odd
+    and even grids (an odd periodic row meets itself in one colour): the same bits as the
+    one-pass sweep, and so the same solve, with one thread or two."""
+    import numba
+
+    from granular_rt.fluid import multigrid
+    from granular_rt.fluid.mg_levels import gs_colours, gs_sweep
+
+    nx, ny = shape
+    rng = np.random.default_rng(nx + ny)
+    pad = nx + 2
+    n = nx * ny + 2 * pad
+    te, tn = np.zeros(n), np.zeros(n)
+    te[pad : pad + nx * ny] = 10.0 ** rng.uniform(-4, 0, nx * ny)
+    tn[pad : pad + nx * (ny - 1)] = 10.0 ** rng.uniform(-4, 0, nx * (ny - 1))
+    if not periodic:
+        te[pad + nx - 1 : pad + nx * ny : nx] = 0.0  # no face beyond a row's last cell
+    dinv = np.zeros(n)
+    dinv[pad : pad + nx * ny] = 1.0 / rng.uniform(1.0, 4.0, nx * ny)
+    b, x0 = rng.normal(size=n), rng.normal(size=n)
+    previous = numba.get_num_threads()
+    try:
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            for reverse in (False, True):
+                one, colours = x0.copy(), x0.copy()
+                gs_sweep(nx, ny, periodic, pad, dinv, te, tn, one, b, reverse)
+                gs_colours(nx, ny, periodic, pad, dinv, te, tn, colours, b, reverse)
+                np.testing.assert_array_equal(colours, one)
+        g = PressureGrid(nx, ny, 1.0, 1.0, periodic_x=periodic)
+        t = 10.0 ** rng.uniform(-4, 0, g.face_lo.size)
+        d = rng.uniform(0.0, 0.01, g.n_cells)
+        rhs = rng.normal(size=g.n_cells)
+        solves = []
+        for threads, threaded_cells in ((1, 1), (2, 1), (2, 10**9)):
+            numba.set_num_threads(threads)
+            multigrid.THREADED_CELLS, saved = threaded_cells, multigrid.THREADED_CELLS
+            try:
+                solver = GeometricMultigrid(g, rtol=1e-10)
+                solves.append((solver.threaded_levels(), solver.solve(d, t, rhs)))
+            finally:
+                multigrid.THREADED_CELLS = saved
+        assert [levels > 0 for levels, _ in solves] == [False, True, False]
+        for _, (x, it, rel) in solves[1:]:
+            np.testing.assert_array_equal(x, solves[0][1][0])
+            assert (it, rel) == solves[0][1][1:]
+    finally:
+        numba.set_num_threads(previous)
+
+
+@pytest.mark.parametrize("periodic", [False, True])
 def test_pure_neumann_warm_start_from_the_answer_needs_no_iteration(periodic):
     """The zero-mean solution returned by a pinned solve is the answer: fed back as the warm
     start of the same system it must converge at once. (The pinned system's own solution has

@@ -6,12 +6,13 @@ kernels on the flat, padded level arrays :class:`.multigrid.GeometricMultigrid` 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 __all__ = [
     "residual",
     "apply",
     "gs_sweep",
+    "gs_colours",
     "restrict",
     "prolong_add",
     "dense",
@@ -163,6 +164,19 @@ def gs_sweep(nx, ny, per, o, dinv, te, tn, x, b, reverse):
                 gs_row(nx, per, o + (j - 1) * nx, dinv, te, tn, x, b, j % 2, True)
             if j < ny:
                 gs_row(nx, per, o + j * nx, dinv, te, tn, x, b, j % 2, True)
+
+
+@njit(parallel=True, cache=True)
+def gs_colours(nx, ny, per, o, dinv, te, tn, x, b, reverse):
+    """The sweep of :func:`gs_sweep` one colour at a time, the rows of a colour shared
+    among the threads: red then black (black then red if ``reverse``). A colour's rows do
+    not read each other (vertical neighbours have the other colour; each row keeps its own
+    order), so every cell is updated from the same values as in the one-pass sweep: the same
+    bits, whatever the thread count."""
+    for phase in range(2):
+        colour = 1 - phase if reverse else phase  # 0: red, the row's cells (i + j) even
+        for j in prange(ny):
+            gs_row(nx, per, o + j * nx, dinv, te, tn, x, b, (j + colour) % 2, reverse)
 
 
 @njit(cache=True)

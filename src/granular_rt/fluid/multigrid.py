@@ -15,7 +15,10 @@ Laplacian of face coefficients t. The preconditioner is one symmetric V-cycle:
   one halve the CG iterations at the coupling's tolerances (4.1 -> 2.0 per liquid solve in
   the 400 d benchmark cell, 10 % less time per solve; equal time at 1e-8).
 
-Everything runs in numba (one compiled call per solve, no Python per iteration). All levels
+Everything runs in numba (one compiled call per solve, no Python per iteration). With
+several numba threads the smoother of the levels of at least ``THREADED_CELLS`` cells runs
+one colour at a time with the rows shared among the threads (:func:`.mg_levels.gs_colours`:
+the same bits as the one-pass sweep); the rest is serial. All levels
 live in flat arrays with zero-coefficient padding on either end, so that the interior of
 every row is a branch-free loop the compiler vectorises; only the first and last cell of a
 row (the periodic wrap) take the general path. For
@@ -27,6 +30,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -34,6 +38,7 @@ from .grid import PressureGrid
 from .linear import SolveFailed
 from .mg_levels import apply as _apply
 from .mg_levels import dense as _dense
+from .mg_levels import gs_colours as _gs_colours
 from .mg_levels import gs_sweep as _gs_sweep
 from .mg_levels import load_levels as _load_levels
 from .mg_levels import prolong_add as _prolong_add
@@ -43,6 +48,10 @@ from .mg_levels import restrict as _restrict
 __all__ = ["GeometricMultigrid"]
 
 COARSEST = 16
+#: levels with at least this many cells smooth on every thread (measured in
+#: benchmarks/fluid_solvers.py --threads: below it a thread launch per half-sweep costs
+#: more than the second thread gives)
+THREADED_CELLS = 16384
 _NO_START = np.zeros(0)  # solve without a warm start
 
 
@@ -60,8 +69,11 @@ def _start(b, b_mean, x0, x0_shift, lo, rhs, x):
 
 
 @njit(cache=True)
-def _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, x, b, r, coarse_inv, sweeps):
-    """x = M^-1 b on level 0 (x, and b, r below level 0, are overwritten)."""
+def _v_cycle(
+    lnx, lny, loff, per, dfull, dinv, te, tn, x, b, r, coarse_inv, sweeps, threaded_levels
+):
+    """x = M^-1 b on level 0 (x, and b, r below level 0, are overwritten); the first
+    ``threaded_levels`` levels smooth on every thread."""
     nl = lnx.size
     for l in range(nl):
         o = loff[l]
@@ -73,7 +85,10 @@ def _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, x, b, r, coarse_inv, swee
         nx, ny, o = lnx[l], lny[l], loff[l]
         wrap = per and nx > 1  # a single periodic column only faces itself
         for _ in range(sweeps):
-            _gs_sweep(nx, ny, wrap, o, dinv, te, tn, x, b, False)
+            if l < threaded_levels:
+                _gs_colours(nx, ny, wrap, o, dinv, te, tn, x, b, False)
+            else:
+                _gs_sweep(nx, ny, wrap, o, dinv, te, tn, x, b, False)
         _residual(nx, ny, wrap, o, dfull, te, tn, x, b, r)
         _restrict(nx, ny, o, r, lnx[l + 1], loff[l + 1], b)
     o = loff[nl - 1]
@@ -88,7 +103,10 @@ def _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, x, b, r, coarse_inv, swee
         wrap = per and nx > 1
         _prolong_add(nx, ny, o, x, lnx[l + 1], loff[l + 1])
         for _ in range(sweeps):
-            _gs_sweep(nx, ny, wrap, o, dinv, te, tn, x, b, True)
+            if l < threaded_levels:
+                _gs_colours(nx, ny, wrap, o, dinv, te, tn, x, b, True)
+            else:
+                _gs_sweep(nx, ny, wrap, o, dinv, te, tn, x, b, True)
 
 
 @njit(cache=True)
@@ -107,6 +125,7 @@ def _pcg(
     maxiter,
     coarse_inv,
     sweeps,
+    threaded_levels,
     mx,
     mr,
     r,
@@ -140,7 +159,22 @@ def _pcg(
             break
         # r itself is the V-cycle's level-0 right-hand side (read only there; the levels
         # below it are the V-cycle's scratch, which CG never reads)
-        _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, mx, r, mr, coarse_inv, sweeps)
+        _v_cycle(
+            lnx,
+            lny,
+            loff,
+            per,
+            dfull,
+            dinv,
+            te,
+            tn,
+            mx,
+            r,
+            mr,
+            coarse_inv,
+            sweeps,
+            threaded_levels,
+        )
         rz = 0.0
         for c in range(lo, hi):
             p[c] = mx[c]
@@ -161,7 +195,22 @@ def _pcg(
                 rr += r[c] * r[c]
             if math.sqrt(rr) <= rtol * norm_b:
                 break
-            _v_cycle(lnx, lny, loff, per, dfull, dinv, te, tn, mx, r, mr, coarse_inv, sweeps)
+            _v_cycle(
+                lnx,
+                lny,
+                loff,
+                per,
+                dfull,
+                dinv,
+                te,
+                tn,
+                mx,
+                r,
+                mr,
+                coarse_inv,
+                sweeps,
+                threaded_levels,
+            )
             rz_new = 0.0
             for c in range(lo, hi):
                 rz_new += r[c] * mx[c]
@@ -226,6 +275,13 @@ class GeometricMultigrid:
         except np.linalg.LinAlgError:  # singular without a pin: the pseudo-inverse
             self._coarse_inv = np.linalg.pinv(dense)
 
+    def threaded_levels(self) -> int:
+        """How many levels smooth on every thread: those of >= THREADED_CELLS cells when
+        numba has more than one thread, none otherwise."""
+        if numba.get_num_threads() == 1:
+            return 0
+        return int(np.sum(self.lnx * self.lny >= THREADED_CELLS))
+
     def solve(self, d, t, b, x0=None, pin: bool = False, same_matrix: bool = False):
         """Return (x, iterations, relative residual). ``same_matrix``: d and t are those of
         the previous call (the levels are not rebuilt)."""
@@ -264,6 +320,7 @@ class GeometricMultigrid:
             self.maxiter,
             self._coarse_inv,
             self.sweeps,
+            self.threaded_levels(),
             mx,
             mr,
             r,
