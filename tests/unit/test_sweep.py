@@ -7,10 +7,13 @@ from pathlib import Path
 
 import pytest
 import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from snakemake.utils import update_config, validate
 
 from granular_rt.errors import SweepError
 from granular_rt.sweep import RunName, Sweep, drop_nulls, upas
+from granular_rt.sweep.core import NAMED_SETTINGS
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = str(ROOT / "config" / "example.yaml")
@@ -244,8 +247,8 @@ def test_the_companion_is_read_as_snakemake_reads_a_configfile(paper):
     "extra, message",
     [
         (
-            "liquids: {viscosities_mPa_s: [0.018, 0.0181]}",
-            "liquids.viscosities_mPa_s: 0.018 and 0.0181 mPa s name one run",
+            "liquids: {viscosities_mPa_s: [0.018, 0.018]}",
+            "liquids.viscosities_mPa_s: 0.018 and 0.018 mPa s name one run",
         ),
         (
             "air: {diameters_um: [80, 140], subgroups: {x: [210]}}",
@@ -337,3 +340,125 @@ def test_the_schemas_analysis_defaults_are_the_packages():
     assert analysis["band_d"]["default"] == defaults.BAND
     assert analysis["threshold"]["default"] == defaults.THRESHOLD
     assert analysis["n_boot"]["default"] == defaults.N_BOOT
+
+
+# -- names are the truth: families of cases, generated ---------------------------------------
+# every block whose keys become a run's --set options, as YAML to merge over config.yaml
+SET_BLOCKS = {
+    "set": lambda kv: {"set": kv},
+    "air.set": lambda kv: {"air": {"set": kv}},
+    "air.set_by_diameter.140": lambda kv: {"air": {"set_by_diameter": {"140": kv}}},
+    "liquids.set": lambda kv: {"liquids": {"viscosities_mPa_s": [0.9], "set": kv}},
+    "liquids.set_by_viscosity.0.9": lambda kv: {
+        "liquids": {"viscosities_mPa_s": [0.9], "set_by_viscosity": {"0.9": kv}}
+    },
+    "studies.set": lambda kv: {
+        "studies": {
+            "point": {"fluid": "air", "diameter_um": 140},
+            "set": kv,
+            "variants": {"w": {"domain.width_d": 300}},
+        }
+    },
+    "studies.variants.v": lambda kv: {
+        "studies": {"point": {"fluid": "air", "diameter_um": 140}, "variants": {"v": kv}}
+    },
+}
+SAFE = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@SAFE
+@given(
+    block=st.sampled_from(sorted(SET_BLOCKS)),
+    key=st.sampled_from(sorted(NAMED_SETTINGS)),
+    value=st.one_of(st.integers(0, 1000), st.floats(0.001, 1000), st.booleans(), st.text()),
+    spaced=st.booleans(),
+)
+def test_no_set_block_may_change_what_a_run_name_carries(block, key, value, spaced):
+    """Any block, any named setting, any value: refused before any job, naming both (the
+    schema refuses first the keys its patterns do not admit: padded, or with capitals in a
+    variant)."""
+    from snakemake_interface_common.exceptions import WorkflowError
+
+    extra = yaml.safe_dump(SET_BLOCKS[block]({f" {key} " if spaced else key: value}))
+    try:
+        config = sweep_config(extra=extra)
+    except WorkflowError as exc:
+        assert "does not match" in str(exc) and key in str(exc)
+        return
+    with pytest.raises(SweepError, match=re.escape(f"{block}: ") + r".*" + re.escape(key)):
+        Sweep(config)
+
+
+@SAFE
+@given(block=st.sampled_from(sorted(SET_BLOCKS)), value=st.floats(0.5, 2.0))
+def test_other_settings_in_a_set_block_are_the_runs(block, value):
+    extra = yaml.safe_dump(SET_BLOCKS[block]({"contact.restitution": round(value, 3)}))
+    sweep = Sweep(sweep_config(extra=extra))
+    assert any(
+        sweep.run_settings(r).get("contact.restitution") == round(value, 3) for r in sweep.runs
+    )
+
+
+@SAFE
+@given(
+    whole=st.integers(50, 570),
+    fraction=st.floats(1e-6, 0.999, exclude_max=True),
+    where=st.sampled_from(["air", "liquids"]),
+)
+def test_a_diameter_a_name_cannot_carry_is_refused(whole, fraction, where):
+    """The schema asks for whole um; a config handed to Sweep directly is checked too."""
+    size = whole + fraction
+    config = sweep_config(extra="liquids: {viscosities_mPa_s: [0.9]}")
+    if where == "air":
+        config["air"]["diameters_um"], key = [size], "air.diameters_um"
+    else:
+        config["liquids"]["diameter_um"], key = size, "liquids.diameter_um"
+    with pytest.raises(SweepError, match=re.escape(key) + ".*cannot be carried by a run's name"):
+        Sweep(config)
+    config["air"]["diameters_um"], config["liquids"]["diameter_um"] = [whole], whole
+    assert all(f"diameter~{whole}_" in r for r in Sweep(config).runs)
+
+
+@SAFE
+@given(micro=st.integers(10, 900), fraction=st.floats(1e-4, 0.9999))
+def test_a_viscosity_a_name_cannot_carry_is_refused(micro, fraction):
+    """Names carry whole uPa s: 0.0184 mPa s is refused, not rounded to 0.018."""
+    mu = (micro + fraction) / 1000
+    with pytest.raises(SweepError, match="liquids.viscosities_mPa_s: .* cannot be carried"):
+        Sweep(sweep_config(extra=f"liquids: {{viscosities_mPa_s: [{mu!r}]}}"))
+    runs = Sweep(sweep_config(extra=f"liquids: {{viscosities_mPa_s: [{micro / 1000!r}]}}")).runs
+    assert f"fluid~liquid_viscosity~{micro}_diameter~140_seed~0" in runs
+
+
+@SAFE
+@given(sizes=st.lists(st.sampled_from([80, 140, 210, 570]), min_size=2, max_size=5))
+def test_a_point_listed_twice_is_refused(sizes):
+    extra = f"air: {{diameters_um: {sizes}}}"
+    if len(set(sizes)) == len(sizes):
+        assert len(Sweep(sweep_config(extra=extra)).points) == len(sizes)
+    else:
+        with pytest.raises(SweepError, match=r"air.diameters_um: \d+ um is listed twice"):
+            Sweep(sweep_config(extra=extra))
+
+
+@SAFE
+@given(
+    out=st.one_of(
+        st.text(alphabet=" \t", max_size=3),
+        st.builds(
+            lambda n, dots: "/" * n + "/..".join([""] * dots), st.integers(1, 3), st.integers(0, 3)
+        ),
+    )
+)
+def test_an_output_that_is_empty_or_a_root_is_refused(out):
+    config = sweep_config()
+    config["output"] = out
+    with pytest.raises(SweepError, match="output: .*(empty|filesystem root)"):
+        Sweep(config)
+
+
+@pytest.mark.parametrize("out", ["results", "results/x/", "/tmp/sweep", "./r"])
+def test_an_output_folder_of_its_own_is_taken(out):
+    config = sweep_config()
+    config["output"] = out
+    assert Sweep(config).out == out
