@@ -1,12 +1,11 @@
 """Both cores for one run: a fixed window of a real run with two threads against one.
 
-Only the DEM's kernels are threaded (the pressure solve is serial: its grids, 10^4-10^5
-cells, are too small for a thread launch per multigrid kernel to pay), so the gain is
-bounded by the fluid's share f of the run: 1 / (f + (1 - f) / s) for a DEM speed-up s.
-A copy of the run directory is extended by ``--window`` seconds with ``grt resume
---t-end``, with one and with ``--threads`` threads in turn, ``--pairs`` times, at the
-config's defaults (``--tolerance``, as in ``run_window.py``); the wall and fluid seconds are
-the checkpoints' counters, so start-up is left out.
+The DEM's kernels, the fluid's deposition and gather and the multigrid's smoother on its
+large levels are threaded; the rest of the pressure solve (the coarse levels, the
+transfers, the residuals) is serial. A copy of the run directory is extended by
+``--window`` seconds with ``grt resume --t-end``, with one and with ``--threads`` threads in
+turn, ``--pairs`` times, in the run's own config; the wall and fluid seconds are the
+checkpoints' counters, so start-up is left out.
 
     python benchmarks/run_threads.py RUN_DIR [--threads 2] [--window 0.001] [--pairs 2]
 
@@ -50,15 +49,14 @@ def main(argv=None) -> dict:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--window", type=float, default=0.001, help="simulated time [s]")
     ap.add_argument("--pairs", type=int, default=2)
-    ap.add_argument("--tolerance", default="default", help="pressure_tolerance (both)")
     args = ap.parse_args(argv)
     t0 = _counters(args.run_dir)[0]
     t_end = t0 + args.window
-    window(args.run_dir, None, t0 + args.window / 20, args.tolerance, 1)  # numba's cache
+    window(args.run_dir, None, t0 + args.window / 20, 1)  # numba's cache
     rows = []
     for _ in range(args.pairs):
         for threads in (1, args.threads):
-            r = window(args.run_dir, None, t_end, args.tolerance, threads)
+            r = window(args.run_dir, None, t_end, threads)
             rows.append(r)
             print(
                 f"{threads} thread(s): {r['steps']} steps, {r['solves']} solves: "

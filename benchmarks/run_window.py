@@ -6,12 +6,11 @@ A copy of the run directory (a finished run, or one at a checkpoint, running or 
 and once with this one, interleaved ``--pairs`` times. The wall and fluid seconds of the
 window are the differences of the checkpoints' cumulative counters, so start-up,
 JIT loading and file handling are left out (a short window of each code first fills its
-numba cache). ``--tolerance`` rewrites the copy's
-``numerics.pressure_tolerance`` for this code only (``default``: the config's rule, as a new
-run gets it); the baseline keeps the run's own.
+numba cache). Each code runs the run's own config (a resume refuses any other: to compare
+settings, make runs with them).
 
     python benchmarks/run_window.py RUN_DIR --baseline /tmp/base/src --window 0.002
-        [--pairs 2] [--tolerance default] [--baseline-run BASE_RUN_DIR] [--threads T]
+        [--pairs 2] [--baseline-run BASE_RUN_DIR] [--threads T]
 
 ``--baseline-run`` gives the baseline its own run of the same cell (the same seed, made with
 the baseline's code and defaults, e.g. another stiffness), extended from its own checkpoint
@@ -52,25 +51,19 @@ def _counters(run_dir: Path) -> tuple[float, int, int, float, float]:
     )
 
 
-def window(
-    run_dir: Path, src: Path | None, t_end: float, tolerance, threads: int | None = None
-) -> dict:
-    """Extend a copy of run_dir to t_end with the code in src (None: this checkout; then
-    ``tolerance``, if given, replaces the run's own; ``threads``, if given, for both)."""
+def window(run_dir: Path, src: Path | None, t_end: float, threads: int | None = None) -> dict:
+    """Extend a copy of run_dir to t_end with the code in src (None: this checkout) and
+    ``threads``, if given (a key a resume may take changed)."""
     with tempfile.TemporaryDirectory(prefix="run_window_") as tmp:
         copy = Path(tmp) / run_dir.name
         shutil.copytree(run_dir, copy)
-        if (src is None and tolerance is not None) or threads is not None:
+        if threads is not None:
             cfg_path = copy / "config.yaml"
-            cfg = yaml.safe_load(cfg_path.read_text())
-            numerics = cfg.setdefault("numerics", {})
-            if src is None and tolerance is not None:
-                numerics["pressure_tolerance"] = (
-                    None if tolerance == "default" else float(tolerance)
-                )
-            if threads is not None:
-                numerics["threads"] = int(threads)
-            cfg_path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+            text = cfg_path.read_text()
+            first = text.splitlines(keepends=True)[0] if text.startswith("#") else ""
+            cfg = yaml.safe_load(text)
+            cfg.setdefault("numerics", {})["threads"] = int(threads)
+            cfg_path.write_text(first + yaml.safe_dump(cfg, sort_keys=False))
         before = _counters(copy)
         env = dict(os.environ)
         here = Path(__file__).resolve().parents[1] / "src"
@@ -95,19 +88,18 @@ def main(argv=None) -> dict:
     ap.add_argument("--baseline", type=Path, required=True, help="the baseline's src folder")
     ap.add_argument("--window", type=float, default=0.002, help="simulated time [s]")
     ap.add_argument("--pairs", type=int, default=1)
-    ap.add_argument("--tolerance", default=None, help="pressure_tolerance for this code")
     ap.add_argument("--baseline-run", type=Path, default=None, help="the baseline's own run")
     ap.add_argument("--threads", type=int, default=None, help="threads of both codes")
     args = ap.parse_args(argv)
     runs = {args.baseline: args.baseline_run or args.run_dir, None: args.run_dir}
     starts = {src: _counters(run)[0] for src, run in runs.items()}
     for src, run in runs.items():  # numba compiles into each checkout's cache
-        window(run, src, starts[src] + args.window / 20, args.tolerance, args.threads)
+        window(run, src, starts[src] + args.window / 20, args.threads)
     rows = []
     for _ in range(args.pairs):
         for src, run in runs.items():
             t_end = starts[src] + args.window
-            rows.append(window(run, src, t_end, args.tolerance, args.threads))
+            rows.append(window(run, src, t_end, args.threads))
             r = rows[-1]
             print(
                 f"{r['code']:8s} {r['steps']} steps, {r['solves']} solves: {r['wall_s']} s "

@@ -2,11 +2,10 @@
 run's counters, and copies of its record files up to that moment.
 
 ``checkpoint.npz`` holds an array per declared array (``dem/pos``, ``solver/pressure``, ...)
-and ``meta``, a JSON string: ``format``, the package ``version``, each component's declared
-scalars, the record counts and the wall time so far. Format 2 holds the declared state only;
-format 1, written before the components declared theirs, held every attribute, the
-coupling's controller and predictor among the coupling's; it is read through
-:data:`RENAMED`, its other entries left out.
+and ``meta``, a JSON string: ``format``, the package ``version``, the run's identity
+(``run``: :meth:`granular_rt.identity.RunIdentity.meta`), each component's declared scalars,
+the record counts and the wall time so far. Earlier formats (1 and 2, without the run's
+identity) are refused: nothing in them shows whose run they are.
 """
 
 from __future__ import annotations
@@ -26,20 +25,7 @@ from .state import capture, restore
 
 __all__ = ["FORMAT", "write_checkpoint", "read_checkpoint", "restore_components"]
 
-FORMAT = "granular-rt checkpoint 2"
-FORMAT_1 = "granular-rt checkpoint 1"
-#: (component, name) of today's checkpoints -> (component, name) where earlier ones kept it
-#: (every format 1, and the liquid's last solve interval also in early format-2 ones)
-RENAMED = {
-    ("solver", "_last_dt"): ("coupling", "_last_dt_fluid"),
-    ("predictor", "previous"): ("coupling", "_previous_force_density"),
-    ("predictor", "rate"): ("coupling", "_force_density_rate"),
-    ("interval", "interval"): ("coupling", "interval"),
-    ("interval", "last_interval"): ("coupling", "_last_interval"),
-    ("interval", "steps_since_solve"): ("coupling", "_steps_since_solve"),
-    ("interval", "reason"): ("coupling", "interval_reason"),
-    ("interval", "force_change"): ("coupling", "force_change"),
-}
+FORMAT = "granular-rt checkpoint 3"
 
 
 def write_checkpoint(
@@ -72,24 +58,16 @@ def read_checkpoint(path: Path) -> tuple[dict, dict]:
         raise FileError(f"{path}: not a readable checkpoint ({exc})") from None
     try:
         meta = json.loads(str(arrays.pop("meta")))
-        if meta["format"] not in (FORMAT_1, FORMAT):
-            raise ValueError(meta["format"])
+        fmt = meta["format"]
     except (KeyError, ValueError, TypeError):
         raise FileError(f"{path}: not a granular-rt checkpoint") from None
-    _rename_old_entries(arrays, meta["scalars"])
+    if fmt != FORMAT:
+        raise FileError(
+            f"{path}: a '{fmt}', written before checkpoints carried their run's identity "
+            f"(this code reads '{FORMAT}'); 'grt adopt {path.parent}' checks that its run's "
+            "files agree and gives them one"
+        )
     return arrays, meta
-
-
-def _rename_old_entries(arrays: dict, scalars: dict) -> None:
-    """Entries of earlier checkpoints under today's names (in place; :data:`RENAMED`)."""
-    for (part, name), (old_part, old_name) in RENAMED.items():
-        if f"{part}/{name}" in arrays or name in scalars.get(part, {}):
-            continue
-        old_key = f"{old_part}/{old_name}"
-        if old_key in arrays:
-            arrays[f"{part}/{name}"] = arrays.pop(old_key)
-        elif old_name in scalars.get(old_part, {}):
-            scalars.setdefault(part, {})[name] = scalars[old_part].pop(old_name)
 
 
 def restore_components(components: dict, arrays: dict, meta: dict, path: Path) -> None:

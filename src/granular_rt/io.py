@@ -35,6 +35,7 @@ __all__ = [
     "describe",
     "copy_records",
     "allow_concurrent_access",
+    "read_attrs",
 ]
 
 SCHEMA = "granular-rt fields 1"
@@ -299,6 +300,15 @@ def copy_records(src: Path, dst: Path, n: int) -> None:
                 else:
                     v[:] = var[:]
             b.setncatts({k: a.getncattr(k) for k in a.ncattrs()})
+
+
+def read_attrs(path: Path) -> dict:
+    """A NetCDF file's global attributes; FileError if it is not a readable NetCDF file."""
+    try:
+        with netCDF4.Dataset(path, "r") as ds:
+            return {k: ds.getncattr(k) for k in ds.ncattrs()}
+    except OSError as exc:
+        raise FileError(f"{path}: not a readable NetCDF file ({exc})") from None
 
 
 def is_complete(path: Path) -> bool:

@@ -17,11 +17,12 @@ import errno
 import fcntl
 import logging
 import os
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
 from .config import Config, ConfigError, config_to_dict, load_run_config
-from .errors import AlreadyComplete, RunBusy
+from .errors import AlreadyComplete, FileError, RunBusy
 
 __all__ = [
     "RunDirectory",
@@ -33,6 +34,7 @@ __all__ = [
     "RUN_LOG",
     "FILE_ONLY",
     "log_to_run_dir",
+    "RunLogHandler",
 ]
 
 LOCK_NAME = "run.lock"
@@ -42,12 +44,43 @@ RUN_LOG = logging.getLogger("granular_rt.run")
 FILE_ONLY = {"file_only": True}
 
 
+def _open_own(path: Path, flags: int) -> int:
+    """A file descriptor of ``path`` opened without following a symlink there (FileError
+    naming it if ``path`` is one, or anything but a regular file)."""
+    try:
+        fd = os.open(path, flags | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise FileError(
+                f"{path}: a symbolic link; a run directory's own files are never links (remove it)"
+            ) from None
+        raise
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise FileError(f"{path}: not a regular file (remove it)")
+    return fd
+
+
+class RunLogHandler(logging.StreamHandler):
+    """The handler of a run's run.log (its stream closed with it)."""
+
+    def close(self) -> None:
+        try:
+            self.flush()
+            self.stream.close()
+        finally:
+            super().close()
+
+
 def log_to_run_dir(run_dir: Path) -> None:
-    """Send the run log to ``run_dir``'s run.log (instead of any earlier run's)."""
-    handler = logging.FileHandler(RunDirectory(run_dir).log)
+    """Send the run log to ``run_dir``'s run.log (instead of any earlier run's), appended
+    to, never through a symlink."""
+    path = RunDirectory(run_dir).log
+    stream = os.fdopen(_open_own(path, os.O_WRONLY | os.O_APPEND), "a", encoding="utf-8")
+    handler = RunLogHandler(stream)
     handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
     for h in list(RUN_LOG.handlers):
-        if isinstance(h, logging.FileHandler):
+        if isinstance(h, RunLogHandler):
             RUN_LOG.removeHandler(h)
             h.close()
     RUN_LOG.addHandler(handler)
@@ -88,7 +121,7 @@ class RunLock:
         self._fd: int | None = None
 
     def acquire(self) -> RunLock:
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        fd = _open_own(self.path, os.O_RDWR)  # (not truncated: the holder's pid stays)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as exc:

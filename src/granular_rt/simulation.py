@@ -27,10 +27,8 @@ from .coupling import FluidCoupling
 from .dem import DEMError
 from .errors import AlreadyComplete, RunError
 from .fluid import FluidError, PressureGrid
-from .io import (
-    FileError,
-    allow_concurrent_access,
-)
+from .identity import RunIdentity
+from .io import FileError, allow_concurrent_access, read_attrs
 from .packing import dem_from_config, prepare_pack, stiffness_criteria
 from .preflight import check_size, check_writable
 from .progress import settling_progress, time_bar
@@ -47,9 +45,12 @@ class Simulation:
     """One run in its directory. Build with :meth:`start` or :meth:`resume`, then
     :meth:`run`."""
 
-    def __init__(self, cfg: Config, run_dir: Path, dem, coupling: FluidCoupling):
+    def __init__(
+        self, cfg: Config, run_dir: Path, dem, coupling: FluidCoupling, identity: RunIdentity
+    ):
         allow_concurrent_access()  # (readers of fields.nc.part must not block the run)
         self.cfg = cfg
+        self.identity = identity
         self.run_dir = Path(run_dir)
         self.files = RunDirectory(self.run_dir)
         self.dem = dem
@@ -105,6 +106,7 @@ class Simulation:
             "coupling": self.coupling.describe(),
             "dem_time_step": self.dem.dt,
             **self._stiffness_attrs(),
+            **self.identity.attrs(),
         }
 
     def _stiffness_attrs(self) -> dict:
@@ -135,9 +137,10 @@ class Simulation:
         lock = RunLock(run_dir).acquire()
         check_new_run(cfg, run_dir)  # again, now that nobody else can write there
         log_to_run_dir(run_dir)
-        log.info("granular-rt %s: new run in %s", __version__, run_dir)
-        write_text(RunDirectory(run_dir).config, config_yaml(cfg))
-        return cls._begin(cfg, run_dir, lock, state)
+        identity = RunIdentity.new(cfg, state[1].n_grains)
+        log.info("granular-rt %s: new run %s in %s", __version__, identity.run_id, run_dir)
+        write_text(RunDirectory(run_dir).config, identity.header() + config_yaml(cfg))
+        return cls._begin(cfg, run_dir, lock, identity, state)
 
     @staticmethod
     def _prepare(cfg: Config, progress: bool = False):
@@ -153,11 +156,19 @@ class Simulation:
         return dem, info, coupling, time.perf_counter() - t0
 
     @classmethod
-    def _begin(cls, cfg: Config, run_dir: Path, lock: RunLock, state=None) -> Simulation:
+    def _begin(
+        cls, cfg: Config, run_dir: Path, lock: RunLock, identity: RunIdentity, state=None
+    ) -> Simulation:
         """Write the run's first records and checkpoint (t = 0) from ``state``
         (:meth:`_prepare`'s, made here if None); the run directory holds its config.yaml
         already, and ``lock``."""
         dem, info, coupling, seconds = state or cls._prepare(cfg)
+        if info.n_grains != identity.grains:
+            raise RunError(
+                f"{run_dir}: the pack built from its config.yaml has {info.n_grains} grains, "
+                f"the run began with {identity.grains} (another version of granular-rt?); "
+                "simulate it again in a new directory"
+            )
         log.info(
             "pack: %d grains, 2D solid fraction %.3f, k_n = %.4g N/m, dt = %.4g s, "
             "settled in %d steps (%.1f s)",
@@ -168,7 +179,7 @@ class Simulation:
             info.settle_steps,
             seconds,
         )
-        sim = cls(cfg, run_dir, dem, coupling)
+        sim = cls(cfg, run_dir, dem, coupling, identity)
         sim.lock = lock
         g = coupling.grid
         log.info(
@@ -187,7 +198,9 @@ class Simulation:
         return sim
 
     @classmethod
-    def resume(cls, run_dir: Path, t_end: float | None = None) -> Simulation:
+    def resume(
+        cls, run_dir: Path, t_end: float | None = None, *, _moving_end: bool = False
+    ) -> Simulation:
         """Rebuild a run from its last checkpoint. ``t_end`` [s]: a new end time, later than
         the checkpoint's (a finished run is then extended: its records go back to
         fields.nc.part, and fields.nc is removed only once they are there). A run stopped before
@@ -198,6 +211,7 @@ class Simulation:
         load_run_config(files.config)  # (a directory that is no run stays as it is)
         lock = RunLock(run_dir).acquire()
         cfg = load_run_config(files.config)  # (as the lock's holder found it)
+        identity = RunIdentity.of_config_file(files.config)
         if files.stopped.exists():
             # (the steps from the last checkpoint are deterministic: they would stop again)
             reason = files.stopped.read_text().strip().splitlines()[0]
@@ -211,6 +225,8 @@ class Simulation:
         try:
             arrays, meta = read_checkpoint(files.checkpoint)
         except FileNotFoundError:
+            identity.check_config(cfg, files.config)
+            check_size(cfg)  # (every check of a new run's)
             if files.fields.exists():
                 raise FileError(f"{files.checkpoint}: no checkpoint to resume from") from None
             # stopped before its first checkpoint (while its pack was built): nothing was
@@ -220,11 +236,19 @@ class Simulation:
                 "no checkpoint: the run stopped before its first one; starting it again "
                 "from its config.yaml"
             )
-            return cls._begin(cfg, files.path, lock)
+            return cls._begin(cfg, files.path, lock, identity)
+        identity.check_checkpoint(meta, len(arrays.get("dem/pos", ())), files.checkpoint)
+        identity.check_config(cfg, files.config, meta["run"].get("config"))
+        if not _moving_end:
+            identity.check_end(cfg, meta, files.config)
+        for writer in cls._record_files(cfg, files):
+            if writer.exists():
+                identity.check_records(read_attrs(writer), writer)
+        check_size(cfg)  # (every check of a new run's)
         log_to_run_dir(files.path)
         dem = dem_from_config(cfg, arrays["dem/pos"], arrays["dem/diameter"])
         coupling = FluidCoupling.from_config(cfg, dem)  # (it sets the DEM's external force)
-        sim = cls(cfg, files.path, dem, coupling)
+        sim = cls(cfg, files.path, dem, coupling, identity)
         restore_components(sim.components, arrays, meta, files.checkpoint)
         saved_chunks = dem.restored()
         if saved_chunks != dem.n_chunks:
@@ -255,11 +279,19 @@ class Simulation:
         )
         return sim
 
+    @staticmethod
+    def _record_files(cfg: Config, files: RunDirectory) -> list[Path]:
+        """The record files a resume reads: the checkpoint's copies, and the complete files."""
+        paths = [files.fields_ckpt, files.fields]
+        if cfg.output.grains_interval is not None:
+            paths += [files.grains_ckpt, files.grains]
+        return paths
+
     @classmethod
     def _extend(cls, run_dir: Path, cfg: Config, t_end: float, lock: RunLock) -> Simulation:
         """resume(run_dir, t_end): move the run's end to t_end (the run rebuilt once)."""
         lock.release()  # (resume takes it again)
-        sim = cls.resume(run_dir)
+        sim = cls.resume(run_dir, _moving_end=True)
         files = sim.files
         now = sim.dem.time
         if not t_end > now + 0.5 * sim.dem.dt:
@@ -273,25 +305,27 @@ class Simulation:
         data = config_to_dict(cfg)
         data["run"]["t_end"] = t_end
         new = load_config(data)  # the new end checked like any config value
+        check_size(new)  # (its step count, as simulate checks it)
         if files.fields.exists():
             # the final records live on in fields.nc.ckpt (a hard link of fields.nc, or its
             # copy): continue them in fields.nc.part, marked incomplete again
             for writer in sim.writers:
                 writer.reopen()
-        write_text(files.config, config_yaml(new))
-        files.fields.unlink(missing_ok=True)
-        files.grains.unlink(missing_ok=True)
+        files.fields.unlink(missing_ok=True)  # (a run that looks complete at its old end
+        files.grains.unlink(missing_ok=True)  # never says it is at the new one)
+        # the state is the same; only the end (and the config that records it) moved
+        sim.cfg = new
+        sim.end_step = int(round(t_end / sim.dem.dt))
+        for writer in sim.writers:
+            writer.schedule.end_step = sim.end_step
+        write_text(files.config, sim.identity.header() + config_yaml(new))
+        sim._checkpoint_or_stop()  # (config.yaml and the checkpoint name the same end again)
         log.info(
             "end of the run moved from t = %.6g s to %.6g s (at t = %.6g s now)",
             cfg.run.t_end,
             t_end,
             now,
         )
-        # the state is the same; only the end (and the config that records it) moved
-        sim.cfg = new
-        sim.end_step = int(round(t_end / sim.dem.dt))
-        for writer in sim.writers:
-            writer.schedule.end_step = sim.end_step
         return sim
 
     # -- output --------------------------------------------------------------------------
@@ -324,6 +358,7 @@ class Simulation:
             files.checkpoint,
             self.components,
             {
+                "run": self.identity.meta(self.cfg),
                 "n_field_records": self.n_field_records,
                 "n_grain_records": self.n_grain_records,
                 "wall_time": self.wall_time(),

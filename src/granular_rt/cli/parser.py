@@ -21,7 +21,15 @@ from .analyze import (
     cmd_table,
     cmd_windows,
 )
-from .run import cmd_config, cmd_info, cmd_pack, cmd_plot, cmd_resume, cmd_simulate
+from .run import (
+    cmd_adopt,
+    cmd_config,
+    cmd_info,
+    cmd_pack,
+    cmd_plot,
+    cmd_resume,
+    cmd_simulate,
+)
 
 
 def _band_options(p) -> None:
@@ -105,6 +113,13 @@ def build_parser() -> argparse.ArgumentParser:
         "finished run, or moves the end of an unfinished one",
     )
     p.set_defaults(func=cmd_resume)
+    p = sub.add_parser(
+        "adopt",
+        help="give a run written before runs had identities (checkpoint format 2) its "
+        "identity, after checking that its files agree, so that resume takes it",
+    )
+    p.add_argument("run_dir", help="run directory")
+    p.set_defaults(func=cmd_adopt)
     p = sub.add_parser("plot", help="figures: snapshots of a run, or of runs of several sizes")
     p.add_argument(
         "kind",

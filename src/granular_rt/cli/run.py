@@ -89,6 +89,14 @@ def cmd_resume(args) -> int:
     return _run(sim, args)
 
 
+def cmd_adopt(args) -> int:
+    from ..legacy import adopt
+
+    identity = adopt(Path(args.run_dir))
+    print(f"{args.run_dir}: run {identity.run_id} ({identity.grains} grains); grt resume takes it")
+    return 0
+
+
 def _run(sim, args) -> int:
     from ..errors import RunError
 
@@ -111,9 +119,11 @@ def _run(sim, args) -> int:
 def _console_log(quiet: bool) -> None:
     import logging
 
+    from ..rundir import RunLogHandler
+
     log = logging.getLogger("granular_rt.run")
     if not any(
-        isinstance(h, logging.StreamHandler) and not isinstance(h, logging.FileHandler)
+        isinstance(h, logging.StreamHandler) and not isinstance(h, RunLogHandler)
         for h in log.handlers
     ):
         h = logging.StreamHandler(sys.stderr)

@@ -273,10 +273,11 @@ KEYS_ADDED_LATER = {
 }
 
 
-def load_run_config(path: str | Path) -> Config:
-    """A run directory's stored config, keys added since it was written set to the
-    behaviour it was run with (:data:`KEYS_ADDED_LATER`)."""
-    data = {k: dict(v) if isinstance(v, Mapping) else v for k, v in _read_yaml(Path(path)).items()}
+def load_run_config(source: str | Path | Mapping) -> Config:
+    """A run directory's stored config (its config.yaml, or that as a mapping), keys added
+    since it was written set to the behaviour it was run with (:data:`KEYS_ADDED_LATER`)."""
+    raw = source if isinstance(source, Mapping) else _read_yaml(Path(source))
+    data = {k: dict(v) if isinstance(v, Mapping) else v for k, v in raw.items()}
     for (section, key), old in KEYS_ADDED_LATER.items():
         if isinstance(data.get(section), dict) and key not in data[section]:
             data[section][key] = old
