@@ -424,14 +424,18 @@ def write_atomic(ds, path: Path, encoding: dict | None = None) -> Path:
 
 
 def open_input(path: Path, what: str):
-    """Open a NetCDF input with xarray (loaded into memory), or raise FileError."""
+    """Open a NetCDF input with xarray (loaded into memory, every variable in SI units:
+    :func:`granular_rt.units.in_si`), or raise FileError / AnalysisError."""
     import xarray as xr
+
+    from .units import in_si
 
     path = Path(path)
     if not path.exists():
         raise FileError(f"{path}: no such file")
-    try:
-        with xr.open_dataset(path) as ds:
-            return ds.load()
+    try:  # (times stay numbers: their units are read below, not decoded)
+        with xr.open_dataset(path, decode_times=False, decode_timedelta=False) as ds:
+            ds = ds.load()
     except (OSError, ValueError) as exc:
         raise FileError(f"{path}: not a readable NetCDF file ({exc}); {what} expected") from None
+    return in_si(ds, str(path))

@@ -23,6 +23,8 @@ grain diameter and one time unit per second unless told otherwise.
 - :func:`with_front`: a detachment front for such profiles, with a band that fills and a
   front that breaks through at given times, after which the profiles are noise: the living
   window's test (docs/analysis.md).
+- :func:`banded_fields`: a ``fields.nc``-like solid fraction with a pack down to given front
+  heights and a known sine in the band under each front: the front and profile tests'.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from numba import njit
 from .cf import time_coord
 
 __all__ = [
+    "banded_fields",
     "edwards_wilkinson",
     "single_step",
     "fractional_brownian",
@@ -408,3 +411,39 @@ def with_grain_noise(
     rho = ds["density_profile"].values
     noisy = rho + sigma[:, None] * rng.standard_normal(rho.shape)
     return out.assign(density_profile=(("time", "x"), noisy, ds["density_profile"].attrs))
+
+
+def banded_fields(
+    fronts_d,
+    nx: int = 64,
+    ny: int = 100,
+    pack: float = 0.8,
+    below: float = 0.05,
+    seed: int = 0,
+    diameter: float = 1e-4,
+):
+    """``solid_fraction(time, y, x)`` on cells of one grain ``diameter`` [m] (in SI units,
+    as in a fields.nc): a pack from the top wall down to ``fronts_d`` [d] (one front per
+    record, 0.01 s apart), ``below`` under it, and in the 10 d band under each front
+    ``below + 0.1 (1 + sin(2 pi 4 x / width))``, with noise of 0.001 (``seed``)."""
+    import xarray as xr
+
+    rng = np.random.default_rng(seed)
+    d = diameter
+    y = (np.arange(ny) + 0.5) * d
+    x = (np.arange(nx) + 0.5) * d
+    sf = np.empty((len(fronts_d), ny, nx))
+    for i, f in enumerate(fronts_d):
+        col = np.where(y >= f * d, pack, below)[:, None] * np.ones(nx)
+        under = (y < f * d) & (y >= (f - 10) * d)
+        col[under] = below + 0.1 * (1 + np.sin(2 * np.pi * 4 * x / (nx * d)))
+        sf[i] = col + 0.001 * rng.standard_normal((ny, nx))
+    return xr.Dataset(
+        {"solid_fraction": (("time", "y", "x"), sf.astype(np.float32), {"units": "1"})},
+        coords={
+            "time": ("time", np.arange(len(fronts_d)) * 0.01, {"units": "s"}),
+            "y": ("y", y, {"units": "m"}),
+            "x": ("x", x, {"units": "m"}),
+        },
+        attrs={"grain_diameter": d, "periodic_x": 0},
+    )

@@ -11,8 +11,7 @@ import xarray as xr
 
 from granular_rt.cli import main
 from granular_rt.io import write_atomic
-
-from ..validation.test_front_profiles import _fields
+from granular_rt.testing import banded_fields as _fields
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = str(ROOT / "config" / "example.yaml")

@@ -9,8 +9,9 @@ from granular_rt.analysis.reduced import encoding, reduce_fields
 from granular_rt.analysis.spectra import AnalysisError
 from granular_rt.cli import main
 from granular_rt.io import write_atomic
+from granular_rt.testing import banded_fields as _fields
 
-from ..validation.test_front_profiles import D, _fields
+D = 1e-4  # (banded_fields' grain diameter [m])
 
 
 @pytest.fixture

@@ -7,27 +7,13 @@ import xarray as xr
 from granular_rt.analysis.front import front_height, pack_solid_fraction
 from granular_rt.analysis.profiles import profiles_from_fields
 from granular_rt.analysis.spectra import AnalysisError
+from granular_rt.testing import banded_fields
 
 D = 1e-4
 
 
-def _fields(fronts_d, nx=64, ny=100, pack=0.8, below=0.05, seed=0):
-    """A pack from the top wall down to the given front heights [d], sparse grains below;
-    under the front a band whose solid fraction varies along x as a known sine."""
-    rng = np.random.default_rng(seed)
-    y = (np.arange(ny) + 0.5) * D
-    x = (np.arange(nx) + 0.5) * D
-    sf = np.empty((len(fronts_d), ny, nx))
-    for i, f in enumerate(fronts_d):
-        col = np.where(y >= f * D, pack, below)[:, None] * np.ones(nx)
-        under = (y < f * D) & (y >= (f - 10) * D)
-        col[under] = below + 0.1 * (1 + np.sin(2 * np.pi * 4 * x / (nx * D)))
-        sf[i] = col + 0.001 * rng.standard_normal((ny, nx))
-    return xr.Dataset(
-        {"solid_fraction": (("time", "y", "x"), sf.astype(np.float32))},
-        coords={"time": np.arange(len(fronts_d)) * 0.01, "y": y, "x": x},
-        attrs={"grain_diameter": D, "periodic_x": 0},
-    )
+def _fields(fronts_d, **kw):
+    return banded_fields(fronts_d, diameter=D, **kw)
 
 
 def test_front_is_found_where_the_pack_ends():

@@ -55,7 +55,7 @@ from .estimators import Estimate, estimate
 from .kappa import X_EDGES, KappaProfile, verdict
 from .local_exponent import plateau
 from .results import EXPONENTS, Exponent, ExponentTest, ScalingResult, error_text
-from .spectra import AnalysisError
+from .spectra import AnalysisError, check_one_kind
 
 __all__ = [
     "Exponent",
@@ -235,6 +235,7 @@ def fit_group(
         raise AnalysisError("no spectra given")
     for ds, name in zip(spectra, names, strict=True):
         check_spectra(ds, name)
+    check_one_kind(spectra, names, "power")
     coverage = living_coverage(spectra, names)
     est = estimate(spectra, k_window=k_window, bins_per_decade=bins_per_decade, k_max=k_max)
     grid = col.landscape(est.data)  # (the same grid as the search's: the figure's landscape)

@@ -55,6 +55,31 @@ def power_spectrum(profiles, dx: float, periodic: bool):
     return k, s
 
 
+def check_one_kind(datasets: list[xr.Dataset], names: list[str], variable: str) -> None:
+    """Refuse datasets of different fluids (``fluid``, ``viscosity`` where they say them)
+    and the same data twice (``variable`` equal in two of them: one run given twice)."""
+    ref = datasets[0].attrs
+    for ds, name in zip(datasets[1:], names[1:], strict=True):
+        for key in ("fluid", "viscosity"):
+            a, b = ref.get(key), ds.attrs.get(key)
+            if a is None or b is None:
+                continue
+            same = np.isclose(float(a), float(b), rtol=1e-9) if key == "viscosity" else a == b
+            if not same:
+                raise AnalysisError(
+                    f"{name}: {key} {b} differs from {names[0]}'s {a}: the runs analysed "
+                    "together must share the fluid"
+                )
+    for i, (ds, name) in enumerate(zip(datasets, names, strict=True)):
+        for other, other_name in zip(datasets[:i], names[:i], strict=False):
+            x, y = ds[variable], other[variable]
+            if x.shape == y.shape and np.array_equal(x.values, y.values, equal_nan=True):
+                raise AnalysisError(
+                    f"{name}: the same {variable} as {other_name} (one run given twice?); "
+                    "replicates must be different runs"
+                )
+
+
 def _check_profiles(ds: xr.Dataset, name: str) -> None:
     if "density_profile" not in ds:
         raise AnalysisError(
@@ -170,6 +195,7 @@ def spectra_dataset(
     names = names or [f"profiles #{i + 1}" for i in range(len(profiles))]
     for ds, name in zip(profiles, names, strict=True):
         _check_profiles(ds, name)
+    check_one_kind(profiles, names, "density_profile")
     windows = [living_window(ds, name) for ds, name in zip(profiles, names, strict=True)]
     samples_are = "replicates"
     declared = bool(int(profiles[0].attrs.get("periodic", 0)))
@@ -310,8 +336,8 @@ def spectra_dataset(
             ),
         },
     )
-    for key in ("band_height_d", "cell_d", "front_threshold", "fluid"):
-        if key in ref.attrs:  # (what the profiles measured: a dependence's label)
+    for key in ("band_height_d", "cell_d", "front_threshold", "fluid", "viscosity"):
+        if key in ref.attrs:  # (what the profiles measured: a dependence's label; the fluid)
             out.attrs[key] = ref.attrs[key]
     if np.isfinite(floors[np.isfinite(variances)]).all():
         out["replicate_noise_floor"] = (
