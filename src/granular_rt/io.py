@@ -24,6 +24,7 @@ from .atomic import atomic_path
 from .cf import TIME_ATTRS
 from .config import Config, config_json
 from .errors import FileError
+from .inputfile import check_input_file
 from .provenance import history, provenance
 
 __all__ = [
@@ -341,9 +342,7 @@ def complete(part: Path, final: Path, **attrs) -> None:
 
 def describe(path: Path) -> str:
     """What a file holds, its provenance and whether it is complete (``grt info``)."""
-    path = Path(path)
-    if not path.exists():
-        raise FileError(f"{path}: no such file")
+    path = check_input_file(path, "a NetCDF file of granular-rt")
     try:
         ds = netCDF4.Dataset(path, "r")
     except OSError as exc:
@@ -430,12 +429,11 @@ def open_input(path: Path, what: str):
 
     from .units import in_si
 
-    path = Path(path)
-    if not path.exists():
-        raise FileError(f"{path}: no such file")
+    path = check_input_file(path, what)
     try:  # (times stay numbers: their units are read below, not decoded)
         with xr.open_dataset(path, decode_times=False, decode_timedelta=False) as ds:
             ds = ds.load()
     except (OSError, ValueError) as exc:
-        raise FileError(f"{path}: not a readable NetCDF file ({exc}); {what} expected") from None
+        why = (str(exc).splitlines() or [type(exc).__name__])[0][:160]
+        raise FileError(f"{path}: not a readable NetCDF file ({why}); {what} expected") from None
     return in_si(ds, str(path))

@@ -305,6 +305,10 @@ def estimate(
 ) -> Estimate:
     """The point estimates of a group; ``start``: search for the best collapse from there
     only (else over the whole box); ``k_max``: a high-k cut in d k below the files' own."""
+    if k_window is not None and not 0.0 < k_window[0] < k_window[1]:
+        raise AnalysisError(
+            f"k window ({k_window[0]:g}, {k_window[1]:g}) in d k: must be 0 < low < high"
+        )
     spectra = _narrow(spectra, t_lo_factor, t_hi_factor)
     curves = binned_group(spectra, replicates, bins_per_decade, cut_scale=cut_scale, k_max=k_max)
     data = col.collapse_data(curves)

@@ -48,6 +48,16 @@ def reduce_fields(
     name: str = "fields",
 ) -> xr.Dataset:
     """The reduced field of a fields.nc dataset (module docstring)."""
+    if "solid_fraction" not in fields:
+        already = "solid_fraction_near_front" in fields
+        raise AnalysisError(
+            f"{name}: "
+            + (
+                "a reduced field already (its profiles come from it as it is)"
+                if already
+                else "no variable solid_fraction (a fields.nc of grt simulate is reduced)"
+            )
+        )
     src = SolidFraction(fields, name=name)
     if below <= 0 or above < 0:
         raise AnalysisError(

@@ -80,7 +80,7 @@ def check_one_kind(datasets: list[xr.Dataset], names: list[str], variable: str) 
                 )
 
 
-def _check_profiles(ds: xr.Dataset, name: str) -> None:
+def check_profiles(ds: xr.Dataset, name: str) -> None:
     if "density_profile" not in ds:
         raise AnalysisError(
             f"{name}: no variable density_profile (a profiles.nc file has density_profile(time, x))"
@@ -194,7 +194,7 @@ def spectra_dataset(
         raise AnalysisError("no profiles given")
     names = names or [f"profiles #{i + 1}" for i in range(len(profiles))]
     for ds, name in zip(profiles, names, strict=True):
-        _check_profiles(ds, name)
+        check_profiles(ds, name)
     check_one_kind(profiles, names, "density_profile")
     windows = [living_window(ds, name) for ds, name in zip(profiles, names, strict=True)]
     samples_are = "replicates"

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_text
+from ..errors import AnalysisError
 from .results import ScalingResult, error_text
 
 __all__ = [
@@ -264,7 +265,7 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
     its total errors (the .csv keeps its columns)."""
     path = Path(path)
     if path.suffix != ".csv":
-        raise ValueError(f"--table {path}: must end in .csv (the .md and .tex go beside it)")
+        raise AnalysisError(f"{path}: a table is written as .csv (the .md and .tex go beside it)")
     path.parent.mkdir(parents=True, exist_ok=True)
     rows = sorted(({k: _fmt(v) for k, v in r.items()} for r in rows), key=lambda r: r["group"])
     buf = io.StringIO()
@@ -397,7 +398,7 @@ def write_dependence(path: Path, rows: list[dict]) -> list[Path]:
     shifts are shown here and left out of the exponents' errors."""
     path = Path(path)
     if path.suffix != ".csv":
-        raise ValueError(f"{path}: must end in .csv (the .md goes beside it)")
+        raise AnalysisError(f"{path}: a table is written as .csv (the .md goes beside it)")
     path.parent.mkdir(parents=True, exist_ok=True)
     order = {"nominal": 0}
 

@@ -31,7 +31,7 @@ from __future__ import annotations
 import sys
 
 from ..errors import InputError
-from .parser import build_parser
+from .parser import build_parser, check_outputs
 
 __all__ = ["main", "build_parser"]
 
@@ -40,6 +40,11 @@ def _environment_error(exc: OSError) -> str:
     """One line for a fault of the machine: the file and what the system said."""
     where = exc.filename if exc.filename is not None else ""
     return f"{where}: {exc.strerror or exc}" if where else str(exc.strerror or exc)
+
+
+def _one_line(exc) -> str:
+    """An error's message on one line (a library's own message may span several)."""
+    return " ".join(str(exc).split())
 
 
 def main(argv=None) -> int:
@@ -51,11 +56,12 @@ def main(argv=None) -> int:
 
     allow_concurrent_access()
     try:
+        check_outputs(args)
         return args.func(args)
     except InputError as exc:
         if args.debug:
             raise
-        print(f"grt {args.command}: error: {exc}", file=sys.stderr)
+        print(f"grt {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"grt {args.command}: interrupted", file=sys.stderr)

@@ -11,7 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import FileError
+from ..inputfile import check_input_file
 from ..progress import work_bar
+
+#: the largest exponent table read [bytes] (a sweep's is a few kB)
+TABLE_MAX_BYTES = 16 << 20
 
 __all__ = [
     "cmd_profiles",
@@ -102,10 +106,13 @@ def cmd_spectra(args) -> int:
 
 
 def _open_group(paths, t_window, all_times=False):
+    from ..analysis.binning import check_spectra
     from ..analysis.scaling import every_time, restrict_times
     from ..io import open_input
 
     spectra = [open_input(Path(p), "a spectra.nc") for p in paths]
+    for ds, p in zip(spectra, paths, strict=True):
+        check_spectra(ds, str(p))
     spectra = restrict_times(spectra, t_window, names=[str(p) for p in paths])
     return every_time(spectra) if all_times else spectra
 
@@ -189,10 +196,6 @@ def cmd_scaling(args) -> int:
     from ..analysis.scaling import fit_group
     from ..analysis.table import result_row, write_table
 
-    if args.n_boot < 0:
-        raise FileError(f"--n-boot {args.n_boot}: must be >= 0")
-    if args.dependence_table and Path(args.dependence_table).suffix != ".csv":
-        raise FileError(f"--dependence-table {args.dependence_table}: must end in .csv")
     spectra = _open_group(args.spectra, args.t_window, args.all_times)
     group = args.group or Path(args.spectra[0]).stem
     window = tuple(args.k_window) if args.k_window else None
@@ -233,8 +236,6 @@ def cmd_windows(args) -> int:
     from ..analysis.spectra import AnalysisError
     from ..analysis.table import result_row, write_rows
 
-    if args.n_boot < 0:
-        raise FileError(f"--n-boot {args.n_boot}: must be >= 0")
     names = [str(p) for p in args.spectra]
     group = args.group or Path(args.spectra[0]).stem
     rows = []
@@ -297,10 +298,13 @@ def cmd_seeds(args) -> int:
 
 
 def cmd_fingers(args) -> int:
+    from ..analysis.binning import check_spectra
     from ..analysis.fingers import invariance_spread, size_invariance
     from ..io import open_input, write_atomic
 
     spectra = [open_input(Path(p), "a spectra.nc") for p in args.spectra]
+    for ds, p in zip(spectra, args.spectra, strict=True):
+        check_spectra(ds, str(p))
     inv = size_invariance(spectra, names=[Path(p).stem for p in args.spectra])
     print(write_atomic(inv, Path(args.output)))
     if args.figure:
@@ -319,12 +323,14 @@ def cmd_fingers(args) -> int:
 
 def cmd_fronts(args) -> int:
     from ..analysis.lifetime import lifetime_row, write_lifetimes
+    from ..analysis.spectra import check_profiles
     from ..io import open_input
 
-    rows = [
-        lifetime_row(open_input(Path(p), "a profiles.nc"), Path(p).stem, args.fall, args.jump)
-        for p in args.profiles
-    ]
+    rows = []
+    for p in args.profiles:
+        profiles = open_input(Path(p), "a profiles.nc")
+        check_profiles(profiles, str(p))
+        rows.append(lifetime_row(profiles, Path(p).stem, args.fall, args.jump))
     for p in write_lifetimes(Path(args.output), rows, args.fall, args.jump):
         print(p)
     return 0
@@ -335,8 +341,7 @@ def cmd_table(args) -> int:
 
     rows = []
     for p in args.tables:
-        if not Path(p).exists():
-            raise FileError(f"{p}: no such file")
+        check_input_file(p, "an exponent table (.csv)", TABLE_MAX_BYTES)
         try:
             got = read_table(Path(p))
         except (UnicodeDecodeError, csv.Error) as exc:

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import math
+from pathlib import Path
 
 from ..analysis import defaults
 
-__all__ = ["build_parser", "reference_markdown"]
-
+__all__ = ["build_parser", "reference_markdown", "check_outputs", "MAX_N_BOOT", "MAX_PANELS"]
 
 from .analyze import (
     cmd_fingers,
@@ -31,14 +32,76 @@ from .run import (
     cmd_simulate,
 )
 
+#: the most bootstrap resamples a fit takes (100 give errors to ~7 %; 10,000 to ~0.7 %)
+MAX_N_BOOT = 10_000
+#: the most panels of a snapshot figure
+MAX_PANELS = 24
+
+
+def finite(text: str) -> float:
+    """A finite number (an argument's type)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number")
+    return value
+
+
+def count(lo: int, hi: int, what: str):
+    """An integer in [lo, hi] (an argument's type)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{value} {what}: must be {lo} to {hi:,}")
+        return value
+
+    return parse
+
+
+FIGURE = (".png", ".pdf", ".svg", ".eps", ".ps", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
+#: command -> {argument: the suffixes its file may have}, checked before any work
+OUTPUT_SUFFIXES = {
+    "pack": {"output": (".npz",)},
+    "plot": {"output": FIGURE},
+    "profiles": {"output": (".nc",)},
+    "reduce": {"output": (".nc",)},
+    "profiles-from-images": {"output": (".nc",)},
+    "spectra": {"output": (".nc",)},
+    "scaling": {"table": (".csv",), "figure": FIGURE, "dependence_table": (".csv",)},
+    "windows": {"table": (".csv",)},
+    "seeds": {"table": (".csv",)},
+    "fingers": {"output": (".nc",), "figure": FIGURE},
+    "fronts": {"output": (".csv",)},
+    "table": {"output": (".csv",)},
+}
+
+
+def check_outputs(args) -> None:
+    """Refuse an output whose suffix is not its kind's (:data:`OUTPUT_SUFFIXES`)."""
+    from ..errors import InputError
+
+    for dest, suffixes in OUTPUT_SUFFIXES.get(args.command, {}).items():
+        value = getattr(args, dest, None)
+        if value is None:
+            continue
+        if not str(value).strip() or Path(value).suffix.lower() not in suffixes:
+            flag = "-o" if dest == "output" else "--" + dest.replace("_", "-")
+            raise InputError(f"{flag} {value!r}: must be a file ending in {', '.join(suffixes)}")
+
 
 def _band_options(p) -> None:
     p.add_argument(
-        "--band", type=float, default=defaults.BAND, help="band height under the front [d]"
+        "--band", type=finite, default=defaults.BAND, help="band height under the front [d]"
     )
     p.add_argument(
         "--threshold",
-        type=float,
+        type=finite,
         default=defaults.THRESHOLD,
         help="front: fraction of the pack's solid fraction (0..1)",
     )
@@ -46,8 +109,8 @@ def _band_options(p) -> None:
 
 def _window_options(p, k_help: str) -> None:
     """--k-window and --t-window of a fit."""
-    p.add_argument("--k-window", type=float, nargs=2, metavar=("DK_LO", "DK_HI"), help=k_help)
-    p.add_argument("--t-window", type=float, nargs=2, metavar=("T_LO", "T_HI"),
+    p.add_argument("--k-window", type=finite, nargs=2, metavar=("DK_LO", "DK_HI"), help=k_help)
+    p.add_argument("--t-window", type=finite, nargs=2, metavar=("T_LO", "T_HI"),
                    help="use the times T_LO <= t <= T_HI [s] only (default: all)")  # fmt: skip
 
 
@@ -62,8 +125,15 @@ class _Version(argparse.Action):
         parser.exit()
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (exit 2), naming the command's help."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} -h)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
+    ap = OneLineParser(prog="grt", description="granular Rayleigh-Taylor toolkit")
     ap.add_argument(
         "--debug",
         action="store_true",
@@ -75,7 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
         nargs=0,
         help="the package's version and its source tree's commit",
     )
-    sub = ap.add_subparsers(dest="command", required=True)
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     for name, func, help_ in (
         ("config", cmd_config, "validate and print a configuration"),
         ("pack", cmd_pack, "build the initial pack (t = 0 state)"),
@@ -107,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings only")
     p.add_argument(
         "--t-end",
-        type=float,
+        type=finite,
         metavar="T",
         help="a new end time [s], later than the run's present time: extends a "
         "finished run, or moves the end of an unfinished one",
@@ -131,12 +201,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="FIG.png (or .pdf, .svg)")
     p.add_argument(
         "--times",
-        type=float,
+        type=finite,
         nargs="+",
         metavar="T",
         help="times [s] of the panels (default: --n evenly spaced records)",
     )
-    p.add_argument("--n", type=int, default=4, help="number of panels without --times")
+    p.add_argument(
+        "--n",
+        type=count(1, MAX_PANELS, "panels"),
+        default=4,
+        help=f"number of panels without --times (at most {MAX_PANELS})",
+    )
     p.set_defaults(func=cmd_plot)
     p = sub.add_parser("profiles", help="density profiles under the detachment front")
     p.add_argument("fields", help="RUN_DIR/fields.nc, or its reduced.nc (grt reduce)")
@@ -144,7 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
     _band_options(p)
     p.add_argument(
         "--cell",
-        type=float,
+        type=finite,
         metavar="D",
         help="analysis cell [d]: a multiple of the field's cell (block means; "
         "default: the field's)",
@@ -163,10 +238,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("fields", help="RUN_DIR/fields.nc")
     p.add_argument("-o", "--output", required=True, help="reduced.nc")
     p.add_argument(
-        "--below", type=float, default=25.0, metavar="D", help="rows kept under the front [d]"
+        "--below", type=finite, default=25.0, metavar="D", help="rows kept under the front [d]"
     )
     p.add_argument(
-        "--above", type=float, default=5.0, metavar="D", help="rows kept over the front [d]"
+        "--above", type=finite, default=5.0, metavar="D", help="rows kept over the front [d]"
     )
     p.add_argument(
         "--allow-incomplete",
@@ -176,12 +251,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_reduce)
     p = sub.add_parser("profiles-from-images", help="profiles from a grey-value image sequence")
     p.add_argument("directory", help="folder of PNG or TIFF images (sorted by name)")
-    p.add_argument("--grain-diameter", type=float, required=True, help="d [m]")
-    p.add_argument("--pixel-size", type=float, required=True, help="[m]")
-    p.add_argument("--frame-rate", type=float, required=True, help="[Hz]")
+    p.add_argument("--grain-diameter", type=finite, required=True, help="d [m]")
+    p.add_argument("--pixel-size", type=finite, required=True, help="[m]")
+    p.add_argument("--frame-rate", type=finite, required=True, help="[Hz]")
     p.add_argument(
         "--cell-size",
-        type=float,
+        type=finite,
         help="average pixels into cells of about this size [m] first (default: "
         "the grain diameter, as in the simulations' fields)",
     )
@@ -211,7 +286,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--table", help="exponents.csv (.md and .tex are written beside it)")
     p.add_argument("--figure", help="FIG.png: spectra and the master curve")
     _window_options(p, "zeta fit window in d k (default: automatic, 3 k_c .. the cut)")
-    p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
+    p.add_argument(
+        "--n-boot",
+        type=count(0, MAX_N_BOOT, "resamples"),
+        default=defaults.N_BOOT,
+        help=f"bootstrap resamples (at most {MAX_N_BOOT:,})",
+    )
     p.add_argument(
         "--systematic",
         nargs="+",
@@ -243,7 +323,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--test-exponents",
-        type=float,
+        type=finite,
         nargs="+",
         metavar="V",
         help="ZETA Z [BETA, default ZETA / Z]: are these exponents consistent with "
@@ -260,7 +340,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--table", required=True, help="windows.csv (.md and .tex beside it)")
     p.add_argument(
         "--k-window",
-        type=float,
+        type=finite,
         nargs=2,
         action="append",
         required=True,
@@ -269,13 +349,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--t-window",
-        type=float,
+        type=finite,
         nargs=2,
         action="append",
         metavar=("T_LO", "T_HI"),
         help="a time window [s] (repeatable; default: all times)",
     )
-    p.add_argument("--n-boot", type=int, default=defaults.N_BOOT, help="bootstrap resamples")
+    p.add_argument(
+        "--n-boot",
+        type=count(0, MAX_N_BOOT, "resamples"),
+        default=defaults.N_BOOT,
+        help=f"bootstrap resamples (at most {MAX_N_BOOT:,})",
+    )
     p.add_argument("--all-times", action="store_true", help="fit every time, the dead fronts' too")
     p.set_defaults(func=cmd_windows)
     p = sub.add_parser(
@@ -305,13 +390,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="fronts.csv (.md beside it)")
     p.add_argument(
         "--fall",
-        type=float,
+        type=finite,
         default=defaults.FRONT_FALL,
         help="the front ends when it falls this far below its highest rise [d]",
     )
     p.add_argument(
         "--jump",
-        type=float,
+        type=finite,
         default=defaults.FRONT_JUMP,
         help="the front ends when it jumps this far up in one record [d]",
     )

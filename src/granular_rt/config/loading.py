@@ -16,6 +16,7 @@ from typing import Any
 import yaml
 
 from ..errors import ConfigError
+from ..inputfile import check_input_file
 from .sections import Config
 
 __all__ = [
@@ -237,9 +238,14 @@ def parse_yaml(text: str):
     return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
 
 
+#: the largest config file read [bytes] (a run's config.yaml is ~3 kB)
+CONFIG_MAX_BYTES = 1 << 20
+
+
 def _read_yaml(path: Path) -> Mapping:
     """A config file's top-level mapping; unreadable, binary or empty files and bad YAML
     (duplicate keys, aliases) are ConfigErrors."""
+    check_input_file(path, "a YAML config", CONFIG_MAX_BYTES, ConfigError)
     try:
         raw = path.read_bytes()
     except OSError as exc:

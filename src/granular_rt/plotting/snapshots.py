@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from ..io import FileError  # noqa: E402
+from ..io import FileError, open_input  # noqa: E402
 from .common import save_figure  # noqa: E402
 
 __all__ = ["plot_snapshots", "plot_size_grid", "pick_times"]
@@ -64,10 +64,7 @@ def _show(ax, ds: xr.Dataset, k: int, extent) -> None:
 def plot_snapshots(fields: Path, output: Path, times=None, n: int = 4, dpi: int = 150) -> Path:
     """Write the figure to ``output`` (atomically); returns its path."""
     fields, output = Path(fields), Path(output)
-    try:
-        ds = xr.open_dataset(fields)
-    except (OSError, ValueError) as exc:
-        raise FileError(f"{fields}: not a readable NetCDF file ({exc})") from None
+    ds = open_input(fields, "a fields.nc")
     with ds:
         if "solid_fraction" not in ds or "grain_diameter" not in ds.attrs:
             raise FileError(
@@ -117,10 +114,7 @@ def plot_size_grid(fields: list[Path], output: Path, times=None, dpi: int = 150)
     datasets = []
     try:
         for f in fields:
-            try:
-                ds = xr.open_dataset(f)
-            except (OSError, ValueError) as exc:
-                raise FileError(f"{f}: not a readable NetCDF file ({exc})") from None
+            ds = open_input(f, "a fields.nc")
             datasets.append(ds)
             if "solid_fraction" not in ds or "grain_diameter" not in ds.attrs:
                 raise FileError(
