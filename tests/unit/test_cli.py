@@ -105,7 +105,7 @@ def test_console_script_runs():
         capture_output=True,
         text=True,
     )
-    assert r.returncode == 2 and "cannot read config file" in r.stderr
+    assert r.returncode == 2 and "/nonexistent.yaml: no such file" in r.stderr
 
 
 def test_a_config_that_cannot_run_at_t0_is_a_config_error_and_leaves_nothing(tmp_path):

@@ -90,7 +90,7 @@ def test_bad_override_syntax():
 
 
 def test_bad_files(tmp_path):
-    with pytest.raises(ConfigError, match="cannot read config file"):
+    with pytest.raises(ConfigError, match="missing.yaml: no such file"):
         load_config(tmp_path / "missing.yaml")
     bad = tmp_path / "bad.yaml"
     bad.write_text("grains: [1, 2\n")
