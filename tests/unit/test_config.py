@@ -208,3 +208,18 @@ def test_the_configuration_reference_is_current():
     assert doc.read_text() == reference_markdown(), (
         "run: python -m granular_rt.config > docs/config.md"
     )
+
+
+def test_importing_the_config_and_the_sweep_loads_no_numba():
+    """The config and the sweep (every Snakemake process) are light: no numba, no kernels,
+    no xarray."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, granular_rt.config, granular_rt.sweep; "
+        "heavy = [m for m in ('numba', 'xarray', 'netCDF4', 'granular_rt.fluid') "
+        "if m in sys.modules]; print(heavy)"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.strip() == "[]", r.stdout

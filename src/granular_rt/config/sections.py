@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..fluid.closures import CLOSURES, MAPPINGS
+from .choices import CLOSURES, MAPPINGS
 
 __all__ = [
     "param",

@@ -20,6 +20,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..config.choices import CLOSURES, MAPPINGS
+
 __all__ = [
     "MAPPINGS",
     "CLOSURES",
@@ -43,13 +45,11 @@ PHI_MIN = 0.05
 #: leaves in a clear cell, 18 (1 - Phi) / d^2, is 1.5e-9 (b / d)^2 of the plates'
 GAP_FLOW_PHI_MAX = 1.0 - 1e-9
 
-#: mapping name -> code of the compiled rule (see :func:`_solid_fraction_3d`):
-#: equivalent_3d: s3 = 0.8574 s2^1.5, which maps the 2D hexagonal packing (0.9069) onto 3D
-#: fcc (0.7405); hele_shaw: s3 = (2/3) s2 (d / b), a monolayer of spheres between plates a
-#: gap b apart (b = d unless the gap flow gives another)
-MAPPINGS = {"equivalent_3d": 0, "hele_shaw": 1}
-#: closure name -> code (see :func:`_permeability`)
-CLOSURES = {"carman_kozeny_stokes": 0, "carman_kozeny": 1}
+# The mapping codes (MAPPINGS, granular_rt.config.choices) of the compiled rule
+# :func:`_solid_fraction_3d`: equivalent_3d: s3 = 0.8574 s2^1.5, which maps the 2D hexagonal
+# packing (0.9069) onto 3D fcc (0.7405); hele_shaw: s3 = (2/3) s2 (d / b), a monolayer of
+# spheres between plates a gap b apart (b = d unless the gap flow gives another). The
+# closure codes (CLOSURES): :func:`_permeability`.
 
 
 @njit(inline="always", cache=True)
