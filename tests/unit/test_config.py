@@ -223,3 +223,18 @@ def test_importing_the_config_and_the_sweep_loads_no_numba():
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert r.stdout.strip() == "[]", r.stdout
+
+
+def test_the_workflow_extra_installs_what_the_documented_commands_need():
+    """`snakemake --report` (docs/workflow.md) needs pygments, which snakemake does not
+    bring: the workflow extra does."""
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    extra = tomllib.loads((root / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"
+    ]["workflow"]
+    names = {r.split(">")[0].split("<")[0].split("=")[0].strip() for r in extra}
+    assert {"snakemake", "pygments"} <= names
+    assert "--report" in (root / "docs" / "workflow.md").read_text()
