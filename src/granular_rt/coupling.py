@@ -252,7 +252,7 @@ class FluidCoupling:
             )
         else:
             self.solver = IncompressibleSolver(grid, rtol=rtol, plate_drag=model.plate_drag)
-            self.solver.solve(self._conductivity_now, self.velocity)
+        self.solver.start(self._conductivity_now, self.velocity)
         self._gradient = np.zeros((grid.n_cells, 2))
         self.n_solves = 0
         self.solver_time = 0.0

@@ -115,6 +115,10 @@ class IncompressibleSolver(PressureSolver):
         self.solve(new.conductivity, new.velocity, extrapolate=trend)
         self._last_dt = float(dt)
 
+    def start(self, conductivity, velocity) -> None:
+        """The pressure of the grains' first state (a liquid has no pressure of its own)."""
+        self.solve(conductivity, velocity)
+
     def solve(
         self,
         conductivity: np.ndarray,

@@ -3,7 +3,8 @@
 A fluid model is a subclass of :class:`PressureSolver`: it keeps ``pressure`` per cell [Pa],
 declares the attributes that evolve (``CHECKPOINT_STATE``, :mod:`granular_rt.state`) and
 brings the pressure from the grains' state at the last solve to the new one in
-:meth:`PressureSolver.advance`. The coupling deposits the grains, computes each cell's
+:meth:`PressureSolver.advance` (and, once, to the grains' first state in
+:meth:`PressureSolver.start`). The coupling deposits the grains, computes each cell's
 porosity, conductivity kappa / mu and grain velocity (:class:`CellState`) and applies the
 seepage force from the pressure it gets back.
 """
@@ -26,6 +27,12 @@ class PressureSolver(ABC):
 
     compressible: bool
     CHECKPOINT_STATE: tuple[str, ...]
+
+    def start(self, conductivity, velocity) -> None:
+        """The pressure at t = 0 from the grains' first state: kappa / mu per cell
+        [m2/(Pa s)] and the grain velocity (n_cells, 2) [m/s]. By default the pressure it
+        was made with stays (a gas at rest at its initial pressure)."""
+        return None
 
     @abstractmethod
     def advance(self, dt: float, old: CellState, new: CellState, conductivity_of) -> None:
