@@ -88,9 +88,9 @@ def peaks(run_dir: Path) -> dict:
     """One run's peaks over its whole length, against free fall across its clear gap."""
     import xarray as xr
 
-    from granular_rt.config import load_run_config
+    from granular_rt.config import load_config
 
-    cfg = load_run_config(run_dir / "config.yaml")
+    cfg = load_config(run_dir / "config.yaml")
     path = run_dir / "fields.nc"
     if not path.exists():
         path = run_dir / "fields.nc.part"

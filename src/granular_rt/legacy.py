@@ -1,36 +1,58 @@
-"""Runs written before runs had identities (``checkpoint 2``, no identity line in
-``config.yaml``): :func:`adopt` gives one an identity, so that it can be resumed.
+"""What granular-rt keeps of the runs written before runs had identities (``checkpoint 2``,
+no identity line in ``config.yaml``): :func:`adopt` gives one an identity, so that it can be
+resumed, reading its config with :func:`legacy_config`.
 
-This module goes once no run of that kind is in use (the first release's runs all have
-identities).
+This module goes once no run of that kind is in use: every run of the first release has an
+identity, and its config.yaml holds every key.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 
 import netCDF4
 import numpy as np
+import yaml
 
 from .atomic import atomic_path, write_text
 from .checkpoint import FORMAT
-from .config import ConfigError, config_yaml, load_run_config
+from .config import Config, ConfigError, config_yaml, load_config
 from .errors import FileError
 from .identity import RunIdentity, identity_config
 from .io import read_attrs
 from .rundir import RunDirectory, RunLock
 
-__all__ = ["adopt", "LEGACY_FORMAT"]
+__all__ = ["adopt", "legacy_config", "LEGACY_FORMAT", "KEYS_ADDED_LATER"]
 
 LEGACY_FORMAT = "granular-rt checkpoint 2"
+#: keys added after runs were made, with the behaviour those runs had: a legacy run's
+#: config.yaml written before a key existed reads with its old value, not the key's default
+KEYS_ADDED_LATER = {
+    ("numerics", "coupling_predictor"): "hold",
+    ("numerics", "coupling_force_measure"): "cells",
+}
+
+
+def legacy_config(source) -> Config:
+    """A legacy run's config (its config.yaml, or that as a mapping), the keys added since
+    it was written set to the behaviour it was run with (:data:`KEYS_ADDED_LATER`)."""
+    raw = source if isinstance(source, Mapping) else yaml.safe_load(Path(source).read_text())
+    if not isinstance(raw, Mapping):
+        raise ConfigError(f"{source}: not a run's config (the top level is no mapping)")
+    data = {k: dict(v) if isinstance(v, Mapping) else v for k, v in raw.items()}
+    for (section, key), old in KEYS_ADDED_LATER.items():
+        if isinstance(data.get(section), dict) and key not in data[section]:
+            data[section][key] = old
+    return load_config(data)
 
 
 def _records_config(path: Path) -> dict:
     """The config a record file was written with, as identity_config gives it."""
     attrs = read_attrs(path)
     try:
-        return identity_config(load_run_config(json.loads(attrs["config_json"])))
+        return identity_config(legacy_config(json.loads(attrs["config_json"])))
     except (KeyError, ValueError, ConfigError):
         raise FileError(f"{path}: records without a readable config_json") from None
 
@@ -46,7 +68,8 @@ def adopt(run_dir: Path) -> RunIdentity:
         raise FileError(f"{run_dir}: not a run directory (no config.yaml)")
     lock = RunLock(run_dir).acquire()
     try:
-        cfg = load_run_config(files.config)
+        load_config(files.config)  # (a file that loads as a config at all)
+        cfg = legacy_config(files.config)
         try:
             with np.load(files.checkpoint, allow_pickle=False) as z:
                 arrays = {k: z[k] for k in z.files}

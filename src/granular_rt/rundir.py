@@ -21,8 +21,9 @@ import stat
 from dataclasses import dataclass
 from pathlib import Path
 
-from .config import Config, ConfigError, config_to_dict, load_run_config
+from .config import Config, ConfigError, config_to_dict, load_config
 from .errors import AlreadyComplete, FileError, RunBusy
+from .identity import RunIdentity
 
 __all__ = [
     "RunDirectory",
@@ -177,12 +178,13 @@ def check_new_run(cfg: Config, run_dir: Path) -> None:
         )
     RunLock(run_dir).acquire().release()  # a run directory in use is busy, whatever it holds
     try:
-        stored = load_run_config(stored_path)
+        stored = load_config(stored_path)
     except ConfigError as exc:
         raise ConfigError(
             f"run directory {run_dir}: holds a run whose config.yaml does not load "
             f"({exc}); choose another directory"
         ) from None
+    RunIdentity.of_config_file(stored_path)  # (a run from before identities: adopt it)
     differ = _differences(config_to_dict(stored), config_to_dict(cfg))
     if differ:
         shown = ", ".join(differ[:5]) + (", ..." if len(differ) > 5 else "")

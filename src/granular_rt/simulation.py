@@ -22,7 +22,7 @@ from pathlib import Path
 from . import __version__
 from .atomic import write_text
 from .checkpoint import read_checkpoint, restore_components, write_checkpoint
-from .config import Config, ConfigError, config_to_dict, config_yaml, load_config, load_run_config
+from .config import Config, ConfigError, config_to_dict, config_yaml, load_config
 from .coupling import FluidCoupling
 from .dem import DEMError
 from .errors import AlreadyComplete, RunError
@@ -208,9 +208,9 @@ class Simulation:
         files = RunDirectory(run_dir)
         if not files.config.exists():
             raise FileError(f"{run_dir}: not a run directory (no config.yaml)")
-        load_run_config(files.config)  # (a directory that is no run stays as it is)
+        load_config(files.config)  # (a directory that is no run stays as it is)
         lock = RunLock(run_dir).acquire()
-        cfg = load_run_config(files.config)  # (as the lock's holder found it)
+        cfg = load_config(files.config)  # (as the lock's holder found it)
         identity = RunIdentity.of_config_file(files.config)
         if files.stopped.exists():
             # (the steps from the last checkpoint are deterministic: they would stop again)

@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 from granular_rt.cli import main
-from granular_rt.config import Config, config_yaml, load_config, load_run_config
+from granular_rt.config import Config, config_yaml, load_config
 from granular_rt.errors import ConfigError, FileError
 from granular_rt.identity import RESUMABLE, RunIdentity, identity_config
 from granular_rt.simulation import Simulation
@@ -195,7 +195,7 @@ def test_a_config_without_identity_is_refused(run):
 def test_the_identity_line_names_the_run(runs):
     a, b = (RunIdentity.of_config_file(r / "config.yaml") for r in runs)
     assert a.run_id != b.run_id and a.digest != b.digest and a.grains == b.grains > 200
-    cfg = load_run_config(runs[0] / "config.yaml")
+    cfg = load_config(runs[0] / "config.yaml")
     a.check_config(cfg, runs[0] / "config.yaml")  # (its own config: no error)
 
 

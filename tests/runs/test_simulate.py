@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 from granular_rt.cli import main
-from granular_rt.config import load_run_config
+from granular_rt.config import load_config
 from granular_rt.packing import stiffness_criteria
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -92,7 +92,7 @@ def test_fields_file_schema_and_provenance(reference):
         ):
             assert key in ds.attrs
         # the stiffness and the criteria it is the stiffer of, from the config's own numbers
-        cfg = load_run_config(reference / "config.yaml")
+        cfg = load_config(reference / "config.yaml")
         k = stiffness_criteria(cfg)
         assert ds.attrs["normal_stiffness"] == max(k["weight"], k["impact"])
         assert ds.attrs["normal_stiffness_weight"] == k["weight"]

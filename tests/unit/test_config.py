@@ -133,11 +133,12 @@ def test_shipped_configs_load_and_derive_a_time_step(path):
 
 def test_a_run_config_written_before_a_key_existed_keeps_its_old_behaviour(tmp_path):
     """A run directory's config.yaml is a complete dump; one without coupling_predictor
-    (written before it existed) resumes with 'hold', what those runs did, while a new
+    (written before it existed) is adopted with 'hold', what those runs did, while a new
     config gets the present default 'trend'."""
     import yaml
 
-    from granular_rt.config import config_to_dict, load_run_config
+    from granular_rt.config import config_to_dict
+    from granular_rt.legacy import legacy_config as load_run_config
 
     assert load_config({}).numerics.coupling_predictor == "trend"
     dump = config_to_dict(load_config({}))
@@ -189,12 +190,12 @@ def test_a_long_bad_value_is_shortened_in_the_message():
 
 
 def test_a_run_config_round_trips_through_its_yaml(tmp_path):
-    from granular_rt.config import config_to_dict, config_yaml, load_run_config
+    from granular_rt.config import config_to_dict, config_yaml
 
     cfg = load_config(_CONFIG / "example.yaml")
     path = tmp_path / "config.yaml"
     path.write_text(config_yaml(cfg))
-    assert config_to_dict(load_run_config(path)) == config_to_dict(cfg)
+    assert config_to_dict(load_config(path)) == config_to_dict(cfg)
 
 
 def test_the_configuration_reference_is_current():

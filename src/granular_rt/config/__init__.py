@@ -12,13 +12,11 @@ key, the value and what is allowed; a typo never falls back to a default.
 
 from ..errors import ConfigError
 from .loading import (
-    KEYS_ADDED_LATER,
     config_json,
     config_to_dict,
     config_yaml,
     describe_config,
     load_config,
-    load_run_config,
     parse_yaml,
     reference_markdown,
 )
@@ -54,12 +52,10 @@ __all__ = [
     "FORCE_MEASURES",
     "param",
     "load_config",
-    "load_run_config",
     "parse_yaml",
     "config_to_dict",
     "config_yaml",
     "config_json",
     "describe_config",
     "reference_markdown",
-    "KEYS_ADDED_LATER",
 ]

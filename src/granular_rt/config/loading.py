@@ -21,14 +21,12 @@ from .sections import Config
 
 __all__ = [
     "load_config",
-    "load_run_config",
     "parse_yaml",
     "config_to_dict",
     "config_yaml",
     "config_json",
     "describe_config",
     "reference_markdown",
-    "KEYS_ADDED_LATER",
 ]
 
 
@@ -268,26 +266,6 @@ def _read_yaml(path: Path) -> Mapping:
     if not isinstance(data, Mapping):
         raise ConfigError(f"{path}: the top level must be a mapping of sections")
     return data
-
-
-# Keys added after runs were made, with the behaviour those runs had: a run directory's
-# config.yaml (a complete dump) written before a key existed resumes with its old value,
-# not with the key's present default.
-KEYS_ADDED_LATER = {
-    ("numerics", "coupling_predictor"): "hold",
-    ("numerics", "coupling_force_measure"): "cells",
-}
-
-
-def load_run_config(source: str | Path | Mapping) -> Config:
-    """A run directory's stored config (its config.yaml, or that as a mapping), keys added
-    since it was written set to the behaviour it was run with (:data:`KEYS_ADDED_LATER`)."""
-    raw = source if isinstance(source, Mapping) else _read_yaml(Path(source))
-    data = {k: dict(v) if isinstance(v, Mapping) else v for k, v in raw.items()}
-    for (section, key), old in KEYS_ADDED_LATER.items():
-        if isinstance(data.get(section), dict) and key not in data[section]:
-            data[section][key] = old
-    return load_config(data)
 
 
 def load_config(
