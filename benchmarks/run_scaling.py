@@ -59,10 +59,10 @@ def run(n_grains: int, steps: int, threads: int) -> dict:
         sim_t = dem.time - sim_t0
         t0 = time.perf_counter()
         sim.field_writer.schedule.next = 0  # force a record now (record 0 is due at step 0)
-        sim._write_records()
+        sim.write_records()
         record_s = time.perf_counter() - t0
         sim.checkpoint()
-        checkpoint_s = sim.last_checkpoint_seconds
+        checkpoint_s = sim.checkpointer.last_seconds
         wall_per_sim_s = wall / sim_t
         out = cfg.output
         share = (

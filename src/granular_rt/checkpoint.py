@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import time
 import zipfile
 from contextlib import ExitStack
 from pathlib import Path
@@ -23,9 +24,34 @@ from .atomic import atomic_path
 from .errors import FileError
 from .state import capture, restore
 
-__all__ = ["FORMAT", "write_checkpoint", "read_checkpoint", "restore_components"]
+__all__ = ["FORMAT", "Checkpointer", "write_checkpoint", "read_checkpoint", "restore_components"]
 
 FORMAT = "granular-rt checkpoint 3"
+
+
+class Checkpointer:
+    """A run's checkpoints on their own schedule: due every ``interval`` seconds of wall
+    time (the run asks at the end of each segment), and written at the end and on a stop
+    whatever the clock says; each with the records up to it."""
+
+    def __init__(self, path: Path, interval: float):
+        self.path, self.interval = Path(path), float(interval)
+        self.last_seconds = 0.0  # how long the last write took [s]
+        self.restart()
+
+    def restart(self) -> None:
+        """Count the interval from now (a process's start)."""
+        self._last = time.perf_counter()
+
+    def due(self) -> bool:
+        return time.perf_counter() - self._last >= self.interval
+
+    def write(self, components: dict, meta: dict, copies: list[tuple[Path, Path]]) -> None:
+        """:func:`write_checkpoint`, and the interval counted from its end."""
+        t0 = time.perf_counter()
+        write_checkpoint(self.path, components, meta, copies)
+        self._last = time.perf_counter()
+        self.last_seconds = self._last - t0
 
 
 def write_checkpoint(

@@ -500,10 +500,12 @@ def test_profiles_and_spectra_of_a_run(reference, tmp_path):
         front = p.front_height.values / p.attrs["grain_diameter"]
         assert np.all((front > 5) & (front < 30))
     spec = tmp_path / "spectra.nc"
-    assert main(["spectra", str(prof), str(prof), "-o", str(spec)]) == 0
+    assert main(["spectra", str(prof), "-o", str(spec)]) == 0
     with xr.open_dataset(spec) as s:
-        assert s.attrs["n_replicates"] == 2 and s.power.dims == ("time", "k")
+        assert s.attrs["n_replicates"] == 1 and s.power.dims == ("time", "k")
         assert s.k.attrs["units"] == "rad/m"
+    r = grt("spectra", str(prof), str(prof), "-o", str(tmp_path / "twice.nc"))
+    assert r.returncode == 2 and "one run given twice" in r.stderr
     r = grt("spectra", str(prof), str(reference / "fields.nc"), "-o", str(spec))
     assert r.returncode == 2 and "no variable density_profile" in r.stderr
 
