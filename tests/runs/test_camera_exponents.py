@@ -15,7 +15,7 @@ import xarray as xr
 from granular_rt.analysis.scaling import fit_group, restrict_times
 from granular_rt.cli import main
 
-from .test_simulate import EXAMPLE, _render_disks, _sets
+from .helpers import EXAMPLE, render_disks, sets
 
 pytestmark = pytest.mark.slow
 
@@ -41,7 +41,7 @@ def _camera(run: Path, out: Path) -> Path:
         d = float(f.attrs["grain_diameter"])
         width, height = float(f.x[-1] + f.x[0]), float(f.y[-1] + f.y[0])
         for i in range(g.sizes["time"]):
-            img = _render_disks(
+            img = render_disks(
                 g.x.values[i], g.y.values[i], g.diameter.values, width, height, d / PIXELS_PER_D
             )
             iio.imwrite(out / f"frame_{i:04d}.png", img)
@@ -54,7 +54,7 @@ def test_camera_images_give_the_field_exponents(tmp_path):
         run = tmp_path / f"run{seed}"
         assert (
             main(
-                ["simulate", str(EXAMPLE), *_sets(RUN + [f"run.seed={seed}"]), "-o", str(run), "-q"]
+                ["simulate", str(EXAMPLE), *sets(RUN + [f"run.seed={seed}"]), "-o", str(run), "-q"]
             )
             == 0
         )
