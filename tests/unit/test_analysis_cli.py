@@ -180,7 +180,7 @@ def test_scaling_takes_alternative_analyses_for_the_systematic_error(
     assert main(["scaling", *files, "--systematic", "band", files[0]]) == 2
     assert "--systematic band: 1 files for a group of 3" in capsys.readouterr().err
     assert main(["scaling", *files, "--n-boot", "-5"]) == 2
-    assert "--n-boot -5: must be >= 0" in capsys.readouterr().err
+    assert "--n-boot: -5 resamples: must be 0 to 10,000" in capsys.readouterr().err
     assert main(["scaling", *files, "--test-exponents", "0.75"]) == 2
     assert "ZETA Z [BETA], got 1 numbers" in capsys.readouterr().err
 
@@ -300,7 +300,7 @@ def test_table_with_a_baseline_writes_the_shifts(tmp_path, capsys):
         "0.042 |" in out.with_suffix(".md").read_text()
     )
     assert main(["table", str(a), "-o", str(out), "--baseline", "nope"]) == 2
-    assert "--baseline nope: no such group among ['study_base']" in capsys.readouterr().err
+    assert "baseline nope: no such group among ['study_base']" in capsys.readouterr().err
     assert (
         main(["table", str(a), "-o", str(out), "--baseline", "study_base", "--change", "oops"]) == 2
     )

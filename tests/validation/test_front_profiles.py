@@ -70,7 +70,7 @@ def test_bad_fields_are_refused(mutate, message):
 
 
 def test_bad_band_and_threshold_are_refused():
-    with pytest.raises(AnalysisError, match="--threshold 1.5: must be > 0 and < 1"):
+    with pytest.raises(AnalysisError, match="threshold 1.5 .*: must be > 0 and < 1"):
         profiles_from_fields(_fields([70, 65]), threshold=1.5)
-    with pytest.raises(AnalysisError, match="--band -1: must be > 0"):
+    with pytest.raises(AnalysisError, match="band -1 d: must be > 0"):
         profiles_from_fields(_fields([70, 65]), band=-1)

@@ -41,7 +41,7 @@ def sensitivity_rows(rows: list[dict], baseline: str, changes: dict | None = Non
     description of what it changes."""
     by_group = {r["group"]: r for r in rows}
     if baseline not in by_group:
-        raise ValueError(f"--baseline {baseline}: no such group among {sorted(by_group)}")
+        raise ValueError(f"baseline {baseline}: no such group among {sorted(by_group)}")
     base = by_group[baseline]
     changes = changes or {}
     out = []

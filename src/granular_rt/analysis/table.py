@@ -235,18 +235,18 @@ def parse_reference(text: str) -> dict:
     name, sep, values = text.partition(":")
     out: dict = {"name": name.strip()}
     if not sep or not out["name"]:
-        raise ValueError(f"--reference {text!r}: expected NAME:zeta=V,z=V,beta=V")
+        raise ValueError(f"reference {text!r}: expected NAME:zeta=V,z=V,beta=V")
     for item in values.split(","):
         key, eq, v = item.partition("=")
         key = key.strip()
         if not eq or key not in ("zeta", "z", "beta"):
-            raise ValueError(f"--reference {text!r}: {item!r} is not one of zeta=V, z=V, beta=V")
+            raise ValueError(f"reference {text!r}: {item!r} is not one of zeta=V, z=V, beta=V")
         try:
             out[key] = float(v)
         except ValueError:
-            raise ValueError(f"--reference {text!r}: {v!r} is not a number") from None
+            raise ValueError(f"reference {text!r}: {v!r} is not a number") from None
     if len(out) == 1:
-        raise ValueError(f"--reference {text!r}: give at least one of zeta, z, beta")
+        raise ValueError(f"reference {text!r}: give at least one of zeta, z, beta")
     return out
 
 

@@ -51,7 +51,10 @@ def main(argv=None) -> int:
     """Exit codes: 0 done, 2 bad input (one line: the key, the file, what is allowed),
     1 a fault of the machine (disk full, read-only, permission, memory: one line naming the
     file or resource) or a run stopped by a guard; ``--debug`` shows the traceback."""
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # (-h, or an argument error: said in one line already)
+        return int(exc.code or 0)
     from ..io import allow_concurrent_access
 
     allow_concurrent_access()
