@@ -379,6 +379,7 @@ def describe(path: Path) -> str:
             )
         lines.append("  provenance:")
         for key in (
+            "run_id",
             "granular_rt_version",
             "created",
             "finished",

@@ -84,6 +84,8 @@ def test_info_describes_a_run_and_refuses_bad_files(reference, tmp_path, capsys)
     out = capsys.readouterr().out
     assert "state: complete" in out and "solid_fraction(time, y, x) [1]" in out
     assert "permeability_closure: carman_kozeny_stokes" in out
+    run_id = (reference / "config.yaml").read_text().split()[3].rstrip(":")
+    assert f"run_id: {run_id}" in out  # (the run whose config.yaml it is)
     # what the run cost, the fluid's part of it included
     import re
 
