@@ -37,10 +37,12 @@ from machine import machine_info  # (benchmarks/machine.py)
 
 
 def _counters(run_dir: Path) -> tuple[float, int, int, float, float]:
-    """(time [s], DEM steps, fluid solves, wall [s], fluid [s]) of the run's checkpoint."""
-    from granular_rt.checkpoint import read_checkpoint
+    """(time [s], DEM steps, fluid solves, wall [s], fluid [s]) of the run's checkpoint (of
+    any format: the baseline's may be older)."""
+    import numpy as np
 
-    _, meta = read_checkpoint(run_dir / "checkpoint.npz")
+    with np.load(run_dir / "checkpoint.npz", allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
     dem, coupling = meta["scalars"]["dem"], meta["scalars"]["coupling"]
     return (
         dem["time"],

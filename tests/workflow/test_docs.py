@@ -167,28 +167,32 @@ def test_every_number_the_pages_quote_is_a_kept_tables():
         assert not missing, f"{page.name} quotes what no kept table holds: {missing[:8]}"
 
 
-EXPERIMENT = ROOT / "data" / "paper" / "experiment"
+EXPERIMENT = {
+    "defaults": ROOT / "data" / "paper" / "experiment",
+    "stiffer contacts": ROOT / "data" / "timestep" / "experiment",
+}
 
 
-def _experiment_run_text(name: str, row: dict) -> str:
-    """How docs/reproduction.md states one run of the experiment's cell."""
+def _experiment_row(name: str, contacts: str, row: dict) -> str:
+    """The start of docs/reproduction.md's table row of one run of the experiment's cell."""
     variant = "periodic" if name.startswith("study~periodic_") else "plates"
     seed = name.rsplit("~", 1)[1]
-    if row["reason"] == "the run's end":
-        life = f"outlives the run's {row['run_end_s']:.3g} s"
-    else:
-        life = f"lives to {row['front_ends_s']:.3g} s ({row['reason']})"
+    end = row["run_end_s"] if row["reason"] == "the run's end" else row["front_ends_s"]
     return (
-        f"{variant}, seed {seed}: the band fills at {row['band_filled_s']:.3g} s, the front "
-        f"{life}, its highest rise {row['highest_rise_d']:.0f} d"
-    )
+        f"| {variant}, {contacts} | {row['band_filled_s']:.3g} s | {end:.3g} s | "
+        f"{row['reason']} | {row['highest_rise_d']:.0f} d |"
+    ), seed
 
 
-@pytest.mark.parametrize("path", sorted(EXPERIMENT.glob("*.nc")), ids=lambda p: p.stem)
-def test_the_experiment_s_fronts_are_its_kept_runs(path, tmp_path):
-    """Each kept run of the experiment's cell is on the page as grt profiles and grt fronts
-    read it from data/paper/experiment/ (the workflow's defaults: band 10 d, threshold 0.5,
-    cells of 1 d)."""
+@pytest.mark.parametrize(
+    "contacts, path",
+    [(c, p) for c, folder in EXPERIMENT.items() for p in sorted(folder.glob("*.nc"))],
+    ids=lambda v: v.stem if hasattr(v, "stem") else v.replace(" ", "-"),
+)
+def test_the_experiment_s_fronts_are_its_kept_runs(contacts, path, tmp_path):
+    """Each kept run of the experiment's cell (at the defaults, and seed 0 with stiffer
+    contacts) is in the page's table as grt profiles and grt fronts read it (the workflow's
+    defaults: band 10 d, threshold 0.5, cells of 1 d)."""
     import xarray as xr
 
     from granular_rt.analysis.lifetime import lifetime_row
@@ -198,4 +202,6 @@ def test_the_experiment_s_fronts_are_its_kept_runs(path, tmp_path):
     assert main(["profiles", str(path), "-o", str(profiles)]) == 0
     with xr.open_dataset(profiles) as p:
         row = lifetime_row(p.load(), path.stem)
-    assert _experiment_run_text(path.stem, row) in " ".join(DOC.read_text().split())
+    text, seed = _experiment_row(path.stem, contacts, row)
+    assert seed == "0"  # (the table is of seed 0's runs; more seeds add rows of their own)
+    assert text in DOC.read_text(), text
