@@ -57,7 +57,9 @@ def profiles_from_fields(
     if "grain_diameter" not in fields.attrs:
         raise AnalysisError(f"{name}: no attribute grain_diameter [m]")
     if not 0.0 < threshold < 1.0:
-        raise AnalysisError(f"threshold {threshold:g} (of the pack's solid fraction): must be > 0 and < 1")
+        raise AnalysisError(
+            f"threshold {threshold:g} (of the pack's solid fraction): must be > 0 and < 1"
+        )
     if band <= 0:
         raise AnalysisError(f"band {band:g} d: must be > 0 (grain diameters)")
     if "solid_fraction" in fields or "solid_fraction_near_front" in fields:
