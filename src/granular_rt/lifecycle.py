@@ -71,7 +71,7 @@ def begin(
     cls, cfg: Config, run_dir: Path, lock: RunLock, identity: RunIdentity, state=None
 ) -> Simulation:
     """Write the run's first records and checkpoint (t = 0) from ``state``
-    (:meth:`_prepare`'s, made here if None); the run directory holds its config.yaml
+    (:func:`prepare`'s, made here if None); the run directory holds its config.yaml
     already, and ``lock``."""
     dem, info, coupling, seconds = state or prepare(cfg)
     if info.n_grains != identity.grains:
