@@ -85,6 +85,6 @@ def test_runs_whose_records_fall_a_step_apart_share_their_times():
 
 def test_spectra_without_a_front_are_refused():
     rng = np.random.default_rng(4)
-    ds = fingers(rng, 1e-4, 20).drop_vars("front_height")
+    two = [fingers(rng, 1e-4, 20).drop_vars("front_height") for _ in range(2)]
     with pytest.raises(AnalysisError, match="no variable front_height"):
-        front_rise(spectra_dataset([ds, ds]), "air_140.nc")
+        front_rise(spectra_dataset(two), "air_140.nc")

@@ -113,7 +113,8 @@ def profiles_file(path, rise_d, kept, seed):
     """A profiles.nc as grt profiles writes it: the kept records, the dropped ones listed."""
     rho = np.full((len(kept), 32), 0.4)
     ds = profile_dataset(rho, kept, D, D, periodic=False)
-    ds["front_height"] = ("time", 0.01 + np.asarray(rise_d, dtype=float) * D)
+    height = 0.01 + np.asarray(rise_d, dtype=float) * D
+    ds["front_height"] = ("time", height, {"units": "m"})
     dropped = [t for t in TIMES if not np.isclose(kept, t).any()]
     ds.attrs.update(
         seed=seed, fluid="air", dropped_times=", ".join(f"{t:.6g}" for t in dropped) or "none"
