@@ -1,15 +1,13 @@
 """A run directory and a run's guards: checked before it is trusted, one writer at a time,
 a guard that stops the run keeps what was written, a bad config exits before any output."""
 
-import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 import xarray as xr
 
-from .helpers import EXAMPLE, ROOT, SMALL, grt, sets
+from .helpers import EXAMPLE, SMALL, grt, sets, simulate_in_background
 
 
 def test_a_guard_stops_the_run_and_keeps_what_was_written(tmp_path):
@@ -82,23 +80,7 @@ def test_one_writer_at_a_time(tmp_path):
     (exit 2) naming the first one's pid; the first run ends as if alone."""
 
     run = tmp_path / "run"
-    first = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "granular_rt.cli",
-            "simulate",
-            str(EXAMPLE),
-            *sets(SMALL),
-            "-o",
-            str(run),
-            "-q",
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    first = simulate_in_background(run)
     t0 = time.time()
     while not (run / "run.lock").exists() or not (run / "run.lock").read_text().strip():
         assert time.time() - t0 < 60 and first.poll() is None

@@ -1,8 +1,6 @@
 """A run's files: the fields file's schema and provenance, grt info, reading while the run
 goes, CF and VTK readers, grt.run."""
 
-import subprocess
-import sys
 import time
 
 import netCDF4
@@ -14,7 +12,7 @@ from granular_rt.cli import main
 from granular_rt.config import load_config
 from granular_rt.packing import stiffness_criteria
 
-from .helpers import EXAMPLE, FIELDS, ROOT, SMALL, grt, same, sets
+from .helpers import EXAMPLE, FIELDS, SMALL, grt, same, simulate_in_background
 
 
 def test_fields_file_schema_and_provenance(reference):
@@ -114,18 +112,7 @@ def test_info_describes_a_run_and_refuses_bad_files(reference, tmp_path, capsys)
 
 def test_readable_while_running(tmp_path):
     run = tmp_path / "run"
-    args = [
-        sys.executable,
-        "-m",
-        "granular_rt.cli",
-        "simulate",
-        str(EXAMPLE),
-        *sets(SMALL),
-        "-o",
-        str(run),
-        "-q",
-    ]
-    proc = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    proc = simulate_in_background(run)
     seen = 0
     try:
         t0 = time.time()
