@@ -77,14 +77,15 @@ def run_lammps(
 ) -> dict:
     """Run the LAMMPS twin; returns its throughput and total mass."""
     from granular_rt.dem import sphere_mass
-    from granular_rt.packing import contact_law_from_config
+    from granular_rt.model import derive
 
     lmp = shutil.which("lmp") or shutil.which("lmp_serial")
     if lmp is None:
         raise SystemExit("LAMMPS not found: apt-get install lammps")
     pos, diam, _ = ours.build_pack(n_grains, cache)
     cfg = ours.standard_config(n_grains, threads, skin)
-    law, dt, _ = contact_law_from_config(cfg)
+    derived = derive(cfg)
+    law, dt = derived.law, derived.time_step
     d = cfg.grains.diameter
     m = float(sphere_mass(np.array(d), cfg.grains.density))
     # gran/hooke/history damps with m_eff * gamma: our gamma_n = damp sqrt(m_eff), so

@@ -42,8 +42,7 @@ def run_case(
     force_change: float | None = None,
 ):
     from granular_rt.config import load_config
-    from granular_rt.coupling import FluidCoupling
-    from granular_rt.packing import dem_from_config
+    from granular_rt.model import coupling_from_config, dem_from_config
 
     pos, diam, _ = build_pack(n_grains, cache)
     base = standard_config(n_grains, threads)
@@ -72,7 +71,7 @@ def run_case(
         data["numerics"]["coupling_max_force_change"] = force_change
     cfg = load_config(data)
     dem = dem_from_config(cfg, pos, diam)
-    coupling = FluidCoupling.from_config(cfg, dem)
+    coupling = coupling_from_config(cfg, dem)
     coupling.advance(warmup)  # JIT compilation and the first solves
     coupling.advance_to(start_time)  # later in the fall the grains are faster
     t_fluid0, solves0 = coupling.solver_time, coupling.n_solves

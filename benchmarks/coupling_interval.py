@@ -41,7 +41,7 @@ def run(
     tolerance: float | None = None,
 ) -> dict:
     from granular_rt.config import load_config
-    from granular_rt.coupling import FluidCoupling
+    from granular_rt.model import coupling_from_config
     from granular_rt.packing import prepare_pack
 
     numerics = {
@@ -70,7 +70,7 @@ def run(
         numerics["coupling_max_force_change"] = eps
     cfg = load_config(data)
     dem, _ = prepare_pack(cfg)
-    coupling = FluidCoupling.from_config(cfg, dem)
+    coupling = coupling_from_config(cfg, dem)
     t0 = time.perf_counter()
     coupling.advance_to(0.03 if fluid == "air" else 0.06)
     lowest = np.sort(dem.pos[:, 1])[:50].mean() / cfg.grains.diameter

@@ -32,7 +32,8 @@ def main(argv=None) -> dict:
 
     numba.set_num_threads(args.threads)
     from granular_rt.config import load_config
-    from granular_rt.packing import dem_from_config, deposit_pack
+    from granular_rt.model import dem_from_config
+    from granular_rt.packing import deposit_pack
 
     layers = args.grains / (1.03 * args.width)
     cfg = load_config(

@@ -76,11 +76,12 @@ def standard_config(
 
 def build_pack(n_grains: int, cache: Path | None, width_d: float = WIDTH_D):
     """Positions and diameters of the settled standard pack (cached as .npz if asked)."""
-    from granular_rt.packing import contact_law_from_config, prepare_pack
+    from granular_rt.model import derive
+    from granular_rt.packing import prepare_pack
 
     cfg = standard_config(n_grains, 1, width_d=width_d)
     # the pack depends on the contact law (its settled overlaps): keep one per stiffness
-    k_n = contact_law_from_config(cfg)[0].k_n
+    k_n = derive(cfg).normal_stiffness
     wide = "" if width_d == WIDTH_D else f"_w{width_d:g}"
     path = cache / f"pack_{n_grains}{wide}_kn{k_n:.4g}.npz" if cache else None
     if path is not None and path.exists():
@@ -165,7 +166,7 @@ def main(argv=None) -> dict:
     import numba
 
     numba.set_num_threads(args.threads)
-    from granular_rt.packing import dem_from_config
+    from granular_rt.model import dem_from_config
 
     pos, diam, build_s = build_pack(args.grains, args.cache, args.width)
     width_d = args.width

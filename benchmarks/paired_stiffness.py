@@ -72,7 +72,7 @@ def stiffness(folder: Path, diameter_um: int = 140) -> list[tuple[float, float]]
     import xarray as xr
 
     from granular_rt.config import load_config
-    from granular_rt.packing import contact_law_from_config
+    from granular_rt.model import derive
 
     out = []
     for path in sorted(folder.glob(f"fluid~*_diameter~{diameter_um}_seed~*.nc")):
@@ -80,7 +80,7 @@ def stiffness(folder: Path, diameter_um: int = 140) -> list[tuple[float, float]]
             a = ds.attrs
             k_n = a.get("normal_stiffness")
             if k_n is None:
-                k_n = contact_law_from_config(load_config(json.loads(a["config_json"])))[0].k_n
+                k_n = derive(load_config(json.loads(a["config_json"]))).normal_stiffness
             out.append((float(k_n), float(a["dem_time_step"])))
     return out
 

@@ -25,7 +25,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 
 from granular_rt.config import load_config  # noqa: E402
-from granular_rt.coupling import FluidCoupling  # noqa: E402
+from granular_rt.model import coupling_from_config  # noqa: E402
 from granular_rt.packing import prepare_pack  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -45,11 +45,12 @@ def main(argv=None):
     dem, info = prepare_pack(cfg)
     print(
         f"pack: {info.n_grains} grains, solid fraction {info.solid_fraction:.3f}, "
-        f"k_n = {info.k_n:.3g} N/m, dt = {info.dt:.3g} s, settled in {info.settle_steps} "
+        f"k_n = {info.derived.normal_stiffness:.3g} N/m, dt = {info.derived.time_step:.3g} s, "
+        f"settled in {info.settle_steps} "
         f"steps ({time.perf_counter() - t0:.1f} s)"
     )
 
-    coupling = None if args.dry else FluidCoupling.from_config(cfg, dem)
+    coupling = None if args.dry else coupling_from_config(cfg, dem, info.derived)
     n_frames = 4
     frames = [(0.0, dem.pos.copy())]
     steps_total = int(round(cfg.run.t_end / dem.dt))

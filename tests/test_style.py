@@ -26,3 +26,17 @@ def test_the_code_is_clean(command):
         pytest.fail(f"{command[0]} is not installed (pip install -e '.[test]')")
     r = subprocess.run(command, cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, (r.stdout + r.stderr)[-3000:]
+
+
+#: the most lines a source module holds (docs/developing.md, "Layout": one concern a module)
+MAX_MODULE_LINES = 400
+
+
+def test_no_source_module_is_longer_than_its_limit():
+    sizes = {
+        str(p.relative_to(ROOT)): len(p.read_text().splitlines())
+        for p in (ROOT / "src" / "granular_rt").rglob("*.py")
+    }
+    assert len(sizes) > 60
+    long = {path: n for path, n in sizes.items() if n > MAX_MODULE_LINES}
+    assert not long, f"modules over {MAX_MODULE_LINES} lines: {long}"

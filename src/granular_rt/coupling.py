@@ -20,133 +20,23 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
-from .config import FORCE_MEASURES, Config, Fluid, Numerics
-from .coupling_control import (
-    DEFAULT_FORCE_CHANGE,
-    TOLERANCE_PER_FORCE_CHANGE,
-    ForcePredictor,
-    IntervalController,
-)
+from .config import FORCE_MEASURES, Numerics
+from .coupling_control import ForcePredictor, IntervalController, coupling_bounds
 from .dem import DEM
-from .fluid import (
-    CompressibleSolver,
-    FluidError,
-    IncompressibleSolver,
-    PressureGrid,
-    permeability,
-    porosity_from_area_fraction,
-)
-from .fluid.closures import (
-    GAP_FLOW_PHI_MAX,
-    conductivity,
-    porosity_and_conductivity,
-    rule_codes,
-)
+from .fluid import CompressibleSolver, FluidError, IncompressibleSolver, PressureGrid
 from .fluid.deposition import GrainDeposit
 from .fluid.linear import SolveFailed
+from .fluid.model import FluidModel
 from .fluid.operators import cell_gradient
 from .fluid.solver import CellState, PressureSolver
 from .seepage import force_densities, seepage_force
 
 __all__ = ["FluidModel", "FluidCoupling", "seepage_force"]
 
-_FLUID, _NUMERICS = Fluid(), Numerics()  # the config's defaults
-
-
-@dataclass(frozen=True)
-class FluidModel:
-    """The fluid and its Darcy-scale closures.
-
-    viscosity [Pa s]; compressible: ideal gas (absolute pressure) or incompressible liquid;
-    grain_diameter: the d in the permeability [m]; mapping / closure: names from
-    :data:`granular_rt.fluid.MAPPINGS` / :data:`~granular_rt.fluid.CLOSURES`; phi_max: porosity
-    cap [1]; p_initial: initial absolute pressure of a gas [Pa]; density: rho_f [kg/m3] (the
-    gas mass diagnostic); gap: the plate gap b of a Hele-Shaw cell whose plates hold the pore
-    fluid back [m] (inf: a 2D cell without them). The defaults are the config's
-    (:class:`granular_rt.config.Fluid`).
-    """
-
-    viscosity: float
-    compressible: bool
-    grain_diameter: float
-    mapping: str = _FLUID.porosity_mapping
-    closure: str = _FLUID.permeability_closure
-    phi_max: float = _FLUID.porosity_max
-    p_initial: float = _FLUID.pressure_initial
-    density: float = _FLUID.density
-    gap: float = math.inf
-
-    @classmethod
-    def from_config(cls, cfg: Config) -> FluidModel:
-        """The config's fluid; with ``plates.gap_flow`` the plates' gap holds it back and the
-        porosity cap is :data:`~granular_rt.fluid.closures.GAP_FLOW_PHI_MAX`."""
-        f = cfg.fluid
-        gap_flow = cfg.plates.gap_flow
-        return cls(
-            viscosity=f.viscosity,
-            compressible=f.compressible,
-            grain_diameter=cfg.grains.diameter,
-            mapping=f.porosity_mapping,
-            closure=f.permeability_closure,
-            phi_max=GAP_FLOW_PHI_MAX if gap_flow else f.porosity_max,
-            p_initial=f.pressure_initial,
-            density=f.density,
-            gap=cfg.plates.gap_d * cfg.grains.diameter if gap_flow else math.inf,
-        )
-
-    @property
-    def plate_resistance(self) -> float:
-        """12 / b^2 [1/m2]: the plates' share of the pore fluid's resistance (0: no plates)."""
-        return 12.0 / self.gap**2 if math.isfinite(self.gap) else 0.0
-
-    @property
-    def plate_drag(self) -> float:
-        """12 mu / b^2 [Pa s/m2]: the plates' friction per unit volume and speed on fluid
-        moving with the grains (0: no plates)."""
-        return self.viscosity * self.plate_resistance
-
-    @property
-    def layer(self) -> float:
-        """d / b, the share of the gap a ``hele_shaw`` monolayer fills (1 without the gap)."""
-        return self.grain_diameter / self.gap if math.isfinite(self.gap) else 1.0
-
-    def porosity(self, area_fraction):
-        return porosity_from_area_fraction(area_fraction, self.mapping, self.phi_max, self.layer)
-
-    def porosity_and_conductivity(self, area_fraction):
-        """Phi and kappa / mu [m2/(Pa s)] per cell in one compiled pass (what
-        :meth:`porosity` and :meth:`permeability` / viscosity give)."""
-        s2 = np.ascontiguousarray(area_fraction, dtype=np.float64)
-        phi = np.empty_like(s2)
-        conductivity = np.empty_like(s2)
-        mapping, closure = rule_codes(self.mapping, self.closure)
-        porosity_and_conductivity(
-            s2,
-            mapping,
-            self.layer,
-            self.phi_max,
-            self.grain_diameter,
-            closure,
-            self.viscosity,
-            self.plate_resistance,
-            phi,
-            conductivity,
-        )
-        return phi, conductivity
-
-    def permeability(self, porosity):
-        """The grains' permeability kappa(Phi) [m2] (without the plates')."""
-        return permeability(porosity, self.grain_diameter, self.closure)
-
-    def conductivity(self, porosity):
-        """kappa_e / mu [m2/(Pa s)] of the pore fluid, the plates' resistance included."""
-        return conductivity(
-            porosity, self.grain_diameter, self.viscosity, self.closure, self.plate_resistance
-        )
+_NUMERICS = Numerics()  # the config's defaults
 
 
 class FluidCoupling:
@@ -217,13 +107,11 @@ class FluidCoupling:
             )
         self.force_measure = force_measure
         self.predictor = ForcePredictor(predictor, grid.n_cells)
-        if max_force_change is None:  # measured defaults (docs/fluid.md)
-            fluid = "gas" if model.compressible else "liquid"
-            max_force_change = DEFAULT_FORCE_CHANGE[predictor, fluid]
+        max_force_change, rtol = coupling_bounds(  # (the measured defaults where None)
+            predictor, model.compressible, max_force_change, rtol
+        )
+        self.rtol = rtol
         self.controller = IntervalController(interval, max_travel, max_force_change, max_interval)
-        if rtol is None:
-            rtol = max_force_change * TOLERANCE_PER_FORCE_CHANGE
-        self.rtol = float(rtol)
         self.dem = dem
         self.model = model
         self.grid = grid
@@ -258,25 +146,6 @@ class FluidCoupling:
         self.solver_time = 0.0
         self._apply_seepage_force()
         self.controller.choose(dem, self.n_solves)
-
-    @classmethod
-    def from_config(cls, cfg: Config, dem: DEM) -> FluidCoupling:
-        """The coupling a config asks for, on the DEM's box."""
-        n = cfg.numerics
-        grid = PressureGrid.for_box(
-            dem.box.width, dem.box.height, n.pressure_cell * cfg.grains.diameter, dem.box.periodic_x
-        )
-        return cls(
-            dem,
-            FluidModel.from_config(cfg),
-            grid,
-            interval=n.coupling_interval,
-            max_travel=n.coupling_max_travel,
-            max_force_change=n.coupling_max_force_change,
-            rtol=n.pressure_tolerance,
-            predictor=n.coupling_predictor,
-            force_measure=n.coupling_force_measure,
-        )
 
     # -- grid <-> grains ---------------------------------------------------------------
     def _update_deposit(self) -> None:

@@ -40,6 +40,19 @@ DEFAULT_FORCE_CHANGE = {
 TOLERANCE_PER_FORCE_CHANGE = 1.0 / 300.0
 
 
+def coupling_bounds(
+    predictor: str, compressible: bool, max_force_change: float | None, rtol: float | None
+) -> tuple[float, float]:
+    """The seepage-force change bound [buoyant weight] and the pressure solves' relative
+    residual [1]: those given, or the measured defaults (:data:`DEFAULT_FORCE_CHANGE` by
+    predictor and fluid, and the bound times :data:`TOLERANCE_PER_FORCE_CHANGE`)."""
+    if max_force_change is None:
+        max_force_change = DEFAULT_FORCE_CHANGE[predictor, "gas" if compressible else "liquid"]
+    if rtol is None:
+        rtol = max_force_change * TOLERANCE_PER_FORCE_CHANGE
+    return float(max_force_change), float(rtol)
+
+
 class ForcePredictor:
     """The seepage force between two solves: held (plus the grains' linearised self-drag),
     or following its per-grain ``trend`` over the last interval.

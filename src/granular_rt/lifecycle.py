@@ -16,14 +16,14 @@ from . import __version__
 from .atomic import write_text
 from .checkpoint import read_checkpoint, restore_components
 from .config import Config, ConfigError, config_to_dict, config_yaml, load_config
-from .coupling import FluidCoupling
 from .dem import DEMError
 from .errors import RunError
 from .fluid import FluidError
 from .identity import RunIdentity
 from .io import FileError, read_attrs
-from .packing import dem_from_config, prepare_pack
-from .preflight import check_size, check_writable
+from .model import coupling_from_config, dem_from_config, derive
+from .packing import prepare_pack
+from .preflight import check_writable
 from .progress import settling_progress
 from .rundir import RUN_LOG as log
 from .rundir import RunDirectory, RunLock, check_new_run, log_to_run_dir
@@ -40,10 +40,10 @@ def start(cls, cfg: Config, run_dir: Path, progress: bool = False) -> Simulation
     :class:`rundir.AlreadyComplete`); the directory is locked for the run's life.
     ``progress``: a bar for the settling of the pack on a terminal."""
     run_dir = Path(run_dir)
-    check_size(cfg)  # the derived checks (time step, steps, memory), before any output
+    derived = derive(cfg)  # (and its checks: time step, steps, memory), before any output
     check_new_run(cfg, run_dir)
     check_writable(run_dir)
-    state = prepare(cfg, progress)  # (nothing written yet: a config that cannot run is a
+    state = prepare(cfg, progress, derived)  # (nothing written yet: a config that cannot run is a
     run_dir.mkdir(parents=True, exist_ok=True)  # bad config, and leaves no directory)
     lock = RunLock(run_dir).acquire()
     check_new_run(cfg, run_dir)  # again, now that nobody else can write there
@@ -54,14 +54,16 @@ def start(cls, cfg: Config, run_dir: Path, progress: bool = False) -> Simulation
     return begin(cls, cfg, run_dir, lock, identity, state)
 
 
-def prepare(cfg: Config, progress: bool = False):
+def prepare(cfg: Config, progress: bool = False, derived=None):
     """The pack and the fluid at t = 0, in memory: (dem, pack info, coupling, seconds).
-    What fails here is the configuration's fault (a ConfigError)."""
+    What fails here is the configuration's fault (a ConfigError). ``derived``: the config's
+    record (:func:`granular_rt.model.derive`, made here if None)."""
     t0 = time.perf_counter()
+    derived = derived or derive(cfg)
     try:
         with settling_progress(enabled=progress) as settling:
-            dem, info = prepare_pack(cfg, progress=settling)
-        coupling = FluidCoupling.from_config(cfg, dem)
+            dem, info = prepare_pack(cfg, derived, progress=settling)
+        coupling = coupling_from_config(cfg, dem, derived)
     except (DEMError, FluidError) as exc:
         raise ConfigError(f"the configuration cannot run: at t = 0, {exc}") from None
     return dem, info, coupling, time.perf_counter() - t0
@@ -85,12 +87,12 @@ def begin(
         "settled in %d steps (%.1f s)",
         info.n_grains,
         info.solid_fraction,
-        info.k_n,
-        info.dt,
+        info.derived.normal_stiffness,
+        info.derived.time_step,
         info.settle_steps,
         seconds,
     )
-    sim = cls(cfg, run_dir, dem, coupling, identity)
+    sim = cls(cfg, run_dir, dem, coupling, identity, info.derived)
     sim.lock = lock
     g = coupling.grid
     log.info(
@@ -137,7 +139,7 @@ def resume(
         arrays, meta = read_checkpoint(files.checkpoint)
     except FileNotFoundError:
         identity.check_config(cfg, files.config)
-        check_size(cfg)  # (every check of a new run's)
+        derive(cfg)  # (every check of a new run's)
         if files.fields.exists():
             raise FileError(f"{files.checkpoint}: no checkpoint to resume from") from None
         # stopped before its first checkpoint (while its pack was built): nothing was
@@ -155,11 +157,11 @@ def resume(
     for writer in record_files(cfg, files):
         if writer.exists():
             identity.check_records(read_attrs(writer), writer)
-    check_size(cfg)  # (every check of a new run's)
+    derived = derive(cfg)  # (every check of a new run's)
     log_to_run_dir(files.path)
-    dem = dem_from_config(cfg, arrays["dem/pos"], arrays["dem/diameter"])
-    coupling = FluidCoupling.from_config(cfg, dem)  # (it sets the DEM's external force)
-    sim = cls(cfg, files.path, dem, coupling, identity)
+    dem = dem_from_config(cfg, arrays["dem/pos"], arrays["dem/diameter"], derived)
+    coupling = coupling_from_config(cfg, dem, derived)  # (it sets the DEM's external force)
+    sim = cls(cfg, files.path, dem, coupling, identity, derived)
     restore_components(sim.components, arrays, meta, files.checkpoint)
     saved_chunks = dem.restored()
     if saved_chunks != dem.n_chunks:
@@ -216,7 +218,7 @@ def extend(cls, run_dir: Path, cfg: Config, t_end: float, lock: RunLock) -> Simu
     data = config_to_dict(cfg)
     data["run"]["t_end"] = t_end
     new = load_config(data)  # the new end checked like any config value
-    check_size(new)  # (its step count, as simulate checks it)
+    derived = derive(new)  # (its step count, as simulate checks it)
     if files.fields.exists():
         # the final records live on in fields.nc.ckpt (a hard link of fields.nc, or its
         # copy): continue them in fields.nc.part, marked incomplete again
@@ -225,8 +227,8 @@ def extend(cls, run_dir: Path, cfg: Config, t_end: float, lock: RunLock) -> Simu
     files.fields.unlink(missing_ok=True)  # (a run that looks complete at its old end
     files.grains.unlink(missing_ok=True)  # never says it is at the new one)
     # the state is the same; only the end (and the config that records it) moved
-    sim.cfg = new
-    sim.end_step = int(round(t_end / sim.dem.dt))
+    sim.cfg, sim.derived = new, derived
+    sim.end_step = derived.steps
     for writer in sim.writers:
         writer.schedule.end_step = sim.end_step
     write_text(files.config, sim.identity.header() + config_yaml(new))

@@ -19,17 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import Config
-from .dem import (
-    DEM,
-    Box,
-    ContactLaw,
-    DEMError,
-    PlateFriction,
-    contact_time,
-    sphere_mass,
-    stiffness_for_impact,
-    stiffness_for_overlap,
-)
+from .dem import DEM, ContactLaw, DEMError, sphere_mass
+from .errors import ConfigError
+from .model import Derived, dem_from_config, derive, plates_from_config
 from .sedimentation import deposit, deposit_pack, draw_diameters
 
 __all__ = [
@@ -37,8 +29,6 @@ __all__ = [
     "deposit",
     "deposit_pack",
     "settle",
-    "dem_from_config",
-    "plates_from_config",
     "prepare_pack",
     "PackInfo",
 ]
@@ -88,126 +78,13 @@ def settle(
 
 @dataclass(frozen=True)
 class PackInfo:
-    """What the preparation did and derived."""
+    """What the preparation did, and the parameters it ran with."""
 
     n_grains: int
-    k_n: float  # [N/m]
-    dt: float  # [s]
-    contact_time: float  # [s] of the lightest pair
+    derived: Derived  # k_n, dt, t_c, ... (granular_rt.model)
     settle_steps: int
     solid_fraction: float  # 2D area fraction of the pack [1]
     max_overlap: float  # [d] after settling
-
-
-def impact_speed(cfg: Config) -> float:
-    """The impact speed the contacts are made stiff enough for [m/s]: ``contact.impact_speed``
-    or free fall across the clear gap below the pack (an upper bound: the fluid slows the
-    grains down)."""
-    if cfg.contact.impact_speed is not None:
-        return cfg.contact.impact_speed
-    gap = (cfg.domain.height_d - cfg.domain.pack_height_d) * cfg.grains.diameter
-    return float(np.sqrt(2.0 * cfg.run.gravity * gap))
-
-
-def stiffness_criteria(cfg: Config) -> dict[str, float]:
-    """The two stiffnesses k_n is the stiffer of [N/m] (``docs/dem.md``): ``weight`` (the
-    pack's column weight on its deepest contact at ``contact.overlap_target``) and ``impact``
-    (the largest grain closing at ``impact_speed`` [m/s] at ``contact.impact_overlap``)."""
-    g, c = cfg.grains, cfg.contact
-    d = g.diameter
-    m_b = float(sphere_mass(np.array(d), g.density - cfg.fluid.density))
-    speed = impact_speed(cfg)
-    return {
-        "weight": stiffness_for_overlap(
-            buoyant_weight=m_b * cfg.run.gravity,
-            n_layers=cfg.domain.pack_height_d,
-            diameter=d,
-            overlap_target=c.overlap_target,
-        ),
-        "impact": stiffness_for_impact(
-            mass=float(sphere_mass(np.array(d * (1 + g.polydispersity)), g.density)),
-            speed=speed,
-            diameter=d,
-            overlap_target=c.impact_overlap,
-        ),
-        "impact_speed": speed,
-    }
-
-
-def contact_law_from_config(cfg: Config) -> tuple[ContactLaw, float, float]:
-    """The contact law, time step [s] and lightest-pair contact time [s] of a config."""
-    g, c = cfg.grains, cfg.contact
-    d = g.diameter
-    if c.normal_stiffness:
-        k_n = c.normal_stiffness
-    else:
-        k = stiffness_criteria(cfg)
-        k_n = max(k["weight"], k["impact"])
-    e_w = c.wall_restitution if c.wall_restitution is not None else c.restitution
-    mu_w = c.wall_friction if c.wall_friction is not None else c.friction
-    law = ContactLaw.from_targets(
-        k_n=k_n,
-        restitution=c.restitution,
-        friction=c.friction,
-        wall_restitution=e_w,
-        wall_friction=mu_w,
-        tangential_stiffness_ratio=c.tangential_stiffness_ratio,
-    )
-    m_min = float(sphere_mass(np.array(d * (1 - g.polydispersity)), g.density))
-    t_c = min(contact_time(k_n, 0.5 * m_min, c.restitution), contact_time(k_n, m_min, e_w))
-    limit = t_c / cfg.numerics.steps_per_contact
-    dt = cfg.numerics.dt if cfg.numerics.dt is not None else limit
-    if dt > limit * (1 + 1e-12):
-        from .config import ConfigError
-
-        raise ConfigError(
-            f"numerics.dt = {dt:g}: must be <= t_c / steps_per_contact = "
-            f"{limit:.4g} s (contact time t_c = {t_c:.4g} s of the lightest "
-            "pair, for accuracy and stability)"
-        )
-    return law, dt, t_c
-
-
-def plates_from_config(cfg: Config) -> PlateFriction | None:
-    """The plates' friction of the config (None where ``plates.friction`` is 0)."""
-    p = cfg.plates
-    if p.friction <= 0.0:
-        return None
-    return PlateFriction(p.friction, p.redirection, p.gap_d * cfg.grains.diameter)
-
-
-def dem_from_config(
-    cfg: Config,
-    pos,
-    diameter,
-    *,
-    gravity_sign: float = -1.0,
-    drag_rate: float = 0.0,
-    plates: bool = True,
-) -> DEM:
-    """A DEM of the config's cell, contact law, plates and numerics for the given grains
-    (``plates=False``: without the plates' friction, as the pack is prepared)."""
-    d = cfg.grains.diameter
-    law, dt, _ = contact_law_from_config(cfg)
-    box = Box(cfg.domain.width_d * d, cfg.domain.height_d * d, cfg.domain.periodic_x)
-    n = len(pos)
-    return DEM(
-        pos,
-        np.zeros((n, 2)),
-        np.zeros(n),
-        diameter,
-        grain_density=cfg.grains.density,
-        fluid_density=cfg.fluid.density,
-        box=box,
-        law=law,
-        dt=dt,
-        gravity=(0.0, gravity_sign * cfg.run.gravity),
-        skin=cfg.numerics.skin * d,
-        max_overlap=cfg.numerics.max_overlap * d,
-        threads=cfg.numerics.threads,
-        drag_rate=drag_rate,
-        plates=plates_from_config(cfg) if plates else None,
-    )
 
 
 def settle_drag_rate(cfg: Config, law: ContactLaw) -> float:
@@ -220,14 +97,16 @@ def settle_drag_rate(cfg: Config, law: ContactLaw) -> float:
 
 
 def prepare_pack(
-    cfg: Config, *, n_grains: int | None = None, progress=None
+    cfg: Config, derived: Derived | None = None, *, n_grains: int | None = None, progress=None
 ) -> tuple[DEM, PackInfo]:
     """The state at t = 0: a sedimented pack turned over and settled against the top wall.
 
     The pack fills ``domain.pack_height_d``, or holds exactly ``n_grains`` grains if given.
     Returns the DEM (gravity pointing down, background damping off) and a summary;
+    ``derived``: the config's record (:func:`granular_rt.model.derive`, made here if None);
     ``progress`` follows the settling (:func:`settle`).
     """
+    derived = derived or derive(cfg)
     d = cfg.grains.diameter
     dom = cfg.domain
     rng = np.random.default_rng(cfg.run.seed)
@@ -251,17 +130,20 @@ def prepare_pack(
         )
     top = float(np.max(pos[:, 1] + 0.5 * diam)) if len(pos) else 0.0
     if top >= dom.height_d * d:
-        from .config import ConfigError
-
         raise ConfigError(
             f"domain.height_d = {dom.height_d:g}: the pack of {len(pos)} grains "
             f"is {top / d:.1f} d tall and does not fit"
         )
     solid = float(np.sum(np.pi * diam**2 / 4) / (dom.width_d * d * top))
     pos[:, 1] = dom.height_d * d - pos[:, 1]  # turn the cell over
-    law, dt, t_c = contact_law_from_config(cfg)
     dem = dem_from_config(
-        cfg, pos, diam, gravity_sign=+1.0, drag_rate=settle_drag_rate(cfg, law), plates=False
+        cfg,
+        pos,
+        diam,
+        derived,
+        gravity_sign=+1.0,
+        drag_rate=settle_drag_rate(cfg, derived.law),
+        plates=False,
     )
     steps = settle(
         dem,
@@ -280,9 +162,7 @@ def prepare_pack(
     dem.step_count = 0
     info = PackInfo(
         n_grains=dem.n_grains,
-        k_n=law.k_n,
-        dt=dt,
-        contact_time=t_c,
+        derived=derived,
         settle_steps=steps,
         solid_fraction=solid,
         max_overlap=max_ov,

@@ -30,7 +30,7 @@ from .errors import AlreadyComplete, RunError
 from .fluid import FluidError, PressureGrid
 from .identity import RunIdentity
 from .io import allow_concurrent_access
-from .packing import stiffness_criteria
+from .model import Derived
 from .progress import time_bar
 from .rundir import FILE_ONLY, RunDirectory, RunLock
 from .rundir import RUN_LOG as log
@@ -46,18 +46,27 @@ class Simulation:
     :meth:`run`."""
 
     def __init__(
-        self, cfg: Config, run_dir: Path, dem, coupling: FluidCoupling, identity: RunIdentity
+        self,
+        cfg: Config,
+        run_dir: Path,
+        dem,
+        coupling: FluidCoupling,
+        identity: RunIdentity,
+        derived: Derived,
     ):
         allow_concurrent_access()  # (readers of fields.nc.part must not block the run)
         self.cfg = cfg
         self.identity = identity
+        self.derived = derived  # the parameters the config derives (granular_rt.model)
         self.run_dir = Path(run_dir)
         self.files = RunDirectory(self.run_dir)
         self.dem = dem
         dem.take_peaks()  # (the pack's settling is not the run's; a resume restores its own)
         self.coupling = coupling
-        self.end_step = int(round(cfg.run.t_end / dem.dt))
-        self.field_writer = FieldWriter(self.files, cfg, dem.dt, self.end_step)
+        self.end_step = derived.steps
+        self.field_writer = FieldWriter(
+            self.files, derived.analysis_grid, cfg, dem.dt, self.end_step
+        )
         gi = cfg.output.grains_interval
         self.grain_writer = (
             None if gi is None else GrainWriter(self.files, gi, dem.dt, self.end_step)
@@ -98,34 +107,17 @@ class Simulation:
         }
 
     def run_attrs(self) -> dict:
-        """The record files' attributes of the run: grids, coupling, time step, contacts'
-        stiffness, identity."""
-        g = self.coupling.grid
-        a = self.analysis_grid
+        """The record files' attributes of the run: the derived parameters (grids, time
+        step, contacts' stiffness, coupling bounds), the coupling rule, identity."""
         return {
-            "grid_pressure": f"{g.nx} x {g.ny} cells of {g.dx:.6g} x {g.dy:.6g} m",
-            "grid_analysis": f"{a.nx} x {a.ny} cells of {a.dx:.6g} x {a.dy:.6g} m",
+            **self.derived.attrs(),
             "coupling": self.coupling.describe(),
-            "dem_time_step": self.dem.dt,
-            **self._stiffness_attrs(),
             **self.identity.attrs(),
         }
 
     # -- start / resume (granular_rt.lifecycle) -------------------------------------------
     start = classmethod(lifecycle.start)
     resume = classmethod(lifecycle.resume)
-
-    def _stiffness_attrs(self) -> dict:
-        """k_n and what it came from [N/m, m/s] (``contact.normal_stiffness`` given: that)."""
-        attrs = {"normal_stiffness": self.dem.law.k_n}
-        if not self.cfg.contact.normal_stiffness:
-            k = stiffness_criteria(self.cfg)
-            attrs |= {
-                "normal_stiffness_weight": k["weight"],
-                "normal_stiffness_impact": k["impact"],
-                "impact_speed": k["impact_speed"],
-            }
-        return attrs
 
     # -- output --------------------------------------------------------------------------
     def wall_time(self) -> float:

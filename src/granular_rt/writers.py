@@ -17,7 +17,7 @@ import numpy as np
 from .atomic import link_or_copy
 from .config import Config
 from .fluid import PressureGrid, deposit
-from .io import FieldsFile, GrainsFile, Grid, complete, copy_records, mark_incomplete
+from .records import FieldsFile, GrainsFile, Grid, complete, copy_records, mark_incomplete
 from .schedule import RecordSchedule
 
 __all__ = ["FieldWriter", "GrainWriter"]
@@ -51,17 +51,11 @@ class _Records:
 class FieldWriter(_Records):
     """fields.nc's records (``files``: the run directory's names)."""
 
-    def __init__(self, files, cfg: Config, dt: float, end_step: int):
-        d = cfg.grains.diameter
+    def __init__(self, files, grid: PressureGrid, cfg: Config, dt: float, end_step: int):
         schedule = RecordSchedule(cfg.output.field_interval, dt, end_step)
         super().__init__(files.fields_part, files.fields, files.fields_ckpt, schedule)
-        self.grain_diameter = d
-        self.grid = PressureGrid.for_box(
-            cfg.domain.width_d * d,
-            cfg.domain.height_d * d,
-            cfg.output.analysis_cell * d,
-            cfg.domain.periodic_x,
-        )
+        self.grain_diameter = cfg.grains.diameter
+        self.grid = grid  # the analysis grid (granular_rt.model.Derived.analysis_grid)
 
     def create(self, cfg: Config, pressure_grid: PressureGrid, attrs: dict) -> None:
         g = self.grid

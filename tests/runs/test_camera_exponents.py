@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from granular_rt.analysis.scaling import fit_group, restrict_times
+from granular_rt.analysis.scaling import fit_group
+from granular_rt.analysis.times import restrict_times
 from granular_rt.cli import main
 
 from .helpers import EXAMPLE, render_disks, sets

@@ -10,7 +10,7 @@ import xarray as xr
 
 from granular_rt.cli import main
 from granular_rt.config import load_config
-from granular_rt.packing import stiffness_criteria
+from granular_rt.model import derive
 
 from .helpers import EXAMPLE, FIELDS, SMALL, grt, same, simulate_in_background
 
@@ -33,12 +33,21 @@ def test_fields_file_schema_and_provenance(reference):
             "created",
         ):
             assert key in ds.attrs
-        # the stiffness and the criteria it is the stiffer of, from the config's own numbers
+        # the derived record: the stiffness and the criteria it is the stiffer of, the
+        # contact time and the step it allows, the coupling's bounds (granular_rt.model)
         cfg = load_config(reference / "config.yaml")
-        k = stiffness_criteria(cfg)
-        assert ds.attrs["normal_stiffness"] == max(k["weight"], k["impact"])
-        assert ds.attrs["normal_stiffness_weight"] == k["weight"]
-        assert ds.attrs["impact_speed"] == pytest.approx(np.sqrt(2 * 9.81 * 20 * d), rel=1e-12)
+        a = ds.attrs
+        assert {k: a[k] for k in derive(cfg).attrs()} == derive(cfg).attrs()
+        criteria = a["normal_stiffness_weight"], a["normal_stiffness_impact"]
+        assert a["normal_stiffness"] == max(criteria)
+        assert a["impact_speed"] == pytest.approx(np.sqrt(2 * 9.81 * 20 * d), rel=1e-12)
+        assert (
+            a["dem_time_step"]
+            == a["dem_time_step_limit"]
+            == pytest.approx(a["contact_time"] / cfg.numerics.steps_per_contact, rel=1e-12)
+        )
+        assert a["coupling_force_change_bound"] == 0.03  # (trend, gas: docs/fluid.md)
+        assert a["pressure_tolerance"] == pytest.approx(1e-4, rel=1e-12)
         # the peaks since each record bound the values at it; the first record is the start
         assert np.all(ds.peak_overlap[1:] >= ds.max_overlap[1:]) and ds.peak_overlap[0] == 0
         assert float(ds.peak_impact_speed.max()) > 0 and ds.peak_impact_speed.units == "m/s"

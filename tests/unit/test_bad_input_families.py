@@ -17,7 +17,8 @@ from granular_rt.analysis.profiles import profiles_from_fields
 from granular_rt.analysis.reduced import reduce_fields
 from granular_rt.analysis.spectra import spectra_dataset
 from granular_rt.cli import main
-from granular_rt.cli.parser import build_parser, finite
+from granular_rt.cli.arguments import finite
+from granular_rt.cli.parser import build_parser
 from granular_rt.io import write_atomic
 from granular_rt.testing import banded_fields
 

@@ -15,6 +15,26 @@ def test_config_prints_effective_values(capsys, tmp_path):
     assert '"diameter_um": 80.0' in capsys.readouterr().out
 
 
+def test_config_prints_what_it_derives(capsys, tmp_path):
+    """grt config's derived block: k_n as given, the lightest pair's contact time (half the
+    mass of the smallest grain, 0.9 d, at e = 0.5: pi / sqrt((k/m)(1 - zeta^2)) with
+    zeta = -ln e / sqrt(pi^2 + ln^2 e)), dt = t_c / steps_per_contact, the steps to t_end."""
+    from granular_rt.config import Numerics
+
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("contact:\n  normal_stiffness: 50\nrun:\n  t_end: 0.01\n")
+    assert main(["config", str(cfg)]) == 0
+    out = capsys.readouterr().out
+    m = 0.5 * 1050 * np.pi / 6 * (0.9 * 140e-6) ** 3
+    ln_e = np.log(0.5)
+    t_c = np.sqrt(m / 50 * (np.pi**2 + ln_e**2))
+    assert "normal stiffness k_n: 50 N/m (contact.normal_stiffness)" in out
+    assert f"contact time t_c: {t_c:.4g} s" in out
+    dt = t_c / Numerics().steps_per_contact
+    assert f"DEM time step dt: {dt:.4g} s" in out
+    assert f"DEM steps to run.t_end: {round(0.01 / dt)}" in out
+
+
 def test_bad_config_exits_2_with_message_and_no_output(capsys, tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text("grains:\n  diameter_um: -1\n")

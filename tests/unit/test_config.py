@@ -103,10 +103,10 @@ def test_bad_files(tmp_path):
 
 
 def test_explicit_dt_above_accuracy_limit_rejected():
-    from granular_rt.packing import contact_law_from_config
+    from granular_rt.model import derive
 
     with pytest.raises(ConfigError, match=r"numerics.dt = 0.001: must be <= t_c / steps_per"):
-        contact_law_from_config(load_config({"numerics": {"dt": 1e-3}}))
+        derive(load_config({"numerics": {"dt": 1e-3}}))
 
 
 def test_exponent_without_a_dot_is_a_number():
@@ -124,11 +124,11 @@ _CONFIG = Path(__file__).resolve().parents[2] / "config"
     "path", [_CONFIG / "example.yaml", *sorted(_CONFIG.glob("paper/*.yaml"))], ids=lambda p: p.name
 )
 def test_shipped_configs_load_and_derive_a_time_step(path):
-    from granular_rt.packing import contact_law_from_config
+    from granular_rt.model import derive
 
     cfg = load_config(path)
-    law, dt, t_c = contact_law_from_config(cfg)
-    assert 0 < dt <= t_c / cfg.numerics.steps_per_contact
+    derived = derive(cfg)
+    assert 0 < derived.time_step <= derived.contact_time / cfg.numerics.steps_per_contact
 
 
 def test_a_run_config_written_before_a_key_existed_keeps_its_old_behaviour(tmp_path):

@@ -5,7 +5,7 @@ import pytest
 import scipy.sparse.linalg as spla
 
 from granular_rt.config import ConfigError, load_config
-from granular_rt.coupling import FluidCoupling, FluidModel
+from granular_rt.coupling import FluidCoupling
 from granular_rt.dem import DEM, Box, ContactLaw
 from granular_rt.fluid import (
     CompressibleSolver,
@@ -18,6 +18,7 @@ from granular_rt.fluid import (
 from granular_rt.fluid.closures import carman_kozeny, stokes_permeability
 from granular_rt.fluid.deposition import interpolate
 from granular_rt.fluid.linear import SolveFailed
+from granular_rt.fluid.model import FluidModel
 from granular_rt.fluid.multigrid import GeometricMultigrid
 from granular_rt.fluid.operators import FaceMatrix
 

@@ -13,7 +13,7 @@ from snakemake.utils import update_config, validate
 
 from granular_rt.errors import SweepError
 from granular_rt.sweep import RunName, Sweep, drop_nulls, upas
-from granular_rt.sweep.core import NAMED_SETTINGS
+from granular_rt.sweep.checks import NAMED_SETTINGS
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = str(ROOT / "config" / "example.yaml")

@@ -4,10 +4,12 @@ import numpy as np
 import pytest
 
 from granular_rt.config import load_config
-from granular_rt.coupling import FluidCoupling, FluidModel
+from granular_rt.coupling import FluidCoupling
 from granular_rt.dem import DEM, Box, ContactLaw
 from granular_rt.fluid import PressureGrid
 from granular_rt.fluid.deposition import interpolate
+from granular_rt.fluid.model import FluidModel
+from granular_rt.model import coupling_from_config
 from granular_rt.packing import prepare_pack
 
 G = 9.81
@@ -52,7 +54,7 @@ def test_closed_cell_conserves_gas_mass_and_grains():
     )
     dem, _ = prepare_pack(cfg)
     n0 = dem.n_grains
-    coupling = FluidCoupling.from_config(cfg, dem)
+    coupling = coupling_from_config(cfg, dem)
     m0 = coupling.solver.mass()
     worst = 0.0
     spread = []

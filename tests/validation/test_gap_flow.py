@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 
 from granular_rt.config import ConfigError, load_config
-from granular_rt.coupling import FluidCoupling, FluidModel
+from granular_rt.coupling import FluidCoupling
 from granular_rt.dem import Box
 from granular_rt.fluid import CompressibleSolver, IncompressibleSolver, PressureGrid
 from granular_rt.fluid.closures import GAP_FLOW_PHI_MAX, porosity_from_area_fraction
+from granular_rt.fluid.model import FluidModel
 from granular_rt.fluid.operators import DirichletFaces  # (imposed pressures: tests only)
+from granular_rt.model import coupling_from_config, fluid_from_config
 from granular_rt.packing import prepare_pack
 
 from ..conftest import make_dem, make_law
@@ -182,7 +184,7 @@ def test_closed_hele_shaw_cell_conserves_gas_mass():
         }
     )
     dem, _ = prepare_pack(cfg)
-    coupling = FluidCoupling.from_config(cfg, dem)
+    coupling = coupling_from_config(cfg, dem)
     assert coupling.model.plate_drag == pytest.approx(12 * 1.8e-5 / (7 * 140e-6) ** 2)
     m0 = coupling.solver.mass()
     worst = 0.0
@@ -209,11 +211,11 @@ def test_the_hele_shaw_mapping_fills_its_gap():
             "plates": {"gap_flow": True, "gap_d": 1.2},
         }
     )
-    model = FluidModel.from_config(cfg)
+    model = fluid_from_config(cfg)
     assert model.layer == pytest.approx(1 / 1.2)
     assert model.porosity(np.array([0.6]))[0] == pytest.approx(1 - 0.4 / 1.2, rel=1e-15)
     with pytest.raises(ConfigError, match=r"plates.gap_d = 7: the hele_shaw porosity mapping"):
         load_config({"fluid": {"porosity_mapping": "hele_shaw"}, "plates": {"gap_flow": True}})
     # without the gap flow the mapping is the monolayer of a gap one diameter wide
-    plain = FluidModel.from_config(load_config({"fluid": {"porosity_mapping": "hele_shaw"}}))
+    plain = fluid_from_config(load_config({"fluid": {"porosity_mapping": "hele_shaw"}}))
     assert plain.layer == 1.0 and plain.plate_drag == 0.0

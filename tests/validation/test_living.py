@@ -6,8 +6,9 @@ import pytest
 
 from granular_rt import testing
 from granular_rt.analysis.lifetime import BROKE_THROUGH, band_filled, living_window
-from granular_rt.analysis.scaling import every_time, fit_group, living_coverage
+from granular_rt.analysis.scaling import fit_group
 from granular_rt.analysis.spectra import spectra_dataset
+from granular_rt.analysis.times import every_time, living_coverage
 
 SIZES = (80e-6, 210e-6, 570e-6)  # [m]
 TIMES = np.round(np.linspace(0.02, 0.3, 29), 6)  # [s], records 10 ms apart

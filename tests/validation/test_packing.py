@@ -11,9 +11,8 @@ import pytest
 from scipy.spatial import cKDTree
 
 from granular_rt.config import load_config
+from granular_rt.model import dem_from_config, derive
 from granular_rt.packing import (
-    contact_law_from_config,
-    dem_from_config,
     deposit_pack,
     prepare_pack,
     settle,
@@ -82,7 +81,7 @@ def test_settled_pack_bottom_wall_carries_buoyant_weight(side):
         height=20 * d,
         periodic=cfg.domain.periodic_x,
     )
-    law, _, _ = contact_law_from_config(cfg)
+    law = derive(cfg).law
     dem = dem_from_config(cfg, pos, diam, gravity_sign=-1.0, drag_rate=settle_drag_rate(cfg, law))
     settle(dem, gravity=G, tolerance=1e-6, max_time=0.2)
     # the settling drag would carry part of the weight of a creeping pack: switch it off
@@ -141,12 +140,11 @@ def test_impact_stiffness_bounds_the_overlap_of_a_grain_hitting_the_floor(e):
     """k_n from contact.impact_overlap: the largest grain hitting the floor at impact_speed
     overlaps it by at most impact_overlap d (less with damping: 0.85 of it at e = 0.9)."""
     from granular_rt.dem import DEM, Box
-    from granular_rt.packing import contact_law_from_config, impact_speed
 
     cfg = small_config(contact={"restitution": e})
     d = cfg.grains.diameter
-    law, dt, _ = contact_law_from_config(cfg)
-    v = impact_speed(cfg)
+    derived = derive(cfg)
+    law, dt, v = derived.law, derived.time_step, derived.impact_speed
     assert v == pytest.approx(np.sqrt(2 * G * 40 * d))  # free fall across the 40 d gap
     big = d * (1 + cfg.grains.polydispersity)
     dem = DEM(

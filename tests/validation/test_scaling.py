@@ -14,8 +14,9 @@ import pytest
 from granular_rt import testing
 from granular_rt.analysis import collapse as col
 from granular_rt.analysis.binning import binned_group
-from granular_rt.analysis.scaling import fit_group, restrict_times
+from granular_rt.analysis.scaling import fit_group
 from granular_rt.analysis.spectra import AnalysisError, spectra_dataset
+from granular_rt.analysis.times import restrict_times
 
 SIZES = (80e-6, 210e-6, 570e-6)  # [m]
 TIMES = np.geomspace(0.02, 1.0, 12)  # [s]

@@ -179,9 +179,9 @@ def _experiment_row(name: str, contacts: str, row: dict) -> str:
     seed = name.rsplit("~", 1)[1]
     end = row["run_end_s"] if row["reason"] == "the run's end" else row["front_ends_s"]
     return (
-        f"| {variant}, {contacts} | {row['band_filled_s']:.3g} s | {end:.3g} s | "
+        f"| {variant}, {contacts} | {seed} | {row['band_filled_s']:.3g} s | {end:.3g} s | "
         f"{row['reason']} | {row['highest_rise_d']:.0f} d |"
-    ), seed
+    )
 
 
 @pytest.mark.parametrize(
@@ -191,7 +191,7 @@ def _experiment_row(name: str, contacts: str, row: dict) -> str:
 )
 def test_the_experiment_s_fronts_are_its_kept_runs(contacts, path, tmp_path):
     """Each kept run of the experiment's cell (at the defaults, and seed 0 with stiffer
-    contacts) is in the page's table as grt profiles and grt fronts read it (the workflow's
+    contacts) has its row in the page's table as grt profiles and grt fronts read it (the workflow's
     defaults: band 10 d, threshold 0.5, cells of 1 d)."""
     import xarray as xr
 
@@ -202,6 +202,5 @@ def test_the_experiment_s_fronts_are_its_kept_runs(contacts, path, tmp_path):
     assert main(["profiles", str(path), "-o", str(profiles)]) == 0
     with xr.open_dataset(profiles) as p:
         row = lifetime_row(p.load(), path.stem)
-    text, seed = _experiment_row(path.stem, contacts, row)
-    assert seed == "0"  # (the table is of seed 0's runs; more seeds add rows of their own)
+    text = _experiment_row(path.stem, contacts, row)
     assert text in DOC.read_text(), text

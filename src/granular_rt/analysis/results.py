@@ -5,10 +5,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from . import collapse as col
 from .kappa import KappaProfile
 from .local_exponent import Plateau
+
+if TYPE_CHECKING:
+    from .estimators import Estimate
 
 __all__ = ["Exponent", "ExponentTest", "ScalingResult", "error_text", "EXPONENTS"]
 
@@ -92,7 +96,7 @@ class ScalingResult:
     variants: list = field(default_factory=list)  # (choice, label, {exponent: value})
     notes: list = field(default_factory=list)
     master_level: float = math.nan  # the master curve's plateau level (for the figure)
-    coverage_runs: str = ""  # the runs each time's fit uses (scaling.coverage_text)
+    coverage_runs: str = ""  # the runs each time's fit uses (times.coverage_text)
     kappa_x: KappaProfile | None = None  # kappa in bands of X, its errors and verdict
     dependence: list = field(default_factory=list)  # (choice, label, ScalingResult)
     dependence_label: str = ""  # the nominal's band and cell ("band 10 d, cell 1 d")
@@ -114,3 +118,55 @@ class ScalingResult:
         if not self.plateau.found:
             out.append(f"plateau: {self.plateau.reason}")
         return "; ".join(out + self.notes)
+
+    def mark_undetermined(self, est: Estimate, k_window) -> None:
+        """Mark the point estimates of ``est`` that are undetermined, and why (a collapse on
+        its search bound, an estimator without its data); ``k_window``: the one given."""
+        res = self
+        if est.zeta_at_bound:
+            res.zeta.status = (
+                f"the best collapse lies on the search bound zeta = "
+                f"{est.zeta:.3g} (box {col.ZETA_RANGE})"
+            )
+        if est.z_at_bound:
+            res.z.status = (
+                f"the best collapse lies on the search bound z = {est.z:.3g} (box "
+                f"{col.Z_RANGE}, or where the curves stop overlapping)"
+            )
+        if est.zeta_at_bound or est.z_at_bound:
+            res.gamma.status = "the best collapse lies on a search bound"
+        for key in ("zeta", "z", "gamma"):
+            if not res.exponent(key).determined:
+                res.exponent(key).value = math.nan
+        if not math.isfinite(est.tau):
+            res.tau.status = (
+                "the master curve has no crossover inside the data"
+                if res.z.determined
+                else "needs z"
+            )
+        if not math.isfinite(est.beta):
+            res.beta.status = est.beta_reason or "no fit"
+        elif not res.z.determined or not res.tau.determined:
+            res.notes.append("beta from all times (z or tau undetermined: no saturation window)")
+        if not math.isfinite(est.zeta_s):
+            if math.isfinite(est.k_window[0]):
+                res.zeta_s.status = "the slope fit ends at its bound"
+            elif k_window is not None:
+                res.zeta_s.status = "no curve has half a decade of the k window below the cut"
+            else:
+                res.zeta_s.status = (
+                    "no curve has half a decade between 3 k_c and the cut "
+                    "(or z, tau undetermined; give a k window)"
+                )
+        if not math.isfinite(est.kappa):
+            res.kappa.status = (
+                "needs z and tau"
+                if not (res.z.determined and res.tau.determined)
+                else "no bin above 3 k_c at two times"
+            )
+        if not math.isfinite(est.zeta_hdc):
+            res.zeta_hdc.status = (
+                "needs z and tau"
+                if not (res.z.determined and res.tau.determined)
+                else "no time has 3 lags below 1 / (4 k_c)"
+            )

@@ -49,22 +49,20 @@ import xarray as xr
 
 from . import collapse as col
 from . import defaults
-from .binning import alive_mask, check_spectra
+from .binning import check_spectra
 from .consistency import region, test_exponents, threshold
 from .estimators import Estimate, estimate
 from .kappa import X_EDGES, KappaProfile, verdict
 from .local_exponent import plateau
 from .results import EXPONENTS, Exponent, ExponentTest, ScalingResult, error_text
 from .spectra import AnalysisError, check_one_kind
+from .times import coverage_text, living_coverage
 
 __all__ = [
     "Exponent",
     "ExponentTest",
     "ScalingResult",
     "fit_group",
-    "restrict_times",
-    "every_time",
-    "living_coverage",
     "error_text",
     "LEVEL",
     "EXPONENTS",
@@ -84,79 +82,6 @@ INTERNAL_VARIANTS = (
 
 
 # -- the whole fit -------------------------------------------------------------------------
-
-
-def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.Dataset]:
-    """The spectra at the times t_lo <= t <= t_hi [s] only (t_window None: all), e.g. the
-    paper's t <= 0.23 s, or the span before a run's pack stops having a lower front."""
-    if t_window is None:
-        return list(spectra)
-    lo, hi = (float(v) for v in t_window)
-    if not lo < hi:
-        raise AnalysisError(f"time window [{lo:g}, {hi:g}] s: the start must be below the end")
-    names = names or [f"spectra #{i + 1}" for i in range(len(spectra))]
-    out = []
-    for ds, name in zip(spectra, names, strict=True):
-        t = ds["time"].values
-        # a run records at the DEM step nearest each nominal time, so a record of 0.1 s may
-        # be 0.10000005 s: the window's ends are taken to 1 % of the record spacing
-        spacing = float(np.min(np.diff(t))) if t.size > 1 else 0.0
-        tol = max(0.01 * spacing, 1e-12)
-        keep = (t >= lo - tol) & (t <= hi + tol)
-        if keep.sum() < 2:
-            raise AnalysisError(
-                f"{name}: fewer than 2 times in the window [{lo:g}, {hi:g}] s "
-                f"(the file has {t[0]:g} .. {t[-1]:g} s)"
-            )
-        out.append(ds.isel(time=np.flatnonzero(keep)))
-    return out
-
-
-def every_time(spectra: list[xr.Dataset]) -> list[xr.Dataset]:
-    """The spectra with every time of every replicate used by the fits, the dead fronts'
-    too (``grt scaling --all-times``: to see what the living window changes)."""
-    out = []
-    for ds in spectra:
-        present = np.isfinite(ds["replicate_variance"].values)
-        out.append(ds.assign(replicate_alive=(("replicate", "time"), present.astype(np.int8))))
-    return out
-
-
-def living_coverage(spectra: list[xr.Dataset], names=None) -> list[tuple[float, int]]:
-    """(time [s], runs whose living front the fits use then) over the files of a group,
-    for the times t > 0 at which any is; an AnalysisError naming a file with fewer than
-    two such times."""
-    names = names or [f"spectra #{i + 1}" for i in range(len(spectra))]
-    counts: dict[float, int] = {}
-    for ds, name in zip(spectra, names, strict=True):
-        t = ds["time"].values
-        n = alive_mask(ds).sum(axis=0)
-        used = (t > 0) & (n > 0)
-        if used.sum() < 2:
-            raise AnalysisError(
-                f"{name}: {int(used.sum())} time(s) after t = 0 with a living front in the "
-                f"window (its records: {t[0]:g} .. {t[-1]:g} s); a fit needs >= 2"
-            )
-        for ti, ni in zip(t[used], n[used], strict=True):
-            key = round(float(ti), 6)
-            counts[key] = counts.get(key, 0) + int(ni)
-    return sorted(counts.items())
-
-
-def coverage_text(coverage: list[tuple[float, int]]) -> str:
-    """ "9 runs 0.045-0.125 s, 8 0.13-0.135 s, 3 0.14 s": the runs that each time's fit uses,
-    in spans of the same count."""
-    spans: list[list] = []
-    for t, n in coverage:
-        if spans and spans[-1][2] == n:
-            spans[-1][1] = t
-        else:
-            spans.append([t, t, n])
-    parts = [
-        f"{n} {'run' if n == 1 else 'runs'} {a:.4g}" + (f"-{b:.4g}" if b > a else "") + " s"
-        for a, b, n in spans
-    ]
-    return ", ".join(parts)
 
 
 def _zoom(est: Estimate, res: ScalingResult) -> col.Landscape:
@@ -266,7 +191,7 @@ def fit_group(
         kappa_x=KappaProfile(X_EDGES, est.kappa_x_centres, est.kappa_x),
         dependence_label=_label(spectra, 0),
     )
-    _point_status(res, est, k_window)
+    res.mark_undetermined(est, k_window)
 
     # statistical: bootstrap over the replicates of every file
     theta = (est.zeta, est.z)
@@ -429,52 +354,3 @@ def _label(group, i) -> str:
     if "cell_d" in a:
         parts.append(f"cell {float(a['cell_d']):g} d")
     return ", ".join(parts) or f"#{i + 1}"
-
-
-def _point_status(res: ScalingResult, est: Estimate, k_window) -> None:
-    """Mark the point estimates that are undetermined, and why."""
-    if est.zeta_at_bound:
-        res.zeta.status = (
-            f"the best collapse lies on the search bound zeta = "
-            f"{est.zeta:.3g} (box {col.ZETA_RANGE})"
-        )
-    if est.z_at_bound:
-        res.z.status = (
-            f"the best collapse lies on the search bound z = {est.z:.3g} (box "
-            f"{col.Z_RANGE}, or where the curves stop overlapping)"
-        )
-    if est.zeta_at_bound or est.z_at_bound:
-        res.gamma.status = "the best collapse lies on a search bound"
-    for key in ("zeta", "z", "gamma"):
-        if not res.exponent(key).determined:
-            res.exponent(key).value = math.nan
-    if not math.isfinite(est.tau):
-        res.tau.status = (
-            "the master curve has no crossover inside the data" if res.z.determined else "needs z"
-        )
-    if not math.isfinite(est.beta):
-        res.beta.status = est.beta_reason or "no fit"
-    elif not res.z.determined or not res.tau.determined:
-        res.notes.append("beta from all times (z or tau undetermined: no saturation window)")
-    if not math.isfinite(est.zeta_s):
-        if math.isfinite(est.k_window[0]):
-            res.zeta_s.status = "the slope fit ends at its bound"
-        elif k_window is not None:
-            res.zeta_s.status = "no curve has half a decade of the k window below the cut"
-        else:
-            res.zeta_s.status = (
-                "no curve has half a decade between 3 k_c and the cut "
-                "(or z, tau undetermined; give a k window)"
-            )
-    if not math.isfinite(est.kappa):
-        res.kappa.status = (
-            "needs z and tau"
-            if not (res.z.determined and res.tau.determined)
-            else "no bin above 3 k_c at two times"
-        )
-    if not math.isfinite(est.zeta_hdc):
-        res.zeta_hdc.status = (
-            "needs z and tau"
-            if not (res.z.determined and res.tau.determined)
-            else "no time has 3 lags below 1 / (4 k_c)"
-        )

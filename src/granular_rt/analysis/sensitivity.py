@@ -9,7 +9,7 @@ import math
 from pathlib import Path
 
 from ..atomic import write_text
-from .table import _fmt, _num, error_text
+from .table import _num, error_text, format_value
 
 __all__ = ["SENSITIVITY_COLUMNS", "sensitivity_rows", "write_sensitivity"]
 
@@ -81,7 +81,7 @@ def write_sensitivity(path: Path, rows: list[dict]) -> list[Path]:
     w = csv.DictWriter(buf, fieldnames=SENSITIVITY_COLUMNS, lineterminator="\n")
     w.writeheader()
     for r in rows:
-        w.writerow({k: _fmt(r.get(k, "")) for k in SENSITIVITY_COLUMNS})
+        w.writerow({k: format_value(r.get(k, "")) for k in SENSITIVITY_COLUMNS})
     write_text(path, buf.getvalue())
 
     def pm(r, key):

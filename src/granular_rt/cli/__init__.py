@@ -31,7 +31,8 @@ from __future__ import annotations
 import sys
 
 from ..errors import InputError
-from .parser import build_parser, check_outputs
+from .arguments import check_outputs
+from .parser import build_parser
 
 __all__ = ["main", "build_parser"]
 

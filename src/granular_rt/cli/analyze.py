@@ -107,7 +107,7 @@ def cmd_spectra(args) -> int:
 
 def _open_group(paths, t_window, all_times=False):
     from ..analysis.binning import check_spectra
-    from ..analysis.scaling import every_time, restrict_times
+    from ..analysis.times import every_time, restrict_times
     from ..io import open_input
 
     spectra = [open_input(Path(p), "a spectra.nc") for p in paths]
@@ -218,7 +218,7 @@ def cmd_scaling(args) -> int:
         for p in write_table(Path(args.table), result_row(group, res)):
             print(p)
     if args.dependence_table:
-        from ..analysis.table import dependence_rows, write_dependence
+        from ..analysis.dependence import dependence_rows, write_dependence
 
         for p in write_dependence(Path(args.dependence_table), dependence_rows(group, res)):
             print(p)
@@ -353,7 +353,7 @@ def cmd_table(args) -> int:
             )
         rows += got
     if args.dependence:
-        from ..analysis.table import DEPENDENCE_COLUMNS, write_dependence
+        from ..analysis.dependence import DEPENDENCE_COLUMNS, write_dependence
 
         if any(set(r) != set(DEPENDENCE_COLUMNS) for r in rows):
             raise FileError("not dependence tables of grt scaling --dependence-table")

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import math
-from pathlib import Path
 
 from ..analysis import defaults
 
-__all__ = ["build_parser", "reference_markdown", "check_outputs", "MAX_N_BOOT", "MAX_PANELS"]
+__all__ = ["build_parser", "reference_markdown"]
 
 from .analyze import (
     cmd_fingers,
@@ -22,6 +20,16 @@ from .analyze import (
     cmd_table,
     cmd_windows,
 )
+from .arguments import (
+    MAX_N_BOOT,
+    MAX_PANELS,
+    OneLineParser,
+    Version,
+    band_options,
+    count,
+    finite,
+    window_options,
+)
 from .run import (
     cmd_adopt,
     cmd_config,
@@ -31,105 +39,6 @@ from .run import (
     cmd_resume,
     cmd_simulate,
 )
-
-#: the most bootstrap resamples a fit takes (100 give errors to ~7 %; 10,000 to ~0.7 %)
-MAX_N_BOOT = 10_000
-#: the most panels of a snapshot figure
-MAX_PANELS = 24
-
-
-def finite(text: str) -> float:
-    """A finite number (an argument's type)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number")
-    return value
-
-
-def count(lo: int, hi: int, what: str):
-    """An integer in [lo, hi] (an argument's type)."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-        if not lo <= value <= hi:
-            raise argparse.ArgumentTypeError(f"{value} {what}: must be {lo} to {hi:,}")
-        return value
-
-    return parse
-
-
-FIGURE = (".png", ".pdf", ".svg", ".eps", ".ps", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
-#: command -> {argument: the suffixes its file may have}, checked before any work
-OUTPUT_SUFFIXES = {
-    "pack": {"output": (".npz",)},
-    "plot": {"output": FIGURE},
-    "profiles": {"output": (".nc",)},
-    "reduce": {"output": (".nc",)},
-    "profiles-from-images": {"output": (".nc",)},
-    "spectra": {"output": (".nc",)},
-    "scaling": {"table": (".csv",), "figure": FIGURE, "dependence_table": (".csv",)},
-    "windows": {"table": (".csv",)},
-    "seeds": {"table": (".csv",)},
-    "fingers": {"output": (".nc",), "figure": FIGURE},
-    "fronts": {"output": (".csv",)},
-    "table": {"output": (".csv",)},
-}
-
-
-def check_outputs(args) -> None:
-    """Refuse an output whose suffix is not its kind's (:data:`OUTPUT_SUFFIXES`)."""
-    from ..errors import InputError
-
-    for dest, suffixes in OUTPUT_SUFFIXES.get(args.command, {}).items():
-        value = getattr(args, dest, None)
-        if value is None:
-            continue
-        if not str(value).strip() or Path(value).suffix.lower() not in suffixes:
-            flag = "-o" if dest == "output" else "--" + dest.replace("_", "-")
-            raise InputError(f"{flag} {value!r}: must be a file ending in {', '.join(suffixes)}")
-
-
-def _band_options(p) -> None:
-    p.add_argument(
-        "--band", type=finite, default=defaults.BAND, help="band height under the front [d]"
-    )
-    p.add_argument(
-        "--threshold",
-        type=finite,
-        default=defaults.THRESHOLD,
-        help="front: fraction of the pack's solid fraction (0..1)",
-    )
-
-
-def _window_options(p, k_help: str) -> None:
-    """--k-window and --t-window of a fit."""
-    p.add_argument("--k-window", type=finite, nargs=2, metavar=("DK_LO", "DK_HI"), help=k_help)
-    p.add_argument("--t-window", type=finite, nargs=2, metavar=("T_LO", "T_HI"),
-                   help="use the times T_LO <= t <= T_HI [s] only (default: all)")  # fmt: skip
-
-
-class _Version(argparse.Action):
-    """--version: the version and the commit (asked of git only when called)."""
-
-    def __call__(self, parser, namespace, values, option_string=None):
-        from .. import __version__
-        from ..provenance import source_commit
-
-        print(f"grt {__version__} (commit {source_commit()})")
-        parser.exit()
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line (exit 2), naming the command's help."""
-
-    def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} -h)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -141,13 +50,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument(
         "--version",
-        action=_Version,
+        action=Version,
         nargs=0,
         help="the package's version and its source tree's commit",
     )
     sub = ap.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     for name, func, help_ in (
-        ("config", cmd_config, "validate and print a configuration"),
+        ("config", cmd_config, "validate a configuration; print it and what it derives"),
         ("pack", cmd_pack, "build the initial pack (t = 0 state)"),
     ):
         p = sub.add_parser(name, help=help_)
@@ -160,7 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
         )
         p.set_defaults(func=func)
     sub.choices["config"].add_argument(
-        "--json", action="store_true", help="print the effective configuration as JSON"
+        "--json",
+        action="store_true",
+        help="print the effective configuration alone, as JSON (it loads again as a config)",
     )
     sub.choices["pack"].add_argument("-o", "--output", required=True, help="PACK.npz")
     sub.choices["pack"].add_argument("-q", "--quiet", action="store_true", help="no progress bar")
@@ -216,7 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("profiles", help="density profiles under the detachment front")
     p.add_argument("fields", help="RUN_DIR/fields.nc, or its reduced.nc (grt reduce)")
     p.add_argument("-o", "--output", required=True, help="profiles.nc")
-    _band_options(p)
+    band_options(p)
     p.add_argument(
         "--cell",
         type=finite,
@@ -261,7 +172,7 @@ def build_parser() -> argparse.ArgumentParser:
         "the grain diameter, as in the simulations' fields)",
     )
     p.add_argument("-o", "--output", required=True, help="profiles.nc")
-    _band_options(p)
+    band_options(p)
     p.set_defaults(func=cmd_profiles_from_images)
     p = sub.add_parser("spectra", help="power spectra of profiles, averaged over replicates")
     p.add_argument("profiles", nargs="+", help="profiles.nc files (replicates)")
@@ -285,7 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--group", help="the group's name in the table (default: first file)")
     p.add_argument("--table", help="exponents.csv (.md and .tex are written beside it)")
     p.add_argument("--figure", help="FIG.png: spectra and the master curve")
-    _window_options(p, "zeta fit window in d k (default: automatic, 3 k_c .. the cut)")
+    window_options(p, "zeta fit window in d k (default: automatic, 3 k_c .. the cut)")
     p.add_argument(
         "--n-boot",
         type=count(0, MAX_N_BOOT, "resamples"),
@@ -370,7 +281,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
     p.add_argument("--group", help="the group's name (default: first file)")
     p.add_argument("--table", required=True, help="seeds.csv (.md and .tex beside it)")
-    _window_options(p, "the zeta slope's window in d k (default: automatic)")
+    window_options(p, "the zeta slope's window in d k (default: automatic)")
     p.add_argument("--all-times", action="store_true", help="fit every time, the dead fronts' too")
     p.set_defaults(func=cmd_seeds)
     p = sub.add_parser(

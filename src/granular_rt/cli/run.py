@@ -22,8 +22,14 @@ def _load(args):
 
 
 def cmd_config(args) -> int:
+    from ..model import derive
+
     cfg = _load(args)
-    print(json.dumps(json.loads(config_json(cfg)), indent=2) if args.json else describe_config(cfg))
+    derived = derive(cfg)  # (and the checks a run makes of it before any work)
+    if args.json:  # (the configuration alone: it loads again as a config)
+        print(json.dumps(json.loads(config_json(cfg)), indent=2))
+    else:
+        print(describe_config(cfg) + "\n" + derived.describe())
     return 0
 
 
@@ -50,7 +56,8 @@ def cmd_pack(args) -> int:
         )
     print(
         f"{info.n_grains} grains, solid fraction {info.solid_fraction:.3f}, k_n = "
-        f"{info.k_n:.4g} N/m, dt = {info.dt:.4g} s (t_c = {info.contact_time:.4g} s), "
+        f"{info.derived.normal_stiffness:.4g} N/m, dt = {info.derived.time_step:.4g} s "
+        f"(t_c = {info.derived.contact_time:.4g} s), "
         f"settled in {info.settle_steps} steps, max overlap {info.max_overlap:.4f} d, "
         f"{time.perf_counter() - t0:.1f} s -> {out}"
     )

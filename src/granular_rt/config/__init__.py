@@ -11,6 +11,7 @@ key, the value and what is allowed; a typo never falls back to a default.
 """
 
 from ..errors import ConfigError
+from .choices import FORCE_MEASURES, PREDICTORS
 from .loading import (
     config_json,
     config_to_dict,
@@ -22,8 +23,6 @@ from .loading import (
 )
 from .sections import (
     AIR,
-    FORCE_MEASURES,
-    PREDICTORS,
     Config,
     Contact,
     Domain,

@@ -5,11 +5,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .choices import CLOSURES, MAPPINGS
+from .choices import CLOSURES, FORCE_MEASURES, MAPPINGS, PREDICTORS
 
 __all__ = [
     "param",
-    "PREDICTORS",
     "AIR",
     "Grains",
     "Fluid",
@@ -60,10 +59,6 @@ def param(
     return field(default=default, metadata=meta)
 
 
-# how the seepage force is carried between two pressure solves (granular_rt.coupling)
-PREDICTORS = ("hold", "trend")
-#: how the force-change bound measures a change: over the grains, or over occupied cells
-FORCE_MEASURES = ("grains", "cells")
 # air at 20 C and 1 atm: the default fluid, and the air of the workflow's sweeps
 AIR = {"name": "air", "density": 1.2, "viscosity_mPa_s": 0.018, "compressible": True}
 
@@ -399,7 +394,3 @@ class Config:
     packing: Packing = field(default_factory=Packing)
     output: Output = field(default_factory=Output)
     run: Run = field(default_factory=Run)
-
-
-# ---------------------------------------------------------------------------------------------
-# loading and validation

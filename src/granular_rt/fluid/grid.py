@@ -8,7 +8,8 @@ the walls of a closed cell are not faces at all (zero normal flux is built in).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -29,11 +30,6 @@ class PressureGrid:
     dx: float
     dy: float
     periodic_x: bool = False
-    face_lo: np.ndarray = field(init=False, repr=False)
-    face_hi: np.ndarray = field(init=False, repr=False)
-    face_axis: np.ndarray = field(init=False, repr=False)
-    face_h: np.ndarray = field(init=False, repr=False)
-    face_len: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
         if self.nx < 1 or self.ny < 1:
@@ -42,6 +38,11 @@ class PressureGrid:
             )
         if self.periodic_x and self.nx < 3:
             raise ValueError(f"a periodic pressure grid needs nx >= 3, got {self.nx}")
+
+    @cached_property
+    def _faces(self) -> tuple[np.ndarray, ...]:
+        """(lo, hi, axis, h, len), made once on first use (a grid's shape alone is cheap:
+        the checks before a run weigh it before any array exists)."""
         idx = np.arange(self.nx * self.ny, dtype=np.int64).reshape(self.ny, self.nx)
         if self.periodic_x:
             xlo, xhi = idx.ravel(), np.roll(idx, -1, axis=1).ravel()
@@ -49,12 +50,19 @@ class PressureGrid:
             xlo, xhi = idx[:, :-1].ravel(), idx[:, 1:].ravel()
         ylo, yhi = idx[:-1, :].ravel(), idx[1:, :].ravel()
         nfx, nfy = xlo.size, ylo.size
-        set_ = object.__setattr__
-        set_(self, "face_lo", np.concatenate([xlo, ylo]))
-        set_(self, "face_hi", np.concatenate([xhi, yhi]))
-        set_(self, "face_axis", np.concatenate([np.zeros(nfx, np.int64), np.ones(nfy, np.int64)]))
-        set_(self, "face_h", np.concatenate([np.full(nfx, self.dx), np.full(nfy, self.dy)]))
-        set_(self, "face_len", np.concatenate([np.full(nfx, self.dy), np.full(nfy, self.dx)]))
+        return (
+            np.concatenate([xlo, ylo]),
+            np.concatenate([xhi, yhi]),
+            np.concatenate([np.zeros(nfx, np.int64), np.ones(nfy, np.int64)]),
+            np.concatenate([np.full(nfx, self.dx), np.full(nfy, self.dy)]),
+            np.concatenate([np.full(nfx, self.dy), np.full(nfy, self.dx)]),
+        )
+
+    face_lo = property(lambda self: self._faces[0])
+    face_hi = property(lambda self: self._faces[1])
+    face_axis = property(lambda self: self._faces[2])
+    face_h = property(lambda self: self._faces[3])
+    face_len = property(lambda self: self._faces[4])
 
     @classmethod
     def for_box(cls, width: float, height: float, cell: float, periodic_x: bool = False):

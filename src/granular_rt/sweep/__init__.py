@@ -14,7 +14,8 @@ across grain sizes, ``air_NAME`` for ``air.subgroups``, ``liquid_<mu>uPas`` per 
 attribute here, so that ``workflow/rules/common.smk`` only builds a :class:`Sweep`.
 """
 
-from .core import VARIANT_ANALYSIS_KEYS, Sweep
+from .checks import VARIANT_ANALYSIS_KEYS
+from .core import Sweep
 from .names import POINT_PATTERN, RUN_PATTERN, RunName, drop_nulls, upas
 from .options import RESOURCES
 

@@ -7,61 +7,11 @@ import os
 
 from ..config import AIR
 from ..errors import SweepError
+from .checks import NAMED_SETTINGS, VARIANT_ANALYSIS_KEYS, check_output, set_blocks, whole
 from .names import RunName, tag, upas
 from .options import JobOptions
 
-__all__ = ["Sweep", "VARIANT_ANALYSIS_KEYS"]
-
-# analysis keys a study's variant may change (they re-analyse the point's runs)
-VARIANT_ANALYSIS_KEYS = ("band_d", "cell_d", "threshold", "k_window", "t_window")
-
-#: the run settings that a run's name carries, and the part of the name that carries each:
-#: they come from the name alone, and no ``set:`` may touch them
-NAMED_SETTINGS = {
-    "fluid.name": "fluid",
-    "fluid.compressible": "fluid",
-    "fluid.viscosity_mPa_s": "viscosity",
-    "grains.diameter_um": "diameter",
-    "run.seed": "seed",
-}
-
-
-def _set_blocks(config: dict):
-    """(key path, mapping) of every ``set:``-like block of a sweep config, whose keys
-    become a run's ``--set`` options."""
-    yield "set", config.get("set") or {}
-    for group in ("air", "liquids"):
-        section = config.get(group) or {}
-        yield f"{group}.set", section.get("set") or {}
-        by = "set_by_diameter" if group == "air" else "set_by_viscosity"
-        for key, block in (section.get(by) or {}).items():
-            yield f"{group}.{by}.{key}", block or {}
-    study = config.get("studies") or {}
-    yield "studies.set", study.get("set") or {}
-    for variant, block in (study.get("variants") or {}).items():
-        yield f"studies.variants.{variant}", block or {}
-
-
-def _check_output(out) -> None:
-    """The output folder: a path that is not empty and not a filesystem root."""
-    text = str(out).strip() if out is not None else ""
-    if not text:
-        raise SweepError("output: empty (give the sweep's folder, e.g. results/default)")
-    full = os.path.abspath(text)
-    if os.path.dirname(full) == full:
-        raise SweepError(f"output: {out!r} is a filesystem root (give a folder of its own)")
-
-
-def _whole(value: float, key: str, unit: str, scale: float = 1.0) -> int:
-    """``value * scale`` as the whole number a run name carries, or a one-line refusal."""
-    scaled = float(value) * scale
-    whole = round(scaled)
-    if abs(scaled - whole) > 1e-9 * max(1.0, abs(scaled)) or whole <= 0:
-        raise SweepError(
-            f"{key}: {value:g} cannot be carried by a run's name, which holds a whole, "
-            f"positive number of {unit}"
-        )
-    return int(whole)
+__all__ = ["Sweep"]
 
 
 class Sweep(JobOptions):
@@ -69,7 +19,7 @@ class Sweep(JobOptions):
 
     def __init__(self, config: dict):
         self.config = config
-        _check_output(config["output"])
+        check_output(config["output"])
         self._check_named_settings()
         self.out = config["output"]
         self.analysis = config.get("analysis", {}) or {}
@@ -136,7 +86,7 @@ class Sweep(JobOptions):
     def _check_named_settings(self) -> None:
         """What a run's name says is what it runs: no ``set:`` touches a named setting, each
         diameter and viscosity is a whole number of the name's units, no point twice."""
-        for where, block in _set_blocks(self.config):
+        for where, block in set_blocks(self.config):
             for key in block:
                 part = NAMED_SETTINGS.get(str(key).strip())
                 if part is not None:
@@ -145,14 +95,14 @@ class Sweep(JobOptions):
                         "choose it with the sweep's lists, not with set"
                     )
         air = self.config["air"]
-        sizes = [_whole(d, "air.diameters_um", "um") for d in air["diameters_um"]]
+        sizes = [whole(d, "air.diameters_um", "um") for d in air["diameters_um"]]
         twice = sorted({d for d in sizes if sizes.count(d) > 1})
         if twice:
             raise SweepError(f"air.diameters_um: {twice[0]} um is listed twice")
         liquids = self.config["liquids"]
-        _whole(liquids["diameter_um"], "liquids.diameter_um", "um")
+        whole(liquids["diameter_um"], "liquids.diameter_um", "um")
         for mu in liquids["viscosities_mPa_s"]:
-            _whole(mu, "liquids.viscosities_mPa_s", "uPa s (0.001 mPa s)", 1000.0)
+            whole(mu, "liquids.viscosities_mPa_s", "uPa s (0.001 mPa s)", 1000.0)
 
     def _sweep_runs(self) -> list[str]:
         seeds = range(self.config["seeds"])

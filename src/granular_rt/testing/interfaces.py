@@ -1,31 +1,6 @@
-"""Synthetic interfaces with known exponents, for validating the analysis (and yours).
-
-Every generator takes a numpy ``Generator`` and returns profile datasets in the schema of
-``profiles.nc`` (docs/design.md, section 5): one ``xarray.Dataset`` per replicate with
-``density_profile(time, x)``, coordinates ``time`` [s] and ``x`` [m], and the attributes
-``grain_diameter`` [m] and ``periodic`` (1 or 0). Lattice models use a lattice spacing of one
-grain diameter and one time unit per second unless told otherwise.
-
-- :func:`edwards_wilkinson`: 1+1 EW, every Fourier mode advanced exactly (Ornstein-Uhlenbeck):
-  zeta = 1/2, z = 2, beta = 1/4.
-- :func:`single_step`: the single-step growth model (KPZ class), random-sequential updates in
-  real space: zeta = 1/2, z = 3/2, beta = 1/3.
-- :func:`fractional_brownian`: fractional Brownian profiles of Hurst exponent H (exact,
-  Davies-Harte), not periodic.
-- :func:`family_vicsek_surrogate`: Gaussian profiles whose spectrum is
-  S(k, t) = C (dk)^-(1+2 zeta) g(dk (t/tau)^(1/z)) for given grain sizes in metres and times in
-  seconds (beta = zeta / z): the end-to-end test for the paper's exponents. The scaling
-  function g is monotonic (a flat spectrum below the crossover, as the paper's) or, with
-  ``low_k_exponent`` m > 0, peaked: S ~ k^m below the crossover, as in spectra whose long
-  wavelengths are suppressed (our fingers' spectra peak at the finger scale).
-- :func:`with_grain_noise`: white noise at the grain-noise floor of
-  :func:`granular_rt.analysis.spectra.grain_noise_floor`, as a band of grains adds it.
-- :func:`with_front`: a detachment front for such profiles, with a band that fills and a
-  front that breaks through at given times, after which the profiles are noise: the living
-  window's test (docs/analysis.md).
-- :func:`banded_fields`: a ``fields.nc``-like solid fraction with a pack down to given front
-  heights and a known sine in the band under each front: the front and profile tests'.
-"""
+"""Interfaces with known exponents, as profile datasets (the generators of
+:mod:`granular_rt.testing`: Edwards-Wilkinson, single-step, fractional Brownian profiles and
+the Family-Vicsek surrogate)."""
 
 from __future__ import annotations
 
@@ -33,18 +8,15 @@ import numpy as np
 import xarray as xr
 from numba import njit
 
-from .cf import time_coord
+from ..cf import time_coord
 
 __all__ = [
-    "banded_fields",
     "edwards_wilkinson",
     "single_step",
     "fractional_brownian",
     "family_vicsek_surrogate",
     "profile_dataset",
     "fv_spectrum",
-    "with_front",
-    "with_grain_noise",
 ]
 
 
@@ -353,97 +325,3 @@ def family_vicsek_surrogate(
                 )
             )
     return out
-
-
-# -- a front that lives and dies -------------------------------------------------------------
-
-
-def with_front(
-    ds: xr.Dataset,
-    rng: np.random.Generator,
-    *,
-    fills_at: float | None = None,
-    ends_at: float | None = None,
-    rise_d_per_s: float = 200.0,
-    jump_d: float = 60.0,
-    dead_noise: float = 1.0,
-) -> xr.Dataset:
-    """The profiles of ``ds`` under a detachment front that rises at ``rise_d_per_s``
-    [d/s] from 100 d: before ``fills_at`` [s] the band holds a tenth of the solid (the
-    profile scaled by 0.1: the band still filling), after ``ends_at`` [s] the front has
-    jumped ``jump_d`` d up (broken through) and the profiles are white noise of standard
-    deviation ``dead_noise`` about 0.5, a dead front's rows. ``front_height`` [m] is set
-    at every time."""
-    d = float(ds.attrs["grain_diameter"])
-    t = ds["time"].values
-    height = (100.0 + rise_d_per_s * t) * d
-    rho = ds["density_profile"].values.copy()
-    if fills_at is not None:
-        early = t < fills_at
-        rho[early] *= 0.1
-    if ends_at is not None:
-        late = t > ends_at
-        height[late] += jump_d * d
-        rho[late] = 0.5 + dead_noise * rng.standard_normal((int(late.sum()), rho.shape[1]))
-    out = ds.copy()
-    out["density_profile"] = (("time", "x"), rho, ds["density_profile"].attrs)
-    out["front_height"] = (("time",), height, {"units": "m", "long_name": "front height"})
-    return out
-
-
-def with_grain_noise(
-    ds: xr.Dataset,
-    rng: np.random.Generator,
-    *,
-    band_d: float = 10.0,
-    pack_solid_fraction: float = 0.0,
-) -> xr.Dataset:
-    """The profiles of ``ds`` with white noise added at the grain-noise floor that
-    :func:`granular_rt.analysis.spectra.grain_noise_floor` estimates for a band of
-    ``band_d`` d of monodisperse grains packed at ``pack_solid_fraction`` (0: at random)
-    holding the profile's mean solid fraction; the attributes it reads are set."""
-    from .analysis.spectra import grain_noise_floor
-
-    out = ds.assign_attrs(band_height_d=float(band_d), pack_solid_fraction=pack_solid_fraction)
-    floor = grain_noise_floor(out)  # [m], per time
-    dx = float(ds["x"].values[1] - ds["x"].values[0])
-    sigma = np.sqrt(np.pi * floor / dx)  # white noise of variance s^2: S = s^2 dx / pi
-    rho = ds["density_profile"].values
-    noisy = rho + sigma[:, None] * rng.standard_normal(rho.shape)
-    return out.assign(density_profile=(("time", "x"), noisy, ds["density_profile"].attrs))
-
-
-def banded_fields(
-    fronts_d,
-    nx: int = 64,
-    ny: int = 100,
-    pack: float = 0.8,
-    below: float = 0.05,
-    seed: int = 0,
-    diameter: float = 1e-4,
-):
-    """``solid_fraction(time, y, x)`` on cells of one grain ``diameter`` [m] (in SI units,
-    as in a fields.nc): a pack from the top wall down to ``fronts_d`` [d] (one front per
-    record, 0.01 s apart), ``below`` under it, and in the 10 d band under each front
-    ``below + 0.1 (1 + sin(2 pi 4 x / width))``, with noise of 0.001 (``seed``)."""
-    import xarray as xr
-
-    rng = np.random.default_rng(seed)
-    d = diameter
-    y = (np.arange(ny) + 0.5) * d
-    x = (np.arange(nx) + 0.5) * d
-    sf = np.empty((len(fronts_d), ny, nx))
-    for i, f in enumerate(fronts_d):
-        col = np.where(y >= f * d, pack, below)[:, None] * np.ones(nx)
-        under = (y < f * d) & (y >= (f - 10) * d)
-        col[under] = below + 0.1 * (1 + np.sin(2 * np.pi * 4 * x / (nx * d)))
-        sf[i] = col + 0.001 * rng.standard_normal((ny, nx))
-    return xr.Dataset(
-        {"solid_fraction": (("time", "y", "x"), sf.astype(np.float32), {"units": "1"})},
-        coords={
-            "time": ("time", np.arange(len(fronts_d)) * 0.01, {"units": "s"}),
-            "y": ("y", y, {"units": "m"}),
-            "x": ("x", x, {"units": "m"}),
-        },
-        attrs={"grain_diameter": d, "periodic_x": 0},
-    )
