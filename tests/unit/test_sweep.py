@@ -462,3 +462,44 @@ def test_an_output_folder_of_its_own_is_taken(out):
     config = sweep_config()
     config["output"] = out
     assert Sweep(config).out == out
+
+
+def test_a_group_s_time_window_comes_from_its_most_specific_setting():
+    """The documented precedence (docs/workflow.md): a study variant's analysis.t_window,
+    then the viscosity's liquids.t_window_by_viscosity, then its fluid's t_window, then
+    analysis.t_window; each group says which key set its window."""
+    s = Sweep(
+        sweep_config(
+            extra="""
+analysis: {t_window: [0.01, 0.5]}
+air: {t_window: [0.03, 0.2]}
+liquids:
+  viscosities_mPa_s: [0.9, 0.073]
+  t_window: [0.05, 0.3]
+  t_window_by_viscosity: {"0.9": [0.1, 0.4]}
+studies:
+  point: {fluid: liquid, viscosity_mPa_s: 0.9, diameter_um: 140}
+  variants:
+    late: {analysis.t_window: [0.2, 0.45]}
+    wide: {domain.width_d: 400}
+"""
+        )
+    )
+    assert s.t_window("air") == ([0.03, 0.2], "air.t_window")
+    assert s.t_window("liquid_900uPas") == (
+        [0.1, 0.4],
+        "liquids.t_window_by_viscosity (liquid_900uPas)",
+    )
+    assert s.t_window("liquid_73uPas") == ([0.05, 0.3], "liquids.t_window")
+    assert s.t_window("liquids") == ([0.05, 0.3], "liquids.t_window")
+    assert s.t_window("study_late") == ([0.2, 0.45], "studies.variants.late.analysis.t_window")
+    # a variant without its own window: its point's viscosity, not a name's prefix, decides
+    assert s.t_window("study_wide") == (
+        [0.1, 0.4],
+        "liquids.t_window_by_viscosity (liquid_900uPas)",
+    )
+    assert s.t_window_options("study_late") == ["--t-window", 0.2, 0.45]
+    config = sweep_config()
+    config["analysis"].pop("t_window")
+    bare = Sweep(config)
+    assert bare.t_window("air") == (None, None) and bare.t_window_options("air") == []

@@ -53,17 +53,34 @@ class Sweep(JobOptions):
             for key, choice in (("band_d", "band"), ("cell_d", "cell"))
             for v in dependence.get(key, []) or []
         }
-        self.groups = self._groups()
-        self.liquid_t_windows = self._liquid_t_windows()
+        self.groups, fluids = self._groups()
+        by_viscosity = self._liquid_t_windows()
         # groups whose points differ in grain size: the size-invariance figures
         self.size_groups = [g for g in ("air",) if len(self.groups.get(g, [])) > 1]
         self.study_groups = {}
+        variant_of, viscosity_of = {}, {}  # study group -> its variant, its point's liquid
         if self.study:
             if not self.study_set:
                 self.study_groups["study_base"] = [self.study_base]
             for v in self.variants:
                 self.study_groups[f"study_{v}"] = [f"study~{v}_{self.study_base}"]
+                variant_of[f"study_{v}"] = v
+            study_fluid = "air" if self.study["point"]["fluid"] == "air" else "liquids"
+            fluids |= {g: study_fluid for g in self.study_groups}
+            # (a study of a liquid's point takes that viscosity's window where it has one)
+            point = RunName.parse(self.study_base)
+            viscosity_group = f"liquid_{point.viscosity}uPas"
+            if point.fluid != "air" and viscosity_group in by_viscosity:
+                by_viscosity |= {g: by_viscosity[viscosity_group] for g in self.study_groups}
+                viscosity_of = dict.fromkeys(self.study_groups, viscosity_group)
         self.all_groups = {**self.groups, **self.study_groups}
+        self.variant_of = variant_of
+        self.t_window_layers = {
+            g: self._t_window_layers(
+                viscosity_of.get(g, g), fluids[g], variant_of.get(g), by_viscosity.get(g)
+            )
+            for g in self.all_groups
+        }
         scan = self.analysis.get("window_scan") or {}
         self.window_scan = scan
         self.window_scan_by_group = dict(scan.get("by_group", {}) or {})
@@ -278,8 +295,9 @@ class Sweep(JobOptions):
                 )
 
     # -- the groups ----------------------------------------------------------------------
-    def _groups(self) -> dict[str, list[str]]:
-        groups = {}
+    def _groups(self) -> tuple[dict[str, list[str]], dict[str, str]]:
+        """The sweep's groups (name -> points) and each one's fluid section (air, liquids)."""
+        groups, fluids = {}, {}
         air = [p for p in self.points if p.startswith("fluid~air")]
         if air:
             groups["air"] = air
@@ -291,12 +309,30 @@ class Sweep(JobOptions):
                     f"air.subgroups.{name}: {missing} um are not among air.diameters_um {sizes}"
                 )
             groups[f"air_{name}"] = [p for p in air if RunName.parse(p).diameter in set(chosen)]
+        fluids |= {g: "air" for g in groups}
         liquid = [p for p in self.points if p.startswith("fluid~liquid")]
         for p in liquid:
             groups[f"liquid_{RunName.parse(p).viscosity}uPas"] = [p]
         if len(liquid) > 1:
             groups["liquids"] = liquid
-        return groups
+        fluids |= {g: "liquids" for g in groups if g not in fluids}
+        return groups, fluids
+
+    def _t_window_layers(self, group, fluid, variant, by_viscosity) -> list[tuple[str, list]]:
+        """(key, window) of the settings that may give a group's fit its times, the most
+        specific first: the study variant's analysis.t_window, the viscosity's
+        liquids.t_window_by_viscosity, the fluid's air.t_window or liquids.t_window, then
+        analysis.t_window; null entries are left out."""
+        layers = [
+            (
+                f"studies.variants.{variant}.analysis.t_window",
+                self.variants[variant].get("analysis.t_window") if variant else None,
+            ),
+            (f"liquids.t_window_by_viscosity ({group})", by_viscosity),
+            (f"{fluid}.t_window", (self.config.get(fluid) or {}).get("t_window")),
+            ("analysis.t_window", self.analysis.get("t_window")),
+        ]
+        return [(key, list(w)) for key, w in layers if w]
 
     def _liquid_t_windows(self) -> dict[str, list]:
         """liquids.t_window_by_viscosity: the fit's times of one viscosity's group."""

@@ -23,7 +23,8 @@ RESOURCES = {
 
 class JobOptions:
     """The per-job options of a :class:`~granular_rt.sweep.Sweep` (which sets the
-    attributes these read: analysis, variants, dependences, study, liquid_t_windows, ...)."""
+    attributes these read: analysis, variants, variant_of, dependences, study,
+    t_window_layers, ...)."""
 
     def analysis_value(self, run: str, key: str, default):
         """analysis.<key> of a run: its variant's, else the sweep's, else ``default``."""
@@ -59,25 +60,19 @@ class JobOptions:
 
     def _variant_value(self, group: str, key: str):
         """A study group's own analysis.<key> (None: not set by its variant)."""
-        if group.startswith("study_"):
-            return self.variants.get(group[6:], {}).get(f"analysis.{key}")
-        return None
+        variant = self.variant_of.get(group)
+        return None if variant is None else self.variants[variant].get(f"analysis.{key}")
+
+    def t_window(self, group: str) -> tuple[list | None, str | None]:
+        """The times [s] a group's fit uses and the key that sets them: the first of its
+        :attr:`t_window_layers` (the variant's, the viscosity's, the fluid's, the
+        analysis's), or (None, None): every time of the runs' living fronts."""
+        layers = self.t_window_layers[group]
+        return (layers[0][1], layers[0][0]) if layers else (None, None)
 
     def t_window_options(self, group: str) -> list:
-        """--t-window of a group's fit: its variant's analysis.t_window, else its
-        viscosity's or fluid's t_window, else analysis.t_window."""
-        if group.startswith("study_"):
-            fluid = "air" if self.study["point"]["fluid"] == "air" else "liquids"
-        else:
-            fluid = "liquids" if group.startswith("liquid") else "air"
-        window = self._variant_value(group, "t_window")
-        if window is None and group in self.liquid_t_windows:
-            window = self.liquid_t_windows[group]
-        window = (
-            window
-            or (self.config.get(fluid, {}) or {}).get("t_window")
-            or self.analysis.get("t_window")
-        )
+        """--t-window of a group's fit (:meth:`t_window`)."""
+        window, _ = self.t_window(group)
         return ["--t-window", *window] if window else []
 
     def k_window_options(self, group: str) -> list:
