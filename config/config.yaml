@@ -37,9 +37,10 @@ liquids:
   fluid_density: 1000                     # [kg/m3]
 # the analysis (docs/analysis.md)
 analysis:
-  band_d: 10          # band under the detachment front [d]
+  # band_d (the band under the detachment front [d]), threshold (the front, as a fraction
+  # of the pack's solid fraction) and n_boot (bootstrap resamples): the package's defaults
+  # unless set here (docs/config.md, "The analysis's options")
   cell_d: 1           # analysis cell [d]: a multiple of output.analysis_cell; null = it
-  threshold: 0.5      # front: fraction of the pack's solid fraction
   # the same runs with another observable (band, cell): each group fitted with each, beside
   # the nominal fit (tables/dependence.md), not in its errors
   dependence: {band_d: [5, 20], cell_d: [0.5]}
@@ -47,7 +48,6 @@ analysis:
   # [lo, hi] s: the times the fit uses (the fingers have detached by 0.03 s; the front
   # is found until the pack's bubbles reach the top wall, ~0.17 s)
   t_window: [0.03, 0.16]
-  n_boot: 100         # bootstrap resamples for the statistical errors
   size_times: [0.05, 0.1, 0.15]  # [s] rows of figures/sizes_air.png (sizes side by side)
   # published values: tested against every group, set beside ours in tables/exponents.md
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}

@@ -41,13 +41,10 @@ liquids:
   viscosities_mPa_s: []
   diameter_um: 140
 analysis:
-  band_d: 10
   cell_d: 1
   t_window: null       # (air.t_window above)
-  threshold: 0.5
   dependence: {band_d: [5, 20], cell_d: [0.5]}
   k_window: null
-  n_boot: 100
   seed_scatter: [air, study_periodic]
   size_times: [0.05, 0.1, 0.15, 0.2, 0.25]
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}

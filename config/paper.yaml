@@ -88,17 +88,14 @@ studies:
     long: {run.t_end: 0.25}
     periodic: {domain.periodic_x: true, run.t_end: 0.25}
 analysis:
-  band_d: 10
   cell_d: 1            # the profiles' cells: blocks of 2 x 2 of the runs' 0.5 d cells
   t_window: null       # (each fluid's own, above)
-  threshold: 0.5
   # the same runs with another observable (docs/analysis.md): bands of half and twice the
   # height, the runs' own 0.5 d cells; each group fitted with each (tables/dependence.md)
   dependence: {band_d: [5, 20], cell_d: [0.5]}
   # zeta_s's window in d k: null = from 3 k_c(t) (the collapse's crossover) to the cut at
   # wavelengths of 6 analysis cells (d k = 1.05); the window scan below also fits fixed ones
   k_window: null
-  n_boot: 100
   # tables/seeds_*: each seed alone, and the scatter
   seed_scatter: [air_fingering, air, liquid_18uPas, liquid_73uPas, liquid_900uPas]
   size_times: [0.05, 0.1]

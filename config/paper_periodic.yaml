@@ -31,13 +31,10 @@ liquids:
   viscosities_mPa_s: []
   diameter_um: 140
 analysis:
-  band_d: 10
   cell_d: 1            # blocks of 2 x 2 of the runs' 0.5 d cells
   t_window: null       # (air.t_window above)
-  threshold: 0.5
   dependence: {band_d: [5, 20], cell_d: [0.5]}   # (config/paper.yaml)
   k_window: null          # zeta_s from 3 k_c(t) to the cut (config/paper.yaml)
-  n_boot: 100
   seed_scatter: [air_fingering, air]   # tables/seeds_*: each seed alone, and the scatter
   size_times: [0.05, 0.1, 0.15, 0.2]
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}

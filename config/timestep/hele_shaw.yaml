@@ -23,15 +23,12 @@ liquids:
   viscosities_mPa_s: []
   diameter_um: 140
 analysis:
-  band_d: 10
   cell_d: 1
   t_window: null
-  threshold: 0.5
   dependence:
     band_d: [5, 20]
     cell_d: [0.5]
   k_window: null
-  n_boot: 100
   seed_scatter: [air]
   reference: {name: paper, zeta: 0.75, z: 1.0, beta: 0.75}
   window_scan:

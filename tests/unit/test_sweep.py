@@ -331,15 +331,23 @@ def test_reduced_data_lists_the_missing_files(tmp_path):
         s.check(EXAMPLE)
 
 
-def test_the_schemas_analysis_defaults_are_the_packages():
-    """One home: the sweep schema's defaults of band, threshold and resamples are those of
-    granular_rt.analysis.defaults (which the CLI and granular_rt.sweep use)."""
-    from granular_rt.analysis import defaults
+def test_the_schemas_analysis_section_is_the_packages():
+    """One home: the sweep schema's entries of the analysis's options (default, bounds,
+    meaning) are what granular_rt.analysis.options makes, which the CLI and granular_rt.sweep
+    use; and a sweep's analysis defaults to the package's."""
+    from granular_rt.analysis.options import OPTIONS, schema_properties
 
     analysis = yaml.safe_load(Path(SCHEMA).read_text())["properties"]["analysis"]["properties"]
-    assert analysis["band_d"]["default"] == defaults.BAND
-    assert analysis["threshold"]["default"] == defaults.THRESHOLD
-    assert analysis["n_boot"]["default"] == defaults.N_BOOT
+    made = schema_properties()
+    assert set(made) == {"band_d", "threshold", "cell_d", "k_window", "t_window", "n_boot"}
+    for key, entry in made.items():
+        assert analysis[key] == entry, f"{key}: run python -m granular_rt.analysis.options"
+    config = sweep_config()
+    config["analysis"] = {}
+    validate(config, SCHEMA)  # (fills the schema's defaults)
+    assert config["analysis"]["band_d"] == OPTIONS.band_d
+    assert config["analysis"]["threshold"] == OPTIONS.threshold
+    assert config["analysis"]["n_boot"] == OPTIONS.n_boot
 
 
 # -- names are the truth: families of cases, generated ---------------------------------------

@@ -94,10 +94,17 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      band_d: {type: number, exclusiveMinimum: 0, default: 10}
+      # band_d ... n_boot: granular_rt.analysis.options (python -m granular_rt.analysis.options
+      # prints them; a test holds these to it)
+      band_d:
+        description: band height under the detachment front whose row means are the
+          profile [d]
+        type: number
+        exclusiveMinimum: 0
+        default: 10
       cell_d:
-        description: analysis cell [d], a multiple of the runs' output.analysis_cell (block
-          means); null = the runs' own
+        description: "analysis cell, a multiple of the runs' output.analysis_cell (block
+          means); null: the runs' own [d]"
         oneOf:
           - {type: "null"}
           - {type: number, exclusiveMinimum: 0}
@@ -116,19 +123,31 @@ properties:
             type: array
             items: {type: number, exclusiveMinimum: 0}
             description: other analysis cells [d] (multiples of output.analysis_cell)
-      threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5}
+      threshold:
+        description: "the front: where the row mean first falls below this fraction of the
+          pack's solid fraction"
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.5
       k_window:
-        description: zeta fit window in d k ([lo, hi]; null = automatic)
+        description: "zeta fit window in d k ([lo, hi]; null: automatic)"
         oneOf:
           - {type: "null"}
           - {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
       t_window:
-        description: times [s] the scaling fit uses ([lo, hi]; null = all), inside each
-          run's living front (from its band's filling to its front's end)
+        description: "times the scaling fit uses ([lo, hi]; null: all), inside each run's
+          living front (from its band's filling to its front's end) [s]"
         oneOf:
           - {type: "null"}
           - {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
-      n_boot: {type: integer, minimum: 0, default: 100}
+      n_boot:
+        description: bootstrap resamples of the replicates for the statistical errors (100
+          give errors to ~7 %)
+        type: integer
+        minimum: 0
+        maximum: 10000
+        default: 100
       seed_scatter:
         type: array
         items: {type: string}

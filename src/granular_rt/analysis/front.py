@@ -15,18 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import defaults
+from .options import OPTIONS
 
 __all__ = [
-    "DEFAULT_THRESHOLD",
-    "TOP_BAND",
     "pack_solid_fraction",
     "front_height",
     "top_empties",
 ]
-
-DEFAULT_THRESHOLD = defaults.THRESHOLD
-TOP_BAND = defaults.TOP_BAND  # [d]
 
 
 def pack_solid_fraction(mean_profile_t0: np.ndarray) -> float:
@@ -37,7 +32,7 @@ def pack_solid_fraction(mean_profile_t0: np.ndarray) -> float:
 
 
 def front_height(
-    y: np.ndarray, mean_solid: np.ndarray, s_pack: float, threshold: float = DEFAULT_THRESHOLD
+    y: np.ndarray, mean_solid: np.ndarray, s_pack: float, threshold: float = OPTIONS.threshold
 ) -> np.ndarray:
     """Front height [m] per time from s(time, y) (y ascending)."""
     s = np.asarray(mean_solid, dtype=np.float64)
@@ -65,8 +60,8 @@ def top_empties(
     mean_solid: np.ndarray,
     s_pack: float,
     d: float,
-    band: float = TOP_BAND,
-    threshold: float = DEFAULT_THRESHOLD,
+    band: float = OPTIONS.top_band,
+    threshold: float = OPTIONS.threshold,
 ) -> float:
     """The first time [s] at which the pack's top ``band`` d hold less than ``threshold`` x
     s_pack (module docstring); NaN if they never do."""

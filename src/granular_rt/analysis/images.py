@@ -24,7 +24,8 @@ import numpy as np
 import xarray as xr
 
 from ..cf import time_coord
-from .profiles import DEFAULT_BAND, profiles_from_fields
+from .options import OPTIONS
+from .profiles import profiles_from_fields
 from .spectra import AnalysisError
 
 __all__ = ["read_frames", "frames_to_fields", "profiles_from_images"]
@@ -153,7 +154,7 @@ def profiles_from_images(
     grain_diameter: float,
     pixel_size: float,
     frame_rate: float,
-    band: float = DEFAULT_BAND,
+    band: float = OPTIONS.band_d,
     threshold: float = 0.5,
     cell_size: float | None = None,
 ) -> xr.Dataset:

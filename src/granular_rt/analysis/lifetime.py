@@ -45,13 +45,10 @@ import numpy as np
 import xarray as xr
 
 from ..atomic import write_text
-from . import defaults
+from .options import OPTIONS
 from .spectra import AnalysisError
 
 __all__ = [
-    "FALL_D",
-    "JUMP_D",
-    "FILL",
     "LivingWindow",
     "front_lifetime",
     "band_filled",
@@ -60,9 +57,6 @@ __all__ = [
     "write_lifetimes",
 ]
 
-FALL_D = defaults.FRONT_FALL  # [d] below the highest rise so far: the pack sliding down
-JUMP_D = defaults.FRONT_JUMP  # [d] up in one record: the pack broken through
-FILL = defaults.BAND_FILL  # the band has filled at this fraction of its median solid fraction
 
 LOST, FELL_BACK, BROKE_THROUGH, RUN_END = "lost", "fell back", "broke through", "the run's end"
 NO_FRONT = "no front"
@@ -73,8 +67,8 @@ def front_lifetime(
     kept: np.ndarray,
     height: np.ndarray,
     d: float,
-    fall: float = FALL_D,
-    jump: float = JUMP_D,
+    fall: float = OPTIONS.front_fall,
+    jump: float = OPTIONS.front_jump,
 ) -> tuple[float, str, float]:
     """(last time of the front [s], why it ended, its highest rise [d] until then).
 
@@ -113,7 +107,9 @@ def front_lifetime(
     return last, RUN_END, highest
 
 
-def band_filled(times: np.ndarray, band_mean: np.ndarray, end: float, fill: float = FILL):
+def band_filled(
+    times: np.ndarray, band_mean: np.ndarray, end: float, fill: float = OPTIONS.band_fill
+):
     """The first time [s] at which the band's mean solid fraction ``band_mean`` (at
     ``times``) reaches ``fill`` of its median over the times up to ``end`` (the front's
     last time); the first time where that median is not above 0."""
@@ -148,9 +144,9 @@ class LivingWindow:
 def living_window(
     profiles: xr.Dataset,
     name: str = "profiles",
-    fall: float = FALL_D,
-    jump: float = JUMP_D,
-    fill: float = FILL,
+    fall: float = OPTIONS.front_fall,
+    jump: float = OPTIONS.front_jump,
+    fill: float = OPTIONS.band_fill,
 ) -> LivingWindow:
     """The times [s] over which a run's profiles measure a living front (module
     docstring). Profiles without ``front_height`` (synthetic interfaces) live throughout."""
@@ -173,7 +169,12 @@ def _times_of(profiles: xr.Dataset) -> np.ndarray:
     return np.sort(np.concatenate([kept, np.array(extra, dtype=np.float64)]))
 
 
-def lifetime_row(profiles: xr.Dataset, name: str, fall: float = FALL_D, jump: float = JUMP_D):
+def lifetime_row(
+    profiles: xr.Dataset,
+    name: str,
+    fall: float = OPTIONS.front_fall,
+    jump: float = OPTIONS.front_jump,
+):
     """One run's row: its name, grain diameter [um], seed, when its band filled [s], its
     front's last time [s], why it ended, its highest rise [d], the run's last record [s],
     when the pack's top empties [s]."""
@@ -224,7 +225,9 @@ def _point(run: str) -> str:
     return run.rsplit("_seed~", 1)[0]
 
 
-def write_lifetimes(path: Path, rows: list[dict], fall: float = FALL_D, jump: float = JUMP_D):
+def write_lifetimes(
+    path: Path, rows: list[dict], fall: float = OPTIONS.front_fall, jump: float = OPTIONS.front_jump
+):
     """tables/fronts.csv (a row per run) and .md (a row per point: the seeds' times)."""
     path = Path(path)
     if path.suffix != ".csv":
@@ -241,10 +244,10 @@ def write_lifetimes(path: Path, rows: list[dict], fall: float = FALL_D, jump: fl
         f"How long the detachment front lasts: its last time before it is lost, falls back "
         f"{fall:g} d below its highest rise (the pack sliding down) or jumps {jump:g} d in "
         "a record (broken through); '>' where it lasted to the run's end. The pack's top "
-        f"empties when its top {defaults.TOP_BAND:g} d hold less than half its solid "
+        f"empties when its top {OPTIONS.top_band:g} d hold less than half its solid "
         "fraction (it has left the lid, or broken into hanging columns); '>' where it had "
         f"not by the run's end. The band has filled when its mean solid fraction first "
-        f"reaches {FILL:g} of its median up to the front's end: the fits use each run "
+        f"reaches {OPTIONS.band_fill:g} of its median up to the front's end: the fits use each run "
         "from then to its front's end.",
         "",
         "| point | runs | band filled, each seed [s] | front ends [s], mean (min-max) "

@@ -19,14 +19,12 @@ import xarray as xr
 
 from ..cf import time_coord
 from ..provenance import file_attrs
-from . import defaults
-from .front import DEFAULT_THRESHOLD, TOP_BAND, front_height, pack_solid_fraction, top_empties
+from .front import front_height, pack_solid_fraction, top_empties
+from .options import OPTIONS
 from .reduced import SolidFraction
 from .spectra import AnalysisError
 
-__all__ = ["DEFAULT_BAND", "profiles_from_fields", "cell_factor"]
-
-DEFAULT_BAND = defaults.BAND  # [d]
+__all__ = ["profiles_from_fields", "cell_factor"]
 
 
 def cell_factor(fields: xr.Dataset, cell: float | None, name: str = "fields") -> int:
@@ -48,8 +46,8 @@ def cell_factor(fields: xr.Dataset, cell: float | None, name: str = "fields") ->
 def profiles_from_fields(
     fields: xr.Dataset,
     *,
-    band: float = DEFAULT_BAND,
-    threshold: float = DEFAULT_THRESHOLD,
+    band: float = OPTIONS.band_d,
+    threshold: float = OPTIONS.threshold,
     name: str = "fields",
     cell: float | None = None,
 ) -> xr.Dataset:
@@ -124,9 +122,9 @@ def profiles_from_fields(
             "dropped_times": ", ".join(f"{t[i]:.6g}" for i in dropped) or "none",
             # when the pack's top empties [s] (NaN: never; analysis/front.py)
             "pack_top_empties": top_empties(
-                t, src.native_y, src.native_mean, s_pack, d, TOP_BAND, threshold
+                t, src.native_y, src.native_mean, s_pack, d, OPTIONS.top_band, threshold
             ),
-            "pack_top_band_d": TOP_BAND,
+            "pack_top_band_d": OPTIONS.top_band,
         },
     )
     if not math.isclose(src.cell, float(fields["x"].values[1] - fields["x"].values[0])):

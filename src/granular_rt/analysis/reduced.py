@@ -28,23 +28,21 @@ import xarray as xr
 
 from ..cf import time_coord
 from ..provenance import file_attrs
-from . import defaults
-from .front import DEFAULT_THRESHOLD, front_height, pack_solid_fraction
+from .front import front_height, pack_solid_fraction
+from .options import OPTIONS
 from .spectra import AnalysisError
 
-__all__ = ["reduce_fields", "SolidFraction", "REDUCED_SCHEMA", "WINDOW_BELOW", "WINDOW_ABOVE"]
+__all__ = ["reduce_fields", "SolidFraction", "REDUCED_SCHEMA"]
 
 REDUCED_SCHEMA = "granular-rt reduced field 1"
-WINDOW_BELOW = defaults.WINDOW_BELOW  # [d] rows kept under the front
-WINDOW_ABOVE = defaults.WINDOW_ABOVE  # [d] rows kept over it
 _LEVELS = 254  # 8-bit steps of the stored window: signed bytes -127 .. 127 (-128: missing)
 
 
 def reduce_fields(
     fields: xr.Dataset,
     *,
-    below: float = WINDOW_BELOW,
-    above: float = WINDOW_ABOVE,
+    below: float = OPTIONS.window_below,
+    above: float = OPTIONS.window_above,
     name: str = "fields",
 ) -> xr.Dataset:
     """The reduced field of a fields.nc dataset (module docstring)."""
@@ -69,7 +67,7 @@ def reduce_fields(
     dy = float(y[1] - y[0])
     d = src.d
     front = front_height(
-        y, src.native_mean, pack_solid_fraction(src.native_mean[0]), DEFAULT_THRESHOLD
+        y, src.native_mean, pack_solid_fraction(src.native_mean[0]), OPTIONS.threshold
     )
     n_rows = min(int(math.ceil((below + above) * d / dy)), y.size)
     start = np.full(src.times.size, -1, dtype=np.int32)
@@ -128,7 +126,7 @@ def reduce_fields(
             "reduced_from": name,
             "window_below_d": below,
             "window_above_d": above,
-            "window_threshold": DEFAULT_THRESHOLD,
+            "window_threshold": OPTIONS.threshold,
             "quantization_step": scale,
         },
     )

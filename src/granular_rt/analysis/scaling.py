@@ -48,12 +48,12 @@ import numpy as np
 import xarray as xr
 
 from . import collapse as col
-from . import defaults
 from .binning import check_spectra
 from .consistency import region, test_exponents, threshold
 from .estimators import Estimate, estimate
 from .kappa import X_EDGES, KappaProfile, verdict
 from .local_exponent import plateau
+from .options import OPTIONS
 from .results import EXPONENTS, Exponent, ExponentTest, ScalingResult, error_text
 from .spectra import AnalysisError, check_one_kind
 from .times import coverage_text, living_coverage
@@ -68,7 +68,6 @@ __all__ = [
     "EXPONENTS",
 ]
 
-DEFAULT_N_BOOT = defaults.N_BOOT
 LEVEL = 0.95  # confidence level of the consistent region and the tests
 #: the systematic variants made from the same spectra: (choice, label, settings)
 INTERNAL_VARIANTS = (
@@ -132,7 +131,7 @@ def fit_group(
     spectra: list[xr.Dataset],
     *,
     names=None,
-    n_boot: int = DEFAULT_N_BOOT,
+    n_boot: int = OPTIONS.n_boot,
     seed: int = 0,
     k_window: tuple[float, float] | None = None,
     bins_per_decade: int = 8,

@@ -8,7 +8,7 @@ import argparse
 import math
 from pathlib import Path
 
-from ..analysis import defaults
+from ..analysis.options import OPTIONS, AnalysisOptions
 
 __all__ = [
     "finite",
@@ -21,7 +21,7 @@ __all__ = [
 ]
 
 #: the most bootstrap resamples a fit takes (100 give errors to ~7 %; 10,000 to ~0.7 %)
-MAX_N_BOOT = 10_000
+MAX_N_BOOT = AnalysisOptions.meta("n_boot")["le"]
 #: the most panels of a snapshot figure
 MAX_PANELS = 24
 
@@ -85,13 +85,13 @@ def check_outputs(args) -> None:
 
 def band_options(p) -> None:
     p.add_argument(
-        "--band", type=finite, default=defaults.BAND, help="band height under the front [d]"
+        "--band", type=finite, default=OPTIONS.band_d, help=AnalysisOptions.help("band_d")
     )
     p.add_argument(
         "--threshold",
         type=finite,
-        default=defaults.THRESHOLD,
-        help="front: fraction of the pack's solid fraction (0..1)",
+        default=OPTIONS.threshold,
+        help=AnalysisOptions.help("threshold"),
     )
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..analysis import defaults
+from ..analysis.options import OPTIONS, AnalysisOptions
 
 __all__ = ["build_parser", "reference_markdown"]
 
@@ -149,10 +149,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("fields", help="RUN_DIR/fields.nc")
     p.add_argument("-o", "--output", required=True, help="reduced.nc")
     p.add_argument(
-        "--below", type=finite, default=25.0, metavar="D", help="rows kept under the front [d]"
+        "--below",
+        type=finite,
+        default=OPTIONS.window_below,
+        metavar="D",
+        help=AnalysisOptions.help("window_below"),
     )
     p.add_argument(
-        "--above", type=finite, default=5.0, metavar="D", help="rows kept over the front [d]"
+        "--above",
+        type=finite,
+        default=OPTIONS.window_above,
+        metavar="D",
+        help=AnalysisOptions.help("window_above"),
     )
     p.add_argument(
         "--allow-incomplete",
@@ -200,7 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--n-boot",
         type=count(0, MAX_N_BOOT, "resamples"),
-        default=defaults.N_BOOT,
+        default=OPTIONS.n_boot,
         help=f"bootstrap resamples (at most {MAX_N_BOOT:,})",
     )
     p.add_argument(
@@ -269,7 +277,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--n-boot",
         type=count(0, MAX_N_BOOT, "resamples"),
-        default=defaults.N_BOOT,
+        default=OPTIONS.n_boot,
         help=f"bootstrap resamples (at most {MAX_N_BOOT:,})",
     )
     p.add_argument("--all-times", action="store_true", help="fit every time, the dead fronts' too")
@@ -302,14 +310,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--fall",
         type=finite,
-        default=defaults.FRONT_FALL,
-        help="the front ends when it falls this far below its highest rise [d]",
+        default=OPTIONS.front_fall,
+        help=AnalysisOptions.help("front_fall"),
     )
     p.add_argument(
         "--jump",
         type=finite,
-        default=defaults.FRONT_JUMP,
-        help="the front ends when it jumps this far up in one record [d]",
+        default=OPTIONS.front_jump,
+        help=AnalysisOptions.help("front_jump"),
     )
     p.set_defaults(func=cmd_fronts)
     p = sub.add_parser("table", help="merge exponent tables (one row per group)")

@@ -15,6 +15,7 @@ from typing import Any
 
 import yaml
 
+from ..analysis.options import reference_markdown as analysis_reference
 from ..errors import ConfigError
 from ..inputfile import check_input_file
 from .sections import Config
@@ -368,7 +369,7 @@ def reference_markdown() -> str:
         "section.key=value`), made from the configuration's own fields",
         "(`granular_rt/config/sections.py`) by `python -m granular_rt.config > docs/config.md`;",
         "a test keeps it current. Defaults are in the key's unit; unknown keys and values out",
-        "of range are refused naming the key.",
+        "of range are refused naming the key. Last, the analysis's options.",
     ]
     for sec in dataclasses.fields(cfg):
         obj = getattr(cfg, sec.name)
@@ -391,4 +392,4 @@ def reference_markdown() -> str:
                 allowed = f"{allowed}, or null" if allowed else "null allowed"
             unit = "" if m["unit"] in ("-", "1") else m["unit"]
             lines.append(f"| `{_yaml_key(f)}` | {v} | {unit} | {allowed} | {m['doc']} |")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n\n" + analysis_reference()

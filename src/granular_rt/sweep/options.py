@@ -4,7 +4,7 @@ resources (the methods :class:`~granular_rt.sweep.Sweep` inherits)."""
 
 from __future__ import annotations
 
-from ..analysis import defaults
+from ..analysis.options import OPTIONS
 from .names import RunName
 
 __all__ = ["JobOptions", "RESOURCES", "REDUCE_MARGIN"]
@@ -44,19 +44,19 @@ class JobOptions:
         cell = value("cell_d", None)
         return [
             "--band",
-            value("band_d", defaults.BAND),
+            value("band_d", OPTIONS.band_d),
             "--threshold",
-            value("threshold", defaults.THRESHOLD),
+            value("threshold", OPTIONS.threshold),
         ] + (["--cell", cell] if cell is not None else [])
 
     def reduce_below(self) -> float:
         """grt reduce --below: the reduced window reaches past the widest band analysed."""
-        bands = [self.analysis.get("band_d", defaults.BAND)] + self.dependence_bands
-        return max([defaults.WINDOW_BELOW] + [float(b) + REDUCE_MARGIN for b in bands])
+        bands = [self.analysis.get("band_d", OPTIONS.band_d)] + self.dependence_bands
+        return max([OPTIONS.window_below] + [float(b) + REDUCE_MARGIN for b in bands])
 
     @property
     def n_boot(self) -> int:
-        return self.analysis.get("n_boot", defaults.N_BOOT)
+        return self.analysis.get("n_boot", OPTIONS.n_boot)
 
     def _variant_value(self, group: str, key: str):
         """A study group's own analysis.<key> (None: not set by its variant)."""
@@ -85,12 +85,11 @@ class JobOptions:
         """The other analyses of the observable a group is fitted with (ALT names): those
         of analysis.dependence but one that equals the group's own (a study's variant of
         the band at one of the dependence's bands)."""
-        defaults_ = {"band_d": defaults.BAND, "cell_d": None}
         out = []
         for alt, (_, setting) in self.dependences.items():
             ((key, value),) = setting.items()
             own = self._variant_value(group, key)
-            own = self.analysis.get(key, defaults_[key]) if own is None else own
+            own = self.analysis.get(key, getattr(OPTIONS, key)) if own is None else own
             if own is None or float(own) != float(value):
                 out.append(alt)
         return out
