@@ -91,7 +91,7 @@ def run_lammps(
     # gran/hooke/history damps with m_eff * gamma: our gamma_n = damp sqrt(m_eff), so
     # gamma_lammps = damp / sqrt(m_eff), exact for nominal pairs (m_eff = m/2) and walls (m)
     gn = law.damp / math.sqrt(0.5 * m)
-    gnw = law.damp_wall / math.sqrt(m)
+    gnw = law.wall_damp / math.sqrt(m)
     width, height = cfg.domain.width_d * d, cfg.domain.height_d * d
     with tempfile.TemporaryDirectory() as tmp:
         data = Path(tmp) / "pack.data"

@@ -47,9 +47,23 @@ def seepage_force(
     fastest = np.zeros(n_chunks)
     for c in prange(n_chunks):
         fastest[c] = seepage_grains(
-            chunk_lo[c], chunk_lo[c + 1], pos, vel, diameter, inv_mass, nx, ny, dx, dy,
-            periodic_x, fields, with_rate, out, out_drag, out_rate,
-        )  # fmt: skip
+            chunk_lo[c],
+            chunk_lo[c + 1],
+            pos,
+            vel,
+            diameter,
+            inv_mass,
+            nx,
+            ny,
+            dx,
+            dy,
+            periodic_x,
+            fields,
+            with_rate,
+            out,
+            out_drag,
+            out_rate,
+        )
     return fastest.max() if n_chunks else 0.0
 
 

@@ -59,8 +59,9 @@ class FieldWriter(_Records):
 
     def create(self, cfg: Config, pressure_grid: PressureGrid, attrs: dict) -> None:
         g = self.grid
-        FieldsFile.create(self.path, cfg, Grid(g.x, g.y), Grid(pressure_grid.x, pressure_grid.y),
-                          attrs)  # fmt: skip
+        FieldsFile.create(
+            self.path, cfg, Grid(g.x, g.y), Grid(pressure_grid.x, pressure_grid.y), attrs
+        )
 
     def solid_fraction(self, dem) -> np.ndarray:
         """2D solid fraction on the analysis grid, (ny, nx)."""

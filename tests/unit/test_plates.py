@@ -57,7 +57,7 @@ def test_a_row_is_held_below_the_coulomb_limit(ratio):
     y0 = dem.pos[:, 1].copy()
     dem.step(20000)
     weight = grain_mass() * 9.81
-    k_t = dem.law.k_t_wall
+    k_t = dem.law.wall_k_t
     assert np.abs(dem.vel[:, 1]).max() < 1e-6 * np.sqrt(9.81 * D)
     np.testing.assert_allclose(-k_t * dem.plate_hist[:, 1], weight, rtol=1e-4)
     sag = y0 - dem.pos[:, 1]

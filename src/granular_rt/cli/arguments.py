@@ -98,8 +98,13 @@ def band_options(p) -> None:
 def window_options(p, k_help: str) -> None:
     """--k-window and --t-window of a fit."""
     p.add_argument("--k-window", type=finite, nargs=2, metavar=("DK_LO", "DK_HI"), help=k_help)
-    p.add_argument("--t-window", type=finite, nargs=2, metavar=("T_LO", "T_HI"),
-                   help="use the times T_LO <= t <= T_HI [s] only (default: all)")  # fmt: skip
+    p.add_argument(
+        "--t-window",
+        type=finite,
+        nargs=2,
+        metavar=("T_LO", "T_HI"),
+        help="use the times T_LO <= t <= T_HI [s] only (default: all)",
+    )
 
 
 class Version(argparse.Action):

@@ -1,51 +1,53 @@
 """The arguments of the DEM's compiled step, bundled (numba typed named tuples).
 
-The functions below build them from a :class:`~granular_rt.dem.DEM`'s arrays of the
-moment (a list rebuild or a re-sort replaces the arrays) and its contact law;
-:mod:`~granular_rt.dem.stepping` unpacks them into the kernels. A new parameter is a field
-here, its value in the builder here, and its use in the kernel that needs it.
+:func:`of` builds them from a :class:`~granular_rt.dem.DEM`'s arrays of the moment (a list
+rebuild or a re-sort replaces the arrays); the contact law is the DEM's
+:class:`~granular_rt.dem.ContactLaw` itself. The kernels take the bundles and read each
+quantity under its field's name. A new parameter is a field here, its value in the builder
+here, and its use in the kernel that needs it.
+
+numba's parallel loops lose the writes made through a named tuple's field inside their body
+(numba issues 7135 and 10338, open): the parallel kernels (``forces.compute_forces``,
+``integrate.kick_drift``) take their output arrays out of the bundles before the loop, and
+every other write goes through a compiled function the loop calls, where a bundle's
+arrays are written as any others.
 """
 
 from __future__ import annotations
 
 from collections import namedtuple
 
-__all__ = [
-    "Grains", "BodyForces", "VerletList", "ContactParams", "Cell", "ChunkOutputs", "Plates",
-    "grains", "body_forces", "verlet_list", "contact_params", "cell", "chunk_outputs",
-    "plates",
-]  # fmt: skip
+__all__ = ["Grains", "BodyForces", "VerletList", "Cell", "ChunkOutputs", "Plates", "Bundles", "of"]
 
 #: per-grain arrays: state (N, 2) / (N,), predicted velocities, forces, properties, and the
 #: external force [N] with its velocity coefficient [kg/s] and rate [N/s]
 Grains = namedtuple(
     "Grains",
     "pos vel omega vel_pred omega_pred force torque radius inv_mass inv_inertia mass inertia "
-    "buoyant_mass ext_force ext_drag ext_rate",
+    "buoyant_mass external_force external_drag external_force_rate",
 )
 #: the body forces: the time the external force was set at [s], whether it is, gravity
 #: [m/s2] and the background damping rate [1/s]
-BodyForces = namedtuple("BodyForces", "ext_time has_external gx gy drag_rate")
+BodyForces = namedtuple(
+    "BodyForces", "external_time has_external_force gravity_x gravity_y drag_rate"
+)
 #: the Verlet list (CSR, pairs j > i), its springs, build positions and half skin [m], its
 #: companions (owners, pair damping, wall lists), the chunks, and the pairs within reach:
 #: ``active`` and per chunk ``kept`` (how many), refreshed by a sweep when ``sweep`` =
 #: (the reach they were kept with [m], the largest travel since [m], a sweep due, the
-#: sweeps so far) says so,
-#: kept with the step's reach plus ``sweep_margin`` [m] (:mod:`granular_rt.dem.stepping`)
+#: sweeps so far) says so, kept with the step's reach plus ``sweep_margin`` [m]
+#: (:mod:`granular_rt.dem.stepping`)
 VerletList = namedtuple(
     "VerletList",
     "nbr_start nbr_owner nbr_j hist pair_damp active kept sweep sweep_margin wall_hist "
     "wall_grains wall_mask wall_lo chunk_lo spill cross_k pos_build half_skin",
 )
-#: the contact law: grain-grain k_n, k_t [N/m], tangential damping ratio, friction, and the
-#: wall's stiffnesses, damping [kg/s] and friction
-ContactParams = namedtuple("ContactParams", "k_n k_t gt_ratio mu k_n_w k_t_w damp_w mu_w")
 #: the box [m]; periodic in x or with side walls
 Cell = namedtuple("Cell", "width height periodic")
 #: the plates' friction (granular_rt.dem.plates): whether it acts, mu_p, K / b [1/m], the
 #: plates' velocity [m/s], the springs to the plates [m] (N, 2) and the per-grain normal
 #: load [N] (N,)
-Plates = namedtuple("Plates", "enabled friction load_per_radius ux uy hist load")
+Plates = namedtuple("Plates", "enabled friction load_per_radius velocity_x velocity_y hist load")
 #: what each chunk reports per step: a rebuild due, a bad grain and its kind, the largest
 #: squared predicted and drift speeds, the largest overlap and its grain, the force on each
 #: wall, the largest approach speed of the contacts closing (grain-grain, grain-wall); and
@@ -55,52 +57,47 @@ ChunkOutputs = namedtuple(
     "ChunkOutputs",
     "rebuild bad_grain bad_kind speed2 drift2 overlap overlap_grain wall_force onset peaks",
 )
+#: all of a step's bundles (the contact law is the DEM's ``law``)
+Bundles = namedtuple("Bundles", "grains body verlet_list law cell out plates")
 
 
-def grains(dem) -> Grains:
-    return Grains(
-        dem.pos, dem.vel, dem.omega, dem.vel_pred, dem.omega_pred, dem.force, dem.torque,
-        dem.radius, dem.inv_mass, dem.inv_inertia, dem.mass, dem.inertia, dem.buoyant_mass,
-        dem.external_force, dem.external_drag, dem.external_force_rate,
-    )  # fmt: skip
+def _fields(cls, source, names: dict | None = None):
+    """``cls`` with each field read from ``source`` under its own name, or the one
+    ``names`` gives it there (the DEM keeps some as private attributes)."""
+    names = names or {}
+    return cls(*(getattr(source, names.get(f, f)) for f in cls._fields))
 
 
-def body_forces(dem) -> BodyForces:
-    return BodyForces(dem.external_time, dem.has_external_force, dem.gravity[0],
-                      dem.gravity[1], dem.drag_rate)  # fmt: skip
-
-
-def verlet_list(dem) -> VerletList:
-    return VerletList(
-        dem.nbr_start, dem.nbr_owner, dem.nbr_j, dem.hist, dem._pair_damp, dem._active,
-        dem._chunk_kept, dem._sweep, dem.sweep_margin, dem.wall_hist, dem.wall_grains,
-        dem._wall_mask, dem._wall_lo, dem.chunk_lo, dem._spill, dem._cross_k, dem.pos_build,
-        0.5 * dem.skin,
-    )  # fmt: skip
-
-
-def contact_params(law) -> ContactParams:
-    return ContactParams(law.k_n, law.k_t, law.tangential_damping_ratio, law.friction,
-                         law.k_n_wall, law.k_t_wall, law.damp_wall,
-                         law.friction_wall)  # fmt: skip
-
-
-def cell(dem) -> Cell:
-    return Cell(dem.box.width, dem.box.height, dem.box.periodic_x)
-
-
-def chunk_outputs(dem) -> ChunkOutputs:
-    return ChunkOutputs(
-        dem._chunk_rebuild, dem._chunk_bad_grain, dem._chunk_bad_kind, dem._chunk_speed2,
-        dem._chunk_drift2, dem._chunk_overlap, dem._chunk_overlap_grain, dem._chunk_wall_force,
-        dem._chunk_onset, dem.peaks,
-    )  # fmt: skip
-
-
-def plates(dem) -> Plates:
+def of(dem) -> Bundles:
+    """The bundles of ``dem``'s arrays and settings of the moment."""
     p = dem.plates
     u = p.velocity if p else (0.0, 0.0)
-    return Plates(
-        p is not None, p.friction if p else 0.0, p.load_per_radius if p else 0.0,
-        float(u[0]), float(u[1]), dem.plate_hist, dem._plate_load,
-    )  # fmt: skip
+    private = {
+        f: f"_{f}" for f in ("pair_damp", "active", "sweep", "wall_mask", "wall_lo", "spill")
+    } | {"kept": "_chunk_kept", "cross_k": "_cross_k"}
+    return Bundles(
+        grains=_fields(Grains, dem),
+        body=BodyForces(
+            dem.external_time,
+            dem.has_external_force,
+            dem.gravity[0],
+            dem.gravity[1],
+            dem.drag_rate,
+        ),
+        verlet_list=VerletList(
+            **{f: getattr(dem, private.get(f, f)) for f in VerletList._fields[:-1]},
+            half_skin=0.5 * dem.skin,
+        ),
+        law=dem.law,
+        cell=Cell(dem.box.width, dem.box.height, dem.box.periodic_x),
+        out=_fields(ChunkOutputs, dem, {f: f"_chunk_{f}" for f in ChunkOutputs._fields[:-1]}),
+        plates=Plates(
+            p is not None,
+            p.friction if p else 0.0,
+            p.load_per_radius if p else 0.0,
+            float(u[0]),
+            float(u[1]),
+            dem.plate_hist,
+            dem._plate_load,
+        ),
+    )

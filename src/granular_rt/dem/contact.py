@@ -49,8 +49,8 @@ def contact_law(
     k_n,
     k_t,
     inv_k_t,
-    gt_ratio,
-    mu,
+    tangential_damping_ratio,
+    friction,
     dt,
     spring_dt,
 ):
@@ -66,7 +66,7 @@ def contact_law(
     inv_m_eff : 1 / effective mass [1/kg]; gamma_n : normal damping coefficient [kg/s]
     inv_den : 1 / (1 + dt gamma_n inv_m_eff / 2), precomputed per pair [1]
     k_n, k_t : stiffnesses [N/m]; inv_k_t = 1 / k_t [m/N]
-    gt_ratio : gamma_t / gamma_n; mu : friction
+    tangential_damping_ratio : gamma_t / gamma_n; friction : the Coulomb coefficient mu
     dt : time step [s] (sets the dashpot's impulse weighting); spring_dt [s]
 
     Returns ``(f_n, f_t, xi_new)``: normal force [N] (repulsive > 0; the dashpot makes it
@@ -88,8 +88,8 @@ def contact_law(
     if delta <= 0.0:
         return f_n, 0.0, 0.0
     xi = xi + v_t * spring_dt
-    f_t = -(k_t * xi + gt_ratio * gamma_n * p_t)
-    limit = mu * max(f_n, 0.0)
+    f_t = -(k_t * xi + tangential_damping_ratio * gamma_n * p_t)
+    limit = friction * max(f_n, 0.0)
     if abs(f_t) > limit:
         f_t = math.copysign(limit, f_t)
         xi = -f_t * inv_k_t  # a product: LLVM computes this branch unconditionally

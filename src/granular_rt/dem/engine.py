@@ -192,27 +192,20 @@ class DEM(VerletListUpkeep):
 
     def _kick_drift(self, dt: float, kick_factor: float) -> tuple[bool, bool, float]:
         """Kick, drift and body forces; returns (a grain is bad, rebuild due, max speed^2)."""
-        b = bundles
         elapsed = self.time + dt - self.external_time
-        return drift(b.grains(self), b.body_forces(self), b.verlet_list(self), b.cell(self),
-                     b.chunk_outputs(self), elapsed, dt, kick_factor)  # fmt: skip
+        return drift(bundles.of(self), elapsed, dt, kick_factor)
 
     def _contact_forces(self, spring_dt: float, speed2: float) -> float:
         """Contact and wall forces (:func:`stepping.step_forces`); tangential springs
         advance by v_t * spring_dt; speed2 [m2/s2] bounds the grains' squared speed.
         Returns the largest overlap [m]."""
-        b = bundles
-        return step_forces(speed2, self.dt, spring_dt, b.grains(self), b.verlet_list(self),
-                           b.contact_params(self.law), b.cell(self), b.chunk_outputs(self),
-                           b.plates(self))  # fmt: skip
+        return step_forces(speed2, self.dt, spring_dt, bundles.of(self))
 
     def _advance(self, n_steps: int, kick_factor: float) -> tuple[int, float, int, float]:
         """Up to n_steps steps in compiled code (:func:`stepping.advance`)."""
-        b = bundles
-        return advance(n_steps, kick_factor, self.time, self.dt, self.max_overlap_allowed,
-                       b.grains(self), b.body_forces(self), b.verlet_list(self),
-                       b.contact_params(self.law), b.cell(self), b.chunk_outputs(self),
-                       b.plates(self))  # fmt: skip
+        return advance(
+            n_steps, kick_factor, self.time, self.dt, self.max_overlap_allowed, bundles.of(self)
+        )
 
     def _sweep_again(self) -> None:
         """The pairs within reach are swept again before the next forces (after a list
@@ -339,8 +332,8 @@ class DEM(VerletListUpkeep):
                 self.box.periodic_x,
                 law.k_n,
                 law.k_t,
-                law.k_n_wall,
-                law.k_t_wall,
+                law.wall_k_n,
+                law.wall_k_t,
             )
         )
 

@@ -20,51 +20,9 @@ __all__ = ["compute_forces"]
 
 
 @njit(parallel=True, cache=True)
-def compute_forces(
-    pos,
-    vel,
-    omega,
-    vel_pred,
-    omega_pred,
-    radius,
-    inv_mass,
-    force,
-    torque,
-    nbr_start,
-    nbr_owner,
-    nbr_j,
-    hist,
-    pair_damp,
-    active,
-    kept,
-    sweep,
-    sweep_reach,
-    wall_hist,
-    wall_grains,
-    wall_mask,
-    wall_lo,
-    chunk_lo,
-    spill,
-    box_w,
-    box_h,
-    periodic,
-    reach,
-    k_n,
-    k_t,
-    gt_ratio,
-    mu,
-    k_n_w,
-    k_t_w,
-    damp_w,
-    mu_w,
-    dt,
-    spring_dt,
-    chunk_overlap,
-    chunk_overlap_grain,
-    chunk_wall_force,
-    chunk_onset,
-):
-    """Add contact and wall forces and torques to ``force`` and ``torque``.
+def compute_forces(g, nl, law, cell, out, sweep, reach, dt, spring_dt):
+    """Add contact and wall forces and torques to the grains' ``force`` and ``torque``
+    (``g``, ``nl``, ``law``, ``cell``, ``out``: the bundles of :mod:`granular_rt.dem.bundles`).
 
     The half Verlet list is flat: entry k pairs ``nbr_owner[k]`` with ``nbr_j[k]`` (owners
     ascending, ``nbr_start`` their CSR offsets). ``hist[k] = (xi, f_n)`` holds each listed
@@ -78,7 +36,7 @@ def compute_forces(
     impulse-weighted dashpot).
 
     With ``sweep`` each chunk first sweeps its list entries without branches, keeping the
-    numbers of the pairs within ``sweep_reach`` (>= reach) in ``active`` (``kept[c]`` of
+    numbers of the pairs within ``nl.sweep[0]`` (>= reach) in ``active`` (``kept[c]`` of
     them from the chunk's first entry) and clearing the history of the others; without it
     the kept pairs of the last sweep are used again (:func:`granular_rt.dem.stepping.
     sweep_due` says when that is exact). Then the contact law runs over the kept pairs only:
@@ -93,99 +51,45 @@ def compute_forces(
     Springs advance with the half-step velocities ``vel``, ``omega``; dashpots use the
     predicted full-step velocities ``vel_pred``, ``omega_pred``. Per chunk it records the
     largest overlap [m] and its grain, the force the grains exert on each wall,
-    ``chunk_wall_force[t, wall, xy]`` [N], and the largest normal approach speed [m/s] of
-    the contacts that close in this step, ``chunk_onset[t, 0]`` between grains and
-    ``chunk_onset[t, 1]`` at walls (a contact closes where its last normal force was zero
+    ``out.wall_force[t, wall, xy]`` [N], and the largest normal approach speed [m/s] of
+    the contacts that close in this step, ``out.onset[t, 0]`` between grains and
+    ``out.onset[t, 1]`` at walls (a contact closes where its last normal force was zero
     and this one is not); returns the largest overlap [m].
     """
-    n_chunks = chunk_lo.size - 1
-    # flat views: the kernel indexes 1D arrays with unsigned indices (no wrap-around code)
-    x = pos.reshape(pos.size)
-    v = vel.reshape(vel.size)
-    vp = vel_pred.reshape(vel_pred.size)
-    f = force.reshape(force.size)
-    h = hist.reshape(hist.size)
-    pd = pair_damp.reshape(pair_damp.size)
-    wh = wall_hist.reshape(wall_hist.size)
-    sp = spill.reshape(spill.size)
-    for c in prange(n_chunks):
+    # the arrays the parallel loop reads and writes, taken out of the bundles before it
+    # (numba's parallel loops lose writes made through a bundle's field: see bundles)
+    chunk_lo, nbr_start, kept, wall_lo = nl.chunk_lo, nl.nbr_start, nl.kept, nl.wall_lo
+    overlap, overlap_grain, wall_force, onset_speed = (
+        out.overlap,
+        out.overlap_grain,
+        out.wall_force,
+        out.onset,
+    )
+    sweep_reach = nl.sweep[0]
+    for c in prange(chunk_lo.size - 1):
         hi = np.uint64(chunk_lo[c + 1])
         k_lo = np.uint64(nbr_start[chunk_lo[c]])
         k_hi = np.uint64(nbr_start[hi])
         if sweep:
-            kept[c] = _pairs_within_reach(
-                k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active, box_w, periodic, sweep_reach
-            )
+            kept[c] = _pairs_within_reach(k_lo, k_hi, g, nl, cell, sweep_reach)
         n_kept = np.uint64(kept[c])
         max_ov, max_ov_i, onset = _pair_forces(
-            k_lo,
-            k_lo + n_kept,
-            hi,
-            x,
-            v,
-            omega,
-            vp,
-            omega_pred,
-            radius,
-            inv_mass,
-            f,
-            torque,
-            nbr_owner,
-            nbr_j,
-            h,
-            pd,
-            active,
-            sp,
-            box_w,
-            periodic,
-            reach,
-            k_n,
-            k_t,
-            gt_ratio,
-            mu,
-            dt,
-            spring_dt,
+            k_lo, k_lo + n_kept, hi, g, nl, law, cell, reach, dt, spring_dt
         )
         for w in range(4):
-            chunk_wall_force[c, w, 0] = 0.0
-            chunk_wall_force[c, w, 1] = 0.0
+            wall_force[c, w, 0] = 0.0
+            wall_force[c, w, 1] = 0.0
         w_ov, w_ov_i, w_onset = wall_forces(
-            c,
-            wall_lo[c],
-            wall_lo[c + 1],
-            wall_grains,
-            wall_mask,
-            x,
-            v,
-            omega,
-            vp,
-            omega_pred,
-            radius,
-            inv_mass,
-            f,
-            torque,
-            wh,
-            box_w,
-            box_h,
-            periodic,
-            reach,
-            k_n_w,
-            k_t_w,
-            damp_w,
-            gt_ratio,
-            mu_w,
-            dt,
-            spring_dt,
-            chunk_wall_force,
+            c, wall_lo[c], wall_lo[c + 1], g, nl, law, cell, reach, dt, spring_dt, wall_force
         )
         if w_ov > max_ov:
             max_ov = w_ov
             max_ov_i = w_ov_i
-        chunk_overlap[c] = max_ov
-        chunk_overlap_grain[c] = max_ov_i
-        chunk_onset[c, 0] = onset
-        chunk_onset[c, 1] = w_onset
-    return chunk_overlap.max()
+        overlap[c] = max_ov
+        overlap_grain[c] = max_ov_i
+        onset_speed[c, 0] = onset
+        onset_speed[c, 1] = w_onset
+    return overlap.max()
 
 
 _0 = np.uint64(0)
@@ -195,10 +99,14 @@ _3 = np.uint64(3)
 
 
 @njit(cache=True, error_model="numpy")
-def _pairs_within_reach(k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active, box_w, periodic, reach):
-    """Keep (in ``active[k_lo:]``) the list entries k_lo..k_hi-1 whose centres are closer
-    than r_i + r_j + reach, clear the others' history; returns how many were kept.
+def _pairs_within_reach(k_lo, k_hi, g, nl, cell, reach):
+    """Keep (in ``nl.active[k_lo:]``) the list entries k_lo..k_hi-1 whose centres are
+    closer than r_i + r_j + reach, clear the others' history; returns how many were kept.
     Branch-free: the keep flag is added to the count and multiplies the history."""
+    x = g.pos.reshape(g.pos.size)
+    h = nl.hist.reshape(nl.hist.size)
+    radius, nbr_owner, nbr_j, active = g.radius, nl.nbr_owner, nl.nbr_j, nl.active
+    box_w, periodic = cell.width, cell.periodic
     half_w = 0.5 * box_w if periodic else np.inf
     m = k_lo
     for k in range(k_lo, k_hi):
@@ -217,38 +125,29 @@ def _pairs_within_reach(k_lo, k_hi, x, radius, nbr_owner, nbr_j, h, active, box_
 
 
 @njit(cache=True, error_model="numpy")
-def _pair_forces(
-    q_lo,
-    q_hi,
-    hi,
-    x,
-    v,
-    omega,
-    vp,
-    omega_pred,
-    radius,
-    inv_mass,
-    f,
-    torque,
-    nbr_owner,
-    nbr_j,
-    h,
-    pair_damp,
-    active,
-    sp,
-    box_w,
-    periodic,
-    reach,
-    k_n,
-    k_t,
-    gt_ratio,
-    mu,
-    dt,
-    spring_dt,
-):
-    """Contact law for the kept pairs ``active[q_lo:q_hi]`` of a chunk whose grains end
+def _pair_forces(q_lo, q_hi, hi, g, nl, law, cell, reach, dt, spring_dt):
+    """Contact law for the kept pairs ``nl.active[q_lo:q_hi]`` of a chunk whose grains end
     before ``hi``; returns the largest overlap [m], its grain, and the largest approach
     speed p_n [m/s] of the pairs whose contact closes in this step."""
+    # flat views (the kernel indexes 1D arrays with unsigned indices: no wrap-around code)
+    x = g.pos.reshape(g.pos.size)
+    v = g.vel.reshape(g.vel.size)
+    vp = g.vel_pred.reshape(g.vel_pred.size)
+    f = g.force.reshape(g.force.size)
+    h = nl.hist.reshape(nl.hist.size)
+    pair_damp = nl.pair_damp.reshape(nl.pair_damp.size)
+    sp = nl.spill.reshape(nl.spill.size)
+    omega, omega_pred, radius, inv_mass, torque = (
+        g.omega,
+        g.omega_pred,
+        g.radius,
+        g.inv_mass,
+        g.torque,
+    )
+    nbr_owner, nbr_j, active = nl.nbr_owner, nl.nbr_j, nl.active
+    box_w, periodic = cell.width, cell.periodic
+    k_n, k_t, friction = law.k_n, law.k_t, law.friction
+    tangential_damping_ratio = law.tangential_damping_ratio
     max_ov = 0.0
     max_ov_i = -1
     onset = 0.0
@@ -311,8 +210,8 @@ def _pair_forces(
             k_n,
             k_t,
             inv_k_t,
-            gt_ratio,
-            mu,
+            tangential_damping_ratio,
+            friction,
             dt,
             spring_dt,
         )

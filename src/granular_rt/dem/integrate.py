@@ -26,41 +26,7 @@ BAD_OUTSIDE = 2
 
 
 @njit(parallel=True, cache=True)
-def kick_drift(
-    pos,
-    vel,
-    omega,
-    vel_pred,
-    omega_pred,
-    force,
-    torque,
-    inv_mass,
-    inv_inertia,
-    mass,
-    inertia,
-    buoyant_mass,
-    ext_force,
-    ext_drag,
-    ext_rate,
-    ext_elapsed,
-    has_external,
-    gx,
-    gy,
-    drag_rate,
-    dt,
-    kick_factor,
-    chunk_lo,
-    pos_build,
-    half_skin,
-    box_w,
-    box_h,
-    periodic,
-    chunk_rebuild,
-    chunk_bad_grain,
-    chunk_bad_kind,
-    chunk_speed2,
-    chunk_drift2,
-):
+def kick_drift(g, body, nl, cell, out, ext_elapsed, dt, kick_factor):
     """Kick by ``kick_factor * dt`` with the current forces, drift by dt, predict the
     full-step velocity v* = v_{n+1/2} + dt/2 F_n/m (used by the dashpots, which makes the
     damping second-order accurate), then reset the forces to the body forces:
@@ -70,7 +36,9 @@ def kick_drift(
 
     with the external force F_ext, its rate R [N/s] times the time t_e = ``ext_elapsed``
     [s] since it was set, and its velocity coefficient beta [kg/s] (the fluid coupling's
-    trend and linearised drag; ``has_external`` False skips reading the three arrays).
+    trend and linearised drag; ``has_external_force`` False skips reading the three arrays).
+    ``g``, ``body``, ``nl``, ``cell``, ``out``: the bundles of
+    :mod:`granular_rt.dem.bundles`.
 
     Also records, per chunk, whether a grain moved more than half the skin since the list
     was built, the first grain with a non-finite state or outside the box, the largest
@@ -79,57 +47,26 @@ def kick_drift(
     ``(bad, rebuild, speed2, drift2)`` over all chunks (the caller then needs no array
     reductions of its own per step).
     """
-    n_chunks = chunk_lo.size - 1
-    x = pos.reshape(pos.size)
-    v = vel.reshape(vel.size)
-    vp = vel_pred.reshape(vel_pred.size)
-    f = force.reshape(force.size)
-    fe = ext_force.reshape(ext_force.size)
-    fr = ext_rate.reshape(ext_rate.size)
-    xb = pos_build.reshape(pos_build.size)
-    for c in prange(n_chunks):
+    chunk_lo = nl.chunk_lo  # (read before the parallel loop: see bundles)
+    for c in prange(chunk_lo.size - 1):
         _kick_drift_chunk(
             c,
             np.uint64(chunk_lo[c]),
             np.uint64(chunk_lo[c + 1]),
-            x,
-            v,
-            omega,
-            vp,
-            omega_pred,
-            f,
-            torque,
-            inv_mass,
-            inv_inertia,
-            mass,
-            inertia,
-            buoyant_mass,
-            fe,
-            ext_drag,
-            fr,
+            g,
+            body,
+            nl,
+            cell,
+            out,
             ext_elapsed,
-            has_external,
-            gx,
-            gy,
-            drag_rate,
             dt,
             kick_factor,
-            xb,
-            half_skin,
-            box_w,
-            box_h,
-            periodic,
-            chunk_rebuild,
-            chunk_bad_grain,
-            chunk_bad_kind,
-            chunk_speed2,
-            chunk_drift2,
         )
     return (
-        chunk_bad_grain.max() >= 0,
-        chunk_rebuild.max() > 0,
-        chunk_speed2.max(),
-        chunk_drift2.max(),
+        out.bad_grain.max() >= 0,
+        out.rebuild.max() > 0,
+        out.speed2.max(),
+        out.drift2.max(),
     )
 
 
@@ -138,44 +75,22 @@ _2 = np.uint64(2)
 
 
 @njit(cache=True, error_model="numpy")
-def _kick_drift_chunk(
-    c,
-    lo,
-    hi,
-    x,
-    v,
-    omega,
-    vp,
-    omega_pred,
-    f,
-    torque,
-    inv_mass,
-    inv_inertia,
-    mass,
-    inertia,
-    buoyant_mass,
-    fe,
-    ext_drag,
-    fr,
-    ext_elapsed,
-    has_external,
-    gx,
-    gy,
-    drag_rate,
-    dt,
-    kick_factor,
-    xb,
-    half_skin,
-    box_w,
-    box_h,
-    periodic,
-    chunk_rebuild,
-    chunk_bad_grain,
-    chunk_bad_kind,
-    chunk_speed2,
-    chunk_drift2,
-):
-    """:func:`kick_drift` for the grains lo..hi-1 on flat arrays."""
+def _kick_drift_chunk(c, lo, hi, g, body, nl, cell, out, ext_elapsed, dt, kick_factor):
+    """:func:`kick_drift` for the grains lo..hi-1 (chunk c), on flat views of the arrays
+    (unsigned indices: no wrap-around code)."""
+    x = g.pos.reshape(g.pos.size)
+    v = g.vel.reshape(g.vel.size)
+    vp = g.vel_pred.reshape(g.vel_pred.size)
+    f = g.force.reshape(g.force.size)
+    fe = g.external_force.reshape(g.external_force.size)
+    fr = g.external_force_rate.reshape(g.external_force_rate.size)
+    xb = nl.pos_build.reshape(nl.pos_build.size)
+    omega, omega_pred, torque = g.omega, g.omega_pred, g.torque
+    inv_mass, inv_inertia, mass, inertia = g.inv_mass, g.inv_inertia, g.mass, g.inertia
+    buoyant_mass, external_drag = g.buoyant_mass, g.external_drag
+    has_external_force, drag_rate = body.has_external_force, body.drag_rate
+    gravity_x, gravity_y = body.gravity_x, body.gravity_y
+    box_w, box_h, periodic, half_skin = cell.width, cell.height, cell.periodic, nl.half_skin
     lim2 = half_skin * half_skin
     rebuild = 0
     bad_i = -1
@@ -214,11 +129,11 @@ def _kick_drift_chunk(
         speed2 = max(speed2, vpx * vpx + vpy * vpy)
         drift2 = max(drift2, vx * vx + vy * vy)
         mb = buoyant_mass[i]
-        fx = mb * gx
-        fy = mb * gy
+        fx = mb * gravity_x
+        fy = mb * gravity_y
         tq = 0.0
-        if has_external:
-            beta = ext_drag[i]
+        if has_external_force:
+            beta = external_drag[i]
             fx += fe[ix] + ext_elapsed * fr[ix] - beta * vpx
             fy += fe[iy] + ext_elapsed * fr[iy] - beta * vpy
         if drag_rate != 0.0:
@@ -245,11 +160,11 @@ def _kick_drift_chunk(
             elif py < 0.0 or py > box_h or (not periodic and (px < 0.0 or px > box_w)):
                 bad_i = np.int64(i)
                 bad_kind = BAD_OUTSIDE
-    chunk_rebuild[c] = rebuild
-    chunk_bad_grain[c] = bad_i
-    chunk_bad_kind[c] = bad_kind
-    chunk_speed2[c] = speed2
-    chunk_drift2[c] = drift2
+    out.rebuild[c] = rebuild
+    out.bad_grain[c] = bad_i
+    out.bad_kind[c] = bad_kind
+    out.speed2[c] = speed2
+    out.drift2[c] = drift2
 
 
 @njit(parallel=True, cache=True)

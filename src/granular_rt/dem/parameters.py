@@ -13,7 +13,7 @@ whatever its masses (the damping coefficient scales with sqrt(m_eff)).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 __all__ = [
     "ContactLaw",
@@ -75,21 +75,22 @@ def stiffness_for_impact(
     return mass * speed * speed / (overlap_target * diameter) ** 2
 
 
-@dataclass(frozen=True)
-class ContactLaw:
-    """Numbers the force kernel needs, grain-grain and grain-wall.
+class ContactLaw(NamedTuple):
+    """Numbers the force kernels need, grain-grain and grain-wall, under one name each from
+    here to the contact law (a named tuple: the compiled step takes it as it is).
 
-    ``damp_*`` is 2 zeta sqrt(k_n): the damping coefficient of a pair is damp * sqrt(m_eff).
+    ``damp`` and ``wall_damp`` are 2 zeta sqrt(k_n): a pair's damping coefficient is
+    damp * sqrt(m_eff).
     """
 
     k_n: float  # [N/m]
     k_t: float  # [N/m]
     damp: float  # [sqrt(N kg / m)]
     friction: float  # [1]
-    k_n_wall: float
-    k_t_wall: float
-    damp_wall: float
-    friction_wall: float
+    wall_k_n: float  # [N/m]
+    wall_k_t: float  # [N/m]
+    wall_damp: float  # [sqrt(N kg / m)]
+    wall_friction: float  # [1]
     tangential_damping_ratio: float  # gamma_t / gamma_n [1]
 
     @classmethod
@@ -110,9 +111,9 @@ class ContactLaw:
             k_t=k_t,
             damp=2.0 * damping_ratio(restitution) * math.sqrt(k_n),
             friction=friction,
-            k_n_wall=k_n,
-            k_t_wall=k_t,
-            damp_wall=2.0 * damping_ratio(wall_restitution) * math.sqrt(k_n),
-            friction_wall=wall_friction,
+            wall_k_n=k_n,
+            wall_k_t=k_t,
+            wall_damp=2.0 * damping_ratio(wall_restitution) * math.sqrt(k_n),
+            wall_friction=wall_friction,
             tangential_damping_ratio=math.sqrt(TANGENTIAL_MASS_RATIO * tangential_stiffness_ratio),
         )

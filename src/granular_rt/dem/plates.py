@@ -49,9 +49,14 @@ class PlateFriction:
 
 
 @njit(cache=True, error_model="numpy")
-def plate_load(pos, radius, nbr_owner, nbr_j, k_n, k_n_w, width, height, periodic, load):
-    """load_i = the sum of the elastic normal forces k delta on grain i [N], from the grains
-    in its list and from the walls (the floor, the lid and, unless periodic, the sides)."""
+def plate_load(g, nl, law, cell, plates):
+    """``plates.load``: load_i = the sum of the elastic normal forces k delta on grain i [N],
+    from the grains in its list and from the walls (the floor, the lid and, unless periodic,
+    the sides). ``g``, ``nl``, ``law``, ``cell``, ``plates``: the bundles of
+    :mod:`granular_rt.dem.bundles`."""
+    pos, radius, nbr_owner, nbr_j = g.pos, g.radius, nl.nbr_owner, nl.nbr_j
+    k_n, wall_k_n, load = law.k_n, law.wall_k_n, plates.load
+    width, height, periodic = cell.width, cell.height, cell.periodic
     n = radius.size
     half_w = 0.5 * width if periodic else math.inf
     for i in range(n):
@@ -81,31 +86,21 @@ def plate_load(pos, radius, nbr_owner, nbr_j, k_n, k_n_w, width, height, periodi
                 s += r - x
             if x > width - r:
                 s += x - (width - r)
-        load[i] += k_n_w * s
+        load[i] += wall_k_n * s
 
 
 @njit(cache=True, error_model="numpy")
-def plate_forces(
-    vel,
-    vel_pred,
-    force,
-    radius,
-    mass,
-    load,
-    hist,
-    friction,
-    load_per_radius,
-    ux,
-    uy,
-    k_t,
-    damp,
-    spring_dt,
-):
+def plate_forces(g, law, plates, spring_dt):
     """Add the plates' force on every grain: F = -k_t xi - gamma (v* - u), capped at F_max
-    (module docstring), u = (ux, uy) the plates' velocity [m/s]. The spring xi [m] advances
-    by the half-step velocity relative to the plates times ``spring_dt`` [s]; ``damp`` is the
-    walls' tangential damping constant (gamma = damp sqrt(m_i)). A capped spring is reset
-    so that it gives the cap (sliding)."""
+    (module docstring), u the plates' velocity [m/s]. The spring xi [m] (``plates.hist``)
+    advances by the half-step velocity relative to the plates times ``spring_dt`` [s]; its
+    stiffness and damping are the walls' tangential ones (gamma = wall_damp
+    tangential_damping_ratio sqrt(m_i)). A capped spring is reset so that it gives the cap
+    (sliding). ``g``, ``law``, ``plates``: bundles (:mod:`granular_rt.dem.bundles`)."""
+    vel, vel_pred, force, radius, mass = g.vel, g.vel_pred, g.force, g.radius, g.mass
+    load, hist, friction = plates.load, plates.hist, plates.friction
+    load_per_radius, ux, uy = plates.load_per_radius, plates.velocity_x, plates.velocity_y
+    k_t, damp = law.wall_k_t, law.wall_damp * law.tangential_damping_ratio
     for i in range(radius.size):
         fmax = friction * load_per_radius * radius[i] * load[i]
         if fmax <= 0.0:

@@ -37,19 +37,15 @@ STOP_OVERLAP = 3  # an overlap above the guard (after the forces)
 
 
 @njit(cache=True)
-def drift(g, body, nl, cell, out, ext_elapsed, dt, kick_factor):
-    """Kick, drift and body forces of one step (:func:`granular_rt.dem.integrate.kick_drift`,
-    its bundles unpacked); returns (a grain is bad, a rebuild is due, the largest squared
+def drift(b, ext_elapsed, dt, kick_factor):
+    """Kick, drift and body forces of one step (:func:`granular_rt.dem.integrate.kick_drift`)
+    on the bundles ``b``; returns (a grain is bad, a rebuild is due, the largest squared
     predicted speed [m2/s2]) and adds the step's largest displacement to the travel since
-    the last sweep of the pairs within reach (``nl.sweep[1]``)."""
+    the last sweep of the pairs within reach (``verlet_list.sweep[1]``)."""
     bad, rebuild, speed2, drift2 = kick_drift(
-        g.pos, g.vel, g.omega, g.vel_pred, g.omega_pred, g.force, g.torque, g.inv_mass,
-        g.inv_inertia, g.mass, g.inertia, g.buoyant_mass, g.ext_force, g.ext_drag, g.ext_rate,
-        ext_elapsed, body.has_external, body.gx, body.gy, body.drag_rate, dt, kick_factor,
-        nl.chunk_lo, nl.pos_build, nl.half_skin, cell.width, cell.height, cell.periodic,
-        out.rebuild, out.bad_grain, out.bad_kind, out.speed2, out.drift2,
-    )  # fmt: skip
-    nl.sweep[1] += math.sqrt(drift2) * dt
+        b.grains, b.body, b.verlet_list, b.cell, b.out, ext_elapsed, dt, kick_factor
+    )
+    b.verlet_list.sweep[1] += math.sqrt(drift2) * dt
     return bad, rebuild, speed2
 
 
@@ -67,7 +63,7 @@ def sweep_due(nl, reach):
 
 
 @njit(cache=True)
-def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out, plates):
+def step_forces(speed2, dt, spring_dt, b):
     """The contact and wall forces of a step (:func:`granular_rt.dem.forces.compute_forces`)
     with the reactions of chunk-crossing pairs added, and the plates' friction where it acts
     (:mod:`granular_rt.dem.plates`); springs advance by v_t spring_dt [s]. Raises
@@ -75,6 +71,7 @@ def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out, plates):
     ``speed2`` [m2/s2] bounds the grains' squared predicted speed: |v_n| dt / 2 <=
     (|v_i| + |v_j|) dt / 2 <= max |v| dt, so pairs that close may feel the step-weighted
     dashpot. Returns the largest overlap [m]."""
+    g, nl, out = b.grains, b.verlet_list, b.out
     reach = math.sqrt(speed2) * dt
     sweep = sweep_due(nl, reach)
     if sweep:  # keep the pairs within reach + margin until the next sweep
@@ -82,37 +79,25 @@ def step_forces(speed2, dt, spring_dt, g, nl, law, cell, out, plates):
         nl.sweep[1] = 0.0
         nl.sweep[2] = 0.0
         nl.sweep[3] += 1.0
-    max_ov = compute_forces(
-        g.pos, g.vel, g.omega, g.vel_pred, g.omega_pred, g.radius, g.inv_mass, g.force,
-        g.torque, nl.nbr_start, nl.nbr_owner, nl.nbr_j, nl.hist, nl.pair_damp, nl.active,
-        nl.kept, sweep, nl.sweep[0], nl.wall_hist, nl.wall_grains, nl.wall_mask, nl.wall_lo,
-        nl.chunk_lo, nl.spill, cell.width, cell.height, cell.periodic, reach, law.k_n,
-        law.k_t, law.gt_ratio, law.mu, law.k_n_w, law.k_t_w, law.damp_w, law.mu_w, dt,
-        spring_dt, out.overlap, out.overlap_grain, out.wall_force, out.onset,
-    )  # fmt: skip
+    max_ov = compute_forces(g, nl, b.law, b.cell, out, sweep, reach, dt, spring_dt)
     out.peaks[0] = max(out.peaks[0], max_ov)
     for c in range(out.onset.shape[0]):
         out.peaks[1] = max(out.peaks[1], out.onset[c, 0])
         out.peaks[2] = max(out.peaks[2], out.onset[c, 1])
     if nl.cross_k.size:
         add_spills(nl.cross_k, nl.nbr_j, nl.spill, g.force, g.torque)
-    if plates.enabled:
-        plate_load(g.pos, g.radius, nl.nbr_owner, nl.nbr_j, law.k_n, law.k_n_w, cell.width,
-                   cell.height, cell.periodic, plates.load)  # fmt: skip
-        plate_forces(g.vel, g.vel_pred, g.force, g.radius, g.mass, plates.load, plates.hist,
-                     plates.friction, plates.load_per_radius, plates.ux, plates.uy,
-                     law.k_t_w, law.damp_w * law.gt_ratio, spring_dt)  # fmt: skip
+    if b.plates.enabled:
+        plate_load(g, nl, b.law, b.cell, b.plates)
+        plate_forces(g, b.law, b.plates, spring_dt)
     return max_ov
 
 
 @njit(cache=True)
-def advance(
-    n_steps, kick_factor, time, dt, max_overlap_allowed, g, body, nl, law, cell, out, plates
-):
+def advance(n_steps, kick_factor, time, dt, max_overlap_allowed, b):
     """Take up to ``n_steps`` steps from ``time`` [s]; the first kicks by ``kick_factor``
-    dt (1/2 after a closing half kick, 1 in a run of steps), later ones by dt. The grains
-    ``g``, body forces, Verlet list ``nl``, contact law, cell, per-chunk outputs and plates
-    are the bundles of :mod:`granular_rt.dem.bundles`.
+    dt (1/2 after a closing half kick, 1 in a run of steps), later ones by dt. ``b``: the
+    grains, body forces, Verlet list, contact law, cell, per-chunk outputs and plates
+    (:func:`granular_rt.dem.bundles.of`).
 
     Returns ``(steps, time, stop, speed2)``: the steps taken, the time after them [s],
     why it stopped (``STOP_*``) and the last drift's largest squared predicted speed
@@ -123,14 +108,13 @@ def advance(
     speed2 = 0.0
     for s in range(n_steps):
         factor = kick_factor if s == 0 else 1.0
-        bad, rebuild, speed2 = drift(g, body, nl, cell, out, time + dt - body.ext_time, dt,
-                                     factor)  # fmt: skip
+        bad, rebuild, speed2 = drift(b, time + dt - b.body.external_time, dt, factor)
         time += dt
         if bad:
             return s + 1, time, STOP_BAD_STATE, speed2
         if rebuild:
             return s + 1, time, STOP_REBUILD, speed2
-        max_ov = step_forces(speed2, dt, dt, g, nl, law, cell, out, plates)
+        max_ov = step_forces(speed2, dt, dt, b)
         if max_ov > max_overlap_allowed:
             return s + 1, time, STOP_OVERLAP, speed2
     return n_steps, time, STOP_DONE, speed2

@@ -81,12 +81,16 @@ class VerletListUpkeep:
         """Cut the grains into this engine's chunks, balanced by the list's work."""
         contacts = (
             contacts_per_grain(
-                self.pos, self.radius, self.nbr_start, self.nbr_j, self.box.width,
+                self.pos,
+                self.radius,
+                self.nbr_start,
+                self.nbr_j,
+                self.box.width,
                 self.box.periodic_x,
             )
             if self.n_chunks > 1
             else None
-        )  # fmt: skip
+        )
         self.chunk_lo = balanced_chunks(self.nbr_start, self.n_chunks, contacts)
 
     def _chunk_crossings(self) -> None:

@@ -24,43 +24,32 @@ _8 = np.uint64(8)
 
 
 @njit(cache=True, error_model="numpy")
-def wall_forces(
-    c,
-    w_lo,
-    w_hi,
-    wall_grains,
-    wall_mask,
-    x,
-    v,
-    omega,
-    vp,
-    omega_pred,
-    radius,
-    inv_mass,
-    f,
-    torque,
-    wh,
-    box_w,
-    box_h,
-    periodic,
-    reach,
-    k_n_w,
-    k_t_w,
-    damp_w,
-    gt_ratio,
-    mu_w,
-    dt,
-    spring_dt,
-    chunk_wall_force,
-):
-    """Wall forces on the grains ``wall_grains[w_lo:w_hi]`` (chunk c): the partner is at
-    rest with infinite mass, the normal n points from the grain to the wall. Returns the
-    largest wall overlap [m], its grain, and the largest approach speed p_n [m/s] of the
-    wall contacts that close in this step."""
+def wall_forces(c, w_lo, w_hi, g, nl, law, cell, reach, dt, spring_dt, chunk_wall_force):
+    """Wall forces on the grains ``nl.wall_grains[w_lo:w_hi]`` (chunk c): the partner is at
+    rest with infinite mass, the normal n points from the grain to the wall; adds each
+    wall's share to ``chunk_wall_force[c]`` [N]. Returns the largest wall overlap [m], its
+    grain, and the largest approach speed p_n [m/s] of the wall contacts that close in
+    this step (``g``, ``nl``, ``law``, ``cell``: bundles, :mod:`granular_rt.dem.bundles`)."""
+    x = g.pos.reshape(g.pos.size)
+    v = g.vel.reshape(g.vel.size)
+    vp = g.vel_pred.reshape(g.vel_pred.size)
+    f = g.force.reshape(g.force.size)
+    wh = nl.wall_hist.reshape(nl.wall_hist.size)
+    omega, omega_pred, radius, inv_mass, torque = (
+        g.omega,
+        g.omega_pred,
+        g.radius,
+        g.inv_mass,
+        g.torque,
+    )
+    wall_grains, wall_mask = nl.wall_grains, nl.wall_mask
+    box_w, box_h = cell.width, cell.height
+    wall_k_n, wall_k_t, wall_damp = law.wall_k_n, law.wall_k_t, law.wall_damp
+    wall_friction, tangential_damping_ratio = law.wall_friction, law.tangential_damping_ratio
     max_ov = 0.0
     max_ov_i = -1
     onset = 0.0
-    inv_k_t_w = 1.0 / k_t_w
+    inv_wall_k_t = 1.0 / wall_k_t
     for q in range(w_lo, w_hi):
         i = np.uint64(wall_grains[q])
         ix = _2 * i
@@ -79,7 +68,7 @@ def wall_forces(
         ti = 0.0
         w0 = _8 * i
         inv_mi = inv_mass[i]
-        gamma_w = damp_w / math.sqrt(inv_mi)
+        gamma_w = wall_damp / math.sqrt(inv_mi)
         inv_den_w = 1.0 / (1.0 + 0.5 * dt * gamma_w * inv_mi)
         mask = wall_mask[q]
         for w in range(4):
@@ -120,11 +109,11 @@ def wall_forces(
                 inv_mi,
                 gamma_w,
                 inv_den_w,
-                k_n_w,
-                k_t_w,
-                inv_k_t_w,
-                gt_ratio,
-                mu_w,
+                wall_k_n,
+                wall_k_t,
+                inv_wall_k_t,
+                tangential_damping_ratio,
+                wall_friction,
                 dt,
                 spring_dt,
             )
@@ -150,7 +139,19 @@ def wall_forces(
 
 @njit(cache=True)
 def elastic_energy(
-    pos, radius, nbr_start, nbr_j, hist, wall_hist, box_w, box_h, periodic, k_n, k_t, k_n_w, k_t_w
+    pos,
+    radius,
+    nbr_start,
+    nbr_j,
+    hist,
+    wall_hist,
+    box_w,
+    box_h,
+    periodic,
+    k_n,
+    k_t,
+    wall_k_n,
+    wall_k_t,
 ):
     """Energy [J] stored in the normal and tangential springs of all contacts and walls."""
     n = radius.size
@@ -174,5 +175,5 @@ def elastic_energy(
             if periodic and w >= 2:
                 continue
             if deltas[w] > 0.0:
-                e += 0.5 * k_n_w * deltas[w] ** 2 + 0.5 * k_t_w * wall_hist[i, w, 0] ** 2
+                e += 0.5 * wall_k_n * deltas[w] ** 2 + 0.5 * wall_k_t * wall_hist[i, w, 0] ** 2
     return e

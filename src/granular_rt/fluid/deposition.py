@@ -128,8 +128,9 @@ def deposit_chunks(pos, vel, diameter, nx, ny, dx, dy, periodic_x, chunk_lo, par
     additions (rounding)."""
     n_chunks = chunk_lo.size - 1
     for c in prange(n_chunks):
-        deposit_grains(pos, vel, diameter, nx, ny, dx, dy, periodic_x, parts[c],
-                       chunk_lo[c], chunk_lo[c + 1])  # fmt: skip
+        deposit_grains(
+            pos, vel, diameter, nx, ny, dx, dy, periodic_x, parts[c], chunk_lo[c], chunk_lo[c + 1]
+        )
     n_cells = sums.shape[0]
     for b in prange(n_chunks):  # the cells in as many blocks
         for cell in range(b * n_cells // n_chunks, (b + 1) * n_cells // n_chunks):
@@ -171,8 +172,19 @@ class GrainDeposit:
         else:
             if self._parts is None or self._parts.shape[0] != chunks:
                 self._parts = np.empty((chunks, g.n_cells, 4))
-            deposit_chunks(pos, vel, diameter, g.nx, g.ny, g.dx, g.dy, g.periodic_x, chunk_lo,
-                           self._parts, self._sums)  # fmt: skip
+            deposit_chunks(
+                pos,
+                vel,
+                diameter,
+                g.nx,
+                g.ny,
+                g.dx,
+                g.dy,
+                g.periodic_x,
+                chunk_lo,
+                self._parts,
+                self._sums,
+            )
         _finish(
             self._sums,
             g.cell_area,

@@ -318,35 +318,6 @@ class Sweep(JobOptions):
         fluids |= {g: "liquids" for g in groups if g not in fluids}
         return groups, fluids
 
-    def _t_window_layers(self, group, fluid, variant, by_viscosity) -> list[tuple[str, list]]:
-        """(key, window) of the settings that may give a group's fit its times, the most
-        specific first: the study variant's analysis.t_window, the viscosity's
-        liquids.t_window_by_viscosity, the fluid's air.t_window or liquids.t_window, then
-        analysis.t_window; null entries are left out."""
-        layers = [
-            (
-                f"studies.variants.{variant}.analysis.t_window",
-                self.variants[variant].get("analysis.t_window") if variant else None,
-            ),
-            (f"liquids.t_window_by_viscosity ({group})", by_viscosity),
-            (f"{fluid}.t_window", (self.config.get(fluid) or {}).get("t_window")),
-            ("analysis.t_window", self.analysis.get("t_window")),
-        ]
-        return [(key, list(w)) for key, w in layers if w]
-
-    def _liquid_t_windows(self) -> dict[str, list]:
-        """liquids.t_window_by_viscosity: the fit's times of one viscosity's group."""
-        liquids = self.config["liquids"]
-        windows = {}
-        for key, window in (liquids.get("t_window_by_viscosity") or {}).items():
-            if upas(key) not in {upas(m) for m in liquids["viscosities_mPa_s"]}:
-                raise SweepError(
-                    f"liquids.t_window_by_viscosity: {key} mPa s is not among "
-                    f"liquids.viscosities_mPa_s {liquids['viscosities_mPa_s']}"
-                )
-            windows[f"liquid_{upas(key)}uPas"] = list(window)
-        return windows
-
     def _check_groups(self, key: str, groups) -> None:
         for g in groups:
             if g not in self.all_groups:

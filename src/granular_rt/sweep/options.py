@@ -5,7 +5,8 @@ resources (the methods :class:`~granular_rt.sweep.Sweep` inherits)."""
 from __future__ import annotations
 
 from ..analysis.options import OPTIONS
-from .names import RunName
+from ..errors import SweepError
+from .names import RunName, upas
 
 __all__ = ["JobOptions", "RESOURCES", "REDUCE_MARGIN"]
 
@@ -62,6 +63,35 @@ class JobOptions:
         """A study group's own analysis.<key> (None: not set by its variant)."""
         variant = self.variant_of.get(group)
         return None if variant is None else self.variants[variant].get(f"analysis.{key}")
+
+    def _t_window_layers(self, group, fluid, variant, by_viscosity) -> list[tuple[str, list]]:
+        """(key, window) of the settings that may give a group's fit its times, the most
+        specific first: the study variant's analysis.t_window, the viscosity's
+        liquids.t_window_by_viscosity, the fluid's air.t_window or liquids.t_window, then
+        analysis.t_window; null entries are left out."""
+        layers = [
+            (
+                f"studies.variants.{variant}.analysis.t_window",
+                self.variants[variant].get("analysis.t_window") if variant else None,
+            ),
+            (f"liquids.t_window_by_viscosity ({group})", by_viscosity),
+            (f"{fluid}.t_window", (self.config.get(fluid) or {}).get("t_window")),
+            ("analysis.t_window", self.analysis.get("t_window")),
+        ]
+        return [(key, list(w)) for key, w in layers if w]
+
+    def _liquid_t_windows(self) -> dict[str, list]:
+        """liquids.t_window_by_viscosity: the fit's times of one viscosity's group."""
+        liquids = self.config["liquids"]
+        windows = {}
+        for key, window in (liquids.get("t_window_by_viscosity") or {}).items():
+            if upas(key) not in {upas(m) for m in liquids["viscosities_mPa_s"]}:
+                raise SweepError(
+                    f"liquids.t_window_by_viscosity: {key} mPa s is not among "
+                    f"liquids.viscosities_mPa_s {liquids['viscosities_mPa_s']}"
+                )
+            windows[f"liquid_{upas(key)}uPas"] = list(window)
+        return windows
 
     def t_window(self, group: str) -> tuple[list | None, str | None]:
         """The times [s] a group's fit uses and the key that sets them: the first of its
