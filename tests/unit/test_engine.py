@@ -403,3 +403,29 @@ def test_the_kept_pairs_refresh_changes_no_bit(threads):
             np.testing.assert_array_equal(other[name], value, err_msg=name)
     # measured 595, 94 and 12 sweeps in 600 steps (one thread)
     assert sweeps[0] > 550 and sweeps[1] < 200 and sweeps[2] < 0.5 * sweeps[1]
+
+
+def test_each_chunk_reports_its_own_overlaps_and_wall_forces():
+    """The parallel kernels write every chunk's outputs (numba drops writes made through a
+    named tuple's field inside a parallel loop: the kernels must not): two chunks of two
+    pressed pairs each, the second pressed harder, and a grain on the floor in each."""
+    law = make_law(k_n=1e3)
+    r = 0.5 * D
+    pos = [
+        [2 * D, r - 0.01 * D],  # chunk 0: on the floor, 1 % d into it
+        [2 * D, 3 * D],
+        [2 * D + 0.98 * D, 3 * D],  # a pair 2 % d apart
+        [7 * D, r - 0.03 * D],  # chunk 1: 3 % d into the floor
+        [7 * D, 3 * D],
+        [7 * D + 0.96 * D, 3 * D],  # a pair 4 % d apart
+    ]
+    dem = make_dem(pos, law=law, dt=1e-7, threads=2)
+    assert dem.n_chunks == 2 and list(dem.chunk_lo) == [0, 3, 6]
+    np.testing.assert_allclose(dem._chunk_overlap, [0.02 * D, 0.04 * D], rtol=1e-9)
+    assert list(dem._chunk_overlap_grain) in ([1, 4], [2, 5], [1, 5], [2, 4])
+    # the floor carries each chunk's grain: k_n times its overlap, to the 0.1 % by which the
+    # step in which a contact closes weights its spring (the grains start at rest in it)
+    floor = dem._chunk_wall_force[:, 0, 1]
+    np.testing.assert_allclose(floor, [-1e3 * 0.01 * D, -1e3 * 0.03 * D], rtol=2e-3)
+    dem.step(1)
+    assert np.all(dem._chunk_speed2 > 0)  # (the kick-drift's outputs, per chunk)
