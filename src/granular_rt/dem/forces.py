@@ -10,7 +10,7 @@ import numpy as np
 from numba import njit, prange
 
 from .contact import contact_law
-from .geometry import min_image
+from .geometry import flat, flat_motion, min_image
 from .walls import wall_forces
 
 __all__ = ["compute_forces"]
@@ -103,8 +103,7 @@ def _pairs_within_reach(k_lo, k_hi, g, nl, cell, reach):
     """Keep (in ``nl.active[k_lo:]``) the list entries k_lo..k_hi-1 whose centres are
     closer than r_i + r_j + reach, clear the others' history; returns how many were kept.
     Branch-free: the keep flag is added to the count and multiplies the history."""
-    x = g.pos.reshape(g.pos.size)
-    h = nl.hist.reshape(nl.hist.size)
+    x, h = flat(g.pos), flat(nl.hist)
     radius, nbr_owner, nbr_j, active = g.radius, nl.nbr_owner, nl.nbr_j, nl.active
     box_w, periodic = cell.width, cell.periodic
     half_w = 0.5 * box_w if periodic else np.inf
@@ -129,21 +128,10 @@ def _pair_forces(q_lo, q_hi, hi, g, nl, law, cell, reach, dt, spring_dt):
     """Contact law for the kept pairs ``nl.active[q_lo:q_hi]`` of a chunk whose grains end
     before ``hi``; returns the largest overlap [m], its grain, and the largest approach
     speed p_n [m/s] of the pairs whose contact closes in this step."""
-    # flat views (the kernel indexes 1D arrays with unsigned indices: no wrap-around code)
-    x = g.pos.reshape(g.pos.size)
-    v = g.vel.reshape(g.vel.size)
-    vp = g.vel_pred.reshape(g.vel_pred.size)
-    f = g.force.reshape(g.force.size)
-    h = nl.hist.reshape(nl.hist.size)
-    pair_damp = nl.pair_damp.reshape(nl.pair_damp.size)
-    sp = nl.spill.reshape(nl.spill.size)
-    omega, omega_pred, radius, inv_mass, torque = (
-        g.omega,
-        g.omega_pred,
-        g.radius,
-        g.inv_mass,
-        g.torque,
-    )
+    x, v, vp, f = flat_motion(g)
+    h, pair_damp, sp = flat(nl.hist), flat(nl.pair_damp), flat(nl.spill)
+    omega, omega_pred, torque = g.omega, g.omega_pred, g.torque
+    radius, inv_mass = g.radius, g.inv_mass
     nbr_owner, nbr_j, active = nl.nbr_owner, nl.nbr_j, nl.active
     box_w, periodic = cell.width, cell.periodic
     k_n, k_t, friction = law.k_n, law.k_t, law.friction

@@ -1,4 +1,4 @@
-"""Periodic-box helpers shared by the kernels.
+"""Periodic-box helpers shared by the kernels, and the flat views they index.
 
 Positions are kept wrapped into [0, W) and no grain moves by W in a step, so the minimum
 image and the wrap are one compare each. They are written as compares on purpose: LLVM
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["min_image", "wrap"]
+__all__ = ["min_image", "wrap", "flat", "flat_motion"]
 
 
 @njit(inline="always", cache=True)
@@ -33,3 +33,17 @@ def wrap(x, box_w, wrap_lo, wrap_hi):
     if x < wrap_lo:
         return x + box_w
     return x
+
+
+@njit(inline="always", cache=True)
+def flat(a):
+    """A C-contiguous array as its 1D view (the kernels index flat arrays with unsigned
+    indices: no wrap-around code)."""
+    return a.reshape(a.size)
+
+
+@njit(inline="always", cache=True)
+def flat_motion(g):
+    """The grains' positions, half-step and predicted velocities and forces of the bundle
+    ``g`` as flat views (x, v, vp, f): grain i's x and y are at 2 i and 2 i + 1."""
+    return flat(g.pos), flat(g.vel), flat(g.vel_pred), flat(g.force)

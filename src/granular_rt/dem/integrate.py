@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .geometry import min_image, wrap
+from .geometry import flat, flat_motion, min_image, wrap
 
 __all__ = ["kick_drift", "kick", "BAD_NONE", "BAD_NONFINITE", "BAD_OUTSIDE"]
 
@@ -76,15 +76,9 @@ _2 = np.uint64(2)
 
 @njit(cache=True, error_model="numpy")
 def _kick_drift_chunk(c, lo, hi, g, body, nl, cell, out, ext_elapsed, dt, kick_factor):
-    """:func:`kick_drift` for the grains lo..hi-1 (chunk c), on flat views of the arrays
-    (unsigned indices: no wrap-around code)."""
-    x = g.pos.reshape(g.pos.size)
-    v = g.vel.reshape(g.vel.size)
-    vp = g.vel_pred.reshape(g.vel_pred.size)
-    f = g.force.reshape(g.force.size)
-    fe = g.external_force.reshape(g.external_force.size)
-    fr = g.external_force_rate.reshape(g.external_force_rate.size)
-    xb = nl.pos_build.reshape(nl.pos_build.size)
+    """:func:`kick_drift` for the grains lo..hi-1 (chunk c), on flat views of the arrays."""
+    x, v, vp, f = flat_motion(g)
+    fe, fr, xb = flat(g.external_force), flat(g.external_force_rate), flat(nl.pos_build)
     omega, omega_pred, torque = g.omega, g.omega_pred, g.torque
     inv_mass, inv_inertia, mass, inertia = g.inv_mass, g.inv_inertia, g.mass, g.inertia
     buoyant_mass, external_drag = g.buoyant_mass, g.external_drag

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from .contact import contact_law
-from .geometry import min_image
+from .geometry import flat, flat_motion, min_image
 
 __all__ = ["wall_forces", "elastic_energy"]
 
@@ -30,18 +30,10 @@ def wall_forces(c, w_lo, w_hi, g, nl, law, cell, reach, dt, spring_dt, chunk_wal
     wall's share to ``chunk_wall_force[c]`` [N]. Returns the largest wall overlap [m], its
     grain, and the largest approach speed p_n [m/s] of the wall contacts that close in
     this step (``g``, ``nl``, ``law``, ``cell``: bundles, :mod:`granular_rt.dem.bundles`)."""
-    x = g.pos.reshape(g.pos.size)
-    v = g.vel.reshape(g.vel.size)
-    vp = g.vel_pred.reshape(g.vel_pred.size)
-    f = g.force.reshape(g.force.size)
-    wh = nl.wall_hist.reshape(nl.wall_hist.size)
-    omega, omega_pred, radius, inv_mass, torque = (
-        g.omega,
-        g.omega_pred,
-        g.radius,
-        g.inv_mass,
-        g.torque,
-    )
+    x, v, vp, f = flat_motion(g)
+    wh = flat(nl.wall_hist)
+    omega, omega_pred, torque = g.omega, g.omega_pred, g.torque
+    radius, inv_mass = g.radius, g.inv_mass
     wall_grains, wall_mask = nl.wall_grains, nl.wall_mask
     box_w, box_h = cell.width, cell.height
     wall_k_n, wall_k_t, wall_damp = law.wall_k_n, law.wall_k_t, law.wall_damp
