@@ -51,6 +51,10 @@ def is_complete(path: Path) -> bool:
         return False
 
 
+#: the derived parameters ``grt info`` prints, with their units
+_DERIVED_UNITS = {"normal_stiffness": "N/m", "contact_time": "s", "dem_time_step": "s"}
+
+
 def describe(path: Path) -> str:
     """What a file holds, its provenance and whether it is complete (``grt info``)."""
     path = check_input_file(path, "a NetCDF file of granular-rt")
@@ -104,9 +108,15 @@ def describe(path: Path) -> str:
             "coupling",
             "grid_pressure",
             "grid_analysis",
+            "normal_stiffness",
+            "contact_time",
+            "dem_time_step",
         ):
             if key in attrs:
-                lines.append(f"    {key}: {attrs[key]}")
+                value = attrs[key]
+                if key in _DERIVED_UNITS:
+                    value = f"{float(value):.4g} {_DERIVED_UNITS[key]}"
+                lines.append(f"    {key}: {value}")
         if "wall_time_total" in attrs:
             wall = float(attrs["wall_time_total"])
             cost = (
