@@ -5,7 +5,9 @@
 #     --config reduced_data=data/paper
 # (results/reanalysis/paper/: the walled sweep without its studies), of
 #   snakemake --cores 2 --configfile config/hele_shaw.yaml --config reduced_data=data/paper
-# (results/hele_shaw/), or of config/experiment.yaml the same way (results/experiment/).
+# (results/hele_shaw/), or of config/experiment.yaml the same way (results/experiment/); the
+# default sweep's, of `snakemake --cores 2` (results/), and of the same with two threads a
+# run, `snakemake --cores 2 --set-threads simulate=2 --config output=results/two_threads`.
 # After a run, python docs/tables/refresh.py copies them here and fills the pages' table
 # blocks; tests/workflow/test_docs.py checks that the blocks are these tables, that these
 # are the workflow's outputs, and that every number the pages quote is in them.
@@ -34,3 +36,7 @@ hele_shaw/fronts.md: results/hele_shaw/tables/fronts.md
 hele_shaw/windows_air.md: results/hele_shaw/tables/windows_air.md
 hele_shaw/windows_air.csv: results/hele_shaw/tables/windows_air.csv
 hele_shaw/sensitivity.md: results/hele_shaw/tables/sensitivity.md
+default/exponents.md: results/tables/exponents.md
+default/exponents.csv: results/tables/exponents.csv
+default_two_threads/exponents.md: results/two_threads/tables/exponents.md
+default_two_threads/exponents.csv: results/two_threads/tables/exponents.csv

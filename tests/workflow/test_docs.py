@@ -1,6 +1,7 @@
 """docs/reproduction.md shows only workflow outputs of config/paper.yaml and its companion,
 of config/hele_shaw.yaml (the Hele-Shaw cell) and of config/experiment.yaml (the
-experiment's cell), and every number it and the README quote as value +- stat +- sys is a
+experiment's cell), the README's default figure's tables are the default sweep's, and every
+number it and the README quote as value +- stat +- sys is a
 kept table's (docs/tables/)."""
 
 import csv
@@ -48,10 +49,13 @@ def paper_outputs(tmp_path_factory):
     outputs |= dry_run_outputs(
         ["config/paper.yaml", "config/reanalysis/paper.yaml"], f"{out}_reanalysis"
     )
+    # the default sweep, and the same with two threads a run (its own output folder)
+    outputs |= dry_run_outputs("config/config.yaml", f"{out}_default")
+    outputs |= dry_run_outputs("config/config.yaml", f"{out}_default/two_threads")
     return out, outputs
 
 
-_PARTS = ("", "_periodic", "_hele_shaw", "_experiment", "_reanalysis")
+_PARTS = ("", "_periodic", "_hele_shaw", "_experiment", "_reanalysis", "_default")
 
 
 def _local(source: str, out) -> str:
@@ -65,6 +69,8 @@ def _local(source: str, out) -> str:
     ):
         if source.startswith(f"results/{sweep}/"):
             return source.replace(f"results/{sweep}/", f"{out}{part}/")
+    if source.startswith("results/"):  # the default sweep's (output: results)
+        return source.replace("results/", f"{out}_default/", 1)
     return source
 
 
