@@ -58,6 +58,7 @@ analysis:
 studies:
   point: {fluid: air, diameter_um: 140}
   seeds: 3
+  in_exponents: true   # a system of its own: its row in tables/exponents, with the verdict
   variants:
     periodic: {domain.periodic_x: true, plates.friction: 0, plates.gap_flow: false}
 stages:

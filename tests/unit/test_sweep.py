@@ -154,6 +154,48 @@ def test_data_paper_holds_every_run_of_the_experiments_cell():
         str(ROOT / "data" / "paper" / "experiment" / f"{r}.nc") for r in set(sweep.runs) - held
     )
     assert list(sweep.study_groups) == ["study_base", "study_periodic"]
+    # both variants are systems of their own: each has its row (and verdict) in the table
+    assert sweep.exponent_groups == ["air", "study_periodic"]
+
+
+def test_the_experiments_size_runs_share_its_periodic_run_at_140_um():
+    """config/experiment_sizes.yaml's 140 um run has the settings of config/experiment.yaml's
+    periodic seed 0, so data/paper/experiment_sizes/ may link that run's reduced field; its
+    other sizes scale the cell with d."""
+    sizes = Sweep(sweep_config("config/experiment_sizes.yaml"))
+    experiment = Sweep(sweep_config("config/experiment.yaml"))
+    assert sizes.run_settings("fluid~air_viscosity~18_diameter~140_seed~0") == (
+        experiment.run_settings("study~periodic_fluid~air_viscosity~18_diameter~140_seed~0")
+    )
+    assert sorted(RunName.parse(r).diameter for r in sizes.runs) == [80, 140, 210]
+    for run in sizes.runs:
+        settings = sizes.run_settings(run)
+        assert (settings["domain.width_d"], settings["domain.pack_height_d"]) == (400, 340)
+        # the experiment's 1 mm gap in units of d, though no plate acts on it here
+        assert settings["plates.gap_d"] == pytest.approx(1000 / RunName.parse(run).diameter, 0.01)
+
+
+@pytest.mark.parametrize(
+    "studies, expected",
+    [
+        ("{point: {fluid: air, diameter_um: 140}, variants: {wide: {domain.width_d: 200}}}", []),
+        (
+            "{point: {fluid: air, diameter_um: 140}, in_exponents: true,"
+            " variants: {wide: {domain.width_d: 200}}}",
+            ["study_wide"],
+        ),
+        (
+            "{point: {fluid: air, diameter_um: 140}, in_exponents: true,"
+            " set: {domain.width_d: 100}, variants: {wide: {domain.width_d: 200}}}",
+            ["study_base", "study_wide"],
+        ),
+    ],
+)
+def test_studies_in_exponents_adds_the_variants_groups_to_the_table(studies, expected):
+    """tables/exponents holds the sweep's groups, and with studies.in_exponents each
+    variant's; the base joins only where it has runs of its own (studies.set)."""
+    sweep = Sweep(sweep_config("config/smoke.yaml", extra=f"studies: {studies}"))
+    assert sweep.exponent_groups == list(sweep.groups) + expected
 
 
 def test_data_paper_holds_every_run_of_the_hele_shaw_sweep():

@@ -126,6 +126,7 @@ rule windows:
         ),
         md=f"{OUT}/tables/windows_{{group}}.md",
         tex=f"{OUT}/tables/windows_{{group}}.tex",
+        settling=f"{OUT}/tables/windows_{{group}}_settling.md",
     log:
         f"{OUT}/logs/windows/{{group}}.log",
     conda:
@@ -172,7 +173,7 @@ rule seeds:
 
 rule exponents:
     input:
-        expand(f"{OUT}/scaling/{{group}}.csv", group=SWEEP.groups),
+        expand(f"{OUT}/scaling/{{group}}.csv", group=SWEEP.exponent_groups),
     output:
         csv=report(
             f"{OUT}/tables/exponents.csv",

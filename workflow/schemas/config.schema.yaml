@@ -282,6 +282,12 @@ properties:
         maximum: 1000
         default: 1
         description: runs per variant (an analysis-only variant re-analyses the base's runs)
+      in_exponents:
+        type: boolean
+        default: false
+        description: the variants' groups are rows of tables/exponents.* too, beside the
+          sweep's groups and tested against analysis.reference (for variants that are
+          systems of their own, not sensitivity checks)
       variants:
         type: object
         description: NAME (letters and digits) -> section.key -> value overrides; keys

@@ -1,5 +1,5 @@
 """The commands of the analysis: profiles, reduce, profiles-from-images, spectra, scaling,
-windows, seeds, fingers, fronts, table."""
+fingers, fronts, table (windows and seeds: cli/scans.py)."""
 
 from __future__ import annotations
 
@@ -23,8 +23,6 @@ __all__ = [
     "cmd_profiles_from_images",
     "cmd_spectra",
     "cmd_scaling",
-    "cmd_windows",
-    "cmd_seeds",
     "cmd_fingers",
     "cmd_fronts",
     "cmd_table",
@@ -227,73 +225,6 @@ def cmd_scaling(args) -> int:
 
         print(plot_scaling(spectra, res, Path(args.figure), group=group))
     print(_summary(group, res), file=sys.stderr)
-    return 0
-
-
-def cmd_windows(args) -> int:
-    """One table row per (k window, t window): how the exponents move with the fit window."""
-    from ..analysis.scaling import fit_group
-    from ..analysis.spectra import AnalysisError
-    from ..analysis.table import result_row, write_rows
-
-    names = [str(p) for p in args.spectra]
-    group = args.group or Path(args.spectra[0]).stem
-    rows = []
-    for k_window in args.k_window:
-        for t_window in args.t_window or [None]:
-            label = f"{group} dk {k_window[0]:g}-{k_window[1]:g}" + (
-                f" t {t_window[0]:g}-{t_window[1]:g} s" if t_window else ""
-            )
-            try:
-                res = fit_group(
-                    _open_group(args.spectra, t_window, args.all_times),
-                    names=names,
-                    n_boot=args.n_boot,
-                    k_window=tuple(k_window),
-                )
-            except AnalysisError as exc:  # a window with no fit is a result too
-                rows.append({"group": label, "status": "failed", "reasons": f"no fit: {exc}"})
-                print(f"{label}: no fit: {exc}", file=sys.stderr)
-                continue
-            rows.append(result_row(label, res))
-            print(_summary(label, res), file=sys.stderr)
-    for p in write_rows(Path(args.table), rows):
-        print(p)
-    return 0
-
-
-def cmd_seeds(args) -> int:
-    """One table row per replicate (seed) fitted alone, and their scatter: how much a single
-    run's exponents vary from seed to seed."""
-    from ..analysis.scaling import fit_group
-    from ..analysis.spectra import AnalysisError
-    from ..analysis.table import result_row, scatter_row, write_rows
-
-    spectra = _open_group(args.spectra, args.t_window, args.all_times)
-    names = [str(p) for p in args.spectra]
-    group = args.group or Path(args.spectra[0]).stem
-    n = {ds.sizes["replicate"] for ds in spectra}
-    if len(n) != 1:
-        raise FileError(
-            f"the files hold {sorted(n)} replicates: seeds are fitted alone only "
-            "where every file has the same seeds"
-        )
-    window = tuple(args.k_window) if args.k_window else None
-    rows = []
-    for r in range(n.pop()):
-        label = f"{group} seed {r}"
-        try:
-            res = fit_group(
-                [ds.isel(replicate=[r]) for ds in spectra], names=names, n_boot=0, k_window=window
-            )
-        except AnalysisError as exc:
-            rows.append({"group": label, "status": "failed", "reasons": f"no fit: {exc}"})
-            continue
-        rows.append(result_row(label, res))
-        print(_summary(label, res), file=sys.stderr)
-    rows.append(scatter_row(f"{group} seed to seed", rows))
-    for p in write_rows(Path(args.table), rows):
-        print(p)
     return 0
 
 

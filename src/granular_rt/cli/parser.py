@@ -15,10 +15,8 @@ from .analyze import (
     cmd_profiles_from_images,
     cmd_reduce,
     cmd_scaling,
-    cmd_seeds,
     cmd_spectra,
     cmd_table,
-    cmd_windows,
 )
 from .arguments import (
     MAX_N_BOOT,
@@ -39,6 +37,7 @@ from .run import (
     cmd_resume,
     cmd_simulate,
 )
+from .scans import cmd_seeds, cmd_windows
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -256,7 +255,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("spectra", nargs="+", help="spectra.nc files forming one group")
     p.add_argument("--group", help="the group's name (default: first file)")
-    p.add_argument("--table", required=True, help="windows.csv (.md and .tex beside it)")
+    p.add_argument(
+        "--table",
+        required=True,
+        help="windows.csv (.md and .tex beside it, and windows_settling.{csv,md}: whether the "
+        "exponents stop moving as the time window's end moves out)",
+    )
     p.add_argument(
         "--k-window",
         type=finite,

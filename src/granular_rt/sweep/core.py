@@ -74,6 +74,13 @@ class Sweep(JobOptions):
                 by_viscosity |= {g: by_viscosity[viscosity_group] for g in self.study_groups}
                 viscosity_of = dict.fromkeys(self.study_groups, viscosity_group)
         self.all_groups = {**self.groups, **self.study_groups}
+        # the groups of tables/exponents: the sweep's, and with studies.in_exponents each
+        # variant's (a base without studies.set is a point of the sweep's groups already)
+        self.exponent_groups = list(self.groups)
+        if self.study.get("in_exponents", False):
+            self.exponent_groups += [
+                g for g in self.study_groups if self.study_set or g != "study_base"
+            ]
         self.variant_of = variant_of
         self.t_window_layers = {
             g: self._t_window_layers(
