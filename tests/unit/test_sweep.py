@@ -158,6 +158,40 @@ def test_data_paper_holds_every_run_of_the_experiments_cell():
     assert sweep.exponent_groups == ["air", "study_periodic"]
 
 
+KEPT_SWEEPS = [
+    ("config/paper.yaml", "config/reanalysis/paper.yaml"),
+    ("config/paper_periodic.yaml",),
+    ("config/hele_shaw.yaml",),
+    ("config/experiment.yaml",),
+    ("config/experiment_sizes.yaml",),
+]
+
+
+@pytest.mark.parametrize("files", KEPT_SWEEPS, ids=lambda f: Path(f[0]).stem)
+def test_every_kept_reduced_field_is_the_run_its_name_says(files):
+    """Each reduced field in data/paper/ was made with every setting the sweep gives the run
+    of its name (the file's own config_json): a kept file is that run and no other."""
+    import json
+
+    import netCDF4
+
+    sweep = Sweep({**sweep_config(*files), "reduced_data": str(ROOT / "data" / "paper")})
+    checked = 0
+    for run in sweep.runs:
+        path = Path(sweep.reduced_of(run))
+        if not path.exists():
+            continue
+        with netCDF4.Dataset(path) as ds:
+            made = json.loads(ds.getncattr("config_json"))
+        for key, value in sweep.run_settings(sweep.source_run(run)).items():
+            if key == "numerics.threads":  # how it ran, not what
+                continue
+            section, name = key.split(".")
+            assert made[section][name] == pytest.approx(value, rel=1e-12), f"{path.name}: {key}"
+        checked += 1
+    assert checked >= 1
+
+
 def test_the_experiments_size_runs_share_its_periodic_run_at_140_um():
     """config/experiment_sizes.yaml's 140 um run has the settings of config/experiment.yaml's
     periodic seed 0, so data/paper/experiment_sizes/ may link that run's reduced field; its

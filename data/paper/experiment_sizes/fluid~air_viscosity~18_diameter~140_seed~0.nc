@@ -1,0 +1,1 @@
+../experiment/study~periodic_fluid~air_viscosity~18_diameter~140_seed~0.nc
