@@ -37,6 +37,42 @@ def test_front_starts_below_a_gap_at_the_top_wall_and_is_nan_without_a_pack():
     assert front[0] == pytest.approx(60, abs=1.0) and np.isnan(front[1])
 
 
+@pytest.mark.parametrize("dilute_rows", [1, 3])
+def test_a_thin_dense_skin_over_a_dilute_row_is_not_the_pack(dilute_rows):
+    """The ragged top of a pack sunk from the lid: a dense row over dilute ones, under a
+    gap at the lid. A dense stretch thinner than analysis.front_skin (2 d) is not the pack,
+    and the front stays at the pack's base; without the rule it reads the top (a false
+    break-through). A roof at least 2 d thick over a dilute layer is the pack's."""
+    ds = _fields([60, 60, 60])
+    sf = ds.solid_fraction.values.copy()
+    sf[:, -1:, :] = 0.0  # a gap against the lid
+    sf[1, -2 - dilute_rows : -2, :] = 0.3  # one dense row (y = 98 d) over dilute ones
+    sf[2, -4 - dilute_rows : -4, :] = 0.3  # a roof of three rows (96-98 d) over them
+    mean = sf.mean(axis=2)
+    y = ds.y.values
+    front = front_height(y, mean, 0.8, 0.5, skin=2 * D) / D
+    assert front[:2] == pytest.approx([60, 60], abs=1.0)
+    assert front[2] == pytest.approx(96, abs=1.0)  # the roof's base
+    assert front_height(y, mean, 0.8, 0.5)[1] / D > 95  # without the rule: the top
+
+
+def test_a_record_whose_reduced_window_misses_the_band_keeps_its_front():
+    """A reduced field whose window at one record was placed by another front (an earlier
+    rule's): that record's profile is dropped and listed, its front stays in
+    front_height_all, and the front's life reads through it."""
+    from granular_rt.analysis.lifetime import lifetime_row
+    from granular_rt.analysis.reduced import reduce_fields
+
+    fronts = [70, 68, 66, 64, 62, 60, 58, 56]
+    reduced = reduce_fields(_fields(fronts, ny=100), below=12, above=3)
+    reduced["window_start"].values[3] = 100 - 15  # a window at the lid
+    p = profiles_from_fields(reduced, band=10)
+    assert p.attrs["unheld_times"] == "0.03" and 0.03 not in p.time.values
+    np.testing.assert_allclose(p.front_height_all.values / D, fronts, atol=1.0)
+    row = lifetime_row(p, "fluid~air_viscosity~18_diameter~100_seed~0")
+    assert row["reason"] == "the run's end" and row["front_ends_s"] == pytest.approx(0.07)
+
+
 def test_profiles_average_the_band_under_the_front():
     ds = _fields([70, 65, 60])
     p = profiles_from_fields(ds, band=10, threshold=0.5)

@@ -4,7 +4,12 @@ From the horizontally averaged solid fraction s(y, t), the pack's solid fraction
 the mean of s over the rows of the pack at the first time (rows above half the maximum). At
 each time the front is where s, followed downwards from the top of the cell (past any gap
 against the top wall), first falls below ``threshold`` x s_pack (default 0.5), interpolated
-linearly between rows. NaN where no compact pack is left.
+linearly between rows. The search starts at the top of the highest stretch of rows at or
+above the level that is at least ``skin`` thick: a pack that has sunk a few d from the lid
+has a ragged top, rows whose mean hovers at the level, and a dense row or two over a dilute
+one there is not the pack's base (without the rule the front would read the lid at one
+record and the pack's base at the next, a false break-through; ``analysis.front_skin``, 2
+d). NaN where no compact pack is left.
 
 The pack's top empties when the mean of s over the rows within ``band`` (20 d) under the
 pack's top at the first time falls below ``threshold`` x s_pack: the pack has left the lid,
@@ -32,19 +37,34 @@ def pack_solid_fraction(mean_profile_t0: np.ndarray) -> float:
 
 
 def front_height(
-    y: np.ndarray, mean_solid: np.ndarray, s_pack: float, threshold: float = OPTIONS.threshold
+    y: np.ndarray,
+    mean_solid: np.ndarray,
+    s_pack: float,
+    threshold: float = OPTIONS.threshold,
+    skin: float = 0.0,
 ) -> np.ndarray:
-    """Front height [m] per time from s(time, y) (y ascending)."""
+    """Front height [m] per time from s(time, y) (y ascending); dense stretches thinner than
+    ``skin`` [m] at the top are not the pack (module docstring)."""
     s = np.asarray(mean_solid, dtype=np.float64)
     level = threshold * s_pack
+    dy = float(y[1] - y[0]) if len(y) > 1 else 1.0
+    skin_rows = int(np.ceil(skin / dy - 1e-9)) if skin > 0 else 1
     out = np.full(s.shape[0], np.nan)
     for i, row in enumerate(s):
         above = row >= level
         if not above.any():
             continue
-        j = int(np.nonzero(above)[0][-1])  # the highest row in the pack: start there
-        while j > 0 and row[j - 1] >= level:
-            j -= 1
+        top = int(np.nonzero(above)[0][-1])  # the highest row at the level
+        while True:
+            j = top
+            while j > 0 and row[j - 1] >= level:
+                j -= 1
+            if top - j + 1 >= skin_rows or j == 0:
+                break
+            lower = np.nonzero(above[:j])[0]  # a thin skin: the pack starts further down
+            if lower.size == 0:
+                break
+            top = int(lower[-1])
         if j == 0:
             out[i] = y[0]  # the pack reaches the floor
             continue

@@ -154,19 +154,30 @@ def living_window(
     if "front_height" not in profiles or "grain_diameter" not in profiles.attrs:
         return LivingWindow(float(t[0]), float(t[-1]), NO_FRONT)
     d = float(profiles.attrs["grain_diameter"])
-    end, reason, _ = front_lifetime(
-        _times_of(profiles), t, profiles["front_height"].values, d, fall, jump
-    )
+    end, reason, _ = front_lifetime(*_front_series(profiles), d, fall, jump)
     band_mean = profiles["density_profile"].values.mean(axis=-1)
     start = band_filled(t, band_mean, end, fill)
     return LivingWindow(start, end, reason)
 
 
 def _times_of(profiles: xr.Dataset) -> np.ndarray:
+    if "record_time" in profiles:
+        return np.asarray(profiles["record_time"].values, dtype=np.float64)
     kept = profiles["time"].values
     dropped = str(profiles.attrs.get("dropped_times", "none"))
     extra = [float(v) for v in dropped.split(",")] if dropped.strip() != "none" else []
     return np.sort(np.concatenate([kept, np.array(extra, dtype=np.float64)]))
+
+
+def _front_series(profiles: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(every record's time, the times with a front, the front there [m]): from
+    ``front_height_all`` where the profiles have it (the front also at records whose band a
+    reduced field does not hold), else from the profiles' own records."""
+    if "front_height_all" in profiles:
+        h = np.asarray(profiles["front_height_all"].values, dtype=np.float64)
+        ok = np.isfinite(h)
+        return _times_of(profiles), _times_of(profiles)[ok], h[ok]
+    return _times_of(profiles), profiles["time"].values, profiles["front_height"].values
 
 
 def lifetime_row(
@@ -184,14 +195,7 @@ def lifetime_row(
         )
     d = float(profiles.attrs["grain_diameter"])
     times = _times_of(profiles)
-    last, reason, highest = front_lifetime(
-        times,
-        profiles["time"].values,
-        profiles["front_height"].values,
-        d,
-        fall,
-        jump,
-    )
+    last, reason, highest = front_lifetime(*_front_series(profiles), d, fall, jump)
     band_mean = profiles["density_profile"].values.mean(axis=-1)
     return {
         "run": name,

@@ -119,6 +119,13 @@ class AnalysisOptions:
         flag="--jump",
         gt=0,
     )
+    front_skin: float = option(
+        2.0,
+        "d",
+        "dense rows thinner than this at the top of the pack, over a dilute row, are not "
+        "the pack: the ragged top of a pack sunk from the lid is not its front",
+        gt=0,
+    )
     top_band: float = option(
         20.0,
         "d",

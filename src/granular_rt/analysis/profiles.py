@@ -1,7 +1,9 @@
 """Density profiles under the front (docs/design.md, section 7): rho(x, t) is the mean of the
 solid fraction over a band of height ``band`` (default 10 d) just below the detachment front.
 Times at which the band does not fit above the floor, or with no front, are dropped (and
-listed in the attributes).
+listed in the attributes). ``front_height_all`` holds the front at every record whose band
+fits above the floor, also where a reduced field does not hold the band's rows (a record
+whose window was placed by another front): how long the front lives is read from it.
 
 The field is a run's fields.nc or its reduced field (:mod:`.reduced`), on its own cells or,
 with ``cell`` (in d), on cells that are an integer multiple of them (block means): the
@@ -67,14 +69,25 @@ def profiles_from_fields(
     src = SolidFraction(fields, factor, name)
     d, y, t = src.d, src.y, src.times
     s_pack = pack_solid_fraction(src.native_mean[0])
-    front = front_height(src.native_y, src.native_mean, s_pack, threshold)
+    below = float(fields.attrs.get("window_below_d", math.inf)) if src.reduced else math.inf
+    if band > below + 1e-9:
+        raise AnalysisError(
+            f"{name}: the band reaches rows outside the reduced window ({band:g} d against "
+            f"{below:g} d under the front): a narrower band, or the full fields.nc"
+        )
+    front = front_height(src.native_y, src.native_mean, s_pack, threshold, OPTIONS.front_skin * d)
     height = band * d
-    keep, rows_used, profiles = [], [], []
+    keep, rows_used, profiles, unheld = [], [], [], []
+    front_all = np.full(t.size, np.nan)  # the front where the band fits above the floor
     for i, yf in enumerate(front):
         if not np.isfinite(yf):
             continue
         rows = (y < yf) & (y >= yf - height)
         if yf - height < y[0] - 0.5 * (y[1] - y[0]) or not rows.any():
+            continue
+        front_all[i] = yf
+        if not src.holds(i, rows):  # a reduced window placed by another front
+            unheld.append(i)
             continue
         keep.append(i)
         rows_used.append(int(rows.sum()))
@@ -106,8 +119,18 @@ def profiles_from_fields(
                 np.array(rows_used, dtype=np.int32),
                 {"units": "1", "long_name": "grid rows averaged in the band"},
             ),
+            "front_height_all": (
+                ("record_time",),
+                front_all,
+                {
+                    "units": "m",
+                    "long_name": "height of the detachment front at every record (NaN: "
+                    "none, or its band below the floor)",
+                },
+            ),
         },
         coords={
+            "record_time": ("record_time", t, {"units": "s", "long_name": "every record's time"}),
             "time": time_coord(t[keep]),
             "x": ("x", src.x, {"units": "m", "long_name": "horizontal position"}),
         },
@@ -120,6 +143,9 @@ def profiles_from_fields(
             "cell_d": round(src.cell / d, 9),
             "input": name,
             "dropped_times": ", ".join(f"{t[i]:.6g}" for i in dropped) or "none",
+            # of them, those whose band a reduced field does not hold (its window placed by
+            # another front): their front is in front_height_all
+            "unheld_times": ", ".join(f"{t[i]:.6g}" for i in unheld) or "none",
             # when the pack's top empties [s] (NaN: never; analysis/front.py)
             "pack_top_empties": top_empties(
                 t, src.native_y, src.native_mean, s_pack, d, OPTIONS.top_band, threshold

@@ -67,7 +67,11 @@ def reduce_fields(
     dy = float(y[1] - y[0])
     d = src.d
     front = front_height(
-        y, src.native_mean, pack_solid_fraction(src.native_mean[0]), OPTIONS.threshold
+        y,
+        src.native_mean,
+        pack_solid_fraction(src.native_mean[0]),
+        OPTIONS.threshold,
+        OPTIONS.front_skin * d,
     )
     n_rows = min(int(math.ceil((below + above) * d / dy)), y.size)
     start = np.full(src.times.size, -1, dtype=np.int32)
@@ -213,6 +217,16 @@ class SolidFraction:
         if m == 1:
             return a.astype(np.float64)
         return a.reshape(a.shape[0] // m, m, self.nx, m).mean(axis=(1, 3))
+
+    def holds(self, i: int, rows: np.ndarray) -> bool:
+        """Whether the field holds the (coarse) rows ``rows`` at time index i (a full field
+        always does; a reduced one where they lie in its window of that record)."""
+        if not self.reduced:
+            return True
+        idx = np.flatnonzero(rows)
+        j0, j1 = int(idx[0]) * self.m, (int(idx[-1]) + 1) * self.m
+        start = int(self.ds["window_start"].values[i])
+        return start >= 0 and j0 >= start and j1 <= start + self.ds.sizes["row"]
 
     def rows(self, i: int, rows: np.ndarray) -> np.ndarray:
         """The field at time index i on the (coarse) rows selected by the boolean ``rows``
