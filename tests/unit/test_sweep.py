@@ -142,17 +142,15 @@ def test_the_reanalysis_config_leaves_out_what_the_reduced_fields_do_not_hold(tm
 
 
 def test_data_paper_holds_every_run_of_the_experiments_cell():
-    """config/experiment.yaml analyses from data/paper/ as it is, once data/paper/experiment/
-    holds the reduced field of every run it asks for (two variants, three seeds): its
-    names are those runs and no other."""
+    """config/experiment.yaml analyses from data/paper/ as it is: data/paper/experiment/
+    holds the reduced field of every run it asks for (two variants, three seeds), and
+    nothing else."""
     sweep = Sweep(
         {**sweep_config("config/experiment.yaml"), "reduced_data": str(ROOT / "data" / "paper")}
     )
     held = {p.stem for p in (ROOT / "data" / "paper" / "experiment").glob("*.nc")}
-    assert held <= set(sweep.runs) and len(sweep.runs) == 2 * 3
-    assert sorted(sweep.missing_reduced_data()) == sorted(
-        str(ROOT / "data" / "paper" / "experiment" / f"{r}.nc") for r in set(sweep.runs) - held
-    )
+    assert held == set(sweep.runs) and len(sweep.runs) == 2 * 3
+    assert sweep.missing_reduced_data() == []
     assert list(sweep.study_groups) == ["study_base", "study_periodic"]
     # both variants are systems of their own: each has its row (and verdict) in the table
     assert sweep.exponent_groups == ["air", "study_periodic"]

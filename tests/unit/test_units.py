@@ -149,3 +149,21 @@ def test_replicates_must_share_the_fluid_and_be_different_runs():
             group[j] = group[i]
             with pytest.raises(AnalysisError, match="one run given twice"):
                 spectra_dataset(group, names=[f"r{k}" for k in range(4)])
+
+
+def test_a_group_s_points_may_differ_in_fluid_but_not_repeat_a_run():
+    """A group spans points: the liquids' viscosities at one clock are one group (its points'
+    fluids differ), but one point's spectra given twice are refused."""
+    from granular_rt.analysis.scaling import fit_group
+    from granular_rt.analysis.spectra import spectra_dataset
+
+    points = [
+        spectra_dataset(
+            [_profiles(3 * p + s, fluid=f"liquid_{mu}uPas", viscosity=mu * 1e-6) for s in range(3)]
+        )
+        for p, mu in enumerate((18, 73, 900))
+    ]
+    res = fit_group(points, names=["a", "b", "c"], n_boot=0)
+    assert res.n_runs == 9  # every run of the three points entered the fit
+    with pytest.raises(AnalysisError, match="one run given twice"):
+        fit_group([points[0], points[0]], names=["a", "a again"], n_boot=0)

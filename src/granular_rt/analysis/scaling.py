@@ -159,7 +159,7 @@ def fit_group(
         raise AnalysisError("no spectra given")
     for ds, name in zip(spectra, names, strict=True):
         check_spectra(ds, name)
-    check_one_kind(spectra, names, "power")
+    check_one_kind(spectra, names, "power", same_fluid=False)  # (points may differ in fluid)
     coverage = living_coverage(spectra, names)
     est = estimate(spectra, k_window=k_window, bins_per_decade=bins_per_decade, k_max=k_max)
     grid = col.landscape(est.data)  # (the same grid as the search's: the figure's landscape)

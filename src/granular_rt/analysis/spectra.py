@@ -55,11 +55,17 @@ def power_spectrum(profiles, dx: float, periodic: bool):
     return k, s
 
 
-def check_one_kind(datasets: list[xr.Dataset], names: list[str], variable: str) -> None:
-    """Refuse datasets of different fluids (``fluid``, ``viscosity`` where they say them)
-    and the same data twice (``variable`` equal in two of them: one run given twice)."""
+def check_one_kind(
+    datasets: list[xr.Dataset], names: list[str], variable: str, same_fluid: bool = True
+) -> None:
+    """Refuse the same data twice (``variable`` equal in two of them: one run given twice)
+    and, with ``same_fluid`` (replicates of one point), datasets of different fluids
+    (``fluid``, ``viscosity`` where they say them). The points of a group may differ in
+    fluid: a group of the liquids' viscosities at one clock is a question of its own."""
     ref = datasets[0].attrs
     for ds, name in zip(datasets[1:], names[1:], strict=True):
+        if not same_fluid:
+            break
         for key in ("fluid", "viscosity"):
             a, b = ref.get(key), ds.attrs.get(key)
             if a is None or b is None:
