@@ -85,6 +85,24 @@ def test_a_front_lost_ends_at_the_last_record_that_had_one():
     assert lifetime.front_lifetime(TIMES, kept, h, D)[:2] == (pytest.approx(0.055), lifetime.LOST)
 
 
+def test_a_pack_whose_top_empties_ends_the_front_before_that_record():
+    """A front rising steadily under a pack whose top empties at 0.12 s (it has left the
+    lid): the front's last record is 0.115 s, whatever the front does after; a top that
+    empties only after the run's end changes nothing."""
+    kept, h = history(rising(TIMES.size))
+    last, reason, highest = lifetime.front_lifetime(TIMES, kept, h, D, top_empties=0.12)
+    assert (reason, last) == (lifetime.TOP_EMPTIED, pytest.approx(0.115))
+    assert highest == pytest.approx(0.5 * 23, rel=1e-9)
+    # an earlier end wins: a break-through at 0.1 s
+    r = rising(TIMES.size)
+    r[20:] += 40.0
+    assert lifetime.front_lifetime(TIMES, *history(r), D, top_empties=0.12)[:2] == (
+        pytest.approx(0.095),
+        lifetime.BROKE_THROUGH,
+    )
+    assert lifetime.front_lifetime(TIMES, kept, h, D, top_empties=0.3)[1] == lifetime.RUN_END
+
+
 def test_bad_thresholds_and_empty_histories_are_refused():
     kept, h = history(rising(10))
     with pytest.raises(AnalysisError, match="must be > 0"):

@@ -13,7 +13,10 @@ listed), the front's last time is the last record before the first of
   dense blob under the front, and before the first fingers detach the front may sink by a
   few d as the pack's base dilates; neither is a fall;
 - **broke through**: the front jumps more than ``jump`` d (default 25) up in one record, as
-  when bubbles reach the top wall and the rows under it no longer hold a compact pack.
+  when bubbles reach the top wall and the rows under it no longer hold a compact pack;
+- **top emptied**: the pack's top has emptied (below): the pack has left the lid, or broken
+  into columns hanging from it, and is no longer the pack hanging under the lid whose base
+  the front is.
 
 A front that meets none of them lasts to the run's end (``reason`` "the run's end": the true
 lifetime is longer). Both thresholds lie well above the front's fluctuations from record to
@@ -59,6 +62,7 @@ __all__ = [
 
 
 LOST, FELL_BACK, BROKE_THROUGH, RUN_END = "lost", "fell back", "broke through", "the run's end"
+TOP_EMPTIED = "top emptied"
 NO_FRONT = "no front"
 
 
@@ -69,11 +73,13 @@ def front_lifetime(
     d: float,
     fall: float = OPTIONS.front_fall,
     jump: float = OPTIONS.front_jump,
+    top_empties: float = float("nan"),
 ) -> tuple[float, str, float]:
     """(last time of the front [s], why it ended, its highest rise [d] until then).
 
     ``times`` [s] are all the run's records, ``kept`` [s] those with a front, ``height`` [m]
-    the front at the kept records (module docstring)."""
+    the front at the kept records, ``top_empties`` [s] when the pack's top emptied (NaN:
+    never; module docstring)."""
     if fall <= 0 or jump <= 0:
         raise AnalysisError(f"fall {fall:g} d and jump {jump:g} d: must be > 0")
     times = np.sort(np.asarray(times, dtype=np.float64))
@@ -88,6 +94,8 @@ def front_lifetime(
     highest, last, previous = rise[0], float(kept[0]), rise[0]
     below = None  # (the last time before it, the highest rise) while the front is down
     for t in times[start + 1 :]:
+        if t >= top_empties - tol:
+            return last, TOP_EMPTIED, highest
         i = int(np.argmin(np.abs(kept - t)))
         if abs(kept[i] - t) > tol:
             return last, LOST, highest
@@ -154,7 +162,7 @@ def living_window(
     if "front_height" not in profiles or "grain_diameter" not in profiles.attrs:
         return LivingWindow(float(t[0]), float(t[-1]), NO_FRONT)
     d = float(profiles.attrs["grain_diameter"])
-    end, reason, _ = front_lifetime(*_front_series(profiles), d, fall, jump)
+    end, reason, _ = front_lifetime(*_front_series(profiles), d, fall, jump, _top(profiles))
     band_mean = profiles["density_profile"].values.mean(axis=-1)
     start = band_filled(t, band_mean, end, fill)
     return LivingWindow(start, end, reason)
@@ -167,6 +175,11 @@ def _times_of(profiles: xr.Dataset) -> np.ndarray:
     dropped = str(profiles.attrs.get("dropped_times", "none"))
     extra = [float(v) for v in dropped.split(",")] if dropped.strip() != "none" else []
     return np.sort(np.concatenate([kept, np.array(extra, dtype=np.float64)]))
+
+
+def _top(profiles: xr.Dataset) -> float:
+    """When the pack's top emptied [s] (NaN: never, or profiles that do not say)."""
+    return float(profiles.attrs.get("pack_top_empties", float("nan")))
 
 
 def _front_series(profiles: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -195,7 +208,7 @@ def lifetime_row(
         )
     d = float(profiles.attrs["grain_diameter"])
     times = _times_of(profiles)
-    last, reason, highest = front_lifetime(*_front_series(profiles), d, fall, jump)
+    last, reason, highest = front_lifetime(*_front_series(profiles), d, fall, jump, _top(profiles))
     band_mean = profiles["density_profile"].values.mean(axis=-1)
     return {
         "run": name,
@@ -246,11 +259,11 @@ def write_lifetimes(
     write_text(path, buf.getvalue())
     md = [
         f"How long the detachment front lasts: its last time before it is lost, falls back "
-        f"{fall:g} d below its highest rise (the pack sliding down) or jumps {jump:g} d in "
-        "a record (broken through); '>' where it lasted to the run's end. The pack's top "
-        f"empties when its top {OPTIONS.top_band:g} d hold less than half its solid "
-        "fraction (it has left the lid, or broken into hanging columns); '>' where it had "
-        f"not by the run's end. The band has filled when its mean solid fraction first "
+        f"{fall:g} d below its highest rise (the pack sliding down), jumps {jump:g} d in "
+        "a record (broken through) or the pack's top empties; '>' where it lasted to the "
+        f"run's end. The pack's top empties when its top {OPTIONS.top_band:g} d hold less "
+        "than half its solid fraction (it has left the lid, or broken into hanging columns); "
+        f"'>' where it had not by the run's end. The band has filled when its mean solid fraction first "
         f"reaches {OPTIONS.band_fill:g} of its median up to the front's end: the fits use each run "
         "from then to its front's end.",
         "",
