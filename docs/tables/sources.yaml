@@ -18,6 +18,7 @@ periodic/dependence.csv: results/paper_periodic/tables/dependence.csv
 periodic/fronts.md: results/paper_periodic/tables/fronts.md
 periodic/windows_air_fingering.md: results/paper_periodic/tables/windows_air_fingering.md
 periodic/windows_air_fingering.csv: results/paper_periodic/tables/windows_air_fingering.csv
+periodic/windows_air_fingering_settling.md: results/paper_periodic/tables/windows_air_fingering_settling.md
 periodic/seeds_air_fingering.md: results/paper_periodic/tables/seeds_air_fingering.md
 periodic/seeds_air_fingering.csv: results/paper_periodic/tables/seeds_air_fingering.csv
 periodic/sensitivity.md: results/paper_periodic/tables/sensitivity.md
@@ -35,6 +36,7 @@ hele_shaw/dependence.csv: results/hele_shaw/tables/dependence.csv
 hele_shaw/fronts.md: results/hele_shaw/tables/fronts.md
 hele_shaw/windows_air.md: results/hele_shaw/tables/windows_air.md
 hele_shaw/windows_air.csv: results/hele_shaw/tables/windows_air.csv
+hele_shaw/windows_air_settling.md: results/hele_shaw/tables/windows_air_settling.md
 hele_shaw/sensitivity.md: results/hele_shaw/tables/sensitivity.md
 experiment/exponents.md: results/experiment/tables/exponents.md
 experiment/exponents.csv: results/experiment/tables/exponents.csv

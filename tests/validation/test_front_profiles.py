@@ -40,7 +40,7 @@ def test_front_starts_below_a_gap_at_the_top_wall_and_is_nan_without_a_pack():
 @pytest.mark.parametrize("dilute_rows", [1, 3])
 def test_a_thin_dense_skin_over_a_dilute_row_is_not_the_pack(dilute_rows):
     """The ragged top of a pack sunk from the lid: a dense row over dilute ones, under a
-    gap at the lid. A dense stretch thinner than analysis.front_skin (2 d) is not the pack,
+    gap at the lid. A dense stretch thinner than front_skin (2 d) is not the pack,
     and the front stays at the pack's base; without the rule it reads the top (a false
     break-through). A roof at least 2 d thick over a dilute layer is the pack's."""
     ds = _fields([60, 60, 60])

@@ -20,3 +20,4 @@ periodic_sizes_air.png: results/paper_periodic/figures/sizes_air.png
 periodic_size_invariance_air.png: results/paper_periodic/figures/size_invariance_air.png
 hele_shaw_size_invariance_air.png: results/hele_shaw/figures/size_invariance_air.png
 stages_hele_shaw.png: results/hele_shaw/figures/stages/hele_shaw.png
+experiment_master_periodic.png: results/experiment/figures/master_study_periodic.png

@@ -8,7 +8,7 @@ linearly between rows. The search starts at the top of the highest stretch of ro
 above the level that is at least ``skin`` thick: a pack that has sunk a few d from the lid
 has a ragged top, rows whose mean hovers at the level, and a dense row or two over a dilute
 one there is not the pack's base (without the rule the front would read the lid at one
-record and the pack's base at the next, a false break-through; ``analysis.front_skin``, 2
+record and the pack's base at the next, a false break-through; ``OPTIONS.front_skin``, 2
 d). NaN where no compact pack is left.
 
 The pack's top empties when the mean of s over the rows within ``band`` (20 d) under the

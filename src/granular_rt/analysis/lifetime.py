@@ -263,9 +263,9 @@ def write_lifetimes(
         "a record (broken through) or the pack's top empties; '>' where it lasted to the "
         f"run's end. The pack's top empties when its top {OPTIONS.top_band:g} d hold less "
         "than half its solid fraction (it has left the lid, or broken into hanging columns); "
-        f"'>' where it had not by the run's end. The band has filled when its mean solid fraction first "
-        f"reaches {OPTIONS.band_fill:g} of its median up to the front's end: the fits use each run "
-        "from then to its front's end.",
+        "'>' where it had not by the run's end. The band has filled when its mean solid "
+        f"fraction first reaches {OPTIONS.band_fill:g} of its median up to the front's end: "
+        "the fits use each run from then to its front's end.",
         "",
         "| point | runs | band filled, each seed [s] | front ends [s], mean (min-max) "
         "| each seed [s] | why | highest rise [d] | the pack's top empties, each seed [s] |",
