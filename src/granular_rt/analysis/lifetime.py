@@ -187,9 +187,10 @@ def _front_series(profiles: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndar
     ``front_height_all`` where the profiles have it (the front also at records whose band a
     reduced field does not hold), else from the profiles' own records."""
     if "front_height_all" in profiles:
+        times = _times_of(profiles)
         h = np.asarray(profiles["front_height_all"].values, dtype=np.float64)
         ok = np.isfinite(h)
-        return _times_of(profiles), _times_of(profiles)[ok], h[ok]
+        return times, times[ok], h[ok]
     return _times_of(profiles), profiles["time"].values, profiles["front_height"].values
 
 

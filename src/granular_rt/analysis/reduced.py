@@ -236,8 +236,7 @@ class SolidFraction:
         if not self.reduced:
             return self._block(self._values[i, j0:j1])
         start = int(self.ds["window_start"].values[i])
-        n = self.ds.sizes["row"]
-        if start < 0 or j0 < start or j1 > start + n:
+        if not self.holds(i, rows):
             below = float(self.ds.attrs.get("window_below_d", math.nan))
             raise AnalysisError(
                 f"{self.name}: the band reaches rows outside the reduced "
