@@ -103,6 +103,20 @@ def test_a_pack_whose_top_empties_ends_the_front_before_that_record():
     assert lifetime.front_lifetime(TIMES, kept, h, D, top_empties=0.3)[1] == lifetime.RUN_END
 
 
+def test_a_profiles_file_s_top_emptying_ends_its_front(tmp_path):
+    """lifetime_row and living_window read when the pack's top emptied from the profiles'
+    attribute (as grt profiles writes it)."""
+    import xarray as xr
+
+    path = profiles_file(tmp_path / "p.nc", rising(TIMES.size), TIMES, 0)
+    with xr.open_dataset(path) as ds:
+        ds = ds.load()
+    ds.attrs["pack_top_empties"] = 0.2
+    row = lifetime.lifetime_row(ds, "fluid~air_viscosity~18_diameter~140_seed~0")
+    assert (row["reason"], row["front_ends_s"]) == (lifetime.TOP_EMPTIED, pytest.approx(0.195))
+    assert lifetime.living_window(ds).end == pytest.approx(0.195)
+
+
 def test_bad_thresholds_and_empty_histories_are_refused():
     kept, h = history(rising(10))
     with pytest.raises(AnalysisError, match="must be > 0"):
