@@ -9,7 +9,7 @@ import math
 from pathlib import Path
 
 from ..atomic import write_text
-from .table import _num, error_text, format_value
+from .table import cell_number, error_text, format_value
 
 __all__ = ["SENSITIVITY_COLUMNS", "sensitivity_rows", "write_sensitivity"]
 
@@ -47,7 +47,11 @@ def sensitivity_rows(rows: list[dict], baseline: str, changes: dict | None = Non
     out = []
 
     def total(r, key):
-        errs = [e for e in (_num(r, f"{key}_stat"), _num(r, f"{key}_sys")) if math.isfinite(e)]
+        errs = [
+            e
+            for e in (cell_number(r, f"{key}_stat"), cell_number(r, f"{key}_sys"))
+            if math.isfinite(e)
+        ]
         return math.hypot(*errs) if errs else math.nan
 
     for r in rows:
@@ -57,13 +61,15 @@ def sensitivity_rows(rows: list[dict], baseline: str, changes: dict | None = Non
             "change": "(baseline)" if r["group"] == baseline else changes.get(r["group"], ""),
         }
         for key in ("zeta", "z", "beta"):
-            v, bv = _num(r, key), _num(base, key)
+            v, bv = cell_number(r, key), cell_number(base, key)
             row.update(
                 {
                     key: v,
                     f"{key}_err": total(r, key),
                     f"d_{key}": v - bv,
-                    f"d_{key}_err": math.hypot(_num(r, f"{key}_stat"), _num(base, f"{key}_stat")),
+                    f"d_{key}_err": math.hypot(
+                        cell_number(r, f"{key}_stat"), cell_number(base, f"{key}_stat")
+                    ),
                 }
             )
         out.append(row)

@@ -17,6 +17,7 @@ import math
 from pathlib import Path
 
 from ..atomic import write_text
+from .table import cell_number
 
 __all__ = ["SETTLING_EXPONENTS", "SETTLING_COLUMNS", "settling_rows", "write_settling"]
 
@@ -34,14 +35,6 @@ SETTLING_COLUMNS = (
     "settled_from",
     "verdict",
 )
-
-
-def _number(row: dict, key: str) -> float:
-    try:
-        v = float(row.get(key, "nan"))
-    except (TypeError, ValueError):
-        return math.nan
-    return v
 
 
 def _settled_from(ends, values, errors) -> tuple[float, str, list[float]]:
@@ -85,8 +78,8 @@ def settling_rows(group: str, scan: list[tuple[tuple, tuple | None, dict]]) -> l
         fits.sort(key=lambda f: f[0])
         ends = [e for e, _ in fits]
         for name in SETTLING_EXPONENTS:
-            values = [_number(r, name) for _, r in fits]
-            errors = [_number(r, f"{name}_stat") for _, r in fits]
+            values = [cell_number(r, name) for _, r in fits]
+            errors = [cell_number(r, f"{name}_stat") for _, r in fits]
             settled, verdict, shifts = _settled_from(ends, values, errors)
             rows.append(
                 {

@@ -63,9 +63,7 @@ def check_one_kind(
     (``fluid``, ``viscosity`` where they say them). The points of a group may differ in
     fluid: a group of the liquids' viscosities at one clock is a question of its own."""
     ref = datasets[0].attrs
-    for ds, name in zip(datasets[1:], names[1:], strict=True):
-        if not same_fluid:
-            break
+    for ds, name in zip(datasets[1:] if same_fluid else [], names[1:], strict=False):
         for key in ("fluid", "viscosity"):
             a, b = ref.get(key), ds.attrs.get(key)
             if a is None or b is None:

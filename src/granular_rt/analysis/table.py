@@ -86,7 +86,8 @@ def format_value(v) -> str:
     return str(v)
 
 
-def _num(row: dict, key: str) -> float:
+def cell_number(row: dict, key: str) -> float:
+    """A row's cell as a number: nan where it is empty, missing or not a number."""
     try:
         return float(row.get(key, "nan") or "nan")
     except ValueError:
@@ -172,7 +173,7 @@ def scatter_row(group: str, rows: list[dict]) -> dict:
     out = {"group": group, "status": "scatter", "n_runs": len(rows)}
     notes = []
     for key in _MEASURED:
-        v = np.array([_num(r, key) for r in rows], float)
+        v = np.array([cell_number(r, key) for r in rows], float)
         v = v[np.isfinite(v)]
         out[key] = float(v.mean()) if v.size else math.nan
         out[f"{key}_stat"] = float(v.std(ddof=1)) if v.size > 1 else math.nan
@@ -193,16 +194,16 @@ def read_table(path: Path) -> list[dict]:
 
 def cell_text(row: dict, key: str) -> str:
     """ "v +- stat +- sys" (errors to two digits, n/a where unknown), or "undetermined"."""
-    v = _num(row, key)
+    v = cell_number(row, key)
     if not math.isfinite(v):
         return "undetermined"
     return f"{v:.3f}" + "".join(
-        f" +- {error_text(_num(row, f'{key}_{s}'))}" for s in ("stat", "sys")
+        f" +- {error_text(cell_number(row, f'{key}_{s}'))}" for s in ("stat", "sys")
     )
 
 
 def _range(row, lo, hi, digits=3) -> str:
-    a, b = _num(row, lo), _num(row, hi)
+    a, b = cell_number(row, lo), cell_number(row, hi)
     return f"[{a:.{digits}g}, {b:.{digits}g}]" if math.isfinite(a) and math.isfinite(b) else ""
 
 
@@ -219,8 +220,12 @@ def reference_shift(row: dict, reference: dict) -> str:
     for key in ("zeta", "z", "beta"):
         if key not in reference:
             continue
-        v = _num(row, key)
-        errs = [e for e in (_num(row, f"{key}_stat"), _num(row, f"{key}_sys")) if math.isfinite(e)]
+        v = cell_number(row, key)
+        errs = [
+            e
+            for e in (cell_number(row, f"{key}_stat"), cell_number(row, f"{key}_sys"))
+            if math.isfinite(e)
+        ]
         e = math.hypot(*errs) if errs else math.nan
         shift = (v - float(reference[key])) / e if math.isfinite(v) and e > 0 else math.nan
         parts.append(f"{key} {shift:+.1f} sigma" if math.isfinite(shift) else f"{key} n/a")
@@ -249,7 +254,7 @@ def parse_reference(text: str) -> dict:
 
 def _verdict(row: dict) -> str:
     v = row.get("verdict", "")
-    p = _num(row, "test_p_collapse")
+    p = cell_number(row, "test_p_collapse")
     if v and math.isfinite(p):
         v += f"; collapse p = {p:.2g}"
     return v
@@ -313,11 +318,11 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
     ]
     for r in rows:
         plateau = (
-            f"{_num(r, 'plateau'):.3f} over {_num(r, 'plateau_decades'):.2g} dec."
-            if math.isfinite(_num(r, "plateau"))
+            f"{cell_number(r, 'plateau'):.3f} over {cell_number(r, 'plateau_decades'):.2g} dec."
+            if math.isfinite(cell_number(r, "plateau"))
             else "none"
         )
-        tau = _num(r, "tau")
+        tau = cell_number(r, "tau")
         cells = [
             r["group"],
             cell_text(r, "zeta"),
@@ -328,7 +333,7 @@ def write_rows(path: Path, rows: list[dict], reference: dict | None = None) -> l
             cell_text(r, "kappa"),
             f"{tau:.3g}" if math.isfinite(tau) else "undetermined",
             plateau,
-            f"{_num(r, 'collapse_quality'):.3g}",
+            f"{cell_number(r, 'collapse_quality'):.3g}",
             r.get("n_runs", ""),
             _range(r, "t_window_lo", "t_window_hi"),
         ]
