@@ -67,8 +67,9 @@ def test_periodic_verlet_list_matches_brute_force(cells):
 
 
 def test_list_companions_match_their_definitions():
-    """Owners, pair damping and wall flags as their definitions give them, walled and
-    periodic; the wall springs of grains that moved away from a wall are cleared."""
+    """Owners, pair damping, wall flags and the room a common drift has towards each wall
+    as their definitions give them, walled and periodic; the wall springs of grains that
+    moved away from a wall are cleared."""
     from granular_rt.dem.neighbors import clear_far_wall_history
 
     for periodic in (False, True):
@@ -95,6 +96,10 @@ def test_list_companions_match_their_definitions():
             (x + r > box.width - s) & (not periodic),
         ]
         np.testing.assert_array_equal(mask, near @ (1 << np.arange(4)))
+        gaps = np.c_[y - r, box.height - y - r, x - r, box.width - x - r]
+        room = np.where(near, np.inf, gaps).min(axis=0) - s
+        room[2:] = np.inf if periodic else room[2:]
+        np.testing.assert_allclose(dem._wall_room, room, rtol=1e-12)
         assert near[:, 0].any() and near[:, 2].any() != periodic
         np.testing.assert_array_equal(dem.wall_grains, np.flatnonzero(near.any(axis=1)))
         hist = np.ones((dem.n_grains, 4, 2))

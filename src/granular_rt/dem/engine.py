@@ -79,12 +79,14 @@ class DEM(VerletListUpkeep):
             "external_force external_drag external_force_rate external_time has_external_force "
             "vel_pred omega_pred force torque wall_hist gravity grain_id time step_count "
             "n_rebuilds n_sorts lag _lag_sorted nbr_start nbr_j hist pos_build chunk_lo _cross_k "
-            "_spill _chunk_overlap _chunk_overlap_grain _chunk_wall_force plate_hist peaks"
+            "_spill _chunk_overlap _chunk_overlap_grain _chunk_wall_force plate_hist peaks "
+            "_drift_ref"
         ).split()
     )
     #: declared state that checkpoints written before it existed do not hold (restored as
-    #: built: the plates' springs are zero without plate friction, the peaks zero)
-    CHECKPOINT_STATE_ADDED = ("plate_hist", "peaks")
+    #: built: the plates' springs are zero without plate friction, the peaks zero; any
+    #: common drift gives valid bounds, so the list's tests stay exact)
+    CHECKPOINT_STATE_ADDED = ("plate_hist", "peaks", "_drift_ref")
 
     def __init__(
         self,
@@ -144,6 +146,11 @@ class DEM(VerletListUpkeep):
         # (the reach they were kept with [m], the largest travel since [m], a sweep due,
         # the sweeps so far)
         self._sweep = np.array([0.0, 0.0, 1.0, 0.0])
+        # the grains' common drift since the list's build [m] and their mean drift velocity
+        # of the last step [m/s]: the rebuild test and the speed bounds are taken about
+        # them (stepping.drift); how far the drift may go towards each wall [m]
+        self._drift_ref = np.zeros(4)
+        self._wall_room = np.full(4, np.inf)
         self.max_overlap_allowed = float(max_overlap)
         self.drag_rate = float(drag_rate)
         self.threads = int(threads) if threads else numba.get_num_threads()
@@ -161,6 +168,7 @@ class DEM(VerletListUpkeep):
         self._chunk_bad_kind = np.zeros(self.n_chunks, dtype=np.int64)
         self._chunk_speed2 = np.zeros(self.n_chunks)
         self._chunk_drift2 = np.zeros(self.n_chunks)
+        self._chunk_velocity_sum = np.zeros((self.n_chunks, 2))
         self._chunk_overlap = np.zeros(self.n_chunks)
         self._chunk_overlap_grain = np.zeros(self.n_chunks, dtype=np.int64)
         self._chunk_wall_force = np.zeros((self.n_chunks, 4, 2))
@@ -191,14 +199,15 @@ class DEM(VerletListUpkeep):
         return out
 
     def _kick_drift(self, dt: float, kick_factor: float) -> tuple[bool, bool, float]:
-        """Kick, drift and body forces; returns (a grain is bad, rebuild due, max speed^2)."""
+        """Kick, drift and body forces; returns (a grain is bad, rebuild due, the bound on
+        the squared speeds that pairs need, :func:`stepping.drift`)."""
         elapsed = self.time + dt - self.external_time
         return drift(bundles.of(self), elapsed, dt, kick_factor)
 
     def _contact_forces(self, spring_dt: float, speed2: float) -> float:
         """Contact and wall forces (:func:`stepping.step_forces`); tangential springs
-        advance by v_t * spring_dt; speed2 [m2/s2] bounds the grains' squared speed.
-        Returns the largest overlap [m]."""
+        advance by v_t * spring_dt; speed2 [m2/s2] bounds the squared speed of the grains
+        about their common velocity. Returns the largest overlap [m]."""
         return step_forces(speed2, self.dt, spring_dt, bundles.of(self))
 
     def _advance(self, n_steps: int, kick_factor: float) -> tuple[int, float, int, float]:
@@ -221,8 +230,7 @@ class DEM(VerletListUpkeep):
         """Forces and torques at the current state, without advancing time or springs
         (after a change of gravity, external force or state from outside)."""
         self._sweep_again()
-        speed2 = self._kick_drift(0.0, 0.0)[2]
-        self._contact_forces(0.0, speed2)
+        self._contact_forces(0.0, self._kick_drift(0.0, 0.0)[2])
 
     def set_plates(self, plates: PlateFriction | None) -> None:
         """Let the plates' friction act from now on (None: no more), springs from zero."""

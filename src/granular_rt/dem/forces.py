@@ -33,7 +33,7 @@ def compute_forces(g, nl, law, cell, out, sweep, reach, dt, spring_dt):
     ``pair_damp[k] = (gamma_n, 1 / (1 + dt gamma_n / (2 m_eff)))`` are the listed pairs'
     damping constants (:func:`granular_rt.dem.neighbors.list_companions`). ``reach`` [m]
     bounds |v_n| dt / 2 over all pairs (pairs closer than that may feel the
-    impulse-weighted dashpot).
+    impulse-weighted dashpot; a grain at a wall bounds its own, :func:`walls.wall_forces`).
 
     With ``sweep`` each chunk first sweeps its list entries without branches, keeping the
     numbers of the pairs within ``nl.sweep[0]`` (>= reach) in ``active`` (``kept[c]`` of
@@ -80,7 +80,7 @@ def compute_forces(g, nl, law, cell, out, sweep, reach, dt, spring_dt):
             wall_force[c, w, 0] = 0.0
             wall_force[c, w, 1] = 0.0
         w_ov, w_ov_i, w_onset = wall_forces(
-            c, wall_lo[c], wall_lo[c + 1], g, nl, law, cell, reach, dt, spring_dt, wall_force
+            c, wall_lo[c], wall_lo[c + 1], g, nl, law, cell, dt, spring_dt, wall_force
         )
         if w_ov > max_ov:
             max_ov = w_ov

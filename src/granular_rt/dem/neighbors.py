@@ -305,6 +305,7 @@ def list_companions(
     owner,
     pair_damp,
     wall_mask,
+    wall_room,
 ):
     """Fill the arrays that follow from a list and its build positions, in one pass:
 
@@ -314,7 +315,10 @@ def list_companions(
       a square root and a division per step;
     - ``wall_mask[i]``: bit w set where grain i was within a skin of wall w (0 bottom,
       1 top, 2 left, 3 right; no side walls if periodic) at the build: only those grains
-      can touch that wall before the next build (no grain moves more than skin / 2).
+      can touch that wall before the next build (no grain moves more than skin / 2);
+    - ``wall_room[w]``: the smallest distance to wall w of the grains not flagged near it,
+      less a skin [m] (inf if none): a common drift that goes no farther towards the wall
+      keeps them half a skin from it (:func:`granular_rt.dem.integrate.drift_keeps_walls`).
     """
     n = radius.size
     for i in range(n):
@@ -324,6 +328,7 @@ def list_companions(
             g = damp / math.sqrt(ime)
             pair_damp[k, 0] = g
             pair_damp[k, 1] = 1.0 / (1.0 + 0.5 * dt * g * ime)
+    gap = np.full(4, np.inf)
     for i in range(n):
         x = pos_build[i, 0]
         y = pos_build[i, 1]
@@ -331,14 +336,24 @@ def list_companions(
         m = 0
         if y - r < skin:
             m |= 1
+        else:
+            gap[0] = min(gap[0], y - r)
         if y + r > box_h - skin:
             m |= 2
+        else:
+            gap[1] = min(gap[1], box_h - y - r)
         if not periodic:
             if x - r < skin:
                 m |= 4
+            else:
+                gap[2] = min(gap[2], x - r)
             if x + r > box_w - skin:
                 m |= 8
+            else:
+                gap[3] = min(gap[3], box_w - x - r)
         wall_mask[i] = m
+    for w in range(4):
+        wall_room[w] = gap[w] - skin
 
 
 @njit(cache=True)

@@ -40,12 +40,27 @@ STOP_OVERLAP = 3  # an overlap above the guard (after the forces)
 def drift(b, ext_elapsed, dt, kick_factor):
     """Kick, drift and body forces of one step (:func:`granular_rt.dem.integrate.kick_drift`)
     on the bundles ``b``; returns (a grain is bad, a rebuild is due, the largest squared
-    predicted speed [m2/s2]) and adds the step's largest displacement to the travel since
-    the last sweep of the pairs within reach (``verlet_list.sweep[1]``)."""
+    predicted speed about the common velocity [m2/s2]) and adds the bound on the step's
+    displacement to the travel since the last sweep of the pairs within reach
+    (``verlet_list.sweep[1]``).
+
+    The common drift c = ``drift_ref[:2]`` [m] (zero at a build) advances by dt times the
+    common velocity u = ``drift_ref[2:]`` [m/s], the grains' mean drift velocity of the
+    step before: any c and u give valid bounds, and the closer they follow the grains the
+    fewer rebuilds and sweeps a pack moving as a whole needs."""
+    nl, g = b.verlet_list, b.grains
+    ref = nl.drift_ref
+    ref[0] += dt * ref[2]
+    ref[1] += dt * ref[3]
     bad, rebuild, speed2, drift2 = kick_drift(
-        b.grains, b.body, b.verlet_list, b.cell, b.out, ext_elapsed, dt, kick_factor
+        g, b.body, nl, b.cell, b.out, ext_elapsed, dt, kick_factor
     )
-    b.verlet_list.sweep[1] += math.sqrt(drift2) * dt
+    n = g.radius.size
+    if n > 0:
+        sums = b.out.velocity_sum
+        ref[2] = sums[:, 0].sum() / n
+        ref[3] = sums[:, 1].sum() / n
+    nl.sweep[1] += math.sqrt(drift2) * dt
     return bad, rebuild, speed2
 
 
@@ -68,9 +83,9 @@ def step_forces(speed2, dt, spring_dt, b):
     with the reactions of chunk-crossing pairs added, and the plates' friction where it acts
     (:mod:`granular_rt.dem.plates`); springs advance by v_t spring_dt [s]. Raises
     ``out.peaks`` to this step's largest overlap [m] and closing speeds [m/s].
-    ``speed2`` [m2/s2] bounds the grains' squared predicted speed: |v_n| dt / 2 <=
-    (|v_i| + |v_j|) dt / 2 <= max |v| dt, so pairs that close may feel the step-weighted
-    dashpot. Returns the largest overlap [m]."""
+    ``speed2`` [m2/s2] bounds the grains' squared predicted speed about some common
+    velocity u: |v_n| dt / 2 <= (|v_i - u| + |v_j - u|) dt / 2 <= max |v - u| dt, so pairs
+    within that reach may feel the step-weighted dashpot. Returns the largest overlap [m]."""
     g, nl, out = b.grains, b.verlet_list, b.out
     reach = math.sqrt(speed2) * dt
     sweep = sweep_due(nl, reach)
@@ -100,8 +115,9 @@ def advance(n_steps, kick_factor, time, dt, max_overlap_allowed, b):
     (:func:`granular_rt.dem.bundles.of`).
 
     Returns ``(steps, time, stop, speed2)``: the steps taken, the time after them [s],
-    why it stopped (``STOP_*``) and the last drift's largest squared predicted speed
-    [m2/s2] (what the forces of a step stopped by ``STOP_REBUILD`` need). A step stopped
+    why it stopped (``STOP_*``) and the last drift's largest squared predicted speed about
+    the common velocity [m2/s2] (what the forces of a step stopped by ``STOP_REBUILD``
+    need, :func:`drift`). A step stopped
     by ``STOP_BAD_STATE`` or ``STOP_REBUILD`` is counted but its forces are not yet
     evaluated; ``STOP_OVERLAP`` stops after the forces of the step.
     """

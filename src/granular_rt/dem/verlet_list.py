@@ -69,6 +69,7 @@ class VerletListUpkeep:
         transfer_history(self.nbr_start, self.nbr_j, self.hist, nbr_start, nbr_j, hist, old_index)
         self.nbr_start, self.nbr_j, self.hist = nbr_start, nbr_j, hist
         self.pos_build = self.pos.copy()
+        self._drift_ref[:2] = 0.0  # the common drift counts from the build
         self._balance_chunks()
         clear_far_wall_history(self.derive_list_arrays(), self.wall_hist)
         self.lag = int(np.max(nbr_j - self.nbr_owner)) if nbr_j.size else 0
@@ -156,6 +157,7 @@ class VerletListUpkeep:
             self.nbr_owner,
             self._pair_damp,
             mask,
+            self._wall_room,
         )
         self.wall_grains = np.flatnonzero(mask)
         self._wall_mask = mask[self.wall_grains]

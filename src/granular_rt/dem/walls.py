@@ -24,12 +24,14 @@ _8 = np.uint64(8)
 
 
 @njit(cache=True, error_model="numpy")
-def wall_forces(c, w_lo, w_hi, g, nl, law, cell, reach, dt, spring_dt, chunk_wall_force):
+def wall_forces(c, w_lo, w_hi, g, nl, law, cell, dt, spring_dt, chunk_wall_force):
     """Wall forces on the grains ``nl.wall_grains[w_lo:w_hi]`` (chunk c): the partner is at
     rest with infinite mass, the normal n points from the grain to the wall; adds each
     wall's share to ``chunk_wall_force[c]`` [N]. Returns the largest wall overlap [m], its
     grain, and the largest approach speed p_n [m/s] of the wall contacts that close in
-    this step (``g``, ``nl``, ``law``, ``cell``: bundles, :mod:`granular_rt.dem.bundles`)."""
+    this step (``g``, ``nl``, ``law``, ``cell``: bundles, :mod:`granular_rt.dem.bundles`).
+    A grain apart from a wall by |v*| dt or more is skipped: the step-weighted dashpot
+    needs a gap below |p_n| dt / 2 <= |v*| dt / 2."""
     x, v, vp, f = flat_motion(g)
     wh = flat(nl.wall_hist)
     omega, omega_pred, torque = g.omega, g.omega_pred, g.torque
@@ -55,6 +57,7 @@ def wall_forces(c, w_lo, w_hi, g, nl, law, cell, reach, dt, spring_dt, chunk_wal
         ri = radius[i]
         wri = omega[i] * ri
         pwri = omega_pred[i] * ri
+        reach = math.sqrt(pxi * pxi + pyi * pyi) * dt
         fxi = 0.0
         fyi = 0.0
         ti = 0.0
