@@ -17,6 +17,10 @@ The public API (each name loads its module on first use)::
 from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
 
+from . import kernel_cache as _kernel_cache
+
+_kernel_cache.refresh()  # numba's cache, in step with the source (see kernel_cache)
+
 try:
     __version__ = version("granular-rt")
 except PackageNotFoundError:  # running from a source tree that is not installed
