@@ -138,3 +138,18 @@ def test_the_common_drift_is_checkpointed_and_older_checkpoints_restore():
         older.step(1)
         pair_gap, wall_gap = _unlisted_gap_and_wall_gap(older)
         assert pair_gap > 0 and wall_gap > 0.5 * older.skin * (1 - 1e-9)
+
+
+def test_the_common_velocity_is_the_grains_mean_taken_every_few_steps():
+    """u is the grains' mean velocity, taken again every COMMON_VELOCITY_STEPS steps: a
+    block in free flight (no forces, so its velocities stay as set) holds its mean from
+    the first take on, and a change of the velocities reaches u within that many steps."""
+    from granular_rt.dem.stepping import COMMON_VELOCITY_STEPS
+
+    pos, vel, diam, box = _block(9, 0.3, 0.002, True)
+    dem = make_dem(pos, vel, law=LAW, dt=DT, box=box, diameter=diam)
+    dem.step(3)
+    np.testing.assert_allclose(dem._drift_ref[2:4], vel.mean(axis=0), rtol=1e-12)
+    dem.vel[:] = -dem.vel
+    dem.step(COMMON_VELOCITY_STEPS - 1)
+    np.testing.assert_allclose(dem._drift_ref[2:4], -vel.mean(axis=0), rtol=1e-12)

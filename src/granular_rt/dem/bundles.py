@@ -37,7 +37,8 @@ BodyForces = namedtuple(
 #: (the reach they were kept with [m], the largest travel since [m], a sweep due, the
 #: sweeps so far) says so, kept with the step's reach plus ``sweep_margin`` [m]
 #: (:mod:`granular_rt.dem.stepping`); the common drift since the build [m] and velocity
-#: [m/s] that the rebuild test and the speed bounds are taken about (``drift_ref``, (4,)),
+#: [m/s] that the rebuild test and the speed bounds are taken about, and the steps since
+#: that velocity was taken (``drift_ref``, (5,)),
 #: and how far that drift may go towards each wall (``wall_room`` [m], (4,))
 VerletList = namedtuple(
     "VerletList",
@@ -51,16 +52,15 @@ Cell = namedtuple("Cell", "width height periodic")
 #: plates' velocity [m/s], the springs to the plates [m] (N, 2) and the per-grain normal
 #: load [N] (N,)
 Plates = namedtuple("Plates", "enabled friction load_per_radius velocity_x velocity_y hist load")
-#: what each chunk reports per step: whether a grain moved half a skin (bit 0; bit 1:
-#: relative to the common drift), a bad grain and its kind, the largest squared predicted
-#: and drift speeds relative to the common velocity, the drift velocities' sum, the largest
-#: overlap and its grain, the force on each wall, the largest approach speed of the
-#: contacts closing (grain-grain, grain-wall); and ``peaks``, the step loop's running
-#: maxima of the last three since they were taken (:meth:`granular_rt.dem.DEM.take_peaks`)
+#: what each chunk reports per step: whether a grain moved half a skin about the common
+#: drift, a bad grain and its kind, the largest squared predicted
+#: and drift speeds relative to the common velocity, the largest overlap and its grain,
+#: the force on each wall, the largest approach speed of the contacts closing (grain-grain,
+#: grain-wall); and ``peaks``, the step loop's running maxima of the last three since they
+#: were taken (:meth:`granular_rt.dem.DEM.take_peaks`)
 ChunkOutputs = namedtuple(
     "ChunkOutputs",
-    "rebuild bad_grain bad_kind speed2 drift2 velocity_sum overlap overlap_grain wall_force "
-    "onset peaks",
+    "rebuild bad_grain bad_kind speed2 drift2 overlap overlap_grain wall_force onset peaks",
 )
 #: all of a step's bundles (the contact law is the DEM's ``law``)
 Bundles = namedtuple("Bundles", "grains body verlet_list law cell out plates")

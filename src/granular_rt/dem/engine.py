@@ -146,10 +146,10 @@ class DEM(VerletListUpkeep):
         # (the reach they were kept with [m], the largest travel since [m], a sweep due,
         # the sweeps so far)
         self._sweep = np.array([0.0, 0.0, 1.0, 0.0])
-        # the grains' common drift since the list's build [m] and their mean drift velocity
-        # of the last step [m/s]: the rebuild test and the speed bounds are taken about
-        # them (stepping.drift); how far the drift may go towards each wall [m]
-        self._drift_ref = np.zeros(4)
+        # the grains' common drift since the list's build [m], their mean drift velocity
+        # [m/s] and the steps since it was taken: the rebuild test and the speed bounds are
+        # taken about them (stepping.drift); how far the drift may go towards each wall [m]
+        self._drift_ref = np.zeros(5)
         self._wall_room = np.full(4, np.inf)
         self.max_overlap_allowed = float(max_overlap)
         self.drag_rate = float(drag_rate)
@@ -168,7 +168,6 @@ class DEM(VerletListUpkeep):
         self._chunk_bad_kind = np.zeros(self.n_chunks, dtype=np.int64)
         self._chunk_speed2 = np.zeros(self.n_chunks)
         self._chunk_drift2 = np.zeros(self.n_chunks)
-        self._chunk_velocity_sum = np.zeros((self.n_chunks, 2))
         self._chunk_overlap = np.zeros(self.n_chunks)
         self._chunk_overlap_grain = np.zeros(self.n_chunks, dtype=np.int64)
         self._chunk_wall_force = np.zeros((self.n_chunks, 4, 2))

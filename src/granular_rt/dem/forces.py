@@ -158,19 +158,28 @@ def _pair_forces(q_lo, q_hi, hi, g, nl, law, cell, reach, dt, spring_dt):
         rj = radius[j]
         rs = ri + rj
         r2 = dx * dx + dy * dy
-        dpx = vp[ix] - vp[jx]
-        dpy = vp[iy] - vp[jy]
         rs2 = rs * rs
         if r2 > rs2:
             # apart by gap = dist - rs: the dashpot's weighting needs gap < |v_n| dt/2
-            # <= |dp| dt/2. Tested without a square root, as gap (dist + rs) = r2 - rs^2
-            # and dist + rs < 2 rs + reach: most near pairs leave here.
+            # <= reach, so a pair kept beyond reach (within the sweep's margin) leaves
+            # first, without its velocities; then gap < |dp| dt/2, tested without a
+            # square root as gap (dist + rs) = r2 - rs^2 with dist + rs < 2 rs + reach.
+            near = rs + reach
+            if r2 >= near * near:
+                h[k0] = 0.0
+                h[k1] = 0.0
+                continue
+            dpx = vp[ix] - vp[jx]
+            dpy = vp[iy] - vp[jy]
             g2 = r2 - rs2
             e = 2.0 * rs + reach
             if g2 * g2 >= (dpx * dpx + dpy * dpy) * quarter_dt2 * e * e:
                 h[k0] = 0.0
                 h[k1] = 0.0
                 continue
+        else:
+            dpx = vp[ix] - vp[jx]
+            dpy = vp[iy] - vp[jy]
         dist = math.sqrt(r2)
         delta = rs - dist
         inv_dist = 1.0 / dist

@@ -40,20 +40,20 @@ def kick_drift(g, body, nl, cell, out, ext_elapsed, dt, kick_factor):
     ``g``, ``body``, ``nl``, ``cell``, ``out``: the bundles of
     :mod:`granular_rt.dem.bundles`.
 
-    Also records, per chunk, whether a grain moved more than half the skin since the list
-    was built, absolutely and relative to the common drift c = ``nl.drift_ref[:2]`` [m],
-    the first grain with a non-finite state or outside the box, the largest squared
-    predicted and drift (half-step) speeds relative to the common velocity u =
-    ``nl.drift_ref[2:]`` [m/s], and the sum of the drift velocities. Returns, over all
-    chunks (the caller then needs no array reductions of its own per step), ``(bad,
-    rebuild, speed2, drift2)``:
+    Also records, per chunk, whether a grain has moved more than half the skin about the
+    common drift c = ``nl.drift_ref[:2]`` [m] since the list was built, the first grain
+    with a non-finite state or outside the box, and the largest squared predicted and
+    drift (half-step) speeds about the common velocity u = ``nl.drift_ref[2:4]`` [m/s].
+    Returns, over all chunks (the caller then needs no array reductions of its own per
+    step), ``(bad, rebuild, speed2, drift2)``:
 
     - ``rebuild``: the list may miss a pair or a wall contact. Any one vector c bounds two
       grains' relative displacement since the build, |d_i - d_j| <= |d_i - c| + |d_j - c|,
-      so the list holds while either c = 0 or the drift c keeps every grain within half the
-      skin, and, for c, while no grain that was not flagged near a wall can have come within
-      half a skin of it (:func:`drift_keeps_walls`). A pack falling as a whole rebuilds
-      when its grains spread, not when it has fallen half a skin.
+      so the list holds while every grain stays within half the skin of c and no grain
+      that was not flagged near a wall can have come within half a skin of it
+      (:func:`drift_keeps_walls`). A pack moving as a whole rebuilds when its grains
+      spread, not each time it has moved half a skin; grains moving against the common
+      drift rebuild it at worst twice as often (|d_i - c| <= 2 max |d|).
     - ``speed2`` [m2/s2]: max |v* - u|^2, which bounds half a pair's squared relative
       predicted speed, |v*_i - v*_j| / 2 <= max |v* - u|;
     - ``drift2`` [m2/s2]: max |v - u|^2 for the drift velocities (a step's relative
@@ -74,11 +74,7 @@ def kick_drift(g, body, nl, cell, out, ext_elapsed, dt, kick_factor):
             dt,
             kick_factor,
         )
-    moved = out.rebuild.max()  # bit 0: a grain moved half a skin; bit 1: relative to c
-    moved_rel = 0
-    for c in range(out.rebuild.size):
-        moved_rel |= out.rebuild[c] & 2
-    rebuild = (moved & 1) != 0 and (moved_rel != 0 or not drift_keeps_walls(nl))
+    rebuild = out.rebuild.max() != 0 or not drift_keeps_walls(nl)
     return out.bad_grain.max() >= 0, rebuild, out.speed2.max(), out.drift2.max()
 
 
@@ -112,13 +108,10 @@ def _kick_drift_chunk(c, lo, hi, g, body, nl, cell, out, ext_elapsed, dt, kick_f
     lim2 = half_skin * half_skin
     cx, cy, ux, uy = nl.drift_ref[0], nl.drift_ref[1], nl.drift_ref[2], nl.drift_ref[3]
     moved = 0
-    moved_rel = 0
     bad_i = -1
     bad_kind = BAD_NONE
     speed2 = 0.0
     drift2 = 0.0
-    sum_vx = 0.0
-    sum_vy = 0.0
     a = kick_factor * dt
     hdt = 0.5 * dt
     wrap_hi = box_w if periodic else np.inf
@@ -150,8 +143,6 @@ def _kick_drift_chunk(c, lo, hi, g, body, nl, cell, out, ext_elapsed, dt, kick_f
         omega_pred[i] = wp
         speed2 = max(speed2, (vpx - ux) * (vpx - ux) + (vpy - uy) * (vpy - uy))
         drift2 = max(drift2, (vx - ux) * (vx - ux) + (vy - uy) * (vy - uy))
-        sum_vx += vx
-        sum_vy += vy
         mb = buoyant_mass[i]
         fx = mb * gravity_x
         fy = mb * gravity_y
@@ -169,10 +160,8 @@ def _kick_drift_chunk(c, lo, hi, g, body, nl, cell, out, ext_elapsed, dt, kick_f
         torque[i] = tq
         dx = min_image(px - xb[ix], box_w, half_w)
         dy = py - xb[iy]
-        if dx * dx + dy * dy > lim2:
-            moved = 1
         if (dx - cx) * (dx - cx) + (dy - cy) * (dy - cy) > lim2:
-            moved_rel = 2
+            moved = 1
         if bad_i < 0:
             if not (
                 math.isfinite(px)
@@ -186,13 +175,11 @@ def _kick_drift_chunk(c, lo, hi, g, body, nl, cell, out, ext_elapsed, dt, kick_f
             elif py < 0.0 or py > box_h or (not periodic and (px < 0.0 or px > box_w)):
                 bad_i = np.int64(i)
                 bad_kind = BAD_OUTSIDE
-    out.rebuild[c] = moved | moved_rel
+    out.rebuild[c] = moved
     out.bad_grain[c] = bad_i
     out.bad_kind[c] = bad_kind
     out.speed2[c] = speed2
     out.drift2[c] = drift2
-    out.velocity_sum[c, 0] = sum_vx
-    out.velocity_sum[c, 1] = sum_vy
 
 
 @njit(parallel=True, cache=True)

@@ -34,6 +34,10 @@ STOP_DONE = 0  # all steps taken
 STOP_BAD_STATE = 1  # a grain is non-finite or outside the box (after the drift)
 STOP_REBUILD = 2  # the list needs a rebuild (after the drift, before the forces)
 STOP_OVERLAP = 3  # an overlap above the guard (after the forces)
+#: steps between two takes of the grains' mean velocity (the common velocity u of
+#: :func:`drift`): a pass over the grains every 16 steps costs ~1/16 of one, and u then
+#: lags the mean by at most 16 steps of its acceleration (16 g dt ~ 1e-3 m/s at dt 6 us)
+COMMON_VELOCITY_STEPS = 16
 
 
 @njit(cache=True)
@@ -45,9 +49,11 @@ def drift(b, ext_elapsed, dt, kick_factor):
     (``verlet_list.sweep[1]``).
 
     The common drift c = ``drift_ref[:2]`` [m] (zero at a build) advances by dt times the
-    common velocity u = ``drift_ref[2:]`` [m/s], the grains' mean drift velocity of the
-    step before: any c and u give valid bounds, and the closer they follow the grains the
-    fewer rebuilds and sweeps a pack moving as a whole needs."""
+    common velocity u = ``drift_ref[2:4]`` [m/s], the grains' mean drift velocity, taken
+    again every ``COMMON_VELOCITY_STEPS`` steps (``drift_ref[4]`` counts them; a serial pass,
+    so u does not depend on the thread count): any c and u give valid bounds, and the
+    closer they follow the grains the fewer rebuilds and sweeps a pack moving as a whole
+    needs."""
     nl, g = b.verlet_list, b.grains
     ref = nl.drift_ref
     ref[0] += dt * ref[2]
@@ -55,13 +61,26 @@ def drift(b, ext_elapsed, dt, kick_factor):
     bad, rebuild, speed2, drift2 = kick_drift(
         g, b.body, nl, b.cell, b.out, ext_elapsed, dt, kick_factor
     )
-    n = g.radius.size
-    if n > 0:
-        sums = b.out.velocity_sum
-        ref[2] = sums[:, 0].sum() / n
-        ref[3] = sums[:, 1].sum() / n
+    ref[4] += 1.0
+    if ref[4] >= COMMON_VELOCITY_STEPS or dt == 0.0:
+        mean_velocity(g.vel, ref)
     nl.sweep[1] += math.sqrt(drift2) * dt
     return bad, rebuild, speed2
+
+
+@njit(cache=True)
+def mean_velocity(vel, ref):
+    """Set ``ref[2:4]`` to the mean of ``vel`` (N, 2) [m/s] (zero for no grains) and
+    ``ref[4]``, the steps since, to zero."""
+    sx = 0.0
+    sy = 0.0
+    n = vel.shape[0]
+    for i in range(n):
+        sx += vel[i, 0]
+        sy += vel[i, 1]
+    ref[2] = sx / n if n else 0.0
+    ref[3] = sy / n if n else 0.0
+    ref[4] = 0.0
 
 
 @njit(cache=True)
