@@ -82,3 +82,29 @@ def test_the_living_window_fit_recovers_the_surrogate_exponents():
     for key, truth, tol in (("zeta", 0.75, 0.05), ("z", 1.0, 0.1), ("beta", 0.75, 0.05)):
         e = res.exponent(key)
         assert e.determined and e.value == pytest.approx(truth, abs=tol), (key, e.value)
+
+
+def test_a_single_run_cut_into_segments_counts_as_one_run():
+    rng = np.random.default_rng(5)
+    group = []
+    for d, ends in ((80e-6, 0.2), (210e-6, 0.25)):
+        rep = testing.family_vicsek_surrogate(rng, [d], TIMES, n_points=1024, n_replicates=1)[0]
+        group.append(spectra_dataset([testing.with_front(rep, rng, fills_at=0.04, ends_at=ends)]))
+    assert [ds.sizes["replicate"] for ds in group] == [4, 4]  # (segments: the bootstrap's)
+    assert dict(living_coverage(group))[0.1] == 2
+    res = fit_group(group, n_boot=0)
+    assert res.n_runs == 2
+    assert res.coverage_runs == "2 runs 0.04-0.2 s, 1 run 0.21-0.25 s"
+
+
+def test_records_a_fraction_of_a_step_apart_are_one_time():
+    """Runs of different time steps record at the step nearest each nominal time, up to
+    half a step away: those times are one time of the coverage, never two."""
+    rng = np.random.default_rng(6)
+    group = []
+    for d, shift in ((80e-6, -3.5e-7), (140e-6, 0.0), (210e-6, 5.7e-7)):
+        reps = testing.family_vicsek_surrogate(rng, [d], TIMES + shift, n_replicates=2)
+        group.append(spectra_dataset(reps))
+    coverage = living_coverage(group)
+    assert [n for _, n in coverage] == [6] * len(coverage)
+    assert len(coverage) == int((TIMES > 0).sum())

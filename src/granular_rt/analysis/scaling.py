@@ -55,7 +55,7 @@ from .kappa import X_EDGES, KappaProfile, verdict
 from .local_exponent import plateau
 from .options import OPTIONS
 from .results import EXPONENTS, Exponent, ExponentTest, ScalingResult, error_text
-from .spectra import AnalysisError, check_one_kind
+from .spectra import AnalysisError, check_one_kind, runs_in
 from .times import coverage_text, living_coverage
 
 __all__ = [
@@ -164,7 +164,7 @@ def fit_group(
     est = estimate(spectra, k_window=k_window, bins_per_decade=bins_per_decade, k_max=k_max)
     grid = col.landscape(est.data)  # (the same grid as the search's: the figure's landscape)
     t_first, t_last = coverage[0][0], coverage[-1][0]
-    n_rep = [ds.sizes["replicate"] for ds in spectra]
+    n_rep = [ds.sizes["replicate"] for ds in spectra]  # (the bootstrap's samples)
     plat = plateau(est.curves, est.z if not est.z_at_bound else math.nan, est.tau)
     res = ScalingResult(
         zeta=Exponent(est.zeta),
@@ -182,7 +182,7 @@ def fit_group(
         k_range=est.k_range,
         t_window=(t_first, t_last),
         beta_window=est.beta_window,
-        n_runs=int(sum(n_rep)),
+        n_runs=sum(runs_in(ds) for ds in spectra),
         n_boot=0,
         landscape=grid,
         master_level=est.master_level,

@@ -27,6 +27,7 @@ __all__ = [
     "power_spectrum",
     "hann_window",
     "spectra_dataset",
+    "runs_in",
     "grain_noise_floor",
     "hard_disk_compressibility",
 ]
@@ -174,6 +175,15 @@ def _union_times(series: list[np.ndarray]) -> np.ndarray:
     return t[keep]
 
 
+def runs_in(spectra: xr.Dataset) -> int:
+    """The runs a spectra file's replicates come from: one where they are segments of a
+    single run's profile (``samples``), else one per replicate."""
+    if "n_runs" in spectra.attrs:
+        return int(spectra.attrs["n_runs"])
+    samples = str(spectra.attrs.get("samples", "replicates"))
+    return 1 if "segments" in samples else int(spectra.sizes["replicate"])
+
+
 def spectra_dataset(
     profiles: list[xr.Dataset],
     names=None,
@@ -201,7 +211,7 @@ def spectra_dataset(
         check_profiles(ds, name)
     check_one_kind(profiles, names, "density_profile")
     windows = [living_window(ds, name) for ds, name in zip(profiles, names, strict=True)]
-    samples_are = "replicates"
+    samples_are, n_runs = "replicates", len(profiles)
     declared = bool(int(profiles[0].attrs.get("periodic", 0)))
     if periodic is None:
         periodic, periodic_from = declared, "the profiles' periodic attribute"
@@ -320,6 +330,7 @@ def spectra_dataset(
         attrs={
             "grain_diameter": d,
             "n_replicates": n,
+            "n_runs": n_runs,
             "samples": samples_are,
             "periodic": int(periodic),
             "periodic_from": periodic_from,

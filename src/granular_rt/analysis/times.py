@@ -10,7 +10,7 @@ import numpy as np
 import xarray as xr
 
 from .binning import alive_mask
-from .spectra import AnalysisError
+from .spectra import AnalysisError, runs_in
 
 __all__ = ["restrict_times", "every_time", "living_coverage", "coverage_text"]
 
@@ -54,11 +54,16 @@ def every_time(spectra: list[xr.Dataset]) -> list[xr.Dataset]:
 def living_coverage(spectra: list[xr.Dataset], names=None) -> list[tuple[float, int]]:
     """(time [s], runs whose living front the fits use then) over the files of a group,
     for the times t > 0 at which any is; an AnalysisError naming a file with fewer than
-    two such times."""
+    two such times. A file's replicates that are segments of one run count as that run;
+    the records of runs with different time steps fall a fraction of a step apart, so
+    times within a quarter of the smallest record spacing are one time (the first)."""
     names = names or [f"spectra #{i + 1}" for i in range(len(spectra))]
-    counts: dict[float, int] = {}
+    used_times, used_runs, spacing = [], [], np.inf
     for ds, name in zip(spectra, names, strict=True):
         t = ds["time"].values
+        if t.size > 1:
+            spacing = min(spacing, float(np.min(np.diff(t))))
+        per_run = ds.sizes["replicate"] // runs_in(ds)
         n = alive_mask(ds).sum(axis=0)
         used = (t > 0) & (n > 0)
         if used.sum() < 2:
@@ -66,10 +71,19 @@ def living_coverage(spectra: list[xr.Dataset], names=None) -> list[tuple[float, 
                 f"{name}: {int(used.sum())} time(s) after t = 0 with a living front in the "
                 f"window (its records: {t[0]:g} .. {t[-1]:g} s); a fit needs >= 2"
             )
-        for ti, ni in zip(t[used], n[used], strict=True):
-            key = round(float(ti), 6)
-            counts[key] = counts.get(key, 0) + int(ni)
-    return sorted(counts.items())
+        used_times.append(t[used])
+        used_runs.append(-(-n[used] // per_run))  # (a run counts while any segment lives)
+    t_all = np.concatenate(used_times)
+    n_all = np.concatenate(used_runs)
+    order = np.argsort(t_all, kind="stable")
+    tol = 0.25 * spacing if np.isfinite(spacing) else 1e-9
+    coverage: list[list] = []
+    for ti, ni in zip(t_all[order], n_all[order], strict=True):
+        if coverage and ti - coverage[-1][0] <= tol:
+            coverage[-1][1] += int(ni)
+        else:
+            coverage.append([round(float(ti), 6), int(ni)])
+    return [(t, n) for t, n in coverage]
 
 
 def coverage_text(coverage: list[tuple[float, int]]) -> str:
