@@ -5,7 +5,8 @@
 #     --config reduced_data=data/paper
 # (results/reanalysis/paper/: the walled sweep without its studies), of
 #   snakemake --cores 2 --configfile config/hele_shaw.yaml --config reduced_data=data/paper
-# (results/hele_shaw/), or of config/experiment.yaml the same way (results/experiment/); the
+# (results/hele_shaw/), or of config/experiment.yaml and config/experiment_sizes.yaml the same
+# way (results/experiment/, results/experiment_sizes/); the
 # default sweep's, of `snakemake --cores 2` (results/), and of the same with two threads a
 # run, `snakemake --cores 2 --set-threads simulate=2 --config output=results/two_threads`.
 # After a run, python docs/tables/refresh.py copies them here and fills the pages' table
@@ -53,6 +54,8 @@ experiment/seeds_study_periodic.md: results/experiment/tables/seeds_study_period
 experiment/seeds_study_periodic.csv: results/experiment/tables/seeds_study_periodic.csv
 experiment/seeds_air.md: results/experiment/tables/seeds_air.md
 experiment/seeds_air.csv: results/experiment/tables/seeds_air.csv
+experiment_sizes/exponents.md: results/experiment_sizes/tables/exponents.md
+experiment_sizes/exponents.csv: results/experiment_sizes/tables/exponents.csv
 default/exponents.md: results/tables/exponents.md
 default/exponents.csv: results/tables/exponents.csv
 default_two_threads/exponents.md: results/two_threads/tables/exponents.md

@@ -46,6 +46,7 @@ def paper_outputs(tmp_path_factory):
     outputs = dry_run_outputs("config/paper.yaml", out)
     outputs |= dry_run_outputs("config/hele_shaw.yaml", f"{out}_hele_shaw")
     outputs |= dry_run_outputs("config/experiment.yaml", f"{out}_experiment")
+    outputs |= dry_run_outputs("config/experiment_sizes.yaml", f"{out}_experiment_sizes")
     outputs |= dry_run_outputs(
         ["config/paper.yaml", "config/reanalysis/paper.yaml"], f"{out}_reanalysis"
     )
@@ -55,7 +56,15 @@ def paper_outputs(tmp_path_factory):
     return out, outputs
 
 
-_PARTS = ("", "_periodic", "_hele_shaw", "_experiment", "_reanalysis", "_default")
+_PARTS = (
+    "",
+    "_periodic",
+    "_hele_shaw",
+    "_experiment",
+    "_experiment_sizes",
+    "_reanalysis",
+    "_default",
+)
 
 
 def _local(source: str, out) -> str:
@@ -64,6 +73,7 @@ def _local(source: str, out) -> str:
         ("reanalysis/paper", "_reanalysis"),
         ("paper_periodic", "_periodic"),
         ("hele_shaw", "_hele_shaw"),
+        ("experiment_sizes", "_experiment_sizes"),
         ("experiment", "_experiment"),
         ("paper", ""),
     ):
@@ -165,7 +175,8 @@ def test_every_number_the_pages_quote_is_a_kept_tables():
     """A "value +- stat +- sys" in the README or docs/reproduction.md is, character for
     character, a cell of one of the tables docs/tables/ keeps (the workflow's)."""
     cells = _cells()
-    pattern = re.compile(r"-?\d+\.\d{3} \+- (?:[0-9.e-]+|n/a) \+- (?:[0-9.e-]+|n/a)")
+    # (an error ends with a digit: a sentence's full stop is not part of it)
+    pattern = re.compile(r"-?\d+\.\d{3} \+- (?:[0-9.e-]*\d|n/a) \+- (?:[0-9.e-]*\d|n/a)")
     for page in _refresh().PAGES:
         quoted = pattern.findall(" ".join(page.read_text().split()))  # (across line ends)
         assert quoted, page
@@ -177,16 +188,39 @@ EXPERIMENT = {
     "defaults": ROOT / "data" / "paper" / "experiment",
     "stiffer contacts": ROOT / "data" / "timestep" / "experiment",
 }
+SIZES = ROOT / "data" / "paper" / "experiment_sizes"
+RISE_TIMES = (0.1, 0.15, 0.2, 0.23)  # [s], the pages' "front's rise at" columns
 
 
-def _experiment_row(name: str, contacts: str, row: dict) -> str:
-    """The start of docs/reproduction.md's table row of one run of the experiment's cell."""
-    variant = "periodic" if name.startswith("study~periodic_") else "plates"
-    seed = name.rsplit("~", 1)[1]
+def _lifetime(path, tmp_path) -> tuple[dict, list[str]]:
+    """grt profiles and grt fronts of one kept run (the workflow's defaults: band 10 d,
+    threshold 0.5, cells of 1 d): its lifetime row, and the front's rise above its first
+    height [d] at RISE_TIMES, "(ended)" after its front ended."""
+    import xarray as xr
+
+    from granular_rt.analysis.lifetime import lifetime_row
+    from granular_rt.cli import main
+
+    profiles = tmp_path / "profiles.nc"
+    assert main(["profiles", str(path), "--cell", "1", "-o", str(profiles)]) == 0
+    with xr.open_dataset(profiles) as p:
+        p = p.load()
+    row = lifetime_row(p, path.stem)
+    h = p["front_height"]
+    d = float(p.attrs["grain_diameter"])
+    at = [h.sel(time=t, method="nearest") for t in RISE_TIMES]
+    rises = [
+        "(ended)" if float(a["time"]) > row["front_ends_s"] + 1e-6 else f"{float(a - h[0]) / d:.0f}"
+        for a in at
+    ]
+    return row, rises
+
+
+def _front_cells(row: dict, rises: list[str]) -> str:
     end = row["run_end_s"] if row["reason"] == "the run's end" else row["front_ends_s"]
     return (
-        f"| {variant}, {contacts} | {seed} | {row['band_filled_s']:.3g} s | {end:.3g} s | "
-        f"{row['reason']} | {row['highest_rise_d']:.0f} d |"
+        f"{row['band_filled_s']:.3g} s | {end:.3g} s | {row['reason']} | "
+        f"{row['highest_rise_d']:.0f} d | {', '.join(rises)} d |"
     )
 
 
@@ -197,16 +231,53 @@ def _experiment_row(name: str, contacts: str, row: dict) -> str:
 )
 def test_the_experiment_s_fronts_are_its_kept_runs(contacts, path, tmp_path):
     """Each kept run of the experiment's cell (at the defaults, and seed 0 with stiffer
-    contacts) has its row in the page's table as grt profiles and grt fronts read it (the workflow's
-    defaults: band 10 d, threshold 0.5, cells of 1 d)."""
+    contacts) has its row in the page's table as grt profiles and grt fronts read it."""
+    row, rises = _lifetime(path, tmp_path)
+    variant = "periodic" if path.stem.startswith("study~periodic_") else "plates"
+    seed = path.stem.rsplit("~", 1)[1]
+    text = f"| {variant}, {contacts} | {seed} | {_front_cells(row, rises)}"
+    assert text in DOC.read_text(), text
+
+
+@pytest.mark.parametrize("path", sorted(SIZES.glob("*.nc")), ids=lambda p: p.stem)
+def test_the_sizes_fronts_are_their_kept_runs(path, tmp_path):
+    """Each kept run of config/experiment_sizes.yaml has its row in the page's table of the
+    grain sizes in the experiment's cell, as grt profiles and grt fronts read it."""
+    row, rises = _lifetime(path, tmp_path)
+    text = f"| {row['diameter_um']:g} um | {_front_cells(row, rises)}"
+    assert text in DOC.read_text(), text
+
+
+def test_the_sizes_fingers_are_their_kept_runs(tmp_path):
+    """The page's front rises and finger wavelengths of the three sizes in the experiment's
+    cell are grt fingers' of the kept runs (profiles in cells of 1 d, the workflow's)."""
     import xarray as xr
 
-    from granular_rt.analysis.lifetime import lifetime_row
+    from granular_rt.analysis.fingers import size_invariance
+    from granular_rt.analysis.spectra import spectra_dataset
     from granular_rt.cli import main
 
-    profiles = tmp_path / "profiles.nc"
-    assert main(["profiles", str(path), "-o", str(profiles)]) == 0
-    with xr.open_dataset(profiles) as p:
-        row = lifetime_row(p.load(), path.stem)
-    text = _experiment_row(path.stem, contacts, row)
-    assert text in DOC.read_text(), text
+    paths = sorted(SIZES.glob("*.nc"), key=lambda p: int(re.search(r"diameter~(\d+)", p.name)[1]))
+    spectra = []
+    for i, path in enumerate(paths):
+        profiles = tmp_path / f"profiles{i}.nc"
+        assert main(["profiles", str(path), "--cell", "1", "-o", str(profiles)]) == 0
+        with xr.open_dataset(profiles) as p:
+            spectra.append(spectra_dataset([p.load()]))
+    inv = size_invariance(spectra)
+    assert [round(d * 1e6) for d in inv["grain_diameter"].values] == [80, 140, 210]
+
+    def at(name, t):
+        return ", ".join(f"{v:.1f}" for v in inv[name].sel(time=t, method="nearest").values)
+
+    def three(text):
+        a, b, c = text.split(", ")
+        return f"{a}, {b} and {c}"
+
+    text = (
+        f"by 0.1 s they have risen {three(at('front_rise_d', 0.1))} d (80, 140 and 210 um), "
+        f"by 0.17 s {three(at('front_rise_d', 0.17))} d, and the fingers widen alike, "
+        f"2 pi / <k> = {three(at('wavelength_d', 0.1))} d at 0.1 s, then "
+        f"{three(at('wavelength_d', 0.15))} d at 0.15 s"
+    )
+    assert text in " ".join(DOC.read_text().split()), text

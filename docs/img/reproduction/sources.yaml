@@ -21,3 +21,4 @@ periodic_size_invariance_air.png: results/paper_periodic/figures/size_invariance
 hele_shaw_size_invariance_air.png: results/hele_shaw/figures/size_invariance_air.png
 stages_hele_shaw.png: results/hele_shaw/figures/stages/hele_shaw.png
 experiment_master_periodic.png: results/experiment/figures/master_study_periodic.png
+experiment_size_invariance_air.png: results/experiment_sizes/figures/size_invariance_air.png
