@@ -172,12 +172,13 @@ def _cells() -> set:
 
 
 def test_every_number_the_pages_quote_is_a_kept_tables():
-    """A "value +- stat +- sys" in the README or docs/reproduction.md is, character for
-    character, a cell of one of the tables docs/tables/ keeps (the workflow's)."""
+    """A "value +- stat +- sys" in the README, docs/reproduction.md or docs/workflow.md is,
+    character for character, a cell of one of the tables docs/tables/ keeps (the
+    workflow's)."""
     cells = _cells()
     # (an error ends with a digit: a sentence's full stop is not part of it)
     pattern = re.compile(r"-?\d+\.\d{3} \+- (?:[0-9.e-]*\d|n/a) \+- (?:[0-9.e-]*\d|n/a)")
-    for page in _refresh().PAGES:
+    for page in (*_refresh().PAGES, ROOT / "docs" / "workflow.md"):
         quoted = pattern.findall(" ".join(page.read_text().split()))  # (across line ends)
         assert quoted, page
         missing = sorted(set(quoted) - cells)
