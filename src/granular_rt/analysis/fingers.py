@@ -25,6 +25,7 @@ import xarray as xr
 from ..cf import time_coord
 from .binning import high_k_cut as _cut_dk
 from .spectra import AnalysisError
+from .times import same_time_tolerance
 
 __all__ = ["finger_wavelength", "front_rise", "size_invariance", "invariance_spread"]
 
@@ -75,13 +76,7 @@ def size_invariance(spectra: list[xr.Dataset], names=None) -> xr.Dataset:
     if not spectra:
         raise AnalysisError("no spectra given")
     names = list(names or [f"spectra #{i + 1}" for i in range(len(spectra))])
-    # records of runs with different time steps fall a fraction of a step apart: times within
-    # a quarter of the smallest record spacing are the same time
-    spacing = min(
-        float(np.min(np.diff(ds["time"].values))) if ds.sizes["time"] > 1 else np.inf
-        for ds in spectra
-    )
-    tol = 0.25 * spacing if np.isfinite(spacing) else 1e-9
+    tol = same_time_tolerance(spectra)  # (records a fraction of a step apart are one time)
     common = spectra[0]["time"].values
     for ds in spectra[1:]:
         t = ds["time"].values

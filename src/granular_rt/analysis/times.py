@@ -12,7 +12,13 @@ import xarray as xr
 from .binning import alive_mask
 from .spectra import AnalysisError, runs_in
 
-__all__ = ["restrict_times", "every_time", "living_coverage", "coverage_text"]
+__all__ = [
+    "restrict_times",
+    "every_time",
+    "same_time_tolerance",
+    "living_coverage",
+    "coverage_text",
+]
 
 
 def restrict_times(spectra: list[xr.Dataset], t_window, names=None) -> list[xr.Dataset]:
@@ -51,18 +57,27 @@ def every_time(spectra: list[xr.Dataset]) -> list[xr.Dataset]:
     return out
 
 
+def same_time_tolerance(datasets: list[xr.Dataset]) -> float:
+    """[s] Records of runs with different time steps closer than this are one time: a run
+    records at the step nearest each nominal time, so a quarter of the smallest record
+    spacing of ``datasets``."""
+    spacing = min(
+        (float(np.min(np.diff(ds["time"].values))) for ds in datasets if ds.sizes["time"] > 1),
+        default=np.inf,
+    )
+    return 0.25 * spacing if np.isfinite(spacing) else 1e-9
+
+
 def living_coverage(spectra: list[xr.Dataset], names=None) -> list[tuple[float, int]]:
     """(time [s], runs whose living front the fits use then) over the files of a group,
     for the times t > 0 at which any is; an AnalysisError naming a file with fewer than
     two such times. A file's replicates that are segments of one run count as that run;
     the records of runs with different time steps fall a fraction of a step apart, so
-    times within a quarter of the smallest record spacing are one time (the first)."""
+    times within :func:`same_time_tolerance` are one time (the first)."""
     names = names or [f"spectra #{i + 1}" for i in range(len(spectra))]
-    used_times, used_runs, spacing = [], [], np.inf
+    used_times, used_runs = [], []
     for ds, name in zip(spectra, names, strict=True):
         t = ds["time"].values
-        if t.size > 1:
-            spacing = min(spacing, float(np.min(np.diff(t))))
         per_run = ds.sizes["replicate"] // runs_in(ds)
         n = alive_mask(ds).sum(axis=0)
         used = (t > 0) & (n > 0)
@@ -76,7 +91,7 @@ def living_coverage(spectra: list[xr.Dataset], names=None) -> list[tuple[float, 
     t_all = np.concatenate(used_times)
     n_all = np.concatenate(used_runs)
     order = np.argsort(t_all, kind="stable")
-    tol = 0.25 * spacing if np.isfinite(spacing) else 1e-9
+    tol = same_time_tolerance(spectra)
     coverage: list[list] = []
     for ti, ni in zip(t_all[order], n_all[order], strict=True):
         if coverage and ti - coverage[-1][0] <= tol:
