@@ -177,9 +177,8 @@ def _union_times(series: list[np.ndarray]) -> np.ndarray:
 
 def runs_in(spectra: xr.Dataset) -> int:
     """The runs a spectra file's replicates come from: one where they are segments of a
-    single run's profile (``samples``), else one per replicate."""
-    if "n_runs" in spectra.attrs:
-        return int(spectra.attrs["n_runs"])
+    single run's profile (``samples``), else one per replicate (so a selection of its
+    replicates, as ``grt seeds`` makes, counts its own)."""
     samples = str(spectra.attrs.get("samples", "replicates"))
     return 1 if "segments" in samples else int(spectra.sizes["replicate"])
 
@@ -211,7 +210,7 @@ def spectra_dataset(
         check_profiles(ds, name)
     check_one_kind(profiles, names, "density_profile")
     windows = [living_window(ds, name) for ds, name in zip(profiles, names, strict=True)]
-    samples_are, n_runs = "replicates", len(profiles)
+    samples_are = "replicates"
     declared = bool(int(profiles[0].attrs.get("periodic", 0)))
     if periodic is None:
         periodic, periodic_from = declared, "the profiles' periodic attribute"
@@ -330,7 +329,6 @@ def spectra_dataset(
         attrs={
             "grain_diameter": d,
             "n_replicates": n,
-            "n_runs": n_runs,
             "samples": samples_are,
             "periodic": int(periodic),
             "periodic_from": periodic_from,
