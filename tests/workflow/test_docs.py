@@ -193,19 +193,24 @@ SIZES = ROOT / "data" / "paper" / "experiment_sizes"
 RISE_TIMES = (0.1, 0.15, 0.2, 0.23)  # [s], the pages' "front's rise at" columns
 
 
+def _profiles(path, out):
+    """grt profiles of one kept run in the workflow's cells of 1 d, loaded."""
+    import xarray as xr
+
+    from granular_rt.cli import main
+
+    assert main(["profiles", str(path), "--cell", "1", "-o", str(out)]) == 0
+    with xr.open_dataset(out) as p:
+        return p.load()
+
+
 def _lifetime(path, tmp_path) -> tuple[dict, list[str]]:
     """grt profiles and grt fronts of one kept run (the workflow's defaults: band 10 d,
     threshold 0.5, cells of 1 d): its lifetime row, and the front's rise above its first
     height [d] at RISE_TIMES, "(ended)" after its front ended."""
-    import xarray as xr
-
     from granular_rt.analysis.lifetime import lifetime_row
-    from granular_rt.cli import main
 
-    profiles = tmp_path / "profiles.nc"
-    assert main(["profiles", str(path), "--cell", "1", "-o", str(profiles)]) == 0
-    with xr.open_dataset(profiles) as p:
-        p = p.load()
+    p = _profiles(path, tmp_path / "profiles.nc")
     row = lifetime_row(p, path.stem)
     h = p["front_height"]
     d = float(p.attrs["grain_diameter"])
@@ -252,19 +257,14 @@ def test_the_sizes_fronts_are_their_kept_runs(path, tmp_path):
 def test_the_sizes_fingers_are_their_kept_runs(tmp_path):
     """The page's front rises and finger wavelengths of the three sizes in the experiment's
     cell are grt fingers' of the kept runs (profiles in cells of 1 d, the workflow's)."""
-    import xarray as xr
-
     from granular_rt.analysis.fingers import size_invariance
     from granular_rt.analysis.spectra import spectra_dataset
-    from granular_rt.cli import main
 
     paths = sorted(SIZES.glob("*.nc"), key=lambda p: int(re.search(r"diameter~(\d+)", p.name)[1]))
-    spectra = []
-    for i, path in enumerate(paths):
-        profiles = tmp_path / f"profiles{i}.nc"
-        assert main(["profiles", str(path), "--cell", "1", "-o", str(profiles)]) == 0
-        with xr.open_dataset(profiles) as p:
-            spectra.append(spectra_dataset([p.load()]))
+    spectra = [
+        spectra_dataset([_profiles(path, tmp_path / f"profiles{i}.nc")])
+        for i, path in enumerate(paths)
+    ]
     inv = size_invariance(spectra)
     assert [round(d * 1e6) for d in inv["grain_diameter"].values] == [80, 140, 210]
 
